@@ -1,0 +1,29 @@
+# One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
+PYTHON ?= python3
+
+.PHONY: install test lint rust-test python-test bench
+
+install:
+	$(PYTHON) -m pip install --quiet .
+
+test:
+	$(PYTHON) -m pip install --quiet ".[test]"
+	$(MAKE) lint rust-test python-test
+
+lint:
+	cargo fmt --all -- --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	$(PYTHON) -m ruff check .
+	$(PYTHON) -m ruff format --check .
+	$(PYTHON) -m mypy
+
+rust-test:
+	cargo test --workspace --exclude strapdown-py
+	cargo build -p strapdown-core --no-default-features
+
+python-test:
+	$(PYTHON) -m pytest
+
+bench:
+	cargo bench -p strapdown-core
+	$(PYTHON) benchmarks/bench_python.py

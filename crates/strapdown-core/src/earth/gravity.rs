@@ -1,0 +1,190 @@
+//! Block 7: the gravitation of the Earth (spec section 7).
+//!
+//! Every model is the gradient of a potential of the form
+//!
+//! ```text
+//! U(r) = K_g / r + [ −(K_1/3)(3 z² − r²) + K_2 (x'² − y'²) ] / r⁵
+//! ```
+//!
+//! where x', y' are the coordinates along the figure's a- and b-axes (longitude λ_a and
+//! λ_a + 90°) and z is polar. In spherical terms this is exactly the spec's MacCullagh field:
+//! `g_up = −K_g/r² + K_1 (3 sin²φ − 1)/r⁴ − 3 K_2 cos²φ cos 2λ'/r⁴`, and the north and east
+//! components that go with it. The Cartesian gradient needs one square root and no trigonometry,
+//! which is what makes it cheap on the hot path.
+//!
+//! | model | K_g | K_1 | K_2 |
+//! |---|---|---|---|
+//! | `MacCullagh` | f M | 3 f (2C − A − B)/4 | 3 f (B − A)/4 |
+//! | `PaperPrinted` | f M | 3 f (A + C − 2B)/4 | 3 f (C − A)/4 (B and C swapped: a misprint) |
+//! | `J2` | GM (WGS-84) | 3 GM J2 a²/2 | 0 |
+//! | `Central` | f M | 0 | 0 |
+//!
+//! The result is the gravitation (attraction only, no centrifugal term) in planetocentric axes.
+
+use super::{check_finite_vec, EarthError, MIN_RADIUS_M};
+use crate::math::{sin_cos, sqrt};
+use crate::Vec3;
+
+/// Gravitational constant used by the paper, f (m³/(kg·s²)).
+pub const PAPER_GRAVITATIONAL_CONSTANT: f64 = 6.6742e-11;
+/// The Earth's mass used by the paper, M (kg).
+pub const PAPER_EARTH_MASS_KG: f64 = 5.9742e24;
+/// The paper's principal moments of inertia A, B, C (kg·m²) about the a-, b- and polar axes.
+pub const PAPER_MOMENTS_KG_M2: [f64; 3] = [8.0101e37, 8.0103e37, 8.0365e37];
+/// WGS-84 gravitational parameter GM (m³/s²).
+pub const WGS84_GM_M3_S2: f64 = 3.986_004_418e14;
+/// WGS-84 second zonal harmonic J2 (dimensionless).
+pub const WGS84_J2: f64 = 1.082_626_68e-3;
+/// WGS-84 equatorial radius (m), the reference radius of J2.
+pub const WGS84_A_M: f64 = 6_378_137.0;
+
+/// Which gravity model to evaluate (spec section 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GravityModel {
+    /// MacCullagh's formula with the paper's M, A, B, C (the default).
+    MacCullagh,
+    /// The paper's printed coefficients (its eq. 19), with B and C swapped; only to reproduce the
+    /// print.
+    PaperPrinted,
+    /// WGS-84 GM and J2, zonal only.
+    J2,
+    /// The point-mass field −K_g/r² with the paper's f M.
+    Central,
+}
+
+impl GravityModel {
+    /// The model's name as used in scenario files and the Python API.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MacCullagh => "maccullagh",
+            Self::PaperPrinted => "paper-printed",
+            Self::J2 => "j2",
+            Self::Central => "central",
+        }
+    }
+
+    /// The model of that name, if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::MacCullagh, Self::PaperPrinted, Self::J2, Self::Central]
+            .into_iter()
+            .find(|model| model.name() == name)
+    }
+}
+
+/// A gravity field ready to evaluate: the coefficients of the potential and the orientation of
+/// the figure axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GravityField {
+    /// K_g (m³/s²).
+    pub k_g_m3_s2: f64,
+    /// K_1 (m⁵/s²).
+    pub k_1_m5_s2: f64,
+    /// K_2 (m⁵/s²).
+    pub k_2_m5_s2: f64,
+    cos_a_axis: f64,
+    sin_a_axis: f64,
+}
+
+impl GravityField {
+    /// The field of `model`, with its a-axis at longitude `a_axis_longitude_rad` (λ_a; take it
+    /// from the ellipsoid so the figure and the field agree).
+    pub fn new(model: GravityModel, a_axis_longitude_rad: f64) -> Self {
+        let f = PAPER_GRAVITATIONAL_CONSTANT;
+        let [a, b, c] = PAPER_MOMENTS_KG_M2;
+        let k_g = f * PAPER_EARTH_MASS_KG;
+        let (k_g, k_1, k_2) = match model {
+            GravityModel::MacCullagh => {
+                (k_g, 3.0 * f * (2.0 * c - a - b) / 4.0, 3.0 * f * (b - a) / 4.0)
+            }
+            GravityModel::PaperPrinted => {
+                (k_g, 3.0 * f * (a + c - 2.0 * b) / 4.0, 3.0 * f * (c - a) / 4.0)
+            }
+            GravityModel::J2 => (
+                WGS84_GM_M3_S2,
+                1.5 * WGS84_GM_M3_S2 * WGS84_J2 * WGS84_A_M * WGS84_A_M,
+                0.0,
+            ),
+            GravityModel::Central => (k_g, 0.0, 0.0),
+        };
+        Self::from_coefficients(k_g, k_1, k_2, a_axis_longitude_rad)
+    }
+
+    /// A field with explicit coefficients K_g (m³/s²), K_1 and K_2 (m⁵/s²).
+    pub fn from_coefficients(
+        k_g_m3_s2: f64,
+        k_1_m5_s2: f64,
+        k_2_m5_s2: f64,
+        a_axis_longitude_rad: f64,
+    ) -> Self {
+        let (sin_a_axis, cos_a_axis) = sin_cos(a_axis_longitude_rad);
+        Self {
+            k_g_m3_s2,
+            k_1_m5_s2,
+            k_2_m5_s2,
+            cos_a_axis,
+            sin_a_axis,
+        }
+    }
+
+    /// The gravitational potential U (m²/s²) at `r_p_m` (m, planetocentric axes); g = ∇U.
+    pub fn potential_m2_s2(&self, r_p_m: &Vec3) -> f64 {
+        let (x_f, y_f) = self.figure_xy(r_p_m);
+        let z = r_p_m.z;
+        let r2 = r_p_m.norm_squared();
+        let r = sqrt(r2);
+        let quadratic = -self.k_1_m5_s2 / 3.0 * (3.0 * z * z - r2)
+            + self.k_2_m5_s2 * (x_f * x_f - y_f * y_f);
+        self.k_g_m3_s2 / r + quadratic / (r2 * r2 * r)
+    }
+
+    /// Gravitation (m/s², planetocentric axes) at `r_p_m` (m, planetocentric axes), without
+    /// checks: the caller guarantees a finite position away from the centre. This is the hot-path
+    /// form; [`GravityField::gravitation_p`] checks its input.
+    #[inline]
+    pub fn gravitation_p_unchecked(&self, r_p_m: &Vec3) -> Vec3 {
+        let (x_f, y_f) = self.figure_xy(r_p_m);
+        let z = r_p_m.z;
+        let r2 = r_p_m.norm_squared();
+        let inv_r2 = 1.0 / r2;
+        let inv_r = sqrt(inv_r2);
+        let inv_r3 = inv_r * inv_r2;
+        let inv_r5 = inv_r3 * inv_r2;
+        let k1_3 = self.k_1_m5_s2 / 3.0;
+        let k2 = self.k_2_m5_s2;
+        let quadratic = -k1_3 * (3.0 * z * z - r2) + k2 * (x_f * x_f - y_f * y_f);
+        // ∇ of the quadratic form, in figure axes then rotated back to planetocentric axes.
+        let grad_x_f = 2.0 * k1_3 * x_f + 2.0 * k2 * x_f;
+        let grad_y_f = 2.0 * k1_3 * y_f - 2.0 * k2 * y_f;
+        let grad_z = -4.0 * k1_3 * z;
+        let grad_x = self.cos_a_axis * grad_x_f - self.sin_a_axis * grad_y_f;
+        let grad_y = self.sin_a_axis * grad_x_f + self.cos_a_axis * grad_y_f;
+        let radial = -self.k_g_m3_s2 * inv_r3 - 5.0 * quadratic * inv_r5 * inv_r2;
+        Vec3::new(
+            radial * r_p_m.x + grad_x * inv_r5,
+            radial * r_p_m.y + grad_y * inv_r5,
+            radial * r_p_m.z + grad_z * inv_r5,
+        )
+    }
+
+    /// Gravitation (m/s², planetocentric axes) at `r_p_m` (m, planetocentric axes). Refuses
+    /// non-finite positions and positions at the centre.
+    pub fn gravitation_p(&self, r_p_m: &Vec3) -> Result<Vec3, EarthError> {
+        check_finite_vec("r_p_m", r_p_m)?;
+        let radius_m = r_p_m.norm();
+        if radius_m < MIN_RADIUS_M {
+            return Err(EarthError::AtCentre {
+                argument: "r_p_m",
+                radius_m,
+            });
+        }
+        Ok(self.gravitation_p_unchecked(r_p_m))
+    }
+
+    #[inline(always)]
+    fn figure_xy(&self, r_p_m: &Vec3) -> (f64, f64) {
+        (
+            self.cos_a_axis * r_p_m.x + self.sin_a_axis * r_p_m.y,
+            -self.sin_a_axis * r_p_m.x + self.cos_a_axis * r_p_m.y,
+        )
+    }
+}

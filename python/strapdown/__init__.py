@@ -1,0 +1,30 @@
+"""strapdown: the strapdown inertial navigation system of Gordin and Kopysov (2010).
+
+Single-axis spring-restrained rate gyros and pendulous accelerometers output deflection angles;
+the kinematic-algorithmic method recovers the true angular rate and apparent acceleration from
+them. Around that core: sensor physics, compensation, attitude, navigation, a triaxial Earth.
+The model is described in ``docs/model.md``; units are SI and every name carries its unit and
+frame.
+"""
+
+from __future__ import annotations
+
+from strapdown import earth
+from strapdown._core import __version__
+from strapdown.errors import (
+    InternalError,
+    InvalidInputError,
+    NumericalError,
+    PaperMisprintWarning,
+    StrapdownError,
+)
+
+__all__ = [
+    "InternalError",
+    "InvalidInputError",
+    "NumericalError",
+    "PaperMisprintWarning",
+    "StrapdownError",
+    "__version__",
+    "earth",
+]

@@ -1,0 +1,5 @@
+"""``python -m strapdown`` runs the ``strapdown`` command."""
+
+from strapdown.cli import main
+
+main()

@@ -1,0 +1,62 @@
+"""Type stub of the compiled core, ``strapdown._core`` (crates/strapdown-py)."""
+
+import numpy as np
+import numpy.typing as npt
+
+_F = npt.NDArray[np.float64]
+_Ellipsoid = tuple[float, float, float, float]
+
+__version__: str
+
+def check_ellipsoid(ellipsoid: _Ellipsoid) -> None: ...
+def gravity(r_p_m: _F, model: str, a_axis_longitude_rad: float) -> _F: ...
+def planetocentric(r_p_m: _F, ellipsoid: _Ellipsoid) -> tuple[_F, _F, _F]: ...
+def from_planetocentric(
+    latitude_rad: _F, longitude_rad: _F, height_m: _F, ellipsoid: _Ellipsoid
+) -> _F: ...
+def geodetic(r_p_m: _F, ellipsoid: _Ellipsoid) -> tuple[_F, _F, _F]: ...
+def from_geodetic(
+    latitude_rad: _F, longitude_rad: _F, height_m: _F, ellipsoid: _Ellipsoid
+) -> _F: ...
+def surface_radius(latitude_rad: _F, longitude_rad: _F, ellipsoid: _Ellipsoid) -> _F: ...
+def launch_site(
+    launch_latitude_rad: float, launch_longitude_rad: float, ellipsoid: _Ellipsoid
+) -> tuple[_F, _F]: ...
+def launch_to_planetocentric(
+    x_l_m: _F, launch_latitude_rad: float, launch_longitude_rad: float, ellipsoid: _Ellipsoid
+) -> _F: ...
+def planetocentric_to_launch(
+    r_p_m: _F, launch_latitude_rad: float, launch_longitude_rad: float, ellipsoid: _Ellipsoid
+) -> _F: ...
+def inertial_to_planetocentric(
+    x_i_m: _F,
+    t_s: _F,
+    launch_latitude_rad: float,
+    launch_longitude_rad: float,
+    ellipsoid: _Ellipsoid,
+    earth_rate_rad_s: float,
+) -> _F: ...
+def planetocentric_to_inertial(
+    r_p_m: _F,
+    t_s: _F,
+    launch_latitude_rad: float,
+    launch_longitude_rad: float,
+    ellipsoid: _Ellipsoid,
+    earth_rate_rad_s: float,
+) -> _F: ...
+def earth_relative_velocity(
+    x_i_m: _F,
+    v_i_m_s: _F,
+    t_s: _F,
+    launch_latitude_rad: float,
+    launch_longitude_rad: float,
+    ellipsoid: _Ellipsoid,
+    earth_rate_rad_s: float,
+) -> _F: ...
+def ground_velocity(
+    x_l_m: tuple[float, ...],
+    launch_latitude_rad: float,
+    launch_longitude_rad: float,
+    ellipsoid: _Ellipsoid,
+    earth_rate_rad_s: float,
+) -> _F: ...

@@ -1,0 +1,406 @@
+"""The Earth model: ellipsoids, gravity, planetocentric and geodetic coordinates, and the launch,
+inertial and planetocentric frames (blocks 5, 6 and 7 of the paper; spec sections 1, 7 and 8).
+
+Frames (spec section 1): **P** planetocentric, Earth-fixed (X_P to longitude 0 in the equator,
+Z_P to the north pole); **L** launch frame at the launch point O on the ellipsoid (x north, y up
+along the geocentric radius, z east); **I** L frozen in inertial space at t = 0. Latitudes are
+geocentric unless a function says geodetic. Every function takes whole arrays: positions of shape
+(N, 3) (a single (3,) vector gives a single result) and angles and heights of shape (N,).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any, Literal, NamedTuple, get_args
+
+import numpy as np
+
+from strapdown import _core
+from strapdown._validation import FloatArray, column, finite_scalar, rows3
+from strapdown.errors import InvalidInputError, PaperMisprintWarning
+
+__all__ = [
+    "EARTH_RATE_RAD_S",
+    "ELLIPSOIDS",
+    "KRASOVSKY_1940",
+    "KRASOVSKY_TRIAXIAL",
+    "WGS84",
+    "Coordinates",
+    "Ellipsoid",
+    "GravityModelName",
+    "LaunchFrame",
+    "earth_relative_velocity",
+    "ellipsoid_named",
+    "from_geodetic",
+    "from_planetocentric",
+    "geodetic",
+    "gravity",
+    "ground_velocity",
+    "inertial_to_planetocentric",
+    "launch_frame",
+    "launch_to_planetocentric",
+    "planetocentric",
+    "planetocentric_to_inertial",
+    "planetocentric_to_launch",
+    "surface_radius",
+]
+
+EARTH_RATE_RAD_S = 7.292115e-5
+"""The Earth's rotation rate ω_e (rad/s) about Z_P."""
+
+GravityModelName = Literal["maccullagh", "paper-printed", "j2", "central"]
+"""Gravity models of spec section 7."""
+
+
+@dataclass(frozen=True)
+class Ellipsoid:
+    """A triaxial ellipsoid: semi-axes ``a_m`` and ``b_m`` (m) in the equator, the a-axis at east
+    longitude ``a_axis_longitude_deg`` (λ_a, degrees), and the polar semi-axis ``c_m`` (m).
+
+    A biaxial ellipsoid has ``a_m == b_m``. Non-positive or non-finite axes raise
+    :class:`~strapdown.errors.InvalidInputError` naming the axis.
+    """
+
+    a_m: float
+    b_m: float
+    c_m: float
+    a_axis_longitude_deg: float = 0.0
+    name: str = "custom"
+
+    def __post_init__(self) -> None:
+        for key in ("a_m", "b_m", "c_m", "a_axis_longitude_deg"):
+            object.__setattr__(self, key, finite_scalar(getattr(self, key), key))
+        _core.check_ellipsoid(self.core_tuple)
+
+    @classmethod
+    def biaxial(cls, a_m: float, inverse_flattening: float, name: str = "custom") -> Ellipsoid:
+        """A biaxial ellipsoid of equatorial radius ``a_m`` (m) and inverse flattening 1/f > 1."""
+        inverse_flattening = finite_scalar(inverse_flattening, "inverse_flattening")
+        if inverse_flattening <= 1.0:
+            raise InvalidInputError(
+                f"inverse_flattening must be greater than 1, got {inverse_flattening}"
+            )
+        a_m = finite_scalar(a_m, "a_m")
+        return cls(a_m, a_m, a_m * (1.0 - 1.0 / inverse_flattening), 0.0, name)
+
+    @property
+    def is_biaxial(self) -> bool:
+        """True when a = b, so geodetic latitude and height are defined."""
+        return self.a_m == self.b_m
+
+    @property
+    def a_axis_longitude_rad(self) -> float:
+        """λ_a in radians."""
+        return math.radians(self.a_axis_longitude_deg)
+
+    @property
+    def core_tuple(self) -> tuple[float, float, float, float]:
+        """(a_m, b_m, c_m, a_axis_longitude_rad), the form the compiled core takes."""
+        return (self.a_m, self.b_m, self.c_m, self.a_axis_longitude_rad)
+
+
+KRASOVSKY_TRIAXIAL = Ellipsoid(6378351.3, 6378137.7, 6356863.0, 0.0, "krasovsky_triaxial")
+"""Krasovsky's triaxial ellipsoid, the paper's figure of the Earth (λ_a = 0 is an assumption)."""
+KRASOVSKY_1940 = Ellipsoid.biaxial(6378245.0, 298.3, "krasovsky_1940")
+"""The Krasovsky 1940 ellipsoid (biaxial)."""
+WGS84 = Ellipsoid.biaxial(6378137.0, 298.257223563, "wgs84")
+"""The WGS-84 ellipsoid (biaxial)."""
+
+ELLIPSOIDS: dict[str, Ellipsoid] = {
+    e.name: e for e in (KRASOVSKY_TRIAXIAL, KRASOVSKY_1940, WGS84)
+}
+"""The preset ellipsoids by name."""
+
+
+def ellipsoid_named(name: str) -> Ellipsoid:
+    """The preset ellipsoid called ``name`` (see :data:`ELLIPSOIDS`)."""
+    try:
+        return ELLIPSOIDS[name]
+    except KeyError:
+        raise InvalidInputError(
+            f"ellipsoid must be one of {sorted(ELLIPSOIDS)}, got {name!r}"
+        ) from None
+
+
+class Coordinates(NamedTuple):
+    """Latitude (rad), east longitude (rad) and height (m); arrays of shape (N,) or scalars."""
+
+    latitude_rad: Any
+    longitude_rad: Any
+    height_m: Any
+
+
+class LaunchFrame(NamedTuple):
+    """The launch point O in P, ``r_o_p_m`` (3,) in metres, and ``m_lp`` (3, 3), whose columns
+    are north, up and east at O in P, so that r_P = r_O + m_lp x_L."""
+
+    r_o_p_m: FloatArray
+    m_lp: FloatArray
+
+
+def _ellipsoid(value: Ellipsoid | str) -> Ellipsoid:
+    if isinstance(value, Ellipsoid):
+        return value
+    if isinstance(value, str):
+        return ellipsoid_named(value)
+    raise InvalidInputError(
+        f"ellipsoid must be an Ellipsoid or one of {sorted(ELLIPSOIDS)}, got {value!r}"
+    )
+
+
+def _single(result: FloatArray, single: bool) -> FloatArray:
+    return result[0] if single else result
+
+
+def _coordinates(columns: tuple[FloatArray, FloatArray, FloatArray], single: bool) -> Coordinates:
+    if single:
+        return Coordinates(*(float(c[0]) for c in columns))
+    return Coordinates(*columns)
+
+
+def gravity(
+    r_p_m: Any,
+    model: GravityModelName = "maccullagh",
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+) -> FloatArray:
+    """Gravitation (attraction only) in planetocentric axes, m/s².
+
+    Parameters
+    ----------
+    r_p_m
+        Positions, shape (N, 3) or (3,), metres, planetocentric axes.
+    model
+        ``"maccullagh"`` (default; the paper's M, A, B, C), ``"paper-printed"`` (the paper's
+        eq. 19 with B and C swapped, a misprint; warns), ``"j2"`` (WGS-84) or ``"central"``.
+    ellipsoid
+        Supplies the longitude λ_a of the figure's a-axis.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (N, 3) or (3,), m/s², planetocentric axes.
+    """
+    if model not in get_args(GravityModelName):
+        raise InvalidInputError(
+            f"model must be one of {list(get_args(GravityModelName))}, got {model!r}"
+        )
+    if model == "paper-printed":
+        warnings.warn(
+            "gravity model 'paper-printed' reproduces the paper's eq. (19), whose coefficients "
+            "swap the moments B and C (half the J2 effect, a longitude term ~130x too large); "
+            "use 'maccullagh' for the correct field",
+            PaperMisprintWarning,
+            stacklevel=2,
+        )
+    rows, single = rows3(r_p_m, "r_p_m")
+    shape = _ellipsoid(ellipsoid)
+    return _single(_core.gravity(rows, model, shape.a_axis_longitude_rad), single)
+
+
+def surface_radius(
+    latitude_rad: Any, longitude_rad: Any, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL
+) -> Any:
+    """Ellipsoid radius r_s(φ, λ) in metres at geocentric latitude φ and east longitude λ (rad);
+    shape (N,) or a float."""
+    latitudes, single = column(latitude_rad, "latitude_rad")
+    longitudes, _ = column(longitude_rad, "longitude_rad")
+    radii = _core.surface_radius(latitudes, longitudes, _ellipsoid(ellipsoid).core_tuple)
+    return float(radii[0]) if single else radii
+
+
+def planetocentric(r_p_m: Any, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL) -> Coordinates:
+    """Geocentric latitude (rad), east longitude (rad) and planetocentric height (m) of positions
+    ``r_p_m`` (N, 3) or (3,) in metres, planetocentric axes.
+
+    The planetocentric height is H = |r| − r_s(φ, λ), along the geocentric radius (spec
+    section 8). Positions within 1 mm of the centre are refused.
+    """
+    rows, single = rows3(r_p_m, "r_p_m")
+    return _coordinates(_core.planetocentric(rows, _ellipsoid(ellipsoid).core_tuple), single)
+
+
+def from_planetocentric(
+    latitude_rad: Any,
+    longitude_rad: Any,
+    height_m: Any,
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+) -> FloatArray:
+    """Positions (N, 3) or (3,) in metres, planetocentric axes, of geocentric latitude and east
+    longitude (rad) and planetocentric height (m), each (N,) or scalar; inverse of
+    :func:`planetocentric`."""
+    latitudes, single = column(latitude_rad, "latitude_rad")
+    longitudes, _ = column(longitude_rad, "longitude_rad")
+    heights, _ = column(height_m, "height_m")
+    rows = _core.from_planetocentric(
+        latitudes, longitudes, heights, _ellipsoid(ellipsoid).core_tuple
+    )
+    return _single(rows, single)
+
+
+def geodetic(r_p_m: Any, ellipsoid: Ellipsoid | str = WGS84) -> Coordinates:
+    """Geodetic latitude (rad), east longitude (rad) and height along the normal (m) of positions
+    ``r_p_m`` (N, 3) or (3,) in metres, planetocentric axes. Biaxial ellipsoids only; the default
+    is WGS-84."""
+    rows, single = rows3(r_p_m, "r_p_m")
+    return _coordinates(_core.geodetic(rows, _ellipsoid(ellipsoid).core_tuple), single)
+
+
+def from_geodetic(
+    latitude_rad: Any, longitude_rad: Any, height_m: Any, ellipsoid: Ellipsoid | str = WGS84
+) -> FloatArray:
+    """Positions (N, 3) or (3,) in metres, planetocentric axes, of geodetic coordinates; inverse
+    of :func:`geodetic`. Biaxial ellipsoids only."""
+    latitudes, single = column(latitude_rad, "latitude_rad")
+    longitudes, _ = column(longitude_rad, "longitude_rad")
+    heights, _ = column(height_m, "height_m")
+    rows = _core.from_geodetic(latitudes, longitudes, heights, _ellipsoid(ellipsoid).core_tuple)
+    return _single(rows, single)
+
+
+def launch_frame(
+    launch_lat_rad: float, launch_lon_rad: float, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL
+) -> LaunchFrame:
+    """The launch point and launch-frame axes for a launch at geocentric latitude
+    ``launch_lat_rad`` and east longitude ``launch_lon_rad`` on the ellipsoid's surface."""
+    r_o, m_lp = _core.launch_site(
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+    )
+    return LaunchFrame(r_o[0], m_lp)
+
+
+def launch_to_planetocentric(
+    x_l_m: Any,
+    launch_lat_rad: float,
+    launch_lon_rad: float,
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+) -> FloatArray:
+    """Planetocentric positions (N, 3) or (3,), metres, of launch-frame coordinates ``x_l_m``
+    (north, up, east at the launch point; metres): r_P = r_O + M_LP x_L (the paper's eq. 16)."""
+    rows, single = rows3(x_l_m, "x_l_m")
+    result = _core.launch_to_planetocentric(
+        rows,
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+    )
+    return _single(result, single)
+
+
+def planetocentric_to_launch(
+    r_p_m: Any,
+    launch_lat_rad: float,
+    launch_lon_rad: float,
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+) -> FloatArray:
+    """Launch-frame coordinates (N, 3) or (3,), metres, of planetocentric positions ``r_p_m``;
+    inverse of :func:`launch_to_planetocentric`."""
+    rows, single = rows3(r_p_m, "r_p_m")
+    result = _core.planetocentric_to_launch(
+        rows,
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+    )
+    return _single(result, single)
+
+
+def _times(t_s: Any, n: int) -> FloatArray:
+    times, single = column(t_s, "t_s")
+    return np.full(n, times[0]) if single else times
+
+
+def inertial_to_planetocentric(
+    x_i_m: Any,
+    t_s: Any,
+    launch_lat_rad: float,
+    launch_lon_rad: float,
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    earth_rate_rad_s: float = EARTH_RATE_RAD_S,
+) -> FloatArray:
+    """Planetocentric positions (N, 3) or (3,), metres, at times ``t_s`` (N,) or scalar, seconds,
+    of points with launch-centred inertial coordinates ``x_i_m`` (metres):
+    r_P(t) = R3(ω_e t) (r_O + M_LP x_I). ``earth_rate_rad_s=0`` switches rotation off."""
+    rows, single = rows3(x_i_m, "x_i_m")
+    result = _core.inertial_to_planetocentric(
+        rows,
+        _times(t_s, rows.shape[0]),
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+        finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
+    )
+    return _single(result, single)
+
+
+def planetocentric_to_inertial(
+    r_p_m: Any,
+    t_s: Any,
+    launch_lat_rad: float,
+    launch_lon_rad: float,
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    earth_rate_rad_s: float = EARTH_RATE_RAD_S,
+) -> FloatArray:
+    """Launch-centred inertial coordinates (N, 3) or (3,), metres, of planetocentric positions
+    ``r_p_m`` at times ``t_s``; inverse of :func:`inertial_to_planetocentric`."""
+    rows, single = rows3(r_p_m, "r_p_m")
+    result = _core.planetocentric_to_inertial(
+        rows,
+        _times(t_s, rows.shape[0]),
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+        finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
+    )
+    return _single(result, single)
+
+
+def earth_relative_velocity(
+    x_i_m: Any,
+    v_i_m_s: Any,
+    t_s: Any,
+    launch_lat_rad: float,
+    launch_lon_rad: float,
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    earth_rate_rad_s: float = EARTH_RATE_RAD_S,
+) -> FloatArray:
+    """Earth-relative velocity in P (N, 3) or (3,), m/s, of points with inertial position
+    ``x_i_m`` (m) and inertial velocity ``v_i_m_s`` (m/s) at times ``t_s`` (s):
+    v_rel = R3(ω_e t) M_LP v_I − ω_e × r_P."""
+    positions, single = rows3(x_i_m, "x_i_m")
+    velocities, _ = rows3(v_i_m_s, "v_i_m_s")
+    result = _core.earth_relative_velocity(
+        positions,
+        velocities,
+        _times(t_s, positions.shape[0]),
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+        finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
+    )
+    return _single(result, single)
+
+
+def ground_velocity(
+    x_l_m: Any,
+    launch_lat_rad: float,
+    launch_lon_rad: float,
+    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    earth_rate_rad_s: float = EARTH_RATE_RAD_S,
+) -> FloatArray:
+    """Inertial velocity (3,), m/s, I axes, of a point at rest on the rotating Earth at
+    launch-frame position ``x_l_m`` (3,) at t = 0: M_LPᵀ (ω_e × r_P)."""
+    rows, single = rows3(x_l_m, "x_l_m")
+    if not single:
+        raise InvalidInputError(f"x_l_m must be one 3-vector, got shape {rows.shape}")
+    result = _core.ground_velocity(
+        tuple(rows[0]),
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+        finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
+    )
+    return result[0]

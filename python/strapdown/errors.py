@@ -1,0 +1,37 @@
+"""The exception hierarchy of strapdown.
+
+Every error the package raises on purpose is a :class:`StrapdownError`. Bad input (a wrong shape,
+a NaN, an impossible parameter, a bad scenario key) is an :class:`InvalidInputError`, which is
+also a :class:`ValueError`. The compiled core raises these same classes.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "PaperMisprintWarning",
+    "InternalError",
+    "InvalidInputError",
+    "NumericalError",
+    "StrapdownError",
+]
+
+
+class StrapdownError(Exception):
+    """Root of every exception that strapdown raises on purpose."""
+
+
+class InvalidInputError(StrapdownError, ValueError):
+    """An argument, array or scenario value is not allowed; the message names it."""
+
+
+class NumericalError(StrapdownError):
+    """A computation cannot go on: a singular system, a solver that does not converge, a run that
+    diverges. The message says where."""
+
+
+class InternalError(StrapdownError):
+    """A bug in strapdown (a caught panic of the compiled core)."""
+
+
+class PaperMisprintWarning(UserWarning):
+    """A computation reproduces one of the paper's misprints on request (spec section 10)."""
