@@ -108,9 +108,7 @@ KRASOVSKY_1940 = Ellipsoid.biaxial(6378245.0, 298.3, "krasovsky_1940")
 WGS84 = Ellipsoid.biaxial(6378137.0, 298.257223563, "wgs84")
 """The WGS-84 ellipsoid (biaxial)."""
 
-ELLIPSOIDS: dict[str, Ellipsoid] = {
-    e.name: e for e in (KRASOVSKY_TRIAXIAL, KRASOVSKY_1940, WGS84)
-}
+ELLIPSOIDS: dict[str, Ellipsoid] = {e.name: e for e in (KRASOVSKY_TRIAXIAL, KRASOVSKY_1940, WGS84)}
 """The preset ellipsoids by name."""
 
 
@@ -403,4 +401,5 @@ def ground_velocity(
         _ellipsoid(ellipsoid).core_tuple,
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
-    return result[0]
+    velocity: FloatArray = result[0]
+    return velocity

@@ -8,10 +8,10 @@ also a :class:`ValueError`. The compiled core raises these same classes.
 from __future__ import annotations
 
 __all__ = [
-    "PaperMisprintWarning",
     "InternalError",
     "InvalidInputError",
     "NumericalError",
+    "PaperMisprintWarning",
     "StrapdownError",
 ]
 

@@ -15,6 +15,7 @@ use crate::arrays::{column, column_to_numpy, rows3, rows3_to_numpy, same_length}
 use crate::errors::{detached, invalid};
 
 type EllipsoidTuple = (f64, f64, f64, f64);
+type LaunchSiteArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 type Columns3<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -79,16 +80,17 @@ fn split_columns(py: Python<'_>, rows: Vec<[f64; 3]>) -> Columns3<'_> {
     )
 }
 
-fn zip3<'a>(
-    names: [&str; 3],
-    arrays: [&'a PyReadonlyArray1<'_, f64>; 3],
-) -> PyResult<Vec<[f64; 3]>> {
+fn zip3(names: [&str; 3], arrays: [&PyReadonlyArray1<'_, f64>; 3]) -> PyResult<Vec<[f64; 3]>> {
     let [a, b, c] = [
         column(arrays[0], names[0])?,
         column(arrays[1], names[1])?,
         column(arrays[2], names[2])?,
     ];
-    same_length(&[(names[0], a.len()), (names[1], b.len()), (names[2], c.len())])?;
+    same_length(&[
+        (names[0], a.len()),
+        (names[1], b.len()),
+        (names[2], c.len()),
+    ])?;
     Ok(a.iter()
         .zip(b)
         .zip(c)
@@ -263,7 +265,7 @@ fn launch_site<'py>(
     launch_latitude_rad: f64,
     launch_longitude_rad: f64,
     ellipsoid: EllipsoidTuple,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<LaunchSiteArrays<'py>> {
     let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
     let r_o = site.r_o_p_m;
     let m = site.m_lp;

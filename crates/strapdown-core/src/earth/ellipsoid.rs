@@ -238,8 +238,8 @@ impl Ellipsoid {
         let longitude_rad = atan2(r_p_m.y, r_p_m.x);
         let p = hypot(r_p_m.x, r_p_m.y);
         let z = r_p_m.z;
-        let mut latitude_rad = heikkinen_latitude(a, c, p, z)
-            .unwrap_or_else(|| atan2(z, p * (1.0 - e2)));
+        let mut latitude_rad =
+            heikkinen_latitude(a, c, p, z).unwrap_or_else(|| atan2(z, p * (1.0 - e2)));
         for _ in 0..2 {
             latitude_rad = refine_latitude(a, e2, p, z, latitude_rad);
         }
@@ -290,7 +290,8 @@ fn heikkinen_latitude(a: f64, c: f64, p: f64, z: f64) -> Option<f64> {
     let k = s + 1.0 + 1.0 / s;
     let pp = f / (3.0 * k * k * g * g);
     let q = sqrt(1.0 + 2.0 * e2 * e2 * pp);
-    let radicand = 0.5 * a * a * (1.0 + 1.0 / q) - pp * (1.0 - e2) * z * z / (q * (1.0 + q))
+    let radicand = 0.5 * a * a * (1.0 + 1.0 / q)
+        - pp * (1.0 - e2) * z * z / (q * (1.0 + q))
         - 0.5 * pp * p * p;
     if radicand < 0.0 {
         return None;

@@ -144,5 +144,4 @@ impl EarthRotation {
         let r_p_m = self.inertial_to_planetocentric(site, x_i_m, t_s);
         self.m_ip(site, t_s) * v_i_m_s - self.omega_p_rad_s().cross(&r_p_m)
     }
-
 }

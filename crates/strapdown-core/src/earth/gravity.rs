@@ -65,9 +65,14 @@ impl GravityModel {
 
     /// The model of that name, if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
-        [Self::MacCullagh, Self::PaperPrinted, Self::J2, Self::Central]
-            .into_iter()
-            .find(|model| model.name() == name)
+        [
+            Self::MacCullagh,
+            Self::PaperPrinted,
+            Self::J2,
+            Self::Central,
+        ]
+        .into_iter()
+        .find(|model| model.name() == name)
     }
 }
 
@@ -93,12 +98,16 @@ impl GravityField {
         let [a, b, c] = PAPER_MOMENTS_KG_M2;
         let k_g = f * PAPER_EARTH_MASS_KG;
         let (k_g, k_1, k_2) = match model {
-            GravityModel::MacCullagh => {
-                (k_g, 3.0 * f * (2.0 * c - a - b) / 4.0, 3.0 * f * (b - a) / 4.0)
-            }
-            GravityModel::PaperPrinted => {
-                (k_g, 3.0 * f * (a + c - 2.0 * b) / 4.0, 3.0 * f * (c - a) / 4.0)
-            }
+            GravityModel::MacCullagh => (
+                k_g,
+                3.0 * f * (2.0 * c - a - b) / 4.0,
+                3.0 * f * (b - a) / 4.0,
+            ),
+            GravityModel::PaperPrinted => (
+                k_g,
+                3.0 * f * (a + c - 2.0 * b) / 4.0,
+                3.0 * f * (c - a) / 4.0,
+            ),
             GravityModel::J2 => (
                 WGS84_GM_M3_S2,
                 1.5 * WGS84_GM_M3_S2 * WGS84_J2 * WGS84_A_M * WGS84_A_M,
@@ -132,8 +141,8 @@ impl GravityField {
         let z = r_p_m.z;
         let r2 = r_p_m.norm_squared();
         let r = sqrt(r2);
-        let quadratic = -self.k_1_m5_s2 / 3.0 * (3.0 * z * z - r2)
-            + self.k_2_m5_s2 * (x_f * x_f - y_f * y_f);
+        let quadratic =
+            -self.k_1_m5_s2 / 3.0 * (3.0 * z * z - r2) + self.k_2_m5_s2 * (x_f * x_f - y_f * y_f);
         self.k_g_m3_s2 / r + quadratic / (r2 * r2 * r)
     }
 

@@ -23,7 +23,9 @@ pub enum EarthError {
         value: f64,
     },
     /// An ellipsoid semi-axis was not a positive finite length.
-    #[error("ellipsoid semi-axis {axis} must be a positive finite length in metres, got {value_m} m")]
+    #[error(
+        "ellipsoid semi-axis {axis} must be a positive finite length in metres, got {value_m} m"
+    )]
     BadAxis {
         /// `a_m`, `b_m` or `c_m`.
         axis: &'static str,
@@ -82,10 +84,7 @@ pub(crate) fn check_finite(argument: &'static str, value: f64) -> Result<f64, Ea
     }
 }
 
-pub(crate) fn check_finite_vec(
-    argument: &'static str,
-    v: &crate::Vec3,
-) -> Result<(), EarthError> {
+pub(crate) fn check_finite_vec(argument: &'static str, v: &crate::Vec3) -> Result<(), EarthError> {
     for &x in v.iter() {
         check_finite(argument, x)?;
     }
