@@ -1,0 +1,643 @@
+//! Blocks 1 and 2: the kinematic-algorithmic recovery of the body rate ω, its derivative ω̇ and
+//! the apparent acceleration W from the deflection angles β and φ (spec section 4).
+//!
+//! Three [`Level`]s of instrument model are inverted:
+//!
+//! | level | gyros | accelerometers |
+//! |---|---|---|
+//! | `naive` | ω_i = C β / H | W_i = k_Y φ / (m L) |
+//! | `paper` | H(ω_i cos β + ω_j sin β) + Q[…] = C β + B ω̇_k (eq. 3) | m L (W_i cos φ + W_j sin φ) = k_Y φ + I ω̇_k (eq. 4) |
+//! | `full` | adds b β̇ + B β̈ | adds k_D φ̇ + I φ̈ + Q_co sgn φ̇ − D[(ω_j² − ω_i²) sin φ cos φ + ω_i ω_j cos 2φ] |
+//!
+//! **Gyros.** The three gyro equations are solved together for ω by Newton's method from the
+//! solution of their linear part (determinant H_X H_Y H_Z (cX cY cZ + sX sY sZ)).
+//!
+//! **ω̇.** It enters only through the small term B ω̇_k (B/H ≈ 2e-4 s). Integrating the
+//! equations for ω̇ (the paper's eq. 5) is unstable; instead ω is computed in two passes: ω⁽⁰⁾
+//! without the B ω̇ term, ω̇⁽⁰⁾ its five-point derivative, ω⁽¹⁾ with B ω̇⁽⁰⁾, ω̇ the five-point
+//! derivative of ω⁽¹⁾ and ω the solution with B ω̇. Each pass is a finite stencil (no feedback), so
+//! the estimate is stable at every sampling rate. With A ≈ B/H the error left in ω̇ is of order
+//! A² d³ω/dt³ and in ω of order A³ d³ω/dt³, far below the solver precision on smooth motion;
+//! both vanish for quadratic motion.
+//!
+//! **Accelerometers.** With P_k the instrument's modelled torque over m L, the three equations are
+//! linear in W and solved in closed form (Δ = cX cY cZ + sX sY sZ of φ).
+//!
+//! **Derivatives of the angles** (`full`) come from the same five-point stencils
+//! ([`stencil`]). The [`StreamingCompensator`] has a fixed latency of two samples per
+//! differentiation stage: 2 (`naive`, whose ω̇ is the derivative of its ω), 4 (`paper`) and 6
+//! (`full`) samples. The first and last two samples of every stage use one-sided stencils
+//! (flag `EDGE_WINDOW`). The batch [`recover`] runs the streaming compensator, so both give the
+//! same numbers.
+//!
+//! **Flags.** `SATURATED` (an angle at or beyond its stop), `SINGULAR` (gyro determinant or Δ
+//! below [`SINGULARITY_TOLERANCE`]; outputs NaN), `NOT_CONVERGED` (Newton), `INVALID_INPUT`
+//! (a NaN angle or a bad time stamp in the stencil; outputs NaN), `FRICTION_BAND` (a pendulum at
+//! rest with Q_co > 0: W along its input axis is known only within ±Q_co/(m L), the value given
+//! is the band's centre), `EDGE_WINDOW`.
+
+pub mod stencil;
+
+use crate::flags;
+use crate::math::sin_cos;
+use crate::sensors::{input_and_third_axis, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
+use crate::{Mat3, Vec3};
+use stencil::{Derived, Differentiator, HALF_WIDTH};
+use thiserror::Error;
+
+/// Gyro determinant factor |cX cY cZ + sX sY sZ| and accelerometer Δ below which a sample is
+/// flagged `SINGULAR`: the solve would amplify errors in the angles more than a millionfold.
+pub const SINGULARITY_TOLERANCE: f64 = 1e-6;
+/// Newton iterations allowed before a sample is flagged `NOT_CONVERGED`.
+pub const MAX_NEWTON_ITERATIONS: usize = 12;
+/// |φ̇| (rad/s) below which a pendulum with dry friction counts as stuck.
+pub const STUCK_RATE_RAD_S: f64 = 1e-9;
+/// Relative tolerance on the sampling interval before a time stamp counts as uneven.
+pub const INTERVAL_TOLERANCE: f64 = 1e-6;
+
+/// Which instrument model is inverted (spec section 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Level {
+    /// ω_i = C β/H and W_i = k_Y φ/(m L): what known schemes do.
+    Naive,
+    /// The paper's steady-state equations (its eqs. 3 and 4).
+    Paper,
+    /// Every term of spec section 3.
+    Full,
+}
+
+impl Level {
+    /// All levels, from the simplest.
+    pub const ALL: [Level; 3] = [Level::Naive, Level::Paper, Level::Full];
+
+    /// `"naive"`, `"paper"` or `"full"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Naive => "naive",
+            Self::Paper => "paper",
+            Self::Full => "full",
+        }
+    }
+
+    /// The level of that name, if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|level| level.name() == name)
+    }
+
+    /// Latency of the streaming compensator at this level, in samples.
+    pub const fn latency_samples(self) -> usize {
+        match self {
+            Self::Naive => HALF_WIDTH,
+            Self::Paper => 2 * HALF_WIDTH,
+            Self::Full => 3 * HALF_WIDTH,
+        }
+    }
+}
+
+/// Why a compensation was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum CompensationError {
+    /// The sensor block is invalid.
+    #[error(transparent)]
+    Sensor(#[from] SensorError),
+    /// The sampling interval is not a positive finite duration.
+    #[error("sample_interval_s must be positive and finite, got {value_s} s")]
+    BadSampleInterval {
+        /// The offending interval (s).
+        value_s: f64,
+    },
+    /// A time stamp is NaN or infinite.
+    #[error("t_s[{index}] must be finite, got {value_s} s")]
+    NonFiniteTime {
+        /// Index of the sample.
+        index: usize,
+        /// The offending time stamp (s).
+        value_s: f64,
+    },
+    /// Time stamps that do not increase.
+    #[error("t_s must increase strictly: t_s[{index}] = {t_s} s follows {previous_s} s")]
+    NotIncreasing {
+        /// Index of the sample.
+        index: usize,
+        /// Its time stamp (s).
+        t_s: f64,
+        /// The one before (s).
+        previous_s: f64,
+    },
+    /// Time stamps that are not evenly spaced.
+    #[error("t_s must be evenly spaced: t_s[{index}] - t_s[{index} - 1] = {interval_s} s, the mean interval is {expected_s} s")]
+    UnevenTime {
+        /// Index of the sample.
+        index: usize,
+        /// The interval ending there (s).
+        interval_s: f64,
+        /// The mean interval of the run (s).
+        expected_s: f64,
+    },
+    /// Arrays of different lengths.
+    #[error("{argument} has {len} samples but t_s has {expected}")]
+    LengthMismatch {
+        /// The argument's name.
+        argument: &'static str,
+        /// Its length.
+        len: usize,
+        /// The length of `t_s`.
+        expected: usize,
+    },
+}
+
+/// One recovered sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CompensatedSample {
+    /// Time stamp of the sample (s).
+    pub t_s: f64,
+    /// Body rate ω (rad/s), body axes.
+    pub omega_b_rad_s: Vec3,
+    /// Its derivative ω̇ (rad/s²), body axes.
+    pub omega_dot_b_rad_s2: Vec3,
+    /// Apparent acceleration (specific force) W of the block's reference point (m/s²), body axes.
+    pub w_b_m_s2: Vec3,
+    /// Bits of [`crate::flags`].
+    pub flags: u32,
+}
+
+/// The constants of one output axis's gyro and accelerometer, in the form the solves need.
+#[derive(Debug, Clone, Copy)]
+struct AxisModel {
+    gyro_inertia: f64,
+    gyro_q: f64,
+    gyro_h: f64,
+    gyro_spring: f64,
+    gyro_damping: f64,
+    gyro_stop: f64,
+    /// 1/(m L) of the accelerometer (1/(kg·m)).
+    inv_ml: f64,
+    acc_inertia: f64,
+    acc_d: f64,
+    acc_spring: f64,
+    acc_damping: f64,
+    acc_friction: f64,
+    acc_stop: f64,
+}
+
+/// Per-sample quantities carried through the stages of the streaming compensator.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pending {
+    t_s: f64,
+    beta: Vec3,
+    phi: Vec3,
+    phi_dot: Vec3,
+    phi_ddot: Vec3,
+    cos_beta: Vec3,
+    sin_beta: Vec3,
+    /// The gyros' right-hand side without B ω̇_k: C β (+ b β̇ + B β̈ at `full`), N·m.
+    gyro_torque: Vec3,
+    /// The latest ω estimate (rad/s).
+    omega: Vec3,
+}
+
+/// The recovery of ω, ω̇ and W one sample at a time, with a fixed latency of
+/// [`StreamingCompensator::latency_samples`] samples and nothing allocated per sample.
+///
+/// Feed samples with [`push`](Self::push); after the last one call [`finish`](Self::finish)
+/// until it returns `None` to get the tail. The compensator is then ready for a new run.
+#[derive(Debug, Clone)]
+pub struct StreamingCompensator {
+    level: Level,
+    sample_interval_s: f64,
+    axes: [AxisModel; 3],
+    angles: Differentiator<Pending, 6>,
+    first_pass: Differentiator<Pending, 3>,
+    second_pass: Differentiator<Pending, 3>,
+    previous_t_s: Option<f64>,
+}
+
+fn to_array(v: &Vec3) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl StreamingCompensator {
+    /// A compensator for `block` at `level`, for samples `sample_interval_s` (s) apart.
+    pub fn new(
+        block: &SensorBlock,
+        level: Level,
+        sample_interval_s: f64,
+    ) -> Result<Self, CompensationError> {
+        block.validate()?;
+        if !(sample_interval_s.is_finite() && sample_interval_s > 0.0) {
+            return Err(CompensationError::BadSampleInterval {
+                value_s: sample_interval_s,
+            });
+        }
+        let axes = core::array::from_fn(|k| {
+            let g = block.gyros[INSTRUMENT_OF_AXIS[k]];
+            let a = block.accelerometers[INSTRUMENT_OF_AXIS[k]];
+            AxisModel {
+                gyro_inertia: g.inertia_kg_m2,
+                gyro_q: g.q_kg_m2,
+                gyro_h: g.angular_momentum_kg_m2_s,
+                gyro_spring: g.spring_rate_n_m_rad,
+                gyro_damping: g.damping_n_m_s_rad,
+                gyro_stop: g.stop_rad,
+                inv_ml: 1.0 / (a.mass_kg * a.arm_m),
+                acc_inertia: a.inertia_kg_m2,
+                acc_d: a.d_kg_m2,
+                acc_spring: a.spring_rate_n_m_rad,
+                acc_damping: a.damping_n_m_s_rad,
+                acc_friction: a.friction_n_m,
+                acc_stop: a.stop_rad,
+            }
+        });
+        Ok(Self {
+            level,
+            sample_interval_s,
+            axes,
+            angles: Differentiator::new(sample_interval_s),
+            first_pass: Differentiator::new(sample_interval_s),
+            second_pass: Differentiator::new(sample_interval_s),
+            previous_t_s: None,
+        })
+    }
+
+    /// The level this compensator inverts.
+    pub fn level(&self) -> Level {
+        self.level
+    }
+
+    /// The sampling interval it expects (s).
+    pub fn sample_interval_s(&self) -> f64 {
+        self.sample_interval_s
+    }
+
+    /// Samples between a push and the output for that sample: 2, 4 or 6 (see [`Level`]).
+    pub fn latency_samples(&self) -> usize {
+        self.level.latency_samples()
+    }
+
+    /// Takes the sample at `t_s` (s), angles ordered by body axis: `beta_rad` = (β_X, β_Y, β_Z),
+    /// `phi_rad` = (φ_X, φ_Y, φ_Z) (rad). Returns the sample `latency_samples()` earlier once
+    /// there is one. A NaN angle or a time stamp off the sampling grid flags `INVALID_INPUT`.
+    #[inline]
+    pub fn push(&mut self, t_s: f64, beta_rad: &Vec3, phi_rad: &Vec3) -> Option<CompensatedSample> {
+        let mut sample_flags = 0;
+        let on_grid = match self.previous_t_s {
+            None => t_s.is_finite(),
+            Some(previous) => {
+                let interval = t_s - previous;
+                (interval - self.sample_interval_s).abs()
+                    <= INTERVAL_TOLERANCE * self.sample_interval_s
+            }
+        };
+        self.previous_t_s = Some(t_s);
+        let finite = beta_rad.iter().chain(phi_rad.iter()).all(|x| x.is_finite());
+        if !(on_grid && finite) {
+            sample_flags |= flags::INVALID_INPUT;
+        }
+        for k in 0..3 {
+            let axis = &self.axes[k];
+            if beta_rad[k].abs() >= axis.gyro_stop || phi_rad[k].abs() >= axis.acc_stop {
+                sample_flags |= flags::SATURATED;
+            }
+        }
+        let pending = Pending {
+            t_s,
+            beta: *beta_rad,
+            phi: *phi_rad,
+            ..Pending::default()
+        };
+        if self.level == Level::Full {
+            let value = [
+                beta_rad.x, beta_rad.y, beta_rad.z, phi_rad.x, phi_rad.y, phi_rad.z,
+            ];
+            let derived = self.angles.push(pending, value, sample_flags)?;
+            self.after_angles(derived)
+        } else {
+            self.after_angles(Derived {
+                payload: pending,
+                value: [0.0; 6],
+                first: [0.0; 6],
+                second: [0.0; 6],
+                flags: sample_flags,
+            })
+        }
+    }
+
+    /// After the last [`push`](Self::push): the samples still inside the compensator, one per
+    /// call, then `None` (and the compensator is empty, ready for a new run).
+    pub fn finish(&mut self) -> Option<CompensatedSample> {
+        loop {
+            if let Some(derived) = self.angles.drain() {
+                if let Some(out) = self.after_angles(derived) {
+                    return Some(out);
+                }
+                continue;
+            }
+            if let Some(derived) = self.first_pass.drain() {
+                if let Some(out) = self.after_first_pass(derived) {
+                    return Some(out);
+                }
+                continue;
+            }
+            if let Some(derived) = self.second_pass.drain() {
+                return Some(self.after_second_pass(derived));
+            }
+            self.previous_t_s = None;
+            return None;
+        }
+    }
+
+    /// Stage 1: the angles and their derivatives are known; solve ω⁽⁰⁾ without B ω̇.
+    fn after_angles(&mut self, derived: Derived<Pending, 6>) -> Option<CompensatedSample> {
+        let mut pending = derived.payload;
+        let mut sample_flags = derived.flags;
+        let beta_dot = Vec3::new(derived.first[0], derived.first[1], derived.first[2]);
+        let beta_ddot = Vec3::new(derived.second[0], derived.second[1], derived.second[2]);
+        pending.phi_dot = Vec3::new(derived.first[3], derived.first[4], derived.first[5]);
+        pending.phi_ddot = Vec3::new(derived.second[3], derived.second[4], derived.second[5]);
+        for k in 0..3 {
+            let axis = &self.axes[k];
+            let (s, c) = sin_cos(pending.beta[k]);
+            pending.sin_beta[k] = s;
+            pending.cos_beta[k] = c;
+            pending.gyro_torque[k] = axis.gyro_spring * pending.beta[k]
+                + axis.gyro_damping * beta_dot[k]
+                + axis.gyro_inertia * beta_ddot[k];
+        }
+        if self.level == Level::Naive {
+            for k in 0..3 {
+                let (i, _) = input_and_third_axis(k);
+                let axis = &self.axes[k];
+                pending.omega[i] = axis.gyro_spring * pending.beta[k] / axis.gyro_h;
+            }
+        } else {
+            let (omega, solve_flags) =
+                self.solve_gyros(&pending, &pending.gyro_torque, None, sample_flags);
+            pending.omega = omega;
+            sample_flags |= solve_flags;
+        }
+        let derived = self
+            .first_pass
+            .push(pending, to_array(&pending.omega), sample_flags)?;
+        self.after_first_pass(derived)
+    }
+
+    /// Stage 2: ω̇⁽⁰⁾ is known; solve ω⁽¹⁾ with B ω̇⁽⁰⁾ (or finish a `naive` sample).
+    fn after_first_pass(&mut self, derived: Derived<Pending, 3>) -> Option<CompensatedSample> {
+        let mut pending = derived.payload;
+        let omega_dot = Vec3::from(derived.first);
+        if self.level == Level::Naive {
+            let mut w = Vec3::zeros();
+            for k in 0..3 {
+                let (i, _) = input_and_third_axis(k);
+                let axis = &self.axes[k];
+                w[i] = axis.acc_spring * pending.phi[k] * axis.inv_ml;
+            }
+            return Some(CompensatedSample {
+                t_s: pending.t_s,
+                omega_b_rad_s: pending.omega,
+                omega_dot_b_rad_s2: omega_dot,
+                w_b_m_s2: w,
+                flags: derived.flags,
+            });
+        }
+        let rhs = self.gyro_rhs(&pending, &omega_dot);
+        let (omega, solve_flags) =
+            self.solve_gyros(&pending, &rhs, Some(pending.omega), derived.flags);
+        pending.omega = omega;
+        let derived = self.second_pass.push(
+            pending,
+            to_array(&pending.omega),
+            derived.flags | solve_flags,
+        )?;
+        Some(self.after_second_pass(derived))
+    }
+
+    /// Stage 3: ω̇ is known; the final ω and W.
+    fn after_second_pass(&self, derived: Derived<Pending, 3>) -> CompensatedSample {
+        let pending = derived.payload;
+        let omega_dot = Vec3::from(derived.first);
+        let rhs = self.gyro_rhs(&pending, &omega_dot);
+        let (omega, solve_flags) =
+            self.solve_gyros(&pending, &rhs, Some(pending.omega), derived.flags);
+        let (w, accelerometer_flags) = self.solve_accelerometers(&pending, &omega, &omega_dot);
+        CompensatedSample {
+            t_s: pending.t_s,
+            omega_b_rad_s: omega,
+            omega_dot_b_rad_s2: omega_dot,
+            w_b_m_s2: w,
+            flags: derived.flags | solve_flags | accelerometer_flags,
+        }
+    }
+
+    fn gyro_rhs(&self, pending: &Pending, omega_dot: &Vec3) -> Vec3 {
+        Vec3::from_fn(|k, _| pending.gyro_torque[k] + self.axes[k].gyro_inertia * omega_dot[k])
+    }
+
+    /// Solves H(ω_i cos β + ω_j sin β) + Q[(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β] = rhs_k
+    /// for ω by Newton's method from `start` or the linear solution.
+    fn solve_gyros(
+        &self,
+        pending: &Pending,
+        rhs: &Vec3,
+        start: Option<Vec3>,
+        sample_flags: u32,
+    ) -> (Vec3, u32) {
+        let nan = Vec3::repeat(f64::NAN);
+        if sample_flags & flags::INVALID_INPUT != 0 {
+            return (nan, 0);
+        }
+        let (c, s) = (&pending.cos_beta, &pending.sin_beta);
+        let determinant_factor = c.x * c.y * c.z + s.x * s.y * s.z;
+        if determinant_factor.abs() < SINGULARITY_TOLERANCE {
+            return (nan, flags::SINGULAR);
+        }
+        let mut linear = Mat3::zeros();
+        for k in 0..3 {
+            let (i, j) = input_and_third_axis(k);
+            linear[(k, i)] = self.axes[k].gyro_h * c[k];
+            linear[(k, j)] = self.axes[k].gyro_h * s[k];
+        }
+        let mut omega = match start {
+            Some(omega) => omega,
+            None => match linear.try_inverse() {
+                Some(inverse) => inverse * rhs,
+                None => return (nan, flags::SINGULAR),
+            },
+        };
+        for _ in 0..MAX_NEWTON_ITERATIONS {
+            let mut residual = -rhs;
+            let mut jacobian = linear;
+            for k in 0..3 {
+                let (i, j) = input_and_third_axis(k);
+                let q = self.axes[k].gyro_q;
+                let sc = s[k] * c[k];
+                let cos_2 = c[k] * c[k] - s[k] * s[k];
+                let (wi, wj) = (omega[i], omega[j]);
+                residual[k] += linear[(k, i)] * wi
+                    + linear[(k, j)] * wj
+                    + q * ((wi * wi - wj * wj) * sc - wi * wj * cos_2);
+                jacobian[(k, i)] += q * (2.0 * wi * sc - wj * cos_2);
+                jacobian[(k, j)] += q * (-2.0 * wj * sc - wi * cos_2);
+            }
+            let Some(inverse) = jacobian.try_inverse() else {
+                return (nan, flags::SINGULAR);
+            };
+            let step = inverse * residual;
+            omega -= step;
+            if step.amax() <= 1e-14 * (1.0 + omega.amax()) {
+                return (omega, 0);
+            }
+        }
+        (omega, flags::NOT_CONVERGED)
+    }
+
+    /// W from the three accelerometer equations, linear in W, closed-form solution.
+    fn solve_accelerometers(
+        &self,
+        pending: &Pending,
+        omega: &Vec3,
+        omega_dot: &Vec3,
+    ) -> (Vec3, u32) {
+        let nan = Vec3::repeat(f64::NAN);
+        let mut torque = Vec3::zeros();
+        let mut sin_phi = Vec3::zeros();
+        let mut cos_phi = Vec3::zeros();
+        let mut sample_flags = 0;
+        for k in 0..3 {
+            let axis = &self.axes[k];
+            let phi = pending.phi[k];
+            let (s, c) = sin_cos(phi);
+            sin_phi[k] = s;
+            cos_phi[k] = c;
+            let mut p = axis.acc_spring * phi + axis.acc_inertia * omega_dot[k];
+            if self.level == Level::Full {
+                let (i, j) = input_and_third_axis(k);
+                let (wi, wj) = (omega[i], omega[j]);
+                let centrifugal = (wj * wj - wi * wi) * s * c + wi * wj * (c * c - s * s);
+                let rate = pending.phi_dot[k];
+                p += axis.acc_inertia * pending.phi_ddot[k] + axis.acc_damping * rate
+                    - axis.acc_d * centrifugal;
+                if axis.acc_friction > 0.0 {
+                    if rate.abs() < STUCK_RATE_RAD_S {
+                        sample_flags |= flags::FRICTION_BAND;
+                    } else {
+                        p += axis.acc_friction * rate.signum();
+                    }
+                }
+            }
+            torque[k] = p * axis.inv_ml;
+        }
+        let (c, s, p) = (&cos_phi, &sin_phi, &torque);
+        let delta = c.x * c.y * c.z + s.x * s.y * s.z;
+        if !delta.is_finite() || delta.abs() < SINGULARITY_TOLERANCE {
+            let singular = if delta.is_finite() {
+                flags::SINGULAR
+            } else {
+                0
+            };
+            return (nan, sample_flags | singular);
+        }
+        let w = Vec3::new(
+            c.x * c.y * p.z - s.z * c.y * p.x + s.x * s.z * p.y,
+            s.x * s.y * p.z + c.y * c.z * p.x - s.x * c.z * p.y,
+            -c.x * s.y * p.z + s.y * s.z * p.x + c.x * c.z * p.y,
+        ) / delta;
+        (w, sample_flags)
+    }
+}
+
+/// Output slices of [`recover`], one row per sample.
+#[derive(Debug)]
+pub struct RecoveredSlices<'a> {
+    /// ω (rad/s), body axes.
+    pub omega_b_rad_s: &'a mut [[f64; 3]],
+    /// ω̇ (rad/s²), body axes.
+    pub omega_dot_b_rad_s2: &'a mut [[f64; 3]],
+    /// W (m/s²), body axes.
+    pub w_b_m_s2: &'a mut [[f64; 3]],
+    /// Bits of [`crate::flags`].
+    pub flags: &'a mut [u32],
+}
+
+/// The mean sampling interval of `t_s` (s), after checking that the stamps are finite, strictly
+/// increasing and evenly spaced (within [`INTERVAL_TOLERANCE`]). One sample gives 1 s, which then
+/// matters to nothing.
+pub fn sample_interval(t_s: &[f64]) -> Result<f64, CompensationError> {
+    for (index, &value_s) in t_s.iter().enumerate() {
+        if !value_s.is_finite() {
+            return Err(CompensationError::NonFiniteTime { index, value_s });
+        }
+    }
+    let n = t_s.len();
+    if n < 2 {
+        return Ok(1.0);
+    }
+    let expected_s = (t_s[n - 1] - t_s[0]) / (n - 1) as f64;
+    for index in 1..n {
+        let interval_s = t_s[index] - t_s[index - 1];
+        if interval_s <= 0.0 {
+            return Err(CompensationError::NotIncreasing {
+                index,
+                t_s: t_s[index],
+                previous_s: t_s[index - 1],
+            });
+        }
+        if (interval_s - expected_s).abs() > INTERVAL_TOLERANCE * expected_s {
+            return Err(CompensationError::UnevenTime {
+                index,
+                interval_s,
+                expected_s,
+            });
+        }
+    }
+    Ok(expected_s)
+}
+
+/// Batch recovery of ω, ω̇ and W at `level` from the angles sampled at `t_s` (s; strictly
+/// increasing, evenly spaced): `beta_rad`, `phi_rad` (N rows, by body axis, rad). Writes N rows
+/// into `out`. Runs a [`StreamingCompensator`] over the samples, so it gives the same numbers.
+pub fn recover(
+    block: &SensorBlock,
+    level: Level,
+    t_s: &[f64],
+    beta_rad: &[[f64; 3]],
+    phi_rad: &[[f64; 3]],
+    out: RecoveredSlices<'_>,
+) -> Result<(), CompensationError> {
+    let n = t_s.len();
+    let lengths = [
+        ("beta_rad", beta_rad.len()),
+        ("phi_rad", phi_rad.len()),
+        ("omega_b_rad_s", out.omega_b_rad_s.len()),
+        ("omega_dot_b_rad_s2", out.omega_dot_b_rad_s2.len()),
+        ("w_b_m_s2", out.w_b_m_s2.len()),
+        ("flags", out.flags.len()),
+    ];
+    for (argument, len) in lengths {
+        if len != n {
+            return Err(CompensationError::LengthMismatch {
+                argument,
+                len,
+                expected: n,
+            });
+        }
+    }
+    let mut compensator = StreamingCompensator::new(block, level, sample_interval(t_s)?)?;
+    let mut written = 0;
+    let mut write = |sample: CompensatedSample| {
+        out.omega_b_rad_s[written] = to_array(&sample.omega_b_rad_s);
+        out.omega_dot_b_rad_s2[written] = to_array(&sample.omega_dot_b_rad_s2);
+        out.w_b_m_s2[written] = to_array(&sample.w_b_m_s2);
+        out.flags[written] = sample.flags;
+        written += 1;
+    };
+    for ((&t, beta), phi) in t_s.iter().zip(beta_rad).zip(phi_rad) {
+        if let Some(sample) = compensator.push(t, &Vec3::from(*beta), &Vec3::from(*phi)) {
+            write(sample);
+        }
+    }
+    while let Some(sample) = compensator.finish() {
+        write(sample);
+    }
+    Ok(())
+}

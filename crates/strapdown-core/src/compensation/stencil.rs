@@ -1,0 +1,250 @@
+//! Derivatives of uniformly sampled signals by local polynomial (Lagrange) stencils of up to five
+//! samples centred on the target sample: exact for polynomials of degree 4 inside a run, of degree
+//! 2 or 3 on its first and last two samples. A stencil is a fixed finite impulse response, so the
+//! estimate is stable at every sampling rate (no feedback of earlier estimates).
+//!
+//! [`Differentiator`] is the streaming form: it holds the last five samples and, for sample m,
+//! returns the value and first and second derivatives at sample m − 2 (a fixed latency of two
+//! samples); [`Differentiator::drain`] returns the last two with one-sided stencils.
+
+use crate::flags;
+
+/// Half-width of the centred stencil: the latency of one differentiation stage, in samples.
+pub const HALF_WIDTH: usize = 2;
+const WIDTH: usize = 2 * HALF_WIDTH + 1;
+
+/// Weights, in sample units, of the first and second derivative at offset 0 of the Lagrange
+/// polynomial through the nodes `lo..=hi` (offsets from the target, lo ≤ 0 ≤ hi).
+fn lagrange_derivative_weights(lo: i32, hi: i32) -> ([f64; WIDTH], [f64; WIDTH]) {
+    let mut first = [0.0; WIDTH];
+    let mut second = [0.0; WIDTH];
+    for m in lo..=hi {
+        // Coefficients of ∏_{l≠m} (x − x_l)/(x_m − x_l), lowest power first.
+        let mut coefficients = [0.0; WIDTH];
+        coefficients[0] = 1.0;
+        for l in lo..=hi {
+            if l == m {
+                continue;
+            }
+            let scale = 1.0 / f64::from(m - l);
+            let root = f64::from(l);
+            let mut next = [0.0; WIDTH];
+            for p in 0..WIDTH {
+                next[p] -= root * coefficients[p] * scale;
+                if p + 1 < WIDTH {
+                    next[p + 1] += coefficients[p] * scale;
+                }
+            }
+            coefficients = next;
+        }
+        let node = (m - lo) as usize;
+        first[node] = coefficients[1];
+        second[node] = 2.0 * coefficients[2];
+    }
+    (first, second)
+}
+
+/// A sample leaving a [`Differentiator`]: the payload and value pushed with it, the derivatives of
+/// the value, and its flags (with `INVALID_INPUT` of any stencil node and `EDGE_WINDOW` when the
+/// stencil was one-sided).
+#[derive(Debug, Clone, Copy)]
+pub struct Derived<P, const N: usize> {
+    /// What was pushed with the sample.
+    pub payload: P,
+    /// The sample's value.
+    pub value: [f64; N],
+    /// First time derivative of the value (unit of the value per second).
+    pub first: [f64; N],
+    /// Second time derivative (unit of the value per second squared).
+    pub second: [f64; N],
+    /// Flags of the sample.
+    pub flags: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Slot<P, const N: usize> {
+    payload: P,
+    value: [f64; N],
+    flags: u32,
+}
+
+/// Streaming differentiator of an N-component signal sampled every `sample_interval_s`, carrying
+/// a payload of type `P` alongside each sample. Holds five samples; allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Differentiator<P, const N: usize> {
+    ring: [Slot<P, N>; WIDTH],
+    pushed: usize,
+    emitted: usize,
+    /// `[lo + 2][hi]` → first-derivative weights (per second) of nodes lo..=hi.
+    first_weights: [[[f64; WIDTH]; HALF_WIDTH + 1]; HALF_WIDTH + 1],
+    /// Same for the second derivative (per second squared).
+    second_weights: [[[f64; WIDTH]; HALF_WIDTH + 1]; HALF_WIDTH + 1],
+}
+
+impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
+    /// A differentiator for samples `sample_interval_s` apart (s, > 0).
+    pub fn new(sample_interval_s: f64) -> Self {
+        let mut first_weights = [[[0.0; WIDTH]; HALF_WIDTH + 1]; HALF_WIDTH + 1];
+        let mut second_weights = first_weights;
+        for lo_index in 0..=HALF_WIDTH {
+            for hi in 0..=HALF_WIDTH {
+                let lo = lo_index as i32 - HALF_WIDTH as i32;
+                let (first, second) = lagrange_derivative_weights(lo, hi as i32);
+                for node in 0..WIDTH {
+                    first_weights[lo_index][hi][node] = first[node] / sample_interval_s;
+                    second_weights[lo_index][hi][node] =
+                        second[node] / (sample_interval_s * sample_interval_s);
+                }
+            }
+        }
+        Self {
+            ring: [Slot {
+                payload: P::default(),
+                value: [0.0; N],
+                flags: 0,
+            }; WIDTH],
+            pushed: 0,
+            emitted: 0,
+            first_weights,
+            second_weights,
+        }
+    }
+
+    /// Forgets every sample, ready for a new run.
+    pub fn reset(&mut self) {
+        self.pushed = 0;
+        self.emitted = 0;
+    }
+
+    /// Takes sample m; returns sample m − 2 with its derivatives once there is one.
+    #[inline]
+    pub fn push(&mut self, payload: P, value: [f64; N], flags: u32) -> Option<Derived<P, N>> {
+        self.ring[self.pushed % WIDTH] = Slot {
+            payload,
+            value,
+            flags,
+        };
+        self.pushed += 1;
+        if self.pushed > HALF_WIDTH {
+            Some(self.emit(HALF_WIDTH))
+        } else {
+            None
+        }
+    }
+
+    /// After the last push: returns the samples not yet returned, one per call, then `None` (and
+    /// the differentiator is empty, ready for a new run).
+    pub fn drain(&mut self) -> Option<Derived<P, N>> {
+        if self.emitted < self.pushed {
+            let ahead = (self.pushed - 1 - self.emitted).min(HALF_WIDTH);
+            Some(self.emit(ahead))
+        } else {
+            self.reset();
+            None
+        }
+    }
+
+    /// Samples pushed and not yet returned.
+    pub fn pending(&self) -> usize {
+        self.pushed - self.emitted
+    }
+
+    fn emit(&mut self, ahead: usize) -> Derived<P, N> {
+        let target = self.emitted;
+        let behind = target.min(HALF_WIDTH);
+        let first_weights = &self.first_weights[HALF_WIDTH - behind][ahead];
+        let second_weights = &self.second_weights[HALF_WIDTH - behind][ahead];
+        let mut first = [0.0; N];
+        let mut second = [0.0; N];
+        let mut invalid = 0;
+        for node in 0..=(behind + ahead) {
+            let slot = &self.ring[(target - behind + node) % WIDTH];
+            invalid |= slot.flags & flags::INVALID_INPUT;
+            for c in 0..N {
+                first[c] += first_weights[node] * slot.value[c];
+                second[c] += second_weights[node] * slot.value[c];
+            }
+        }
+        let centre = &self.ring[target % WIDTH];
+        let edge = if behind == HALF_WIDTH && ahead == HALF_WIDTH {
+            0
+        } else {
+            flags::EDGE_WINDOW
+        };
+        self.emitted += 1;
+        Derived {
+            payload: centre.payload,
+            value: centre.value,
+            first,
+            second,
+            flags: centre.flags | invalid | edge,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn centred_weights_are_the_classical_five_point_stencil() {
+        let (first, second) = lagrange_derivative_weights(-2, 2);
+        let expected_first = [1.0 / 12.0, -8.0 / 12.0, 0.0, 8.0 / 12.0, -1.0 / 12.0];
+        let expected_second = [
+            -1.0 / 12.0,
+            16.0 / 12.0,
+            -30.0 / 12.0,
+            16.0 / 12.0,
+            -1.0 / 12.0,
+        ];
+        for node in 0..WIDTH {
+            assert!((first[node] - expected_first[node]).abs() < 1e-14);
+            assert!((second[node] - expected_second[node]).abs() < 1e-14);
+        }
+    }
+
+    /// Every stencil with at least three nodes differentiates a quadratic exactly, centred or not.
+    #[test]
+    fn quadratic_is_differentiated_exactly_everywhere() {
+        let h = 1e-3;
+        let f = |t: f64| 0.3 - 2.0 * t + 5.0 * t * t;
+        let mut d = Differentiator::<usize, 1>::new(h);
+        let mut seen = 0;
+        let mut check = |out: Derived<usize, 1>| {
+            let t = out.payload as f64 * h;
+            assert!((out.first[0] - (-2.0 + 10.0 * t)).abs() < 1e-9, "{out:?}");
+            assert!((out.second[0] - 10.0).abs() < 1e-6, "{out:?}");
+            assert_eq!(
+                out.flags & flags::EDGE_WINDOW != 0,
+                out.payload < 2 || out.payload > 7
+            );
+            seen += 1;
+        };
+        for n in 0..10 {
+            if let Some(out) = d.push(n, [f(n as f64 * h)], 0) {
+                check(out);
+            }
+        }
+        while let Some(out) = d.drain() {
+            check(out);
+        }
+        assert_eq!(seen, 10);
+    }
+
+    #[test]
+    fn invalid_sample_marks_every_stencil_that_uses_it() {
+        let mut d = Differentiator::<usize, 1>::new(0.01);
+        let mut marked = [false; 12];
+        for n in 0..12 {
+            let flags = if n == 6 { flags::INVALID_INPUT } else { 0 };
+            if let Some(out) = d.push(n, [n as f64], flags) {
+                marked[out.payload] = out.flags & flags::INVALID_INPUT != 0;
+            }
+        }
+        while let Some(out) = d.drain() {
+            marked[out.payload] = out.flags & flags::INVALID_INPUT != 0;
+        }
+        let expected: [bool; 12] = core::array::from_fn(|n| (4..=8).contains(&n));
+        assert_eq!(marked, expected);
+    }
+}
