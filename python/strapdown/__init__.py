@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import earth
+from strapdown import compensation, earth, sensors
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -26,5 +26,7 @@ __all__ = [
     "PaperMisprintWarning",
     "StrapdownError",
     "__version__",
+    "compensation",
     "earth",
+    "sensors",
 ]

@@ -60,3 +60,26 @@ def ground_velocity(
     ellipsoid: _Ellipsoid,
     earth_rate_rad_s: float,
 ) -> _F: ...
+
+_GyroTuple = tuple[float, float, float, float, float, float]
+_AccelerometerTuple = tuple[float, float, float, float, float, float, float, float]
+_SensorBlock = tuple[
+    tuple[_GyroTuple, _GyroTuple, _GyroTuple],
+    tuple[_AccelerometerTuple, _AccelerometerTuple, _AccelerometerTuple],
+]
+
+def check_sensor_block(block: _SensorBlock) -> None: ...
+def paper_sensor_block(damping_ratio: float) -> _SensorBlock: ...
+def deflection_angles(
+    t_s: _F,
+    omega_b_rad_s: _F,
+    omega_dot_b_rad_s2: _F,
+    w_b_m_s2: _F,
+    block: _SensorBlock,
+    physics: str,
+    max_step_s: float,
+    start_at_rest: bool,
+) -> tuple[_F, _F, npt.NDArray[np.bool_], npt.NDArray[np.uint32]]: ...
+def recover(
+    t_s: _F, beta_rad: _F, phi_rad: _F, block: _SensorBlock, level: str
+) -> tuple[_F, _F, _F, npt.NDArray[np.uint32]]: ...

@@ -57,3 +57,11 @@ def finite_scalar(value: Any, name: str) -> float:
     if not math.isfinite(number):
         raise InvalidInputError(f"{name} must be finite, got {number}")
     return number
+
+
+def rows3_only(value: Any, name: str) -> FloatArray:
+    """``value`` as a C-contiguous float64 array of shape (N, 3); a single vector is refused."""
+    array, single = rows3(value, name)
+    if single:
+        raise InvalidInputError(f"{name} must have shape (N, 3), got a single vector")
+    return array

@@ -10,6 +10,17 @@ use crate::errors::invalid;
 
 /// The rows of a C-contiguous float64 array of shape (N, 3), every value finite.
 pub fn rows3<'a>(array: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [[f64; 3]]> {
+    let rows = rows3_allowing_nan(array, name)?;
+    check_finite(rows.as_flattened(), name, 3)?;
+    Ok(rows)
+}
+
+/// The rows of a C-contiguous float64 array of shape (N, 3) whose values may be NaN or infinite
+/// (for callers that flag such samples instead of refusing them).
+pub fn rows3_allowing_nan<'a>(
+    array: &'a PyReadonlyArray2<'_, f64>,
+    name: &str,
+) -> PyResult<&'a [[f64; 3]]> {
     let shape = array.shape();
     if shape[1] != 3 {
         return Err(invalid(format!(
@@ -20,7 +31,6 @@ pub fn rows3<'a>(array: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&
     let flat = array
         .as_slice()
         .map_err(|_| invalid(format!("{name} must be a C-contiguous float64 array")))?;
-    check_finite(flat, name, 3)?;
     Ok(flat.as_chunks::<3>().0)
 }
 

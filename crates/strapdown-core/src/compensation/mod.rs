@@ -24,10 +24,11 @@
 //! linear in W and solved in closed form (Δ = cX cY cZ + sX sY sZ of φ).
 //!
 //! **Derivatives of the angles** (`full`) come from the same five-point stencils
-//! ([`stencil`]). The [`StreamingCompensator`] has a fixed latency of two samples per
-//! differentiation stage: 2 (`naive`, whose ω̇ is the derivative of its ω), 4 (`paper`) and 6
-//! (`full`) samples. The first and last two samples of every stage use one-sided stencils
-//! (flag `EDGE_WINDOW`). The batch [`recover`] runs the streaming compensator, so both give the
+//! ([`stencil`]), whose nodes are spread over several samples above 10 kHz so round-off in β̈
+//! stays small. The [`StreamingCompensator`] has a fixed latency of 2·stride samples per
+//! differentiation stage ([`latency_samples`]): up to 10 kHz 2 (`naive`, whose ω̇ is the
+//! derivative of its ω), 4 (`paper`) and 6 (`full`) samples. The first and last 2·stride samples
+//! of every stage use one-sided stencils (flag `EDGE_WINDOW`). The batch [`recover`] runs the streaming compensator, so both give the
 //! same numbers.
 //!
 //! **Flags.** `SATURATED` (an angle at or beyond its stop), `SINGULAR` (gyro determinant or Δ
@@ -42,7 +43,7 @@ use crate::flags;
 use crate::math::sin_cos;
 use crate::sensors::{input_and_third_axis, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
 use crate::{Mat3, Vec3};
-use stencil::{Derived, Differentiator, HALF_WIDTH};
+use stencil::{stride_for, Derived, Differentiator};
 use thiserror::Error;
 
 /// Gyro determinant factor |cX cY cZ + sX sY sZ| and accelerometer Δ below which a sample is
@@ -84,14 +85,21 @@ impl Level {
         Self::ALL.into_iter().find(|level| level.name() == name)
     }
 
-    /// Latency of the streaming compensator at this level, in samples.
-    pub const fn latency_samples(self) -> usize {
+    /// Differentiation stages of the streaming compensator at this level: 1, 2 or 3.
+    pub const fn stages(self) -> usize {
         match self {
-            Self::Naive => HALF_WIDTH,
-            Self::Paper => 2 * HALF_WIDTH,
-            Self::Full => 3 * HALF_WIDTH,
+            Self::Naive => 1,
+            Self::Paper => 2,
+            Self::Full => 3,
         }
     }
+}
+
+/// Latency (samples) of a [`StreamingCompensator`] at `level` for samples `sample_interval_s`
+/// apart: 2·stride per differentiation stage, stride = [`stencil::stride_for`] (1 up to 10 kHz,
+/// so 2, 4 or 6 samples; at 100 kHz 20, 40 or 60 samples, i.e. 0.2–0.6 ms).
+pub fn latency_samples(level: Level, sample_interval_s: f64) -> usize {
+    level.stages() * stencil::HALF_WIDTH * stride_for(sample_interval_s)
 }
 
 /// Why a compensation was refused.
@@ -248,13 +256,14 @@ impl StreamingCompensator {
                 acc_stop: a.stop_rad,
             }
         });
+        let stride = stride_for(sample_interval_s);
         Ok(Self {
             level,
             sample_interval_s,
             axes,
-            angles: Differentiator::new(sample_interval_s),
-            first_pass: Differentiator::new(sample_interval_s),
-            second_pass: Differentiator::new(sample_interval_s),
+            angles: Differentiator::new(sample_interval_s, stride),
+            first_pass: Differentiator::new(sample_interval_s, stride),
+            second_pass: Differentiator::new(sample_interval_s, stride),
             previous_t_s: None,
         })
     }
@@ -269,9 +278,9 @@ impl StreamingCompensator {
         self.sample_interval_s
     }
 
-    /// Samples between a push and the output for that sample: 2, 4 or 6 (see [`Level`]).
+    /// Samples between a push and the output for that sample (see [`latency_samples`]).
     pub fn latency_samples(&self) -> usize {
-        self.level.latency_samples()
+        latency_samples(self.level, self.sample_interval_s)
     }
 
     /// Takes the sample at `t_s` (s), angles ordered by body axis: `beta_rad` = (β_X, β_Y, β_Z),

@@ -1,17 +1,39 @@
 //! Derivatives of uniformly sampled signals by local polynomial (Lagrange) stencils of up to five
-//! samples centred on the target sample: exact for polynomials of degree 4 inside a run, of degree
-//! 2 or 3 on its first and last two samples. A stencil is a fixed finite impulse response, so the
-//! estimate is stable at every sampling rate (no feedback of earlier estimates).
+//! nodes centred on the target sample, `stride` samples apart: exact for polynomials of degree 4
+//! inside a run, of degree 2 or 3 near its ends. A stencil is a fixed finite impulse response, so
+//! the estimate is stable at every sampling rate (no feedback of earlier estimates).
 //!
-//! [`Differentiator`] is the streaming form: it holds the last five samples and, for sample m,
-//! returns the value and first and second derivatives at sample m − 2 (a fixed latency of two
-//! samples); [`Differentiator::drain`] returns the last two with one-sided stencils.
+//! The stride keeps the node spacing from shrinking without bound at high sampling rates, where
+//! round-off in a second derivative grows as 1/spacing²: the compensator picks it so the spacing
+//! is at least [`MIN_NODE_SPACING_S`].
+//!
+//! [`Differentiator`] is the streaming form: it holds the last 4·stride + 1 samples and, for
+//! sample m, returns the value and first and second derivatives at sample m − 2·stride (a fixed
+//! latency of 2·stride samples); [`Differentiator::drain`] returns the rest with one-sided
+//! stencils.
 
 use crate::flags;
 
-/// Half-width of the centred stencil: the latency of one differentiation stage, in samples.
+/// Half-width of the centred stencil in nodes.
 pub const HALF_WIDTH: usize = 2;
 const WIDTH: usize = 2 * HALF_WIDTH + 1;
+/// Largest stride (samples between stencil nodes) a differentiator supports.
+pub const MAX_STRIDE: usize = 16;
+const RING: usize = 2 * HALF_WIDTH * MAX_STRIDE + 1;
+/// Smallest node spacing the compensator aims at (s): 0.1 ms, so sampling above 10 kHz spreads
+/// the stencil nodes over several samples.
+pub const MIN_NODE_SPACING_S: f64 = 1e-4;
+
+/// The stride for samples `sample_interval_s` apart: the smallest giving a node spacing of at
+/// least [`MIN_NODE_SPACING_S`] (rounded to the nearest sample), within 1..=[`MAX_STRIDE`].
+pub fn stride_for(sample_interval_s: f64) -> usize {
+    let ratio = MIN_NODE_SPACING_S / sample_interval_s + 0.5;
+    if ratio >= MAX_STRIDE as f64 {
+        MAX_STRIDE
+    } else {
+        (ratio as usize).max(1)
+    }
+}
 
 /// Weights, in sample units, of the first and second derivative at offset 0 of the Lagrange
 /// polynomial through the nodes `lo..=hi` (offsets from the target, lo ≤ 0 ≤ hi).
@@ -45,8 +67,8 @@ fn lagrange_derivative_weights(lo: i32, hi: i32) -> ([f64; WIDTH], [f64; WIDTH])
 }
 
 /// A sample leaving a [`Differentiator`]: the payload and value pushed with it, the derivatives of
-/// the value, and its flags (with `INVALID_INPUT` of any stencil node and `EDGE_WINDOW` when the
-/// stencil was one-sided).
+/// the value, and its flags (with `INVALID_INPUT` and `EDGE_WINDOW` of any stencil node, and
+/// `EDGE_WINDOW` when the stencil was one-sided).
 #[derive(Debug, Clone, Copy)]
 pub struct Derived<P, const N: usize> {
     /// What was pushed with the sample.
@@ -69,10 +91,12 @@ struct Slot<P, const N: usize> {
 }
 
 /// Streaming differentiator of an N-component signal sampled every `sample_interval_s`, carrying
-/// a payload of type `P` alongside each sample. Holds five samples; allocates nothing.
+/// a payload of type `P` alongside each sample. Holds its samples in a fixed ring; allocates
+/// nothing.
 #[derive(Debug, Clone)]
 pub struct Differentiator<P, const N: usize> {
-    ring: [Slot<P, N>; WIDTH],
+    ring: [Slot<P, N>; RING],
+    stride: usize,
     pushed: usize,
     emitted: usize,
     /// `[lo + 2][hi]` → first-derivative weights (per second) of nodes lo..=hi.
@@ -82,8 +106,11 @@ pub struct Differentiator<P, const N: usize> {
 }
 
 impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
-    /// A differentiator for samples `sample_interval_s` apart (s, > 0).
-    pub fn new(sample_interval_s: f64) -> Self {
+    /// A differentiator for samples `sample_interval_s` apart (s, > 0) with nodes `stride`
+    /// samples apart (clamped to 1..=[`MAX_STRIDE`]).
+    pub fn new(sample_interval_s: f64, stride: usize) -> Self {
+        let stride = stride.clamp(1, MAX_STRIDE);
+        let spacing_s = sample_interval_s * stride as f64;
         let mut first_weights = [[[0.0; WIDTH]; HALF_WIDTH + 1]; HALF_WIDTH + 1];
         let mut second_weights = first_weights;
         for lo_index in 0..=HALF_WIDTH {
@@ -91,9 +118,8 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
                 let lo = lo_index as i32 - HALF_WIDTH as i32;
                 let (first, second) = lagrange_derivative_weights(lo, hi as i32);
                 for node in 0..WIDTH {
-                    first_weights[lo_index][hi][node] = first[node] / sample_interval_s;
-                    second_weights[lo_index][hi][node] =
-                        second[node] / (sample_interval_s * sample_interval_s);
+                    first_weights[lo_index][hi][node] = first[node] / spacing_s;
+                    second_weights[lo_index][hi][node] = second[node] / (spacing_s * spacing_s);
                 }
             }
         }
@@ -102,7 +128,8 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
                 payload: P::default(),
                 value: [0.0; N],
                 flags: 0,
-            }; WIDTH],
+            }; RING],
+            stride,
             pushed: 0,
             emitted: 0,
             first_weights,
@@ -116,16 +143,21 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
         self.emitted = 0;
     }
 
-    /// Takes sample m; returns sample m − 2 with its derivatives once there is one.
+    /// Samples between a push and the output for that sample: 2·stride.
+    pub fn latency_samples(&self) -> usize {
+        HALF_WIDTH * self.stride
+    }
+
+    /// Takes sample m; returns sample m − 2·stride with its derivatives once there is one.
     #[inline]
     pub fn push(&mut self, payload: P, value: [f64; N], flags: u32) -> Option<Derived<P, N>> {
-        self.ring[self.pushed % WIDTH] = Slot {
+        self.ring[self.pushed % RING] = Slot {
             payload,
             value,
             flags,
         };
         self.pushed += 1;
-        if self.pushed > HALF_WIDTH {
+        if self.pushed > self.latency_samples() {
             Some(self.emit(HALF_WIDTH))
         } else {
             None
@@ -136,7 +168,7 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
     /// the differentiator is empty, ready for a new run).
     pub fn drain(&mut self) -> Option<Derived<P, N>> {
         if self.emitted < self.pushed {
-            let ahead = (self.pushed - 1 - self.emitted).min(HALF_WIDTH);
+            let ahead = ((self.pushed - 1 - self.emitted) / self.stride).min(HALF_WIDTH);
             Some(self.emit(ahead))
         } else {
             self.reset();
@@ -149,23 +181,25 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
         self.pushed - self.emitted
     }
 
+    /// Emits the next sample from the nodes `behind` strides before it to `ahead` after it.
     fn emit(&mut self, ahead: usize) -> Derived<P, N> {
         let target = self.emitted;
-        let behind = target.min(HALF_WIDTH);
+        let behind = (target / self.stride).min(HALF_WIDTH);
         let first_weights = &self.first_weights[HALF_WIDTH - behind][ahead];
         let second_weights = &self.second_weights[HALF_WIDTH - behind][ahead];
         let mut first = [0.0; N];
         let mut second = [0.0; N];
-        let mut invalid = 0;
+        // A sample inherits the invalid-input and edge marks of every node it is computed from.
+        let mut inherited = 0;
         for node in 0..=(behind + ahead) {
-            let slot = &self.ring[(target - behind + node) % WIDTH];
-            invalid |= slot.flags & flags::INVALID_INPUT;
+            let slot = &self.ring[(target + node * self.stride - behind * self.stride) % RING];
+            inherited |= slot.flags & (flags::INVALID_INPUT | flags::EDGE_WINDOW);
             for c in 0..N {
                 first[c] += first_weights[node] * slot.value[c];
                 second[c] += second_weights[node] * slot.value[c];
             }
         }
-        let centre = &self.ring[target % WIDTH];
+        let centre = &self.ring[target % RING];
         let edge = if behind == HALF_WIDTH && ahead == HALF_WIDTH {
             0
         } else {
@@ -177,7 +211,7 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
             value: centre.value,
             first,
             second,
-            flags: centre.flags | invalid | edge,
+            flags: centre.flags | inherited | edge,
         }
     }
 }
@@ -208,7 +242,7 @@ mod tests {
     fn quadratic_is_differentiated_exactly_everywhere() {
         let h = 1e-3;
         let f = |t: f64| 0.3 - 2.0 * t + 5.0 * t * t;
-        let mut d = Differentiator::<usize, 1>::new(h);
+        let mut d = Differentiator::<usize, 1>::new(h, 1);
         let mut seen = 0;
         let mut check = |out: Derived<usize, 1>| {
             let t = out.payload as f64 * h;
@@ -233,7 +267,7 @@ mod tests {
 
     #[test]
     fn invalid_sample_marks_every_stencil_that_uses_it() {
-        let mut d = Differentiator::<usize, 1>::new(0.01);
+        let mut d = Differentiator::<usize, 1>::new(0.01, 1);
         let mut marked = [false; 12];
         for n in 0..12 {
             let flags = if n == 6 { flags::INVALID_INPUT } else { 0 };
@@ -246,5 +280,37 @@ mod tests {
         }
         let expected: [bool; 12] = core::array::from_fn(|n| (4..=8).contains(&n));
         assert_eq!(marked, expected);
+    }
+
+    /// With a stride the nodes are `stride` samples apart: still exact for a quartic, and the
+    /// latency is 2·stride samples.
+    #[test]
+    fn strided_stencil_differentiates_a_quartic_with_its_latency() {
+        let h = 1e-5;
+        let f = |t: f64| 1.0 + t - 3.0 * t * t + 40.0 * t * t * t - 500.0 * t * t * t * t;
+        let df = |t: f64| 1.0 - 6.0 * t + 120.0 * t * t - 2000.0 * t * t * t;
+        let d2f = |t: f64| -6.0 + 240.0 * t - 6000.0 * t * t;
+        assert_eq!(stride_for(h), 10);
+        assert_eq!(stride_for(1e-3), 1);
+        let mut d = Differentiator::<usize, 1>::new(h, stride_for(h));
+        assert_eq!(d.latency_samples(), 20);
+        let mut outputs = 0;
+        for n in 0..200 {
+            if let Some(out) = d.push(n, [f(n as f64 * h)], 0) {
+                assert_eq!(out.payload + 20, n);
+                outputs += 1;
+                if out.flags & flags::EDGE_WINDOW == 0 {
+                    let t = out.payload as f64 * h;
+                    assert!((out.first[0] - df(t)).abs() < 1e-8, "{out:?}");
+                    assert!((out.second[0] - d2f(t)).abs() < 1e-3, "{out:?}");
+                } else {
+                    assert!(out.payload < 20);
+                }
+            }
+        }
+        while d.drain().is_some() {
+            outputs += 1;
+        }
+        assert_eq!(outputs, 200);
     }
 }

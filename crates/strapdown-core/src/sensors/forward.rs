@@ -218,31 +218,56 @@ impl Element {
         (torque, slope)
     }
 
-    /// The steady-state angle: K x = T(t, x) by Newton's method from the linear solution, and
-    /// whether it lies beyond the stops (then it is clamped to them).
+    /// The steady-state angle: the root of g(x) = T(t, x) − K x within the stops, by Newton's
+    /// method from the linear solution, safeguarded by bisection on the bracket [−stop, stop]. If
+    /// g does not change sign there, the element rests at the stop it is pushed against (and the
+    /// second value is true).
     fn steady_angle(&self, motion: &Motion, with_centrifugal: bool) -> (f64, bool) {
+        let g = |x: f64| {
+            let (torque, slope) = self.torque(motion, x, with_centrifugal);
+            (torque - self.spring * x, slope - self.spring)
+        };
+        let (mut lo, mut hi) = (-self.stop, self.stop);
+        let (g_lo, g_hi) = (g(lo).0, g(hi).0);
+        if g_hi > 0.0 {
+            return (hi, true);
+        }
+        if g_lo < 0.0 {
+            return (lo, true);
+        }
         let (i, _) = input_and_third_axis(self.axis);
         let input = if self.is_gyro {
             motion.omega_b_rad_s[i]
         } else {
             motion.w_b_m_s2[i]
         };
-        let mut x =
+        let linear =
             (self.gain * input - self.inertia * motion.omega_dot_b_rad_s2[self.axis]) / self.spring;
-        for _ in 0..50 {
-            let (torque, slope) = self.torque(motion, x, with_centrifugal);
-            let step = (torque - self.spring * x) / (self.spring - slope);
-            // Keep the iterate inside one turn so a wild step cannot leave the branch.
-            x = (x + step).clamp(-core::f64::consts::PI, core::f64::consts::PI);
+        let mut x = linear.clamp(lo, hi);
+        for _ in 0..100 {
+            let (value, slope) = g(x);
+            if value == 0.0 {
+                break;
+            }
+            // g(lo) ≥ 0 ≥ g(hi): keep the root bracketed.
+            if value > 0.0 {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let newton = x - value / slope;
+            let next = if (lo..=hi).contains(&newton) {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            let step = next - x;
+            x = next;
             if step.abs() <= 1e-15 * (1.0 + x.abs()) {
                 break;
             }
         }
-        if x.abs() > self.stop {
-            (self.stop.copysign(x), true)
-        } else {
-            (x, false)
-        }
+        (x, false)
     }
 
     /// ẍ while moving with friction sign `direction` (±1).
@@ -377,15 +402,34 @@ impl SensorSimulator {
                     };
                     continue;
                 }
+                if element.friction > 0.0 {
+                    // At its steady angle the net torque is zero, inside the friction band: the
+                    // pendulum starts stuck there.
+                    *state = ElementState {
+                        x: x0,
+                        v: 0.0,
+                        mode: Mode::Stuck,
+                    };
+                    continue;
+                }
                 let x1 = element.steady_angle(&m1, true).0;
                 let x2 = element.steady_angle(&m2, true).0;
                 let rate = (-3.0 * x0 + 4.0 * x1 - x2) / (2.0 * delta_s);
                 let slope = element.torque(&m0, x0, true).1;
                 let x = x0 - element.damping * rate / (element.spring - slope);
-                *state = ElementState {
-                    x,
-                    v: rate,
-                    mode: Mode::Free { direction: 0.0 },
+                *state = if x.abs() > element.stop {
+                    // Motion too fast for the first-order correction to stay inside the stops.
+                    ElementState {
+                        x: element.stop.copysign(x),
+                        v: 0.0,
+                        mode: Mode::AtStop { side: x.signum() },
+                    }
+                } else {
+                    ElementState {
+                        x,
+                        v: rate,
+                        mode: Mode::Free { direction: 0.0 },
+                    }
                 };
             }
         }

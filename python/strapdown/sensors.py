@@ -1,0 +1,308 @@
+"""The sensor block: three spring-restrained rate gyros and three pendulous accelerometers
+(blocks 1 and 2 of the paper; spec sections 2, 3 and 9), and their forward physics.
+
+Instruments are listed in the paper's order, G1, G2, G3 and A1, A2, A3, whose output (hinge) axes
+are the body axes Z, X, Y (spec section 2): G1 senses ω_X, G2 ω_Y, G3 ω_Z, and likewise A1–A3
+sense W_X, W_Y, W_Z. Angle arrays are ordered by body axis instead: ``beta_rad[:, 0]`` is β_X,
+the output of G2. Units are SI; every field name carries its unit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Literal, NamedTuple, get_args
+
+import numpy as np
+import numpy.typing as npt
+
+from strapdown import _core
+from strapdown._validation import FloatArray, column, finite_scalar, rows3_only
+from strapdown.errors import InvalidInputError
+
+__all__ = [
+    "DEFAULT_MAX_STEP_S",
+    "OUTPUT_AXIS",
+    "Accelerometer",
+    "DeflectionAngles",
+    "Gyro",
+    "PhysicsName",
+    "SensorBlock",
+    "StartName",
+    "deflection_angles",
+]
+
+OUTPUT_AXIS: tuple[int, int, int] = (2, 0, 1)
+"""Body axis (0 = X, 1 = Y, 2 = Z) of the output axis of G1, G2, G3 (and of A1, A2, A3)."""
+
+DEFAULT_MAX_STEP_S = 5e-5
+"""Largest integration sub-step of the ``full`` forward model (s)."""
+
+PAPER_GYRO_STOP_RAD = 0.5
+"""Assumed gyro stop (rad): |ω| up to about C·0.5/H ≈ 5.9 rad/s; Table 2 reaches 0.13 rad."""
+PAPER_ACCELEROMETER_STOP_RAD = 1.2
+"""Assumed accelerometer stop (rad): above the 1 rad φ_Z reaches in Table 2, below π/2."""
+
+PhysicsName = Literal["naive", "paper", "full"]
+"""Instrument models (spec section 4): the same names as the compensation levels."""
+StartName = Literal["steady-state", "rest"]
+"""How the ``full`` forward model starts: on the slow manifold of the initial motion, or at rest."""
+
+
+def _as_float(value: Any, name: str) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a number, got {value!r}") from None
+
+
+@dataclass(frozen=True)
+class Gyro:
+    """One spring-restrained rate gyro (spec section 3):
+    ``B (β̈ + ω̇_k) + b β̇ + C β = H (ω_i cos β + ω_j sin β) + Q [(ω_i² − ω_j²) sin β cos β −
+    ω_i ω_j cos 2β]``.
+
+    Attributes: ``inertia_kg_m2`` B (> 0), ``q_kg_m2`` Q = J_spin − J_in,
+    ``angular_momentum_kg_m2_s`` H (> 0), ``spring_rate_n_m_rad`` C (> 0),
+    ``damping_n_m_s_rad`` b (≥ 0), ``stop_rad`` the gimbal stops ±stop (0 < stop ≤ π/2).
+    The ranges are checked by :class:`SensorBlock`, whose message names the instrument.
+    """
+
+    inertia_kg_m2: float
+    q_kg_m2: float
+    angular_momentum_kg_m2_s: float
+    spring_rate_n_m_rad: float
+    damping_n_m_s_rad: float
+    stop_rad: float = PAPER_GYRO_STOP_RAD
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            object.__setattr__(self, field.name, _as_float(getattr(self, field.name), field.name))
+
+    @property
+    def core_tuple(self) -> tuple[float, float, float, float, float, float]:
+        """The fields in declaration order, the form the compiled core takes."""
+        return (
+            self.inertia_kg_m2,
+            self.q_kg_m2,
+            self.angular_momentum_kg_m2_s,
+            self.spring_rate_n_m_rad,
+            self.damping_n_m_s_rad,
+            self.stop_rad,
+        )
+
+
+@dataclass(frozen=True)
+class Accelerometer:
+    """One pendulous accelerometer (spec section 3):
+    ``I (φ̈ + ω̇_k) + k_D φ̇ + k_Y φ + Q_co sgn φ̇ = m L (W_i cos φ + W_j sin φ) +
+    D [(ω_j² − ω_i²) sin φ cos φ + ω_i ω_j cos 2φ]``.
+
+    Attributes: ``inertia_kg_m2`` I (> 0), ``d_kg_m2`` D = I_⊥ − I_arm, ``damping_n_m_s_rad`` k_D
+    (≥ 0), ``spring_rate_n_m_rad`` k_Y (> 0), ``mass_kg`` m (> 0), ``arm_m`` L (> 0),
+    ``friction_n_m`` Q_co (≥ 0), ``stop_rad`` the pendulum stops ±stop (0 < stop ≤ π/2).
+    """
+
+    inertia_kg_m2: float
+    d_kg_m2: float
+    damping_n_m_s_rad: float
+    spring_rate_n_m_rad: float
+    mass_kg: float
+    arm_m: float
+    friction_n_m: float = 0.0
+    stop_rad: float = PAPER_ACCELEROMETER_STOP_RAD
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            object.__setattr__(self, field.name, _as_float(getattr(self, field.name), field.name))
+
+    @property
+    def core_tuple(self) -> tuple[float, float, float, float, float, float, float, float]:
+        """The fields in declaration order, the form the compiled core takes."""
+        return (
+            self.inertia_kg_m2,
+            self.d_kg_m2,
+            self.damping_n_m_s_rad,
+            self.spring_rate_n_m_rad,
+            self.mass_kg,
+            self.arm_m,
+            self.friction_n_m,
+            self.stop_rad,
+        )
+
+
+_CoreBlock = tuple[
+    tuple[
+        tuple[float, float, float, float, float, float],
+        tuple[float, float, float, float, float, float],
+        tuple[float, float, float, float, float, float],
+    ],
+    tuple[
+        tuple[float, float, float, float, float, float, float, float],
+        tuple[float, float, float, float, float, float, float, float],
+        tuple[float, float, float, float, float, float, float, float],
+    ],
+]
+
+
+@dataclass(frozen=True)
+class SensorBlock:
+    """Gyros ``(G1, G2, G3)`` and accelerometers ``(A1, A2, A3)`` in the paper's order, and the
+    ``assumptions`` (strings) behind the values where they are not the paper's.
+
+    Construction checks every parameter (B, H, C, I, k_Y, m, L > 0; b, k_D, Q_co ≥ 0; stops in
+    (0, π/2]) and raises :class:`~strapdown.errors.InvalidInputError` naming the instrument and
+    field, e.g. ``gyros[0] (G1).angular_momentum_kg_m2_s must be > 0, got -1 kg·m²/s``. Change a
+    value with :func:`dataclasses.replace`.
+    """
+
+    gyros: tuple[Gyro, Gyro, Gyro]
+    accelerometers: tuple[Accelerometer, Accelerometer, Accelerometer]
+    assumptions: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name, items, kind in (
+            ("gyros", self.gyros, Gyro),
+            ("accelerometers", self.accelerometers, Accelerometer),
+        ):
+            if not isinstance(items, (tuple, list)) or len(items) != 3:
+                raise InvalidInputError(
+                    f"{name} must be a tuple of 3 {kind.__name__}s, got {items!r}"
+                )
+            for index, item in enumerate(items):
+                if not isinstance(item, kind):
+                    raise InvalidInputError(
+                        f"{name}[{index}] must be a {kind.__name__}, got {item!r}"
+                    )
+        object.__setattr__(self, "gyros", tuple(self.gyros))
+        object.__setattr__(self, "accelerometers", tuple(self.accelerometers))
+        object.__setattr__(self, "assumptions", tuple(str(a) for a in self.assumptions))
+        _core.check_sensor_block(self.core_tuple)
+
+    @classmethod
+    def paper(
+        cls,
+        damping_ratio: float = 0.7,
+        gyro_stop_rad: float = PAPER_GYRO_STOP_RAD,
+        accelerometer_stop_rad: float = PAPER_ACCELEROMETER_STOP_RAD,
+        friction_n_m: float = 0.0,
+    ) -> SensorBlock:
+        """Table 1 of the paper with the assumptions of spec section 9, each listed in
+        ``assumptions``: B = Q, I = D = m L², damping ratio ``damping_ratio`` (b = 2ζ√(B C),
+        k_D = 2ζ√(I k_Y)), Q_co = ``friction_n_m`` (N·m), stops ``gyro_stop_rad`` and
+        ``accelerometer_stop_rad`` (rad)."""
+        damping_ratio = finite_scalar(damping_ratio, "damping_ratio")
+        gyro_stop_rad = finite_scalar(gyro_stop_rad, "gyro_stop_rad")
+        accelerometer_stop_rad = finite_scalar(accelerometer_stop_rad, "accelerometer_stop_rad")
+        friction_n_m = finite_scalar(friction_n_m, "friction_n_m")
+        gyro_tuples, accelerometer_tuples = _core.paper_sensor_block(damping_ratio)
+        gyros = tuple(
+            dataclasses.replace(Gyro(*values), stop_rad=gyro_stop_rad) for values in gyro_tuples
+        )
+        accelerometers = tuple(
+            dataclasses.replace(
+                Accelerometer(*values),
+                friction_n_m=friction_n_m,
+                stop_rad=accelerometer_stop_rad,
+            )
+            for values in accelerometer_tuples
+        )
+        assumptions = (
+            "gyro inertia B_i = Q_i (Table 1 gives only Q)",
+            "pendulum inertias I_i = D_i = m L^2 (point mass)",
+            f"damping ratio {damping_ratio:g} for b and k_D: b = 2*zeta*sqrt(B C), "
+            "k_D = 2*zeta*sqrt(I k_Y)",
+            f"dry friction Q_co = {friction_n_m:g} N*m",
+            f"gyro stops +/-{gyro_stop_rad:g} rad, accelerometer stops "
+            f"+/-{accelerometer_stop_rad:g} rad",
+        )
+        return cls(gyros, accelerometers, assumptions)  # type: ignore[arg-type]
+
+    @property
+    def core_tuple(self) -> _CoreBlock:
+        """(gyro tuples, accelerometer tuples), the form the compiled core takes."""
+        g1, g2, g3 = self.gyros
+        a1, a2, a3 = self.accelerometers
+        return (
+            (g1.core_tuple, g2.core_tuple, g3.core_tuple),
+            (a1.core_tuple, a2.core_tuple, a3.core_tuple),
+        )
+
+
+class DeflectionAngles(NamedTuple):
+    """Output of :func:`deflection_angles`.
+
+    ``beta_rad`` (N, 3): gyro angles (β_X, β_Y, β_Z), rad, by output (body) axis.
+    ``phi_rad`` (N, 3): accelerometer angles (φ_X, φ_Y, φ_Z), rad, by output axis.
+    ``saturated`` (N, 6) bool: β_X, β_Y, β_Z, φ_X, φ_Y, φ_Z at a stop at the sample (or during the
+    interval before it).
+    ``flags`` (N,) uint32: :mod:`strapdown.flags` bits ``SATURATED`` and ``FRICTION_BAND`` (a
+    pendulum stuck by dry friction).
+    """
+
+    beta_rad: FloatArray
+    phi_rad: FloatArray
+    saturated: npt.NDArray[np.bool_]
+    flags: npt.NDArray[np.uint32]
+
+
+def deflection_angles(
+    t_s: Any,
+    omega_b_rad_s: Any,
+    omega_dot_b_rad_s2: Any,
+    w_b_m_s2: Any,
+    block: SensorBlock,
+    physics: PhysicsName = "full",
+    max_step_s: float = DEFAULT_MAX_STEP_S,
+    start: StartName = "steady-state",
+) -> DeflectionAngles:
+    """The deflection angles of the six instruments of ``block`` at the times ``t_s``.
+
+    Parameters
+    ----------
+    t_s
+        Sample times, shape (N,), s, strictly increasing (need not be even).
+    omega_b_rad_s, omega_dot_b_rad_s2, w_b_m_s2
+        Body rate ω (rad/s), its derivative ω̇ (rad/s²) and apparent acceleration W (m/s²) at
+        ``t_s``, shape (N, 3), body axes. Between samples ω is the cubic Hermite interpolant
+        (with ω̇) and W the cubic through the four nearest samples.
+    block
+        The instruments.
+    physics
+        ``"full"`` (default): the equations of spec section 3 integrated with Runge–Kutta
+        sub-steps of at most ``max_step_s`` (s), dry friction with a stuck phase and stops that
+        clamp. ``"paper"``: the steady state of the paper's eqs. 3 and 4. ``"naive"``:
+        β = H ω_i / C, φ = m L W_i / k_Y.
+    start
+        ``"steady-state"`` (default): start on the slow manifold of the initial motion, without
+        a start-up transient. ``"rest"``: start at zero deflection and rate.
+
+    Returns
+    -------
+    DeflectionAngles
+        ``beta_rad``, ``phi_rad`` (N, 3) by body axis, ``saturated`` (N, 6), ``flags`` (N,).
+    """
+    if physics not in get_args(PhysicsName):
+        raise InvalidInputError(
+            f"physics must be one of {list(get_args(PhysicsName))}, got {physics!r}"
+        )
+    if start not in get_args(StartName):
+        raise InvalidInputError(f"start must be one of {list(get_args(StartName))}, got {start!r}")
+    max_step_s = finite_scalar(max_step_s, "max_step_s")
+    if not max_step_s > 0.0 or math.isinf(max_step_s):
+        raise InvalidInputError(f"max_step_s must be > 0, got {max_step_s}")
+    if not isinstance(block, SensorBlock):
+        raise InvalidInputError(f"block must be a SensorBlock, got {block!r}")
+    times, _ = column(t_s, "t_s")
+    beta, phi, saturated, flags = _core.deflection_angles(
+        times,
+        rows3_only(omega_b_rad_s, "omega_b_rad_s"),
+        rows3_only(omega_dot_b_rad_s2, "omega_dot_b_rad_s2"),
+        rows3_only(w_b_m_s2, "w_b_m_s2"),
+        block.core_tuple,
+        physics,
+        max_step_s,
+        start == "rest",
+    )
+    return DeflectionAngles(beta, phi, saturated, flags)
