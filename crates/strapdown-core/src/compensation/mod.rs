@@ -202,6 +202,9 @@ struct Pending {
     gyro_torque: Vec3,
     /// The latest ω estimate (rad/s).
     omega: Vec3,
+    /// Inverse of the gyro system's linear part at this sample's β, then of its Jacobian at ω⁽⁰⁾
+    /// (s/(kg·m²)).
+    gyro_inverse: Mat3,
 }
 
 /// The recovery of ω, ω̇ and W one sample at a time, with a fixed latency of
@@ -211,13 +214,27 @@ struct Pending {
 /// until it returns `None` to get the tail. The compensator is then ready for a new run.
 #[derive(Debug, Clone)]
 pub struct StreamingCompensator {
+    model: Model,
+    /// The samples in flight, by sample number modulo [`SAMPLES_IN_FLIGHT`]; the stages refer to
+    /// them by number, so nothing larger than a few floats moves between stages.
+    samples: [Pending; SAMPLES_IN_FLIGHT],
+    pushed: usize,
+    angles: Differentiator<usize, 6>,
+    first_pass: Differentiator<usize, 3>,
+    second_pass: Differentiator<usize, 3>,
+    previous_t_s: Option<f64>,
+}
+
+/// Most samples inside a compensator at once: three stages of latency 2·[`stencil::MAX_STRIDE`]
+/// plus the one being pushed.
+const SAMPLES_IN_FLIGHT: usize = 3 * stencil::HALF_WIDTH * stencil::MAX_STRIDE + 1;
+
+/// What the solves need to know of the instruments and the level.
+#[derive(Debug, Clone)]
+struct Model {
     level: Level,
     sample_interval_s: f64,
     axes: [AxisModel; 3],
-    angles: Differentiator<Pending, 6>,
-    first_pass: Differentiator<Pending, 3>,
-    second_pass: Differentiator<Pending, 3>,
-    previous_t_s: Option<f64>,
 }
 
 fn to_array(v: &Vec3) -> [f64; 3] {
@@ -258,9 +275,13 @@ impl StreamingCompensator {
         });
         let stride = stride_for(sample_interval_s);
         Ok(Self {
-            level,
-            sample_interval_s,
-            axes,
+            model: Model {
+                level,
+                sample_interval_s,
+                axes,
+            },
+            samples: [Pending::default(); SAMPLES_IN_FLIGHT],
+            pushed: 0,
             angles: Differentiator::new(sample_interval_s, stride),
             first_pass: Differentiator::new(sample_interval_s, stride),
             second_pass: Differentiator::new(sample_interval_s, stride),
@@ -270,17 +291,17 @@ impl StreamingCompensator {
 
     /// The level this compensator inverts.
     pub fn level(&self) -> Level {
-        self.level
+        self.model.level
     }
 
     /// The sampling interval it expects (s).
     pub fn sample_interval_s(&self) -> f64 {
-        self.sample_interval_s
+        self.model.sample_interval_s
     }
 
     /// Samples between a push and the output for that sample (see [`latency_samples`]).
     pub fn latency_samples(&self) -> usize {
-        latency_samples(self.level, self.sample_interval_s)
+        latency_samples(self.model.level, self.model.sample_interval_s)
     }
 
     /// Takes the sample at `t_s` (s), angles ordered by body axis: `beta_rad` = (β_X, β_Y, β_Z),
@@ -288,13 +309,14 @@ impl StreamingCompensator {
     /// there is one. A NaN angle or a time stamp off the sampling grid flags `INVALID_INPUT`.
     #[inline]
     pub fn push(&mut self, t_s: f64, beta_rad: &Vec3, phi_rad: &Vec3) -> Option<CompensatedSample> {
+        let model = &self.model;
         let mut sample_flags = 0;
         let on_grid = match self.previous_t_s {
             None => t_s.is_finite(),
             Some(previous) => {
                 let interval = t_s - previous;
-                (interval - self.sample_interval_s).abs()
-                    <= INTERVAL_TOLERANCE * self.sample_interval_s
+                (interval - model.sample_interval_s).abs()
+                    <= INTERVAL_TOLERANCE * model.sample_interval_s
             }
         };
         self.previous_t_s = Some(t_s);
@@ -303,26 +325,28 @@ impl StreamingCompensator {
             sample_flags |= flags::INVALID_INPUT;
         }
         for k in 0..3 {
-            let axis = &self.axes[k];
+            let axis = &model.axes[k];
             if beta_rad[k].abs() >= axis.gyro_stop || phi_rad[k].abs() >= axis.acc_stop {
                 sample_flags |= flags::SATURATED;
             }
         }
-        let pending = Pending {
+        let number = self.pushed;
+        self.pushed += 1;
+        self.samples[number % SAMPLES_IN_FLIGHT] = Pending {
             t_s,
             beta: *beta_rad,
             phi: *phi_rad,
             ..Pending::default()
         };
-        if self.level == Level::Full {
+        if model.level == Level::Full {
             let value = [
                 beta_rad.x, beta_rad.y, beta_rad.z, phi_rad.x, phi_rad.y, phi_rad.z,
             ];
-            let derived = self.angles.push(pending, value, sample_flags)?;
+            let derived = self.angles.push(number, value, sample_flags)?;
             self.after_angles(derived)
         } else {
             self.after_angles(Derived {
-                payload: pending,
+                payload: number,
                 value: [0.0; 6],
                 first: [0.0; 6],
                 second: [0.0; 6],
@@ -351,54 +375,70 @@ impl StreamingCompensator {
                 return Some(self.after_second_pass(derived));
             }
             self.previous_t_s = None;
+            self.pushed = 0;
             return None;
         }
     }
 
     /// Stage 1: the angles and their derivatives are known; solve ω⁽⁰⁾ without B ω̇.
-    fn after_angles(&mut self, derived: Derived<Pending, 6>) -> Option<CompensatedSample> {
-        let mut pending = derived.payload;
+    fn after_angles(&mut self, derived: Derived<usize, 6>) -> Option<CompensatedSample> {
+        let model = &self.model;
+        let pending = &mut self.samples[derived.payload % SAMPLES_IN_FLIGHT];
         let mut sample_flags = derived.flags;
         let beta_dot = Vec3::new(derived.first[0], derived.first[1], derived.first[2]);
         let beta_ddot = Vec3::new(derived.second[0], derived.second[1], derived.second[2]);
         pending.phi_dot = Vec3::new(derived.first[3], derived.first[4], derived.first[5]);
         pending.phi_ddot = Vec3::new(derived.second[3], derived.second[4], derived.second[5]);
-        for k in 0..3 {
-            let axis = &self.axes[k];
-            let (s, c) = sin_cos(pending.beta[k]);
-            pending.sin_beta[k] = s;
-            pending.cos_beta[k] = c;
-            pending.gyro_torque[k] = axis.gyro_spring * pending.beta[k]
-                + axis.gyro_damping * beta_dot[k]
-                + axis.gyro_inertia * beta_ddot[k];
-        }
-        if self.level == Level::Naive {
+        if model.level == Level::Naive {
             for k in 0..3 {
                 let (i, _) = input_and_third_axis(k);
-                let axis = &self.axes[k];
+                let axis = &model.axes[k];
                 pending.omega[i] = axis.gyro_spring * pending.beta[k] / axis.gyro_h;
             }
         } else {
+            for k in 0..3 {
+                let axis = &model.axes[k];
+                let (s, c) = sin_cos(pending.beta[k]);
+                pending.sin_beta[k] = s;
+                pending.cos_beta[k] = c;
+                pending.gyro_torque[k] = axis.gyro_spring * pending.beta[k]
+                    + axis.gyro_damping * beta_dot[k]
+                    + axis.gyro_inertia * beta_ddot[k];
+            }
+            match model.linear_gyro_inverse(pending) {
+                Some(inverse) => pending.gyro_inverse = inverse,
+                None if sample_flags & flags::INVALID_INPUT == 0 => {
+                    sample_flags |= flags::SINGULAR;
+                }
+                None => {}
+            }
             let (omega, solve_flags) =
-                self.solve_gyros(&pending, &pending.gyro_torque, None, sample_flags);
+                model.solve_gyros(pending, &pending.gyro_torque, None, sample_flags);
             pending.omega = omega;
             sample_flags |= solve_flags;
+            // The later passes move ω by only B ω̇ / H: the Jacobian here makes their
+            // iterations converge quadratically-fast from the start.
+            if sample_flags & (flags::INVALID_INPUT | flags::SINGULAR) == 0 {
+                if let Some(inverse) = model.gyro_jacobian(pending, &omega).try_inverse() {
+                    pending.gyro_inverse = inverse;
+                }
+            }
         }
-        let derived = self
-            .first_pass
-            .push(pending, to_array(&pending.omega), sample_flags)?;
+        let omega = to_array(&pending.omega);
+        let derived = self.first_pass.push(derived.payload, omega, sample_flags)?;
         self.after_first_pass(derived)
     }
 
     /// Stage 2: ω̇⁽⁰⁾ is known; solve ω⁽¹⁾ with B ω̇⁽⁰⁾ (or finish a `naive` sample).
-    fn after_first_pass(&mut self, derived: Derived<Pending, 3>) -> Option<CompensatedSample> {
-        let mut pending = derived.payload;
+    fn after_first_pass(&mut self, derived: Derived<usize, 3>) -> Option<CompensatedSample> {
+        let model = &self.model;
+        let pending = &mut self.samples[derived.payload % SAMPLES_IN_FLIGHT];
         let omega_dot = Vec3::from(derived.first);
-        if self.level == Level::Naive {
+        if model.level == Level::Naive {
             let mut w = Vec3::zeros();
             for k in 0..3 {
                 let (i, _) = input_and_third_axis(k);
-                let axis = &self.axes[k];
+                let axis = &model.axes[k];
                 w[i] = axis.acc_spring * pending.phi[k] * axis.inv_ml;
             }
             return Some(CompensatedSample {
@@ -409,26 +449,27 @@ impl StreamingCompensator {
                 flags: derived.flags,
             });
         }
-        let rhs = self.gyro_rhs(&pending, &omega_dot);
+        let rhs = model.gyro_rhs(pending, &omega_dot);
         let (omega, solve_flags) =
-            self.solve_gyros(&pending, &rhs, Some(pending.omega), derived.flags);
+            model.solve_gyros(pending, &rhs, Some(pending.omega), derived.flags);
         pending.omega = omega;
         let derived = self.second_pass.push(
-            pending,
-            to_array(&pending.omega),
+            derived.payload,
+            to_array(&omega),
             derived.flags | solve_flags,
         )?;
         Some(self.after_second_pass(derived))
     }
 
     /// Stage 3: ω̇ is known; the final ω and W.
-    fn after_second_pass(&self, derived: Derived<Pending, 3>) -> CompensatedSample {
-        let pending = derived.payload;
+    fn after_second_pass(&self, derived: Derived<usize, 3>) -> CompensatedSample {
+        let model = &self.model;
+        let pending = &self.samples[derived.payload % SAMPLES_IN_FLIGHT];
         let omega_dot = Vec3::from(derived.first);
-        let rhs = self.gyro_rhs(&pending, &omega_dot);
+        let rhs = model.gyro_rhs(pending, &omega_dot);
         let (omega, solve_flags) =
-            self.solve_gyros(&pending, &rhs, Some(pending.omega), derived.flags);
-        let (w, accelerometer_flags) = self.solve_accelerometers(&pending, &omega, &omega_dot);
+            model.solve_gyros(pending, &rhs, Some(pending.omega), derived.flags);
+        let (w, accelerometer_flags) = model.solve_accelerometers(pending, &omega, &omega_dot);
         CompensatedSample {
             t_s: pending.t_s,
             omega_b_rad_s: omega,
@@ -437,28 +478,51 @@ impl StreamingCompensator {
             flags: derived.flags | solve_flags | accelerometer_flags,
         }
     }
+}
 
+impl Model {
     fn gyro_rhs(&self, pending: &Pending, omega_dot: &Vec3) -> Vec3 {
         Vec3::from_fn(|k, _| pending.gyro_torque[k] + self.axes[k].gyro_inertia * omega_dot[k])
     }
 
-    /// Solves H(ω_i cos β + ω_j sin β) + Q[(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β] = rhs_k
-    /// for ω by Newton's method from `start` or the linear solution.
-    fn solve_gyros(
-        &self,
-        pending: &Pending,
-        rhs: &Vec3,
-        start: Option<Vec3>,
-        sample_flags: u32,
-    ) -> (Vec3, u32) {
-        let nan = Vec3::repeat(f64::NAN);
-        if sample_flags & flags::INVALID_INPUT != 0 {
-            return (nan, 0);
-        }
+    /// Residual G(ω) − rhs of the gyro equations,
+    /// G_k(ω) = H(ω_i cos β + ω_j sin β) + Q[(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β].
+    #[inline]
+    fn gyro_residual(&self, pending: &Pending, omega: &Vec3, rhs: &Vec3) -> Vec3 {
         let (c, s) = (&pending.cos_beta, &pending.sin_beta);
-        let determinant_factor = c.x * c.y * c.z + s.x * s.y * s.z;
-        if determinant_factor.abs() < SINGULARITY_TOLERANCE {
-            return (nan, flags::SINGULAR);
+        Vec3::from_fn(|k, _| {
+            let (i, j) = input_and_third_axis(k);
+            let axis = &self.axes[k];
+            let (wi, wj) = (omega[i], omega[j]);
+            axis.gyro_h * (wi * c[k] + wj * s[k])
+                + axis.gyro_q
+                    * ((wi * wi - wj * wj) * s[k] * c[k] - wi * wj * (c[k] * c[k] - s[k] * s[k]))
+                - rhs[k]
+        })
+    }
+
+    /// The Jacobian dG/dω of the gyro equations.
+    fn gyro_jacobian(&self, pending: &Pending, omega: &Vec3) -> Mat3 {
+        let (c, s) = (&pending.cos_beta, &pending.sin_beta);
+        let mut jacobian = Mat3::zeros();
+        for k in 0..3 {
+            let (i, j) = input_and_third_axis(k);
+            let axis = &self.axes[k];
+            let (wi, wj) = (omega[i], omega[j]);
+            let (sc, cos_2) = (s[k] * c[k], c[k] * c[k] - s[k] * s[k]);
+            jacobian[(k, i)] = axis.gyro_h * c[k] + axis.gyro_q * (2.0 * wi * sc - wj * cos_2);
+            jacobian[(k, j)] = axis.gyro_h * s[k] + axis.gyro_q * (-2.0 * wj * sc - wi * cos_2);
+        }
+        jacobian
+    }
+
+    /// The inverse of the linear part of the gyro system (rows H_k cos β_k at column i and
+    /// H_k sin β_k at column j), or `None` when its determinant factor
+    /// |cX cY cZ + sX sY sZ| is below [`SINGULARITY_TOLERANCE`].
+    fn linear_gyro_inverse(&self, pending: &Pending) -> Option<Mat3> {
+        let (c, s) = (&pending.cos_beta, &pending.sin_beta);
+        if (c.x * c.y * c.z + s.x * s.y * s.z).abs() < SINGULARITY_TOLERANCE {
+            return None;
         }
         let mut linear = Mat3::zeros();
         for k in 0..3 {
@@ -466,34 +530,48 @@ impl StreamingCompensator {
             linear[(k, i)] = self.axes[k].gyro_h * c[k];
             linear[(k, j)] = self.axes[k].gyro_h * s[k];
         }
-        let mut omega = match start {
-            Some(omega) => omega,
-            None => match linear.try_inverse() {
-                Some(inverse) => inverse * rhs,
-                None => return (nan, flags::SINGULAR),
-            },
-        };
+        linear.try_inverse()
+    }
+
+    /// Solves G(ω) = rhs from `start` (or the linear solution) by quasi-Newton iterations with
+    /// the sample's stored inverse (that of the linear part for ω⁽⁰⁾, then the Jacobian at ω⁽⁰⁾),
+    /// which contract by about Q|Δω|/H per step; Newton's method takes over if they stall. The
+    /// iteration stops when the error left after the step, estimated from the contraction ratio,
+    /// is below 1e-14 (1 + |ω|) rad/s.
+    fn solve_gyros(
+        &self,
+        pending: &Pending,
+        rhs: &Vec3,
+        start: Option<Vec3>,
+        sample_flags: u32,
+    ) -> (Vec3, u32) {
+        if sample_flags & (flags::INVALID_INPUT | flags::SINGULAR) != 0 {
+            return (Vec3::repeat(f64::NAN), 0);
+        }
+        let tolerance = |omega: &Vec3| 1e-14 * (1.0 + omega.amax());
+        let inverse = &pending.gyro_inverse;
+        let mut omega = start.unwrap_or_else(|| inverse * rhs);
+        let mut previous_step = f64::INFINITY;
         for _ in 0..MAX_NEWTON_ITERATIONS {
-            let mut residual = -rhs;
-            let mut jacobian = linear;
-            for k in 0..3 {
-                let (i, j) = input_and_third_axis(k);
-                let q = self.axes[k].gyro_q;
-                let sc = s[k] * c[k];
-                let cos_2 = c[k] * c[k] - s[k] * s[k];
-                let (wi, wj) = (omega[i], omega[j]);
-                residual[k] += linear[(k, i)] * wi
-                    + linear[(k, j)] * wj
-                    + q * ((wi * wi - wj * wj) * sc - wi * wj * cos_2);
-                jacobian[(k, i)] += q * (2.0 * wi * sc - wj * cos_2);
-                jacobian[(k, j)] += q * (-2.0 * wj * sc - wi * cos_2);
-            }
-            let Some(inverse) = jacobian.try_inverse() else {
-                return (nan, flags::SINGULAR);
-            };
-            let step = inverse * residual;
+            let step = inverse * self.gyro_residual(pending, &omega, rhs);
             omega -= step;
-            if step.amax() <= 1e-14 * (1.0 + omega.amax()) {
+            let size = step.amax();
+            let ratio = size / previous_step;
+            if size <= tolerance(&omega) || ratio * size <= tolerance(&omega) {
+                return (omega, 0);
+            }
+            if ratio > 0.25 {
+                break;
+            }
+            previous_step = size;
+        }
+        for _ in 0..MAX_NEWTON_ITERATIONS {
+            let Some(jacobian_inverse) = self.gyro_jacobian(pending, &omega).try_inverse() else {
+                return (Vec3::repeat(f64::NAN), flags::SINGULAR);
+            };
+            let step = jacobian_inverse * self.gyro_residual(pending, &omega, rhs);
+            omega -= step;
+            if step.amax() <= tolerance(&omega) {
                 return (omega, 0);
             }
         }

@@ -67,8 +67,8 @@ fn lagrange_derivative_weights(lo: i32, hi: i32) -> ([f64; WIDTH], [f64; WIDTH])
 }
 
 /// A sample leaving a [`Differentiator`]: the payload and value pushed with it, the derivatives of
-/// the value, and its flags (with `INVALID_INPUT` and `EDGE_WINDOW` of any stencil node, and
-/// `EDGE_WINDOW` when the stencil was one-sided).
+/// the value, and its flags (with `INVALID_INPUT`, `SINGULAR` and `EDGE_WINDOW` of any stencil
+/// node, and `EDGE_WINDOW` when the stencil was one-sided).
 #[derive(Debug, Clone, Copy)]
 pub struct Derived<P, const N: usize> {
     /// What was pushed with the sample.
@@ -189,11 +189,12 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
         let second_weights = &self.second_weights[HALF_WIDTH - behind][ahead];
         let mut first = [0.0; N];
         let mut second = [0.0; N];
-        // A sample inherits the invalid-input and edge marks of every node it is computed from.
+        // A sample inherits the invalid-input, singular and edge marks of every node it is
+        // computed from: its derivative rests on their values.
         let mut inherited = 0;
         for node in 0..=(behind + ahead) {
             let slot = &self.ring[(target + node * self.stride - behind * self.stride) % RING];
-            inherited |= slot.flags & (flags::INVALID_INPUT | flags::EDGE_WINDOW);
+            inherited |= slot.flags & (flags::INVALID_INPUT | flags::SINGULAR | flags::EDGE_WINDOW);
             for c in 0..N {
                 first[c] += first_weights[node] * slot.value[c];
                 second[c] += second_weights[node] * slot.value[c];
