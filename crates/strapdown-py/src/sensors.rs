@@ -9,6 +9,7 @@
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
+use rayon::prelude::*;
 use strapdown_core::compensation::{self, Level, RecoveredSlices};
 use strapdown_core::sensors::{
     self, Accelerometer, AngleSlices, Gyro, SampledMotion, SensorBlock, Start,
@@ -27,6 +28,9 @@ type AnglesResult<'py> = (
     Bound<'py, PyArray2<bool>>,
     Bound<'py, PyArray1<u32>>,
 );
+/// Smallest part of a run given to one thread by `recover`.
+const PART_SAMPLES: usize = 50_000;
+
 type RecoverResult<'py> = (Rows<'py>, Rows<'py>, Rows<'py>, Bound<'py, PyArray1<u32>>);
 
 fn to_block((gyros, accelerometers): BlockTuple) -> PyResult<SensorBlock> {
@@ -201,19 +205,34 @@ fn recover<'py>(
     let mut w = vec![[0.0; 3]; n];
     let mut flags = vec![0_u32; n];
     detached(py, || {
-        compensation::recover(
-            &block,
-            level,
-            t,
-            beta,
-            phi,
-            RecoveredSlices {
-                omega_b_rad_s: &mut omega,
-                omega_dot_b_rad_s2: &mut omega_dot,
-                w_b_m_s2: &mut w,
-                flags: &mut flags,
-            },
-        )
+        let interval_s = compensation::sample_interval(t)?;
+        // Parts with an overlap of one latency on each side give the whole run's numbers.
+        let overlap = compensation::latency_samples(level, interval_s);
+        let part = n.div_ceil(rayon::current_num_threads()).max(PART_SAMPLES);
+        omega
+            .par_chunks_mut(part)
+            .zip(omega_dot.par_chunks_mut(part))
+            .zip(w.par_chunks_mut(part))
+            .zip(flags.par_chunks_mut(part))
+            .enumerate()
+            .try_for_each(|(index, (((omega, omega_dot), w), flags))| {
+                let keep = index * part..(index * part + omega.len());
+                let window = keep.start.saturating_sub(overlap)..(keep.end + overlap).min(n);
+                compensation::recover_part(
+                    &block,
+                    level,
+                    interval_s,
+                    (t, beta, phi),
+                    window,
+                    keep,
+                    RecoveredSlices {
+                        omega_b_rad_s: omega,
+                        omega_dot_b_rad_s2: omega_dot,
+                        w_b_m_s2: w,
+                        flags,
+                    },
+                )
+            })
     })?
     .map_err(|e| invalid(e.to_string()))?;
     Ok((

@@ -143,14 +143,28 @@ pub enum CompensationError {
         expected_s: f64,
     },
     /// Arrays of different lengths.
-    #[error("{argument} has {len} samples but t_s has {expected}")]
+    #[error("{argument} has {len} samples but {expected} are needed")]
     LengthMismatch {
         /// The argument's name.
         argument: &'static str,
         /// Its length.
         len: usize,
-        /// The length of `t_s`.
+        /// The length it must have.
         expected: usize,
+    },
+    /// A part of a run that does not lie inside its window, or a window beyond the run.
+    #[error("recover_part: keep {keep_start}..{keep_end} must lie inside window {window_start}..{window_end}, inside 0..{len}")]
+    BadPart {
+        /// Start of the kept samples.
+        keep_start: usize,
+        /// End of the kept samples (exclusive).
+        keep_end: usize,
+        /// Start of the window.
+        window_start: usize,
+        /// End of the window (exclusive).
+        window_end: usize,
+        /// Samples in the run.
+        len: usize,
     },
 }
 
@@ -692,35 +706,79 @@ pub fn recover(
     out: RecoveredSlices<'_>,
 ) -> Result<(), CompensationError> {
     let n = t_s.len();
+    recover_part(
+        block,
+        level,
+        sample_interval(t_s)?,
+        (t_s, beta_rad, phi_rad),
+        0..n,
+        0..n,
+        out,
+    )
+}
+
+/// [`recover`] over part of a run, so that a long run can be split between threads: the samples
+/// `window` of `(t_s, beta_rad, phi_rad)` go through a compensator for `sample_interval_s` (the
+/// whole run's, from [`sample_interval`]) and the outputs of the samples `keep` (inside
+/// `window`) are written to `out` (`keep.len()` rows). A kept sample at least
+/// [`latency_samples`] away from both ends of `window` (or at an end of the run) gets exactly the
+/// numbers of the whole-run call: the compensation has no memory beyond its stencils.
+pub fn recover_part(
+    block: &SensorBlock,
+    level: Level,
+    sample_interval_s: f64,
+    (t_s, beta_rad, phi_rad): (&[f64], &[[f64; 3]], &[[f64; 3]]),
+    window: core::ops::Range<usize>,
+    keep: core::ops::Range<usize>,
+    out: RecoveredSlices<'_>,
+) -> Result<(), CompensationError> {
+    let n = t_s.len();
     let lengths = [
-        ("beta_rad", beta_rad.len()),
-        ("phi_rad", phi_rad.len()),
-        ("omega_b_rad_s", out.omega_b_rad_s.len()),
-        ("omega_dot_b_rad_s2", out.omega_dot_b_rad_s2.len()),
-        ("w_b_m_s2", out.w_b_m_s2.len()),
-        ("flags", out.flags.len()),
+        ("beta_rad", beta_rad.len(), n),
+        ("phi_rad", phi_rad.len(), n),
+        ("omega_b_rad_s", out.omega_b_rad_s.len(), keep.len()),
+        (
+            "omega_dot_b_rad_s2",
+            out.omega_dot_b_rad_s2.len(),
+            keep.len(),
+        ),
+        ("w_b_m_s2", out.w_b_m_s2.len(), keep.len()),
+        ("flags", out.flags.len(), keep.len()),
     ];
-    for (argument, len) in lengths {
-        if len != n {
+    for (argument, len, expected) in lengths {
+        if len != expected {
             return Err(CompensationError::LengthMismatch {
                 argument,
                 len,
-                expected: n,
+                expected,
             });
         }
     }
-    let mut compensator = StreamingCompensator::new(block, level, sample_interval(t_s)?)?;
-    let mut written = 0;
+    if !(window.start <= keep.start && keep.end <= window.end && window.end <= n) {
+        return Err(CompensationError::BadPart {
+            keep_start: keep.start,
+            keep_end: keep.end,
+            window_start: window.start,
+            window_end: window.end,
+            len: n,
+        });
+    }
+    let mut compensator = StreamingCompensator::new(block, level, sample_interval_s)?;
+    let mut index = window.start;
     let mut write = |sample: CompensatedSample| {
-        out.omega_b_rad_s[written] = to_array(&sample.omega_b_rad_s);
-        out.omega_dot_b_rad_s2[written] = to_array(&sample.omega_dot_b_rad_s2);
-        out.w_b_m_s2[written] = to_array(&sample.w_b_m_s2);
-        out.flags[written] = sample.flags;
-        written += 1;
+        if keep.contains(&index) {
+            let row = index - keep.start;
+            out.omega_b_rad_s[row] = to_array(&sample.omega_b_rad_s);
+            out.omega_dot_b_rad_s2[row] = to_array(&sample.omega_dot_b_rad_s2);
+            out.w_b_m_s2[row] = to_array(&sample.w_b_m_s2);
+            out.flags[row] = sample.flags;
+        }
+        index += 1;
     };
-    for ((&t, beta), phi) in t_s.iter().zip(beta_rad).zip(phi_rad) {
-        if let Some(sample) = compensator.push(t, &Vec3::from(*beta), &Vec3::from(*phi)) {
-            write(sample);
+    for sample in window.start..window.end {
+        let (beta, phi) = (Vec3::from(beta_rad[sample]), Vec3::from(phi_rad[sample]));
+        if let Some(out) = compensator.push(t_s[sample], &beta, &phi) {
+            write(out);
         }
     }
     while let Some(sample) = compensator.finish() {
