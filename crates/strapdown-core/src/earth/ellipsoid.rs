@@ -219,10 +219,9 @@ impl Ellipsoid {
     /// Geodetic latitude, longitude and height of `r_p_m` (m, planetocentric axes). Only for
     /// biaxial ellipsoids.
     ///
-    /// Heikkinen's closed form (1982) gives a start within micrometres at terrestrial heights; two
-    /// Newton-type refinements of latitude and height along the normal make it exact to round-off
-    /// at any height, including deep inside the ellipsoid, where the closed form alone loses
-    /// accuracy.
+    /// Heikkinen's closed form (1982) gives a start within micrometres at terrestrial heights; one
+    /// Newton step on the latitude makes it exact to round-off at any height, including deep
+    /// inside the ellipsoid, where the closed form alone loses accuracy.
     pub fn geodetic(&self, r_p_m: &Vec3) -> Result<Geodetic, EarthError> {
         self.require_biaxial()?;
         check_finite_vec("r_p_m", r_p_m)?;
@@ -238,9 +237,13 @@ impl Ellipsoid {
         let longitude_rad = atan2(r_p_m.y, r_p_m.x);
         let p = hypot(r_p_m.x, r_p_m.y);
         let z = r_p_m.z;
-        let mut latitude_rad =
-            heikkinen_latitude(a, c, p, z).unwrap_or_else(|| atan2(z, p * (1.0 - e2)));
-        for _ in 0..2 {
+        let start = heikkinen_latitude(a, c, p, z);
+        let closed_form = start.is_some();
+        let mut latitude_rad = start.unwrap_or_else(|| atan2(z, p * (1.0 - e2)));
+        // Newton's step squares the start's error: one is enough after the closed form; the
+        // fallback start (near the centre) gets more.
+        let steps = if closed_form { 1 } else { 6 };
+        for _ in 0..steps {
             latitude_rad = refine_latitude(a, e2, p, z, latitude_rad);
         }
         let (s, co) = sin_cos(latitude_rad);

@@ -94,28 +94,46 @@ impl GravityField {
     /// The field of `model`, with its a-axis at longitude `a_axis_longitude_rad` (λ_a; take it
     /// from the ellipsoid so the figure and the field agree).
     pub fn new(model: GravityModel, a_axis_longitude_rad: f64) -> Self {
-        let f = PAPER_GRAVITATIONAL_CONSTANT;
         let [a, b, c] = PAPER_MOMENTS_KG_M2;
-        let k_g = f * PAPER_EARTH_MASS_KG;
-        let (k_g, k_1, k_2) = match model {
-            GravityModel::MacCullagh => (
-                k_g,
-                3.0 * f * (2.0 * c - a - b) / 4.0,
-                3.0 * f * (b - a) / 4.0,
-            ),
-            GravityModel::PaperPrinted => (
-                k_g,
+        let f = PAPER_GRAVITATIONAL_CONSTANT;
+        let m = PAPER_EARTH_MASS_KG;
+        match model {
+            GravityModel::MacCullagh => Self::from_moments(f, m, [a, b, c], a_axis_longitude_rad),
+            // The print's eq. (19), taken as printed: K_1 = 3f(A + C − 2B)/4, K_2 = 3f(C − A)/4.
+            GravityModel::PaperPrinted => Self::from_coefficients(
+                f * m,
                 3.0 * f * (a + c - 2.0 * b) / 4.0,
                 3.0 * f * (c - a) / 4.0,
+                a_axis_longitude_rad,
             ),
-            GravityModel::J2 => (
+            GravityModel::J2 => Self::from_coefficients(
                 WGS84_GM_M3_S2,
                 1.5 * WGS84_GM_M3_S2 * WGS84_J2 * WGS84_A_M * WGS84_A_M,
                 0.0,
+                a_axis_longitude_rad,
             ),
-            GravityModel::Central => (k_g, 0.0, 0.0),
-        };
-        Self::from_coefficients(k_g, k_1, k_2, a_axis_longitude_rad)
+            GravityModel::Central => Self::from_coefficients(f * m, 0.0, 0.0, a_axis_longitude_rad),
+        }
+    }
+
+    /// MacCullagh's field of a body of mass `mass_kg` and principal moments
+    /// `[A, B, C]` (kg·m²) about its a-, b- and polar axes, with gravitational constant
+    /// `gravitational_constant` (m³/(kg·s²)): K_g = f M, K_1 = 3f(2C − A − B)/4,
+    /// K_2 = 3f(B − A)/4.
+    pub fn from_moments(
+        gravitational_constant: f64,
+        mass_kg: f64,
+        moments_kg_m2: [f64; 3],
+        a_axis_longitude_rad: f64,
+    ) -> Self {
+        let f = gravitational_constant;
+        let [a, b, c] = moments_kg_m2;
+        Self::from_coefficients(
+            f * mass_kg,
+            3.0 * f * (2.0 * c - a - b) / 4.0,
+            3.0 * f * (b - a) / 4.0,
+            a_axis_longitude_rad,
+        )
     }
 
     /// A field with explicit coefficients K_g (m³/s²), K_1 and K_2 (m⁵/s²).
