@@ -3,6 +3,7 @@
 //! figures reduce to the simpler ones, frames are orthonormal and right-handed, and every
 //! coordinate transform round-trips.
 
+use core::f64::consts::FRAC_PI_2;
 use proptest::prelude::*;
 use strapdown_core::earth::frames::{m_local_to_p, r3};
 use strapdown_core::earth::gravity::{
@@ -216,9 +217,9 @@ fn triaxial_radius_hits_each_semi_axis() {
     .unwrap();
     let la = e.a_axis_longitude_rad();
     assert!((e.surface_radius_m(0.0, la) - 6_378_351.3).abs() < 1e-8);
-    let b_lon = la + core::f64::consts::FRAC_PI_2;
+    let b_lon = la + FRAC_PI_2;
     assert!((e.surface_radius_m(0.0, b_lon) - 6_378_137.7).abs() < 1e-8);
-    assert!((e.surface_radius_m(core::f64::consts::FRAC_PI_2, 1.0) - 6_356_863.0).abs() < 1e-8);
+    assert!((e.surface_radius_m(FRAC_PI_2, 1.0) - 6_356_863.0).abs() < 1e-8);
 }
 
 #[test]
@@ -247,7 +248,12 @@ fn impossible_ellipsoids_are_refused() {
 
 #[test]
 fn frames_are_orthonormal_and_right_handed() {
-    for (lat, lon) in [(0.0, 0.0), (0.87, 0.63), (-1.2, 3.0), (1.5707, -2.0)] {
+    for (lat, lon) in [
+        (0.0, 0.0),
+        (0.87, 0.63),
+        (-1.2, 3.0),
+        (FRAC_PI_2 - 1e-4, -2.0),
+    ] {
         let m = m_local_to_p(lat, lon);
         assert_orthonormal_right_handed(&m);
         // Column 1 (up) is the radial direction; column 0 (north) has a positive polar part.
@@ -304,7 +310,7 @@ fn ellipsoids() -> [Ellipsoid; 3] {
 proptest! {
     #[test]
     fn planetocentric_round_trips(
-        lat in -1.5707963f64..1.5707963,
+        lat in -FRAC_PI_2..FRAC_PI_2,
         lon in -3.14159f64..3.14159,
         height in -1.0e5f64..4.0e7,
         which in 0usize..3,
@@ -323,7 +329,7 @@ proptest! {
 
     #[test]
     fn geodetic_round_trips(
-        lat in -1.5707963f64..1.5707963,
+        lat in -FRAC_PI_2..FRAC_PI_2,
         lon in -3.14159f64..3.14159,
         height in -6.0e6f64..4.0e7,
     ) {
