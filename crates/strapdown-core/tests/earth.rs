@@ -3,7 +3,7 @@
 //! figures reduce to the simpler ones, frames are orthonormal and right-handed, and every
 //! coordinate transform round-trips.
 
-use core::f64::consts::FRAC_PI_2;
+use core::f64::consts::{FRAC_PI_2, PI};
 use proptest::prelude::*;
 use strapdown_core::earth::frames::{m_local_to_p, r3};
 use strapdown_core::earth::gravity::{
@@ -311,7 +311,7 @@ proptest! {
     #[test]
     fn planetocentric_round_trips(
         lat in -FRAC_PI_2..FRAC_PI_2,
-        lon in -3.14159f64..3.14159,
+        lon in (1e-12 - PI)..PI,
         height in -1.0e5f64..4.0e7,
         which in 0usize..3,
     ) {
@@ -330,7 +330,7 @@ proptest! {
     #[test]
     fn geodetic_round_trips(
         lat in -FRAC_PI_2..FRAC_PI_2,
-        lon in -3.14159f64..3.14159,
+        lon in (1e-12 - PI)..PI,
         height in -6.0e6f64..4.0e7,
     ) {
         let e = Ellipsoid::wgs84();
