@@ -12,6 +12,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+
 from strapdown.compensation import LEVELS, paper_table2_angles, recover
 from strapdown.sensors import SensorBlock, deflection_angles
 
