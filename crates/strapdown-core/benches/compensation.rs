@@ -2,10 +2,13 @@
 //! (the targets on one core: `paper` under 150 ns, `full` under 250 ns) and the forward
 //! model per output sample.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use core::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use strapdown_core::compensation::{Level, StreamingCompensator};
-use strapdown_core::sensors::{deflection_angles, AngleSlices, Motion, SensorBlock, Start};
+use strapdown_core::sensors::{Motion, SensorBlock};
 use strapdown_core::Vec3;
 
 const SAMPLES: usize = 10_000;
@@ -68,32 +71,11 @@ fn forward(c: &mut Criterion) {
         omega_dot_b_rad_s2: Vec3::new(0.24 * (0.8 * t).cos(), -0.22 * (1.1 * t).sin(), 0.0),
         w_b_m_s2: Vec3::new(9.8, 0.5 * t.cos(), -1.0),
     };
-    let mut beta = vec![[0.0; 3]; n];
-    let mut phi = vec![[0.0; 3]; n];
-    let mut saturated = vec![[false; 6]; n];
-    let mut flags = vec![0; n];
     let mut group = c.benchmark_group("forward_per_output_sample_1khz");
     group.throughput(Throughput::Elements(n as u64));
     for level in Level::ALL {
         group.bench_function(level.name(), |b| {
-            b.iter(|| {
-                deflection_angles(
-                    &block,
-                    level,
-                    &motion,
-                    &t_s,
-                    5e-5,
-                    Start::SteadyState,
-                    AngleSlices {
-                        beta_rad: &mut beta,
-                        phi_rad: &mut phi,
-                        saturated: &mut saturated,
-                        flags: &mut flags,
-                    },
-                )
-                .expect("valid run");
-                black_box(beta[n - 1][0])
-            })
+            b.iter(|| black_box(common::forward_angles(&block, level, &motion, &t_s).0[n - 1][0]))
         });
     }
     group.finish();

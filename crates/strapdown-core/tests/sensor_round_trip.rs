@@ -2,9 +2,11 @@
 //! model at each level's physics, then the inversion at the same level must return the motion to
 //! solver precision; inverting at a lower level must leave the error of the dropped terms.
 
+mod common;
+
 use strapdown_core::compensation::{recover, Level, RecoveredSlices};
 use strapdown_core::flags;
-use strapdown_core::sensors::{deflection_angles, AngleSlices, Motion, SensorBlock, Start};
+use strapdown_core::sensors::{Motion, SensorBlock};
 use strapdown_core::Vec3;
 
 /// A smooth motion with every component non-zero (closed-form ω̇).
@@ -38,25 +40,7 @@ struct Run {
 fn forward(block: &SensorBlock, physics: Level, rate_hz: f64, duration_s: f64) -> Run {
     let n = (duration_s * rate_hz) as usize + 1;
     let t_s: Vec<f64> = (0..n).map(|i| i as f64 / rate_hz).collect();
-    let mut beta = vec![[0.0; 3]; n];
-    let mut phi = vec![[0.0; 3]; n];
-    let mut saturated = vec![[false; 6]; n];
-    let mut flags = vec![0; n];
-    deflection_angles(
-        block,
-        physics,
-        &smooth_motion,
-        &t_s,
-        5e-5,
-        Start::SteadyState,
-        AngleSlices {
-            beta_rad: &mut beta,
-            phi_rad: &mut phi,
-            saturated: &mut saturated,
-            flags: &mut flags,
-        },
-    )
-    .expect("valid forward run");
+    let (beta, phi, flags) = common::forward_angles(block, physics, &smooth_motion, &t_s);
     Run {
         t_s,
         beta,

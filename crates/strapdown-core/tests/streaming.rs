@@ -1,13 +1,15 @@
 //! The streaming compensator against the batch call, its latency, ω̇ on quadratic motion, and
 //! the forward model's independence of the output rate (spec sections 4 and 11).
 
+mod common;
+
 use proptest::prelude::*;
 use strapdown_core::compensation::{
     latency_samples, recover, recover_part, sample_interval, Level, RecoveredSlices,
     StreamingCompensator,
 };
 use strapdown_core::flags;
-use strapdown_core::sensors::{deflection_angles, AngleSlices, Motion, SensorBlock, Start};
+use strapdown_core::sensors::{Motion, SensorBlock};
 use strapdown_core::Vec3;
 
 fn table2(t: f64) -> ([f64; 3], [f64; 3]) {
@@ -31,24 +33,7 @@ fn angles(
     motion: &impl Fn(f64) -> Motion,
     t_s: &[f64],
 ) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let n = t_s.len();
-    let (mut beta, mut phi) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
-    let (mut saturated, mut sample_flags) = (vec![[false; 6]; n], vec![0; n]);
-    deflection_angles(
-        block,
-        physics,
-        motion,
-        t_s,
-        5e-5,
-        Start::SteadyState,
-        AngleSlices {
-            beta_rad: &mut beta,
-            phi_rad: &mut phi,
-            saturated: &mut saturated,
-            flags: &mut sample_flags,
-        },
-    )
-    .expect("valid forward run");
+    let (beta, phi, _) = common::forward_angles(block, physics, motion, t_s);
     (beta, phi)
 }
 

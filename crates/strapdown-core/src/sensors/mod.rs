@@ -11,7 +11,8 @@
 pub mod forward;
 
 pub use forward::{
-    deflection_angles, AngleSlices, Motion, Physics, Reading, SampledMotion, SensorSimulator, Start,
+    deflection_angles, AngleSlices, Motion, Physics, Reading, SampledMotion, SensorSimulator,
+    Start, DEFAULT_MAX_STEP_S,
 };
 
 use crate::math::sqrt;
