@@ -249,3 +249,21 @@ def test_accelerometer_defaults() -> None:
     a = Accelerometer(1e-6, 1e-6, 0.0, 1e-2, 0.01, 0.01)
     assert a.friction_n_m == 0.0
     assert a.stop_rad == pytest.approx(1.2)
+
+
+def test_paper_assumptions_follow_the_overrides() -> None:
+    block = SensorBlock.paper(
+        damping_ratio=0.5, gyro_stop_rad=0.3, accelerometer_stop_rad=1.4, friction_n_m=1e-5
+    )
+    assert all(g.stop_rad == 0.3 for g in block.gyros)
+    assert all(a.stop_rad == 1.4 and a.friction_n_m == 1e-5 for a in block.accelerometers)
+    g = block.gyros[2]
+    assert g.damping_n_m_s_rad == pytest.approx(1.0 * math.sqrt(5.85e-5 * 2.8), rel=1e-14)
+    text = " ".join(block.assumptions)
+    assert "damping ratio 0.5" in text
+    assert "Q_co = 1e-05" in text
+    assert "+/-0.3 rad" in text
+    with pytest.raises(InvalidInputError, match=r"gyros\[0\] \(G1\)\.stop_rad must be in"):
+        SensorBlock.paper(gyro_stop_rad=2.0)
+    with pytest.raises(InvalidInputError, match="damping_ratio must be finite and >= 0"):
+        SensorBlock.paper(damping_ratio=-0.1)

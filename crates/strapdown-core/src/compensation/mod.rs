@@ -333,7 +333,12 @@ impl StreamingCompensator {
                     <= INTERVAL_TOLERANCE * model.sample_interval_s
             }
         };
-        self.previous_t_s = Some(t_s);
+        // A NaN stamp stands for the expected one, so the samples after it are judged normally.
+        self.previous_t_s = match self.previous_t_s {
+            Some(previous) if !t_s.is_finite() => Some(previous + model.sample_interval_s),
+            _ if !t_s.is_finite() => None,
+            _ => Some(t_s),
+        };
         let finite = beta_rad.iter().chain(phi_rad.iter()).all(|x| x.is_finite());
         if !(on_grid && finite) {
             sample_flags |= flags::INVALID_INPUT;
@@ -785,4 +790,41 @@ pub fn recover_part(
         write(sample);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bad stamp flags its own sample and the samples whose stencils use it, not the rest of
+    /// the run.
+    #[test]
+    fn a_bad_time_stamp_flags_only_its_neighbourhood() {
+        let block = SensorBlock::paper();
+        for bad_stamp in [f64::NAN, 0.0105] {
+            let mut compensator = StreamingCompensator::new(&block, Level::Paper, 1e-3).unwrap();
+            let mut invalid = [false; 40];
+            let mut index = 0;
+            let mut record = |sample: CompensatedSample| {
+                invalid[index] = sample.flags & flags::INVALID_INPUT != 0;
+                index += 1;
+            };
+            for n in 0..40 {
+                let t = if n == 20 { bad_stamp } else { n as f64 * 1e-3 };
+                let angles = Vec3::new(0.01, 0.02, 0.03);
+                if let Some(sample) = compensator.push(t, &angles, &angles) {
+                    record(sample);
+                }
+            }
+            while let Some(sample) = compensator.finish() {
+                record(sample);
+            }
+            // Two stages of ±2 samples around the bad one; a shifted stamp also spoils the
+            // interval to the next sample.
+            let last = if bad_stamp.is_nan() { 24 } else { 25 };
+            for (n, &flagged) in invalid.iter().enumerate() {
+                assert_eq!(flagged, (16..=last).contains(&n), "{bad_stamp} {n}");
+            }
+        }
+    }
 }
