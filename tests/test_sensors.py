@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from strapdown.compensation import FLAGS
-from strapdown.errors import InvalidInputError
+from strapdown.errors import InvalidInputError, NumericalError
 from strapdown.sensors import Accelerometer, Gyro, SensorBlock, deflection_angles
 
 PAPER = SensorBlock.paper()
@@ -267,3 +267,17 @@ def test_paper_assumptions_follow_the_overrides() -> None:
         SensorBlock.paper(gyro_stop_rad=2.0)
     with pytest.raises(InvalidInputError, match="damping_ratio must be finite and >= 0"):
         SensorBlock.paper(damping_ratio=-0.1)
+
+
+def test_motion_that_overflows_the_equations_is_a_numerical_error() -> None:
+    t = np.arange(4) / 1000.0
+    huge = np.full((4, 3), 1e200)
+    for physics in ("paper", "full"):
+        with pytest.raises(NumericalError, match=r"non-finite angle at t_s\[0\]"):
+            deflection_angles(t, huge, np.zeros((4, 3)), huge, PAPER, physics=physics)  # type: ignore[arg-type]
+
+
+def test_a_run_too_long_for_the_step_is_refused() -> None:
+    t = np.array([0.0, 1e6])
+    with pytest.raises(InvalidInputError, match="at most 1e8 sub-steps"):
+        deflection_angles(t, np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)), PAPER)

@@ -282,6 +282,14 @@ def deflection_angles(
     -------
     DeflectionAngles
         ``beta_rad``, ``phi_rad`` (N, 3) by body axis, ``saturated`` (N, 6), ``flags`` (N,).
+
+    Raises
+    ------
+    InvalidInputError
+        Bad shapes, non-finite or non-increasing inputs, a bad option, or a ``full`` run that
+        would need more than 1e8 sub-steps.
+    NumericalError
+        The motion overflows the instrument equations (a non-finite angle).
     """
     if physics not in get_args(PhysicsName):
         raise InvalidInputError(

@@ -12,11 +12,11 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 use strapdown_core::compensation::{self, Level, RecoveredSlices};
 use strapdown_core::sensors::{
-    self, Accelerometer, AngleSlices, Gyro, SampledMotion, SensorBlock, Start,
+    self, Accelerometer, AngleSlices, Gyro, SampledMotion, SensorBlock, SensorError, Start,
 };
 
 use crate::arrays::{column, rows3, rows3_allowing_nan, rows3_to_numpy, same_length};
-use crate::errors::{detached, invalid};
+use crate::errors::{detached, invalid, NumericalError};
 
 type GyroTuple = (f64, f64, f64, f64, f64, f64);
 type AccelerometerTuple = (f64, f64, f64, f64, f64, f64, f64, f64);
@@ -167,7 +167,10 @@ fn deflection_angles<'py>(
             },
         )
     })?
-    .map_err(|e| invalid(e.to_string()))?;
+    .map_err(|e| match e {
+        SensorError::NonFiniteAngle { .. } => NumericalError::new_err(e.to_string()),
+        _ => invalid(e.to_string()),
+    })?;
     let saturated = Array2::from_shape_vec((n, 6), saturated.into_flattened())
         .expect("n rows of 6 fill an (n, 6) array")
         .into_pyarray(py);

@@ -54,6 +54,10 @@ pub enum Start {
 /// 1/25 of the gyros' 1/ω_n for the paper's instruments.
 pub const DEFAULT_MAX_STEP_S: f64 = 5e-5;
 
+/// Most integration sub-steps one `full` forward run may take (about a minute of computing), so
+/// that a run cannot hang on a tiny `max_step_s`.
+pub const MAX_SUB_STEPS: f64 = 1e8;
+
 /// Motion given as samples on a time grid: ω by cubic Hermite interpolation with ω̇ (ω̇ between
 /// samples is the derivative of that cubic), W by cubic Lagrange interpolation through the four
 /// nearest samples.
@@ -229,6 +233,10 @@ impl Element {
         };
         let (mut lo, mut hi) = (-self.stop, self.stop);
         let (g_lo, g_hi) = (g(lo).0, g(hi).0);
+        if !(g_lo.is_finite() && g_hi.is_finite()) {
+            // The motion overflows the equation; the caller reports the non-finite angle.
+            return (f64::NAN, false);
+        }
         if g_hi > 0.0 {
             return (hi, true);
         }
@@ -676,6 +684,15 @@ pub fn deflection_angles<M: Fn(f64) -> Motion>(
             let Some(&t0) = t_s.first() else {
                 return Ok(());
             };
+            let sub_steps = (t_s[n - 1] - t0) / max_step_s;
+            if sub_steps > MAX_SUB_STEPS {
+                return Err(SensorError::BadArgument {
+                    argument: "max_step_s",
+                    requirement: "large enough for at most 1e8 sub-steps over the run",
+                    value: max_step_s,
+                    unit: "s",
+                });
+            }
             let mut simulator = SensorSimulator::new(block, motion, t0, max_step_s, start)?;
             write(0, simulator.reading());
             for (index, &t) in t_s.iter().enumerate().skip(1) {
@@ -689,7 +706,15 @@ pub fn deflection_angles<M: Fn(f64) -> Motion>(
             }
         }
     }
-    Ok(())
+    let non_finite = |row: &[f64; 3]| row.iter().any(|x| !x.is_finite());
+    match (0..n).find(|&index| non_finite(&out.beta_rad[index]) || non_finite(&out.phi_rad[index]))
+    {
+        Some(index) => Err(SensorError::NonFiniteAngle {
+            index,
+            t_s: t_s[index],
+        }),
+        None => Ok(()),
+    }
 }
 
 fn algebraic_reading(elements: &[Element; 6], motion: &Motion, physics: Physics) -> Reading {

@@ -77,6 +77,15 @@ pub enum SensorError {
         /// The previous time stamp (s).
         previous_s: f64,
     },
+    /// The forward model produced a non-finite angle: the motion overflows the instrument
+    /// equations (ω² or W beyond the range of f64).
+    #[error("the forward model gave a non-finite angle at t_s[{index}] = {t_s} s: the motion is too large for the instrument equations")]
+    NonFiniteAngle {
+        /// Index of the first such sample.
+        index: usize,
+        /// Its time (s).
+        t_s: f64,
+    },
     /// Arrays of different lengths.
     #[error("{argument} has {len} samples but t_s has {expected}")]
     LengthMismatch {
