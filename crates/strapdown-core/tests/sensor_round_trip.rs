@@ -110,7 +110,7 @@ fn each_level_inverts_its_own_physics() {
     for (level, omega_tolerance, w_tolerance) in [
         (Level::Naive, 1e-12, 1e-12),
         (Level::Paper, 1e-11, 1e-9),
-        (Level::Full, 1e-9, 1e-7),
+        (Level::Full, 5e-10, 5e-9),
     ] {
         let run = forward(&block, level, 1000.0, 4.0);
         let (omega_error, omega_dot_error, w_error) =

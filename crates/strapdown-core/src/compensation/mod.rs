@@ -14,8 +14,8 @@
 //!
 //! **ω̇.** It enters only through the small term B ω̇_k (B/H ≈ 2e-4 s). Integrating the
 //! equations for ω̇ (the paper's eq. 5) is unstable; instead ω is computed in two passes: ω⁽⁰⁾
-//! without the B ω̇ term, ω̇⁽⁰⁾ its five-point derivative, ω⁽¹⁾ with B ω̇⁽⁰⁾, ω̇ the five-point
-//! derivative of ω⁽¹⁾ and ω the solution with B ω̇. Each pass is a finite stencil (no feedback), so
+//! without the B ω̇ term, ω̇⁽⁰⁾ its five-point derivative, ω⁽¹⁾ with B ω̇⁽⁰⁾ (one Newton step
+//! from ω⁽⁰⁾), ω̇ the five-point derivative of ω⁽¹⁾ and ω the solution with B ω̇. Each pass is a finite stencil (no feedback), so
 //! the estimate is stable at every sampling rate. With A ≈ B/H the error left in ω̇ is of order
 //! A² d³ω/dt³ and in ω of order A³ d³ω/dt³, far below the solver precision on smooth motion;
 //! both vanish for quadratic motion.
@@ -49,6 +49,11 @@ use thiserror::Error;
 /// Gyro determinant factor |cX cY cZ + sX sY sZ| and accelerometer Δ below which a sample is
 /// flagged `SINGULAR`: the solve would amplify errors in the angles more than a millionfold.
 pub const SINGULARITY_TOLERANCE: f64 = 1e-6;
+/// Relative tolerance of the final gyro solve: ω to 1e-14 (1 + |ω|) rad/s.
+pub const FINAL_TOLERANCE: f64 = 1e-14;
+/// Relative tolerance of the provisional solve ω⁽⁰⁾, which only feeds the small B ω̇ term
+/// through a derivative: its error, smooth in time, changes ω̇ by far less than the stencils do.
+pub const PROVISIONAL_TOLERANCE: f64 = 1e-12;
 /// Newton iterations allowed before a sample is flagged `NOT_CONVERGED`.
 pub const MAX_NEWTON_ITERATIONS: usize = 12;
 /// |φ̇| (rad/s) below which a pendulum with dry friction counts as stuck.
@@ -214,7 +219,7 @@ struct Pending {
     sin_beta: Vec3,
     /// The gyros' right-hand side without B ω̇_k: C β (+ b β̇ + B β̈ at `full`), N·m.
     gyro_torque: Vec3,
-    /// The latest ω estimate (rad/s).
+    /// ω⁽⁰⁾, the solution without B ω̇ (rad/s).
     omega: Vec3,
     /// Inverse of the gyro system's linear part at this sample's β, then of its Jacobian at ω⁽⁰⁾
     /// (s/(kg·m²)).
@@ -431,8 +436,13 @@ impl StreamingCompensator {
                 }
                 None => {}
             }
-            let (omega, solve_flags) =
-                model.solve_gyros(pending, &pending.gyro_torque, None, sample_flags);
+            let (omega, solve_flags) = model.solve_gyros(
+                pending,
+                &pending.gyro_torque,
+                None,
+                PROVISIONAL_TOLERANCE,
+                sample_flags,
+            );
             pending.omega = omega;
             sample_flags |= solve_flags;
             // The later passes move ω by only B ω̇ / H: the Jacobian here makes their
@@ -468,15 +478,13 @@ impl StreamingCompensator {
                 flags: derived.flags,
             });
         }
-        let rhs = model.gyro_rhs(pending, &omega_dot);
-        let (omega, solve_flags) =
-            model.solve_gyros(pending, &rhs, Some(pending.omega), derived.flags);
-        pending.omega = omega;
-        let derived = self.second_pass.push(
-            derived.payload,
-            to_array(&omega),
-            derived.flags | solve_flags,
-        )?;
+        // ω⁽¹⁾ = ω⁽⁰⁾ + J⁻¹ B ω̇⁽⁰⁾: one Newton step from ω⁽⁰⁾, whose error (about
+        // (Q/H)(B ω̇/H)² ≈ 1e-12 rad/s, smooth in time) does not reach ω̇ at any visible level.
+        let omega_first =
+            pending.omega + pending.gyro_inverse * model.gyro_inertia_times(&omega_dot);
+        let derived =
+            self.second_pass
+                .push(derived.payload, to_array(&omega_first), derived.flags)?;
         Some(self.after_second_pass(derived))
     }
 
@@ -486,8 +494,9 @@ impl StreamingCompensator {
         let pending = &self.samples[derived.payload % SAMPLES_IN_FLIGHT];
         let omega_dot = Vec3::from(derived.first);
         let rhs = model.gyro_rhs(pending, &omega_dot);
+        let start = pending.omega + pending.gyro_inverse * model.gyro_inertia_times(&omega_dot);
         let (omega, solve_flags) =
-            model.solve_gyros(pending, &rhs, Some(pending.omega), derived.flags);
+            model.solve_gyros(pending, &rhs, Some(start), FINAL_TOLERANCE, derived.flags);
         let (w, accelerometer_flags) = model.solve_accelerometers(pending, &omega, &omega_dot);
         CompensatedSample {
             t_s: pending.t_s,
@@ -501,7 +510,12 @@ impl StreamingCompensator {
 
 impl Model {
     fn gyro_rhs(&self, pending: &Pending, omega_dot: &Vec3) -> Vec3 {
-        Vec3::from_fn(|k, _| pending.gyro_torque[k] + self.axes[k].gyro_inertia * omega_dot[k])
+        pending.gyro_torque + self.gyro_inertia_times(omega_dot)
+    }
+
+    /// (B_k ω̇_k) by output axis k (N·m).
+    fn gyro_inertia_times(&self, omega_dot: &Vec3) -> Vec3 {
+        Vec3::from_fn(|k, _| self.axes[k].gyro_inertia * omega_dot[k])
     }
 
     /// Residual G(ω) − rhs of the gyro equations,
@@ -556,18 +570,19 @@ impl Model {
     /// the sample's stored inverse (that of the linear part for ω⁽⁰⁾, then the Jacobian at ω⁽⁰⁾),
     /// which contract by about Q|Δω|/H per step; Newton's method takes over if they stall. The
     /// iteration stops when the error left after the step, estimated from the contraction ratio,
-    /// is below 1e-14 (1 + |ω|) rad/s.
+    /// is below `relative_tolerance` (1 + |ω|) rad/s.
     fn solve_gyros(
         &self,
         pending: &Pending,
         rhs: &Vec3,
         start: Option<Vec3>,
+        relative_tolerance: f64,
         sample_flags: u32,
     ) -> (Vec3, u32) {
         if sample_flags & (flags::INVALID_INPUT | flags::SINGULAR) != 0 {
             return (Vec3::repeat(f64::NAN), 0);
         }
-        let tolerance = |omega: &Vec3| 1e-14 * (1.0 + omega.amax());
+        let tolerance = |omega: &Vec3| relative_tolerance * (1.0 + omega.amax());
         let inverse = &pending.gyro_inverse;
         let mut omega = start.unwrap_or_else(|| inverse * rhs);
         let mut previous_step = f64::INFINITY;
@@ -575,8 +590,11 @@ impl Model {
             let step = inverse * self.gyro_residual(pending, &omega, rhs);
             omega -= step;
             let size = step.amax();
+            // From the second step on, the contraction ratio bounds what is left:
+            // ratio·size/(1 − ratio).
             let ratio = size / previous_step;
-            if size <= tolerance(&omega) || ratio * size <= tolerance(&omega) {
+            let settled = previous_step.is_finite() && ratio < 0.5;
+            if size <= tolerance(&omega) || (settled && 2.0 * ratio * size <= tolerance(&omega)) {
                 return (omega, 0);
             }
             if ratio > 0.25 {
