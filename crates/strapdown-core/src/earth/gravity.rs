@@ -176,7 +176,8 @@ impl GravityField {
         let inv_r = sqrt(inv_r2);
         let inv_r3 = inv_r * inv_r2;
         let inv_r5 = inv_r3 * inv_r2;
-        let k1_3 = self.k_1_m5_s2 / 3.0;
+        // A product with the folded constant instead of a division on the hot path.
+        let k1_3 = self.k_1_m5_s2 * (1.0 / 3.0);
         let k2 = self.k_2_m5_s2;
         let quadratic = -k1_3 * (3.0 * z * z - r2) + k2 * (x_f * x_f - y_f * y_f);
         // ∇ of the quadratic form, in figure axes then rotated back to planetocentric axes.
