@@ -1,2 +1,427 @@
-//! The streaming `NavigationComputer` that chains blocks 1 to 7 (spec sections 4 to 8). Filled in
-//! by the navigation-computer issue.
+//! The streaming `NavigationComputer`: body rate and specific force in, attitude, velocity,
+//! position, coordinates and height out (blocks 3 to 7; spec sections 1, 5, 6 and 8).
+//!
+//! One sample goes in per call and nothing is allocated. The first sample fixes the start time
+//! and the first ω, W; the initial state (attitude from the initial Euler angles, position, and
+//! velocity, by default that of a vehicle at rest on the ground) belongs to it. Every later
+//! sample advances attitude ([`crate::attitude`]) and translation ([`crate::navigation`]) over
+//! the interval from the previous one.
+//!
+//! The derived outputs of a sample (total acceleration a_I, Euler angles, planetocentric and
+//! geodetic coordinates, Earth-relative velocity) cost one more gravity evaluation and some
+//! trigonometry, so they are computed only for the samples that are written out
+//! ([`NavigationComputer::output`], [`Decimator`]). [`NavigationComputer::run_rates`] runs a
+//! slice of samples into caller-owned output rows of the layout [`OUTPUT_FIELDS`].
+
+use nalgebra::UnitQuaternion;
+
+use crate::attitude::{c_ib_from_euler, euler_from_c_ib, AttitudeIntegrator, AttitudeMethod};
+use crate::earth::{EarthRotation, Ellipsoid, GravityModel};
+use crate::flags;
+use crate::navigation::{
+    check_finite_vec, specific_force_increment_b, EarthModel, NavigationError, Translation,
+};
+use crate::{Mat3, Vec3};
+
+/// Everything a run is configured by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavigationConfig {
+    /// Geocentric latitude of the launch point (rad).
+    pub launch_lat_rad: f64,
+    /// East longitude of the launch point (rad).
+    pub launch_lon_rad: f64,
+    /// Figure of the Earth.
+    pub ellipsoid: Ellipsoid,
+    /// Gravity model.
+    pub gravity_model: GravityModel,
+    /// Rotation of the Earth relative to I ([`EarthRotation::OFF`] as in the paper).
+    pub earth_rotation: EarthRotation,
+    /// Initial (yaw ψ, pitch ϑ, roll γ) of section 1 (rad).
+    pub initial_euler_rad: [f64; 3],
+    /// Initial position in L (= I at t = 0), m.
+    pub initial_position_l_m: Vec3,
+    /// Initial velocity in I (m/s); `None` for a vehicle at rest on the ground.
+    pub initial_velocity_i_m_s: Option<Vec3>,
+    /// Attitude integrator.
+    pub attitude_method: AttitudeMethod,
+    /// Divergence limit (m from the Earth's centre); `None` for the default of
+    /// [`EarthModel::new`].
+    pub min_radius_m: Option<f64>,
+}
+
+impl Default for NavigationConfig {
+    /// The paper's case (spec section 9): Kharkiv (50.0° N, 36.25° E), Krasovsky's triaxial
+    /// ellipsoid, MacCullagh gravity, no Earth rotation, at rest in L with zero Euler angles.
+    fn default() -> Self {
+        Self {
+            launch_lat_rad: 50.0_f64.to_radians(),
+            launch_lon_rad: 36.25_f64.to_radians(),
+            ellipsoid: Ellipsoid::krasovsky_triaxial(),
+            gravity_model: GravityModel::MacCullagh,
+            earth_rotation: EarthRotation::OFF,
+            initial_euler_rad: [0.0; 3],
+            initial_position_l_m: Vec3::zeros(),
+            initial_velocity_i_m_s: None,
+            attitude_method: AttitudeMethod::RotationVector,
+            min_radius_m: None,
+        }
+    }
+}
+
+/// The state after a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavState {
+    /// Sample time (s).
+    pub t_s: f64,
+    /// `C_IB` (I to body).
+    pub c_ib: Mat3,
+    /// Velocity in I (m/s).
+    pub v_i_m_s: Vec3,
+    /// Position in I (m).
+    pub r_i_m: Vec3,
+    /// The sample's body rate (rad/s, body axes).
+    pub omega_b_rad_s: Vec3,
+    /// The sample's specific force (m/s², body axes).
+    pub w_b_m_s2: Vec3,
+    /// The sample's flags ([`crate::flags`]), from the blocks before navigation.
+    pub flags: u32,
+}
+
+/// The derived outputs of a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavOutput {
+    /// Total acceleration `C_IBᵀ W + g_I` (m/s², I axes), the paper's Fig. 3.
+    pub a_i_m_s2: Vec3,
+    /// Quaternion of `C_IB`, scalar first, w ≥ 0.
+    pub q_ib: UnitQuaternion<f64>,
+    /// Yaw, pitch, roll (rad) and the gimbal-lock flag.
+    pub euler: crate::attitude::EulerAngles,
+    /// Planetocentric latitude, longitude (rad) and height (m).
+    pub planetocentric: crate::earth::Planetocentric,
+    /// Geodetic latitude, longitude (rad) and height (m); `None` on a triaxial ellipsoid.
+    pub geodetic: Option<crate::earth::Geodetic>,
+    /// Earth-relative velocity (m/s, P axes): `R3(ω_e t) M_LP V_I − ω_e × r_P`.
+    pub v_rel_p_m_s: Vec3,
+}
+
+/// The columns of one output row: (name, width). Vectors are (x, y, z), the quaternion
+/// (w, x, y, z); geodetic columns are NaN on a triaxial ellipsoid.
+pub const OUTPUT_FIELDS: [(&str, usize); 16] = [
+    ("t_s", 1),
+    ("a_i_m_s2", 3),
+    ("v_i_m_s", 3),
+    ("r_i_m", 3),
+    ("q_ib", 4),
+    ("yaw_rad", 1),
+    ("pitch_rad", 1),
+    ("roll_rad", 1),
+    ("latitude_rad", 1),
+    ("longitude_rad", 1),
+    ("height_m", 1),
+    ("geodetic_latitude_rad", 1),
+    ("geodetic_height_m", 1),
+    ("v_rel_p_m_s", 3),
+    ("omega_b_rad_s", 3),
+    ("w_b_m_s2", 3),
+];
+
+/// The number of `f64` in one output row.
+pub const OUTPUT_WIDTH: usize = 31;
+
+/// One output row.
+pub type OutputRow = [f64; OUTPUT_WIDTH];
+
+/// Picks every `decimation`-th sample for output, starting with the first, and ORs the flags of
+/// the samples in between into the next output so that no flag is lost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Decimator {
+    decimation: usize,
+    until_next: usize,
+    pending_flags: u32,
+}
+
+impl Decimator {
+    /// Every `decimation`-th sample (0 is taken as 1).
+    pub fn new(decimation: usize) -> Self {
+        Self {
+            decimation: decimation.max(1),
+            until_next: 0,
+            pending_flags: 0,
+        }
+    }
+
+    /// How many of the next `samples` samples will be output.
+    pub fn outputs_in(&self, samples: usize) -> usize {
+        if samples <= self.until_next {
+            0
+        } else {
+            1 + (samples - self.until_next - 1) / self.decimation
+        }
+    }
+
+    /// Registers a sample with `flags`; returns the flags to write if it is to be output.
+    #[inline]
+    pub fn take(&mut self, flags: u32) -> Option<u32> {
+        self.pending_flags |= flags;
+        if self.until_next == 0 {
+            self.until_next = self.decimation - 1;
+            let out = self.pending_flags;
+            self.pending_flags = 0;
+            Some(out)
+        } else {
+            self.until_next -= 1;
+            None
+        }
+    }
+}
+
+/// A run over a slice that stopped early: `written` rows are valid, sample `sample` failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunError {
+    /// Output rows written before the failure.
+    pub written: usize,
+    /// Index (within the slice) of the sample that failed.
+    pub sample: usize,
+    /// Why.
+    pub error: NavigationError,
+}
+
+/// The streaming navigation computer (blocks 3–7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavigationComputer {
+    earth: EarthModel,
+    attitude: AttitudeIntegrator,
+    translation: Translation,
+    state: NavState,
+    started: bool,
+    /// Time of the first sample (s): the instant at which I is L frozen.
+    start_t_s: f64,
+}
+
+impl NavigationComputer {
+    /// A computer configured by `config`; fails on a bad launch site, ellipsoid, radius limit or
+    /// initial state (non-finite, or inside the Earth).
+    pub fn new(config: &NavigationConfig) -> Result<Self, NavigationError> {
+        let earth = EarthModel::new(
+            config.launch_lat_rad,
+            config.launch_lon_rad,
+            config.ellipsoid,
+            config.gravity_model,
+            config.earth_rotation,
+            config.min_radius_m,
+        )?;
+        let [yaw, pitch, roll] = config.initial_euler_rad;
+        for (argument, value) in [
+            ("initial_euler_rad[0] (yaw)", yaw),
+            ("initial_euler_rad[1] (pitch)", pitch),
+            ("initial_euler_rad[2] (roll)", roll),
+        ] {
+            if !value.is_finite() {
+                return Err(NavigationError::NonFinite { argument, value });
+            }
+        }
+        let c_ib = c_ib_from_euler(yaw, pitch, roll);
+        let r_i_m = config.initial_position_l_m;
+        check_finite_vec("initial_position_l_m", &r_i_m)?;
+        let v_i_m_s = config
+            .initial_velocity_i_m_s
+            .unwrap_or_else(|| earth.rotation.ground_velocity_i_m_s(&earth.site, &r_i_m));
+        let translation = Translation::new(&earth, &r_i_m, &v_i_m_s, 0.0)?;
+        Ok(Self {
+            earth,
+            attitude: AttitudeIntegrator::new(config.attitude_method, &c_ib),
+            translation,
+            state: NavState {
+                t_s: 0.0,
+                c_ib,
+                v_i_m_s,
+                r_i_m,
+                omega_b_rad_s: Vec3::zeros(),
+                w_b_m_s2: Vec3::zeros(),
+                flags: 0,
+            },
+            started: false,
+            start_t_s: 0.0,
+        })
+    }
+
+    /// The Earth model in use.
+    pub fn earth(&self) -> &EarthModel {
+        &self.earth
+    }
+
+    /// The state after the last sample.
+    pub fn state(&self) -> &NavState {
+        &self.state
+    }
+
+    /// Takes the sample at `t_s` (s) of body rate `omega_b_rad_s` (rad/s) and specific force
+    /// `w_b_m_s2` (m/s²), both in body axes, and returns the state after it. Refuses non-finite
+    /// samples and times that do not increase; on divergence the state stays that of the last
+    /// good sample.
+    #[inline]
+    pub fn step_rates(
+        &mut self,
+        t_s: f64,
+        omega_b_rad_s: &Vec3,
+        w_b_m_s2: &Vec3,
+    ) -> Result<&NavState, NavigationError> {
+        self.step_flagged(t_s, omega_b_rad_s, w_b_m_s2, 0)
+    }
+
+    /// [`Self::step_rates`] for a sample that carries `flags` from the blocks before navigation.
+    #[inline]
+    pub fn step_flagged(
+        &mut self,
+        t_s: f64,
+        omega_b_rad_s: &Vec3,
+        w_b_m_s2: &Vec3,
+        flags: u32,
+    ) -> Result<&NavState, NavigationError> {
+        if !t_s.is_finite() {
+            return Err(NavigationError::NonFinite {
+                argument: "t_s",
+                value: t_s,
+            });
+        }
+        check_finite_vec("omega_b_rad_s", omega_b_rad_s)?;
+        check_finite_vec("w_b_m_s2", w_b_m_s2)?;
+        if self.started {
+            let h_s = t_s - self.state.t_s;
+            if h_s.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+                return Err(NavigationError::TimeNotIncreasing {
+                    previous_t_s: self.state.t_s,
+                    t_s,
+                });
+            }
+            let c_bi0 = self.attitude.c_ib().transpose();
+            let dv_f_i_m_s = c_bi0
+                * specific_force_increment_b(
+                    &self.state.omega_b_rad_s,
+                    omega_b_rad_s,
+                    &self.state.w_b_m_s2,
+                    w_b_m_s2,
+                    h_s,
+                );
+            let f0_i_m_s2 = c_bi0 * self.state.w_b_m_s2;
+            // Time in the Earth model is counted from the first sample.
+            let t0_s = self.state.t_s - self.start_t_s;
+            self.translation
+                .step(&self.earth, &dv_f_i_m_s, &f0_i_m_s2, t0_s, h_s)?;
+            self.attitude
+                .step(&self.state.omega_b_rad_s, omega_b_rad_s, h_s);
+        } else {
+            self.started = true;
+            self.start_t_s = t_s;
+        }
+        self.state = NavState {
+            t_s,
+            c_ib: *self.attitude.c_ib(),
+            v_i_m_s: self.translation.v_i_m_s,
+            r_i_m: self.translation.r_i_m,
+            omega_b_rad_s: *omega_b_rad_s,
+            w_b_m_s2: *w_b_m_s2,
+            flags,
+        };
+        Ok(&self.state)
+    }
+
+    /// The derived outputs of the current state.
+    pub fn output(&self) -> Result<NavOutput, NavigationError> {
+        let state = &self.state;
+        let t_s = state.t_s - self.start_t_s;
+        let euler = euler_from_c_ib(&state.c_ib);
+        let a_i_m_s2 =
+            state.c_ib.tr_mul(&state.w_b_m_s2) + self.earth.gravitation_i_m_s2(&state.r_i_m, t_s);
+        let r_p_m = self.earth.r_p_m(&state.r_i_m, t_s);
+        let planetocentric = self.earth.ellipsoid.planetocentric(&r_p_m)?;
+        let geodetic = if self.earth.ellipsoid.is_biaxial() {
+            Some(self.earth.ellipsoid.geodetic(&r_p_m)?)
+        } else {
+            None
+        };
+        let v_rel_p_m_s = self.earth.rotation.earth_relative_velocity_p_m_s(
+            &self.earth.site,
+            &state.r_i_m,
+            &state.v_i_m_s,
+            t_s,
+        );
+        Ok(NavOutput {
+            a_i_m_s2,
+            q_ib: self.attitude.q_ib(),
+            euler,
+            planetocentric,
+            geodetic,
+            v_rel_p_m_s,
+        })
+    }
+
+    /// Writes the current state and its derived outputs into `row` (layout [`OUTPUT_FIELDS`]);
+    /// returns the sample's flags with [`flags::GIMBAL_LOCK`] added where it applies.
+    pub fn write_output(&self, row: &mut OutputRow) -> Result<u32, NavigationError> {
+        let out = self.output()?;
+        let state = &self.state;
+        let q = out.q_ib.into_inner();
+        let (geodetic_latitude_rad, geodetic_height_m) = out
+            .geodetic
+            .map_or((f64::NAN, f64::NAN), |g| (g.latitude_rad, g.height_m));
+        let mut columns = row.iter_mut();
+        let mut put = |values: &[f64]| {
+            for (slot, value) in (&mut columns).zip(values) {
+                *slot = *value;
+            }
+        };
+        put(&[state.t_s]);
+        put(out.a_i_m_s2.as_slice());
+        put(state.v_i_m_s.as_slice());
+        put(state.r_i_m.as_slice());
+        put(&[q.w, q.i, q.j, q.k]);
+        put(&[out.euler.yaw_rad, out.euler.pitch_rad, out.euler.roll_rad]);
+        put(&[
+            out.planetocentric.latitude_rad,
+            out.planetocentric.longitude_rad,
+            out.planetocentric.height_m,
+        ]);
+        put(&[geodetic_latitude_rad, geodetic_height_m]);
+        put(out.v_rel_p_m_s.as_slice());
+        put(state.omega_b_rad_s.as_slice());
+        put(state.w_b_m_s2.as_slice());
+        let gimbal = if out.euler.gimbal_lock {
+            flags::GIMBAL_LOCK
+        } else {
+            0
+        };
+        Ok(state.flags | gimbal)
+    }
+
+    /// Runs the samples `t_s` (s), `omega_b_rad_s` (rad/s) and `w_b_m_s2` (m/s², both body
+    /// axes; all of one length) through the computer, writing the samples `decimator` picks into
+    /// `rows` and `row_flags` (each at least `decimator.outputs_in(t_s.len())` long). Returns the
+    /// number of rows written, or where and why the run stopped (the rows before stay valid).
+    pub fn run_rates(
+        &mut self,
+        decimator: &mut Decimator,
+        t_s: &[f64],
+        omega_b_rad_s: &[[f64; 3]],
+        w_b_m_s2: &[[f64; 3]],
+        rows: &mut [OutputRow],
+        row_flags: &mut [u32],
+    ) -> Result<usize, RunError> {
+        let mut written = 0;
+        for (sample, ((&t, omega), w)) in t_s.iter().zip(omega_b_rad_s).zip(w_b_m_s2).enumerate() {
+            let fail = |error| RunError {
+                written,
+                sample,
+                error,
+            };
+            self.step_rates(t, &Vec3::from(*omega), &Vec3::from(*w))
+                .map_err(fail)?;
+            if let Some(pending) = decimator.take(self.state.flags) {
+                let flags = self.write_output(&mut rows[written]).map_err(fail)?;
+                row_flags[written] = flags | pending;
+                written += 1;
+            }
+        }
+        Ok(written)
+    }
+}

@@ -1,2 +1,321 @@
-//! Block 4: acceleration, velocity and position in the launch-centred inertial frame (spec
-//! section 6). Filled in by the navigation-computer issue.
+//! Block 4: acceleration, velocity and position in the launch-centred inertial frame I (spec
+//! sections 1 and 6), with the gravity of block 7 evaluated where the vehicle is.
+//!
+//! The navigation equation (the paper's eqs. 13–14) is `dV_I/dt = C_IBᵀ W + g_I(r_I, t)`,
+//! `dr_I/dt = V_I`. One step from sample k−1 to sample k (spacing h) is second order:
+//! - the specific-force velocity increment in the body axes of sample k−1, with the rate and the
+//!   specific force taken linear over the interval and the body rotation θ(τ) = ∫ω to first
+//!   order: `Δv_B = ∫(I + [θ×]) W dτ`, whose closed form [`specific_force_increment_b`] holds the
+//!   rotation and sculling terms; `ΔV_I = C_IB(k−1)ᵀ Δv_B`;
+//! - gravity once per step at the mid-interval position extrapolated from the state at k−1,
+//!   `r + (h/2) V + (h²/8) a`, and at the mid-interval time;
+//! - the position by the trapezoidal rule, `r_k = r_{k−1} + (h/2)(V_{k−1} + V_k)`.
+//!
+//! Gravity in I: the position goes to P by `EarthRotation` (with rotation off, I and L coincide
+//! and P is fixed to them), gravitation is evaluated in P and rotated back to I.
+
+use thiserror::Error;
+
+use crate::earth::frames::r3;
+use crate::earth::{EarthError, EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite};
+use crate::Vec3;
+
+/// Why a navigation computation was refused or stopped. Each variant names the argument at fault
+/// and carries the value with its unit.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum NavigationError {
+    /// The Earth model refused a parameter (launch site, ellipsoid).
+    #[error(transparent)]
+    Earth(#[from] EarthError),
+    /// A sample or parameter was NaN or infinite.
+    #[error("{argument} must be finite, got {value}")]
+    NonFinite {
+        /// The name of the argument.
+        argument: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// Sample times must increase strictly.
+    #[error("t_s must increase strictly: {t_s} s follows {previous_t_s} s")]
+    TimeNotIncreasing {
+        /// The previous sample time (s).
+        previous_t_s: f64,
+        /// The offending sample time (s).
+        t_s: f64,
+    },
+    /// The initial position is below the radius limit (inside the Earth).
+    #[error("initial_position_l_m is {radius_m} m from the Earth's centre, below the limit min_radius_m = {min_radius_m} m")]
+    InitialPositionInsideEarth {
+        /// Its distance from the Earth's centre (m).
+        radius_m: f64,
+        /// The limit (m).
+        min_radius_m: f64,
+    },
+    /// The radius limit itself was not a positive finite length.
+    #[error("min_radius_m must be a positive finite length in metres, got {value_m} m")]
+    BadRadiusLimit {
+        /// The offending limit (m).
+        value_m: f64,
+    },
+    /// The computed position went below the radius limit or stopped being finite: the run
+    /// diverged. The state is that of the last good sample.
+    #[error("the run diverged at t = {t_s} s: the position is {radius_m} m from the Earth's centre, below min_radius_m = {min_radius_m} m (or not finite); the samples before it are kept")]
+    Diverged {
+        /// Time of the sample that failed (s).
+        t_s: f64,
+        /// Its distance from the Earth's centre (m), NaN if the position was not finite.
+        radius_m: f64,
+        /// The limit (m).
+        min_radius_m: f64,
+    },
+}
+
+/// Fails with [`NavigationError::NonFinite`] unless every component of `v` is finite.
+pub fn check_finite_vec(argument: &'static str, v: &Vec3) -> Result<(), NavigationError> {
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(NavigationError::NonFinite { argument, value }),
+        None => Ok(()),
+    }
+}
+
+/// The Earth as the navigation computer sees it: launch site, figure, gravity field, rotation and
+/// the radius below which a run counts as diverged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EarthModel {
+    /// The launch point and launch-frame axes.
+    pub site: LaunchSite,
+    /// The figure of the Earth (coordinates and height).
+    pub ellipsoid: Ellipsoid,
+    /// The gravity field.
+    pub field: GravityField,
+    /// The rotation of P relative to I.
+    pub rotation: EarthRotation,
+    /// Positions closer than this to the Earth's centre (m) stop the run as diverged.
+    pub min_radius_m: f64,
+}
+
+/// The default divergence limit: this far (m) below the ellipsoid's polar semi-axis.
+pub const DEFAULT_DEPTH_LIMIT_M: f64 = 100_000.0;
+
+impl EarthModel {
+    /// The Earth model of a launch at geocentric latitude `launch_lat_rad` and east longitude
+    /// `launch_lon_rad` on `ellipsoid`, with gravity `model` (its a-axis taken from the
+    /// ellipsoid) and `rotation`. `min_radius_m` defaults to the polar semi-axis less
+    /// [`DEFAULT_DEPTH_LIMIT_M`].
+    pub fn new(
+        launch_lat_rad: f64,
+        launch_lon_rad: f64,
+        ellipsoid: Ellipsoid,
+        model: GravityModel,
+        rotation: EarthRotation,
+        min_radius_m: Option<f64>,
+    ) -> Result<Self, NavigationError> {
+        let site = LaunchSite::new(launch_lat_rad, launch_lon_rad, &ellipsoid)?;
+        if !rotation.rate_rad_s.is_finite() {
+            return Err(NavigationError::NonFinite {
+                argument: "earth_rate_rad_s",
+                value: rotation.rate_rad_s,
+            });
+        }
+        let min_radius_m = min_radius_m.unwrap_or(ellipsoid.c_m() - DEFAULT_DEPTH_LIMIT_M);
+        if !(min_radius_m.is_finite() && min_radius_m > 0.0) {
+            return Err(NavigationError::BadRadiusLimit {
+                value_m: min_radius_m,
+            });
+        }
+        Ok(Self {
+            site,
+            ellipsoid,
+            field: GravityField::new(model, ellipsoid.a_axis_longitude_rad()),
+            rotation,
+            min_radius_m,
+        })
+    }
+
+    /// Planetocentric position (m) at `t_s` of the I-position `r_i_m` (m).
+    #[inline]
+    pub fn r_p_m(&self, r_i_m: &Vec3, t_s: f64) -> Vec3 {
+        self.rotation
+            .inertial_to_planetocentric(&self.site, r_i_m, t_s)
+    }
+
+    /// Gravitation in I (m/s²) at the I-position `r_i_m` (m) and time `t_s`. The caller keeps the
+    /// position finite and above the radius limit (checked after every step).
+    #[inline]
+    pub fn gravitation_i_m_s2(&self, r_i_m: &Vec3, t_s: f64) -> Vec3 {
+        let m_earth = r3(self.rotation.rate_rad_s * t_s);
+        let r_p_m = m_earth * self.site.launch_to_planetocentric(r_i_m);
+        let g_p_m_s2 = self.field.gravitation_p_unchecked(&r_p_m);
+        self.site.m_lp.tr_mul(&m_earth.tr_mul(&g_p_m_s2))
+    }
+
+    /// Fails with [`NavigationError::Diverged`] unless the I-position `r_i_m` at `t_s` is finite
+    /// and at least `min_radius_m` from the centre.
+    #[inline]
+    pub fn check_radius(&self, r_i_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
+        let radius_m = (self.site.r_o_p_m + self.site.m_lp * r_i_m).norm();
+        // Written so that a NaN radius fails too.
+        if radius_m >= self.min_radius_m {
+            Ok(())
+        } else {
+            Err(NavigationError::Diverged {
+                t_s,
+                radius_m,
+                min_radius_m: self.min_radius_m,
+            })
+        }
+    }
+}
+
+/// The velocity increment (m/s, body axes at the start of the interval) of the specific force
+/// over one interval of `h_s` seconds, with ω and W linear between the samples
+/// (`omega0/1_b_rad_s` in rad/s, `w0/1_b_m_s2` in m/s²):
+/// `h (W₀ + W₁)/2 + h² [ω₀×W₀/2 + ω₀×ΔW/3 + Δω×W₀/6 + Δω×ΔW/8]`, the last bracket being the
+/// rotation and sculling terms `∫θ×W dτ` with `θ(τ) = ∫₀^τ ω`.
+#[inline]
+pub fn specific_force_increment_b(
+    omega0_b_rad_s: &Vec3,
+    omega1_b_rad_s: &Vec3,
+    w0_b_m_s2: &Vec3,
+    w1_b_m_s2: &Vec3,
+    h_s: f64,
+) -> Vec3 {
+    let d_omega = omega1_b_rad_s - omega0_b_rad_s;
+    let d_w = w1_b_m_s2 - w0_b_m_s2;
+    let rotation_and_sculling = omega0_b_rad_s.cross(w0_b_m_s2) * 0.5
+        + omega0_b_rad_s.cross(&d_w) / 3.0
+        + d_omega.cross(w0_b_m_s2) / 6.0
+        + d_omega.cross(&d_w) * 0.125;
+    (w0_b_m_s2 + w1_b_m_s2) * (0.5 * h_s) + rotation_and_sculling * (h_s * h_s)
+}
+
+/// Position and velocity in I, and the total acceleration of the last step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Translation {
+    /// Position in I (m).
+    pub r_i_m: Vec3,
+    /// Velocity in I (m/s).
+    pub v_i_m_s: Vec3,
+    /// Gravity of the last step, at its mid-interval position (m/s², I axes); used to extrapolate
+    /// the next mid-interval position.
+    pub g_last_i_m_s2: Vec3,
+}
+
+impl Translation {
+    /// Starts at `r_i_m` (m) with `v_i_m_s` (m/s) at time `t_s`; checks the position against the
+    /// radius limit of `earth`.
+    pub fn new(
+        earth: &EarthModel,
+        r_i_m: &Vec3,
+        v_i_m_s: &Vec3,
+        t_s: f64,
+    ) -> Result<Self, NavigationError> {
+        check_finite_vec("initial_position_l_m", r_i_m)?;
+        check_finite_vec("initial_velocity_i_m_s", v_i_m_s)?;
+        if let Err(NavigationError::Diverged { radius_m, .. }) = earth.check_radius(r_i_m, t_s) {
+            return Err(NavigationError::InitialPositionInsideEarth {
+                radius_m,
+                min_radius_m: earth.min_radius_m,
+            });
+        }
+        Ok(Self {
+            r_i_m: *r_i_m,
+            v_i_m_s: *v_i_m_s,
+            g_last_i_m_s2: earth.gravitation_i_m_s2(r_i_m, t_s),
+        })
+    }
+
+    /// Advances from `t0_s` by `h_s` with the specific-force increment `dv_f_i_m_s` (m/s, I axes)
+    /// and the specific force at the start, `f0_i_m_s2` (m/s², I axes). On divergence the state
+    /// is left as it was.
+    #[inline]
+    pub fn step(
+        &mut self,
+        earth: &EarthModel,
+        dv_f_i_m_s: &Vec3,
+        f0_i_m_s2: &Vec3,
+        t0_s: f64,
+        h_s: f64,
+    ) -> Result<(), NavigationError> {
+        let a0_i_m_s2 = f0_i_m_s2 + self.g_last_i_m_s2;
+        let r_mid_i_m = self.r_i_m + self.v_i_m_s * (0.5 * h_s) + a0_i_m_s2 * (0.125 * h_s * h_s);
+        let t_mid_s = t0_s + 0.5 * h_s;
+        earth.check_radius(&r_mid_i_m, t_mid_s)?;
+        let g_mid_i_m_s2 = earth.gravitation_i_m_s2(&r_mid_i_m, t_mid_s);
+        let v1_i_m_s = self.v_i_m_s + dv_f_i_m_s + g_mid_i_m_s2 * h_s;
+        let r1_i_m = self.r_i_m + (self.v_i_m_s + v1_i_m_s) * (0.5 * h_s);
+        earth.check_radius(&r1_i_m, t0_s + h_s)?;
+        self.r_i_m = r1_i_m;
+        self.v_i_m_s = v1_i_m_s;
+        self.g_last_i_m_s2 = g_mid_i_m_s2;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn earth(rotation: EarthRotation) -> EarthModel {
+        EarthModel::new(
+            0.8726646259971648,
+            0.6326818538479445,
+            Ellipsoid::krasovsky_triaxial(),
+            GravityModel::MacCullagh,
+            rotation,
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn gravity_in_i_is_gravity_in_p_rotated() {
+        let model = earth(EarthRotation::ON);
+        let r_i = Vec3::new(1000.0, 2000.0, -500.0);
+        let t = 1234.0;
+        let r_p = model.r_p_m(&r_i, t);
+        let g_p = model.field.gravitation_p(&r_p).unwrap();
+        let g_i = model.gravitation_i_m_s2(&r_i, t);
+        let back = model.rotation.m_ip(&model.site, t) * g_i;
+        assert!((back - g_p).amax() < 1e-14);
+    }
+
+    #[test]
+    fn increment_is_exact_to_first_order_in_rotation() {
+        // ∫ (I + [θ×]) W by 2000-point midpoint quadrature, θ and W from the same linear laws.
+        let (w0, w1) = (Vec3::new(0.1, 9.8, -0.3), Vec3::new(0.4, 9.5, 0.2));
+        let (o0, o1) = (Vec3::new(0.5, -0.2, 0.1), Vec3::new(-0.3, 0.6, 0.2));
+        let h = 0.05;
+        let n = 2000;
+        let mut sum = Vec3::zeros();
+        for i in 0..n {
+            let tau = (i as f64 + 0.5) * h / n as f64;
+            let theta = o0 * tau + (o1 - o0) * (tau * tau / (2.0 * h));
+            let w = w0 + (w1 - w0) * (tau / h);
+            sum += (w + theta.cross(&w)) * (h / n as f64);
+        }
+        let closed = specific_force_increment_b(&o0, &o1, &w0, &w1, h);
+        assert!((closed - sum).amax() < 1e-9, "{closed:?} vs {sum:?}");
+    }
+
+    #[test]
+    fn diverged_step_leaves_the_state_unchanged() {
+        let model = earth(EarthRotation::OFF);
+        let mut translation =
+            Translation::new(&model, &Vec3::zeros(), &Vec3::new(0.0, -5e5, 0.0), 0.0).unwrap();
+        let before = translation;
+        let result = translation.step(&model, &Vec3::zeros(), &Vec3::zeros(), 0.0, 1.0);
+        assert!(matches!(result, Err(NavigationError::Diverged { .. })));
+        assert_eq!(translation, before);
+    }
+
+    #[test]
+    fn start_inside_the_earth_is_refused() {
+        let model = earth(EarthRotation::OFF);
+        let result = Translation::new(&model, &Vec3::new(0.0, -2e5, 0.0), &Vec3::zeros(), 0.0);
+        assert!(matches!(
+            result,
+            Err(NavigationError::InitialPositionInsideEarth { .. })
+        ));
+    }
+}
