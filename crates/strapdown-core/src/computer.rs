@@ -14,13 +14,16 @@
 //! slice of samples into caller-owned output rows of the layout [`OUTPUT_FIELDS`].
 
 use nalgebra::UnitQuaternion;
+use thiserror::Error;
 
 use crate::attitude::{c_ib_from_euler, euler_from_c_ib, AttitudeIntegrator, AttitudeMethod};
+use crate::compensation::{CompensatedSample, CompensationError, Level, StreamingCompensator};
 use crate::earth::{EarthRotation, Ellipsoid, GravityModel};
 use crate::flags;
 use crate::navigation::{
     check_finite_vec, specific_force_increment_b, EarthModel, NavigationError, Translation,
 };
+use crate::sensors::SensorBlock;
 use crate::{Mat3, Vec3};
 
 /// Everything a run is configured by.
@@ -284,6 +287,13 @@ impl NavigationComputer {
                 value: t_s,
             });
         }
+        let finite = omega_b_rad_s
+            .iter()
+            .chain(w_b_m_s2.iter())
+            .all(|x| x.is_finite());
+        if !finite && flags & (flags::SINGULAR | flags::INVALID_INPUT) != 0 {
+            return Err(NavigationError::Unrecoverable { t_s, flags });
+        }
         check_finite_vec("omega_b_rad_s", omega_b_rad_s)?;
         check_finite_vec("w_b_m_s2", w_b_m_s2)?;
         if self.started {
@@ -367,7 +377,8 @@ impl NavigationComputer {
             .map_or((f64::NAN, f64::NAN), |g| (g.latitude_rad, g.height_m));
         let mut columns = row.iter_mut();
         let mut put = |values: &[f64]| {
-            for (slot, value) in (&mut columns).zip(values) {
+            // `values` leads the zip so that it does not swallow a column when it runs out.
+            for (value, slot) in values.iter().zip(&mut columns) {
                 *slot = *value;
             }
         };
@@ -407,21 +418,259 @@ impl NavigationComputer {
         rows: &mut [OutputRow],
         row_flags: &mut [u32],
     ) -> Result<usize, RunError> {
-        let mut written = 0;
-        for (sample, ((&t, omega), w)) in t_s.iter().zip(omega_b_rad_s).zip(w_b_m_s2).enumerate() {
-            let fail = |error| RunError {
-                written,
-                sample,
-                error,
-            };
-            self.step_rates(t, &Vec3::from(*omega), &Vec3::from(*w))
-                .map_err(fail)?;
-            if let Some(pending) = decimator.take(self.state.flags) {
-                let flags = self.write_output(&mut rows[written]).map_err(fail)?;
-                row_flags[written] = flags | pending;
-                written += 1;
+        let samples = t_s
+            .iter()
+            .zip(omega_b_rad_s)
+            .zip(w_b_m_s2)
+            .map(|((&t, omega), w)| CompensatedSample {
+                t_s: t,
+                omega_b_rad_s: Vec3::from(*omega),
+                w_b_m_s2: Vec3::from(*w),
+                ..CompensatedSample::default()
+            });
+        let mut sink = OutputSink {
+            decimator,
+            rows,
+            row_flags,
+            written: 0,
+        };
+        for (sample, input) in samples.enumerate() {
+            self.run_one(&mut sink, &input, sample)?;
+        }
+        Ok(sink.written)
+    }
+
+    fn run_one(
+        &mut self,
+        sink: &mut OutputSink<'_>,
+        input: &CompensatedSample,
+        sample: usize,
+    ) -> Result<(), RunError> {
+        let written = sink.written;
+        let fail = |error| RunError {
+            written,
+            sample,
+            error,
+        };
+        self.step_flagged(
+            input.t_s,
+            &input.omega_b_rad_s,
+            &input.w_b_m_s2,
+            input.flags,
+        )
+        .map_err(fail)?;
+        if let Some(pending) = sink.decimator.take(self.state.flags) {
+            let flags = self.write_output(&mut sink.rows[written]).map_err(fail)?;
+            sink.row_flags[written] = flags | pending;
+            sink.written += 1;
+        }
+        Ok(())
+    }
+}
+
+/// Where a run writes its decimated output rows.
+struct OutputSink<'a> {
+    decimator: &'a mut Decimator,
+    rows: &'a mut [OutputRow],
+    row_flags: &'a mut [u32],
+    written: usize,
+}
+
+/// The full chain, angles in: the [`StreamingCompensator`] of blocks 1–2 feeding a
+/// [`NavigationComputer`]. Its outputs lag the input by the compensator's latency
+/// ([`StreamingCompensator::latency_samples`]); [`AnglesComputer::finish`] flushes the tail.
+#[derive(Debug, Clone)]
+pub struct AnglesComputer {
+    compensator: StreamingCompensator,
+    computer: NavigationComputer,
+    /// Compensated samples taken so far: the input index of the next one.
+    taken: usize,
+}
+
+impl AnglesComputer {
+    /// The chain for `block` inverted at `level`, angles sampled every `sample_interval_s`
+    /// seconds, navigation configured by `config`.
+    pub fn new(
+        config: &NavigationConfig,
+        block: &SensorBlock,
+        level: Level,
+        sample_interval_s: f64,
+    ) -> Result<Self, ChainError> {
+        Ok(Self {
+            compensator: StreamingCompensator::new(block, level, sample_interval_s)?,
+            computer: NavigationComputer::new(config)?,
+            taken: 0,
+        })
+    }
+
+    /// The navigation computer at the end of the chain.
+    pub fn computer(&self) -> &NavigationComputer {
+        &self.computer
+    }
+
+    /// The compensator at the start of the chain.
+    pub fn compensator(&self) -> &StreamingCompensator {
+        &self.compensator
+    }
+
+    /// Takes the angles at `t_s` (s): `beta_rad` = (β_X, β_Y, β_Z), `phi_rad` = (φ_X, φ_Y, φ_Z)
+    /// (rad). Returns the navigation state of the sample `latency_samples()` earlier, once there
+    /// is one.
+    #[inline]
+    pub fn step_angles(
+        &mut self,
+        t_s: f64,
+        beta_rad: &Vec3,
+        phi_rad: &Vec3,
+    ) -> Result<Option<&NavState>, NavigationError> {
+        match self.compensator.push(t_s, beta_rad, phi_rad) {
+            Some(sample) => self.navigate(&sample).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    fn navigate(&mut self, sample: &CompensatedSample) -> Result<&NavState, NavigationError> {
+        self.taken += 1;
+        self.computer.step_flagged(
+            sample.t_s,
+            &sample.omega_b_rad_s,
+            &sample.w_b_m_s2,
+            sample.flags,
+        )
+    }
+
+    /// Runs the angle samples `t_s` (s), `beta_rad`, `phi_rad` (rad; one length) through the
+    /// chain into `rows` and `row_flags`, as [`NavigationComputer::run_rates`] does; at most
+    /// `decimator.outputs_in(t_s.len())` rows are written. [`RunError::sample`] is the input
+    /// index of the sample that failed.
+    pub fn run_angles(
+        &mut self,
+        decimator: &mut Decimator,
+        t_s: &[f64],
+        beta_rad: &[[f64; 3]],
+        phi_rad: &[[f64; 3]],
+        rows: &mut [OutputRow],
+        row_flags: &mut [u32],
+    ) -> Result<usize, RunError> {
+        let mut sink = OutputSink {
+            decimator,
+            rows,
+            row_flags,
+            written: 0,
+        };
+        for ((&t, beta), phi) in t_s.iter().zip(beta_rad).zip(phi_rad) {
+            if let Some(sample) = self
+                .compensator
+                .push(t, &Vec3::from(*beta), &Vec3::from(*phi))
+            {
+                self.taken += 1;
+                self.computer.run_one(&mut sink, &sample, self.taken - 1)?;
             }
         }
-        Ok(written)
+        Ok(sink.written)
+    }
+
+    /// After the last angle sample: runs the samples still inside the compensator, writing at
+    /// most `decimator.outputs_in(latency_samples())` rows.
+    pub fn finish(
+        &mut self,
+        decimator: &mut Decimator,
+        rows: &mut [OutputRow],
+        row_flags: &mut [u32],
+    ) -> Result<usize, RunError> {
+        let mut sink = OutputSink {
+            decimator,
+            rows,
+            row_flags,
+            written: 0,
+        };
+        while let Some(sample) = self.compensator.finish() {
+            self.taken += 1;
+            self.computer.run_one(&mut sink, &sample, self.taken - 1)?;
+        }
+        Ok(sink.written)
+    }
+}
+
+/// Why the angles-in chain could not be set up.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum ChainError {
+    /// The compensator refused its parameters.
+    #[error(transparent)]
+    Compensation(#[from] CompensationError),
+    /// The navigation computer refused its configuration.
+    #[error(transparent)]
+    Navigation(#[from] NavigationError),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn column(name: &str) -> usize {
+        let mut offset = 0;
+        for (field, width) in OUTPUT_FIELDS {
+            if field == name {
+                return offset;
+            }
+            offset += width;
+        }
+        panic!("no column {name}")
+    }
+
+    #[test]
+    fn output_rows_hold_each_field_at_its_offset() {
+        assert_eq!(
+            OUTPUT_FIELDS.iter().map(|(_, w)| w).sum::<usize>(),
+            OUTPUT_WIDTH
+        );
+        let config = NavigationConfig {
+            ellipsoid: Ellipsoid::wgs84(),
+            initial_euler_rad: [0.3, -0.2, 0.1],
+            initial_velocity_i_m_s: Some(Vec3::new(10.0, 20.0, 30.0)),
+            ..NavigationConfig::default()
+        };
+        let mut computer = NavigationComputer::new(&config).unwrap();
+        let omega = Vec3::new(0.01, 0.02, 0.03);
+        let w = Vec3::new(1.0, 9.0, -2.0);
+        computer.step_rates(5.0, &omega, &w).unwrap();
+        computer.step_rates(5.1, &omega, &w).unwrap();
+        let mut row = [0.0; OUTPUT_WIDTH];
+        computer.write_output(&mut row).unwrap();
+        let state = computer.state();
+        let out = computer.output().unwrap();
+        let vec_at = |name| {
+            Vec3::new(
+                row[column(name)],
+                row[column(name) + 1],
+                row[column(name) + 2],
+            )
+        };
+        assert_eq!(row[column("t_s")], 5.1);
+        assert_eq!(vec_at("v_i_m_s"), state.v_i_m_s);
+        assert_eq!(vec_at("r_i_m"), state.r_i_m);
+        assert_eq!(vec_at("a_i_m_s2"), out.a_i_m_s2);
+        assert_eq!(vec_at("omega_b_rad_s"), omega);
+        assert_eq!(vec_at("w_b_m_s2"), w);
+        assert_eq!(vec_at("v_rel_p_m_s"), out.v_rel_p_m_s);
+        assert_eq!(row[column("q_ib")], out.q_ib.w);
+        assert_eq!(row[column("q_ib") + 3], out.q_ib.k);
+        assert_eq!(row[column("roll_rad")], out.euler.roll_rad);
+        assert_eq!(row[column("height_m")], out.planetocentric.height_m);
+        let geodetic = out.geodetic.unwrap();
+        assert_eq!(row[column("geodetic_height_m")], geodetic.height_m);
+        assert_eq!(row[column("geodetic_latitude_rad")], geodetic.latitude_rad);
+    }
+
+    #[test]
+    fn decimator_counts_and_keeps_flags() {
+        let mut decimator = Decimator::new(3);
+        assert_eq!(decimator.outputs_in(7), 3);
+        assert_eq!(decimator.take(0), Some(0));
+        assert_eq!(decimator.take(flags::SINGULAR), None);
+        assert_eq!(decimator.outputs_in(1), 0);
+        assert_eq!(decimator.take(0), None);
+        assert_eq!(decimator.outputs_in(1), 1);
+        assert_eq!(decimator.take(0), Some(flags::SINGULAR));
     }
 }

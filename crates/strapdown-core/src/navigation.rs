@@ -57,6 +57,15 @@ pub enum NavigationError {
         /// The offending limit (m).
         value_m: f64,
     },
+    /// The compensation could not recover ω or W of a sample (a singular system or bad input,
+    /// see the flags), so navigation cannot go on.
+    #[error("the sample at t = {t_s} s could not be compensated (flags {flags:#x}: singular system or invalid angles), so navigation cannot go on; the samples before it are kept")]
+    Unrecoverable {
+        /// Time of the sample (s).
+        t_s: f64,
+        /// Its flags ([`crate::flags`]).
+        flags: u32,
+    },
     /// The computed position went below the radius limit or stopped being finite: the run
     /// diverged. The state is that of the last good sample.
     #[error("the run diverged at t = {t_s} s: the position is {radius_m} m from the Earth's centre, below min_radius_m = {min_radius_m} m (or not finite); the samples before it are kept")]

@@ -245,3 +245,62 @@ fn chunked_runs_equal_one_run() {
     assert_eq!(bits(run(33)), whole);
     assert_eq!(bits(run(1)), whole);
 }
+
+#[test]
+fn angles_in_chain_follows_the_circle_like_rates_in() {
+    // The circular path's constant ω and W through the `paper` forward model (algebraic), then
+    // back through the `paper` compensation inside the chain: the same path to solver precision.
+    use strapdown_core::compensation::Level;
+    use strapdown_core::computer::AnglesComputer;
+    use strapdown_core::sensors::{deflection_angles, AngleSlices, Motion, SensorBlock, Start};
+    let path = CircularPath::new(300e3, 2e-3);
+    let block = SensorBlock::paper();
+    let rate_hz = 100.0;
+    let n = 20_001;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 / rate_hz).collect();
+    let mut beta = vec![[0.0; 3]; n];
+    let mut phi = vec![[0.0; 3]; n];
+    let mut saturated = vec![[false; 6]; n];
+    let mut sensor_flags = vec![0; n];
+    let motion = |_t: f64| Motion {
+        omega_b_rad_s: path.omega_b_rad_s,
+        omega_dot_b_rad_s2: Vec3::zeros(),
+        w_b_m_s2: path.w_b_m_s2,
+    };
+    deflection_angles(
+        &block,
+        Level::Paper,
+        &motion,
+        &t,
+        5e-5,
+        Start::SteadyState,
+        AngleSlices {
+            beta_rad: &mut beta,
+            phi_rad: &mut phi,
+            saturated: &mut saturated,
+            flags: &mut sensor_flags,
+        },
+    )
+    .unwrap();
+    let mut chain = AnglesComputer::new(&path.config, &block, Level::Paper, 1.0 / rate_hz).unwrap();
+    let mut decimator = Decimator::new(1000);
+    let mut rows = vec![[0.0; OUTPUT_WIDTH]; decimator.outputs_in(n)];
+    let mut flags = vec![0u32; rows.len()];
+    let written = chain
+        .run_angles(&mut decimator, &t, &beta, &phi, &mut rows, &mut flags)
+        .unwrap();
+    let tail = chain
+        .finish(&mut decimator, &mut rows[written..], &mut flags[written..])
+        .unwrap();
+    assert_eq!(written + tail, rows.len());
+    let last = rows[rows.len() - 1];
+    assert_eq!(last[0], t[n - 1]);
+    let r_i = Vec3::new(last[7], last[8], last[9]);
+    let error_m = (r_i - path.position_i_m(t[n - 1])).norm();
+    let rates_error_m = path.error_m(1.0 / rate_hz, t[n - 1], AttitudeMethod::RotationVector);
+    println!("angles in: error {error_m:e} m, rates in: {rates_error_m:e} m");
+    assert!(
+        (error_m - rates_error_m).abs() < 1e-6,
+        "{error_m} vs {rates_error_m}"
+    );
+}
