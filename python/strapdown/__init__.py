@@ -9,22 +9,39 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import earth
+from strapdown import earth, navigation
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
     InvalidInputError,
     NumericalError,
     PaperMisprintWarning,
+    RunStoppedError,
     StrapdownError,
+)
+from strapdown.navigation import (
+    AngleNavigator,
+    NavigationConfig,
+    Navigator,
+    navigate,
+    navigate_batch,
+    process_angles,
 )
 
 __all__ = [
+    "AngleNavigator",
     "InternalError",
     "InvalidInputError",
+    "NavigationConfig",
+    "Navigator",
     "NumericalError",
     "PaperMisprintWarning",
+    "RunStoppedError",
     "StrapdownError",
     "__version__",
     "earth",
+    "navigate",
+    "navigate_batch",
+    "navigation",
+    "process_angles",
 ]

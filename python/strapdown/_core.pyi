@@ -60,3 +60,31 @@ def ground_velocity(
     ellipsoid: _Ellipsoid,
     earth_rate_rad_s: float,
 ) -> _F: ...
+
+# Navigation (crates/strapdown-py/src/navigation.rs)
+_U32 = npt.NDArray[np.uint32]
+_RunOutcome = tuple[int, tuple[str, str] | None]
+
+OUTPUT_WIDTH: int
+
+def output_fields() -> list[tuple[str, int]]: ...
+
+class Navigator:
+    def __init__(
+        self,
+        config: tuple[object, ...],
+        decimation: int,
+        angles: tuple[object, str, float] | None = None,
+    ) -> None: ...
+    @property
+    def latency_samples(self) -> int: ...
+    def output_capacity(self, samples: int) -> int: ...
+    def feed(self, t_s: _F, first: _F, second: _F, rows: _F, flags: _U32) -> _RunOutcome: ...
+    def finish(self, rows: _F, flags: _U32) -> _RunOutcome: ...
+
+def navigate_batch(
+    config: tuple[object, ...],
+    decimation: int,
+    runs: list[tuple[_F, _F, _F]],
+    outputs: list[tuple[_F, _U32]],
+) -> list[_RunOutcome]: ...

@@ -12,6 +12,7 @@ __all__ = [
     "InvalidInputError",
     "NumericalError",
     "PaperMisprintWarning",
+    "RunStoppedError",
     "StrapdownError",
 ]
 
@@ -35,3 +36,13 @@ class InternalError(StrapdownError):
 
 class PaperMisprintWarning(UserWarning):
     """A computation reproduces one of the paper's misprints on request (spec section 10)."""
+
+
+class RunStoppedError(NumericalError):
+    """A navigation run that could not go on (it diverged below the radius limit, or a sample
+    could not be compensated). ``partial`` holds what was computed before: an
+    ``xarray.Dataset`` of the samples so far (a list of them for a batch)."""
+
+    def __init__(self, message: str, partial: object) -> None:
+        super().__init__(message)
+        self.partial = partial

@@ -428,12 +428,7 @@ impl NavigationComputer {
                 w_b_m_s2: Vec3::from(*w),
                 ..CompensatedSample::default()
             });
-        let mut sink = OutputSink {
-            decimator,
-            rows,
-            row_flags,
-            written: 0,
-        };
+        let mut sink = OutputSink::new(decimator, rows, row_flags);
         for (sample, input) in samples.enumerate() {
             self.run_one(&mut sink, &input, sample)?;
         }
@@ -474,6 +469,21 @@ struct OutputSink<'a> {
     rows: &'a mut [OutputRow],
     row_flags: &'a mut [u32],
     written: usize,
+}
+
+impl<'a> OutputSink<'a> {
+    fn new(
+        decimator: &'a mut Decimator,
+        rows: &'a mut [OutputRow],
+        row_flags: &'a mut [u32],
+    ) -> Self {
+        Self {
+            decimator,
+            rows,
+            row_flags,
+            written: 0,
+        }
+    }
 }
 
 /// The full chain, angles in: the [`StreamingCompensator`] of blocks 1–2 feeding a
@@ -541,8 +551,8 @@ impl AnglesComputer {
 
     /// Runs the angle samples `t_s` (s), `beta_rad`, `phi_rad` (rad; one length) through the
     /// chain into `rows` and `row_flags`, as [`NavigationComputer::run_rates`] does; at most
-    /// `decimator.outputs_in(t_s.len())` rows are written. [`RunError::sample`] is the input
-    /// index of the sample that failed.
+    /// `decimator.outputs_in(t_s.len())` rows are written. [`RunError::sample`] is the index,
+    /// counted from the start of the run (not of this slice), of the sample that failed.
     pub fn run_angles(
         &mut self,
         decimator: &mut Decimator,
@@ -552,12 +562,7 @@ impl AnglesComputer {
         rows: &mut [OutputRow],
         row_flags: &mut [u32],
     ) -> Result<usize, RunError> {
-        let mut sink = OutputSink {
-            decimator,
-            rows,
-            row_flags,
-            written: 0,
-        };
+        let mut sink = OutputSink::new(decimator, rows, row_flags);
         for ((&t, beta), phi) in t_s.iter().zip(beta_rad).zip(phi_rad) {
             if let Some(sample) = self
                 .compensator
@@ -578,12 +583,7 @@ impl AnglesComputer {
         rows: &mut [OutputRow],
         row_flags: &mut [u32],
     ) -> Result<usize, RunError> {
-        let mut sink = OutputSink {
-            decimator,
-            rows,
-            row_flags,
-            written: 0,
-        };
+        let mut sink = OutputSink::new(decimator, rows, row_flags);
         while let Some(sample) = self.compensator.finish() {
             self.taken += 1;
             self.computer.run_one(&mut sink, &sample, self.taken - 1)?;

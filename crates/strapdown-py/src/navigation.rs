@@ -1,0 +1,390 @@
+//! Bindings of the navigation computer (blocks 3–7, and blocks 1–2 for angles in): a streaming
+//! `Navigator` fed in chunks, and a batch of independent runs in parallel.
+//!
+//! Output rows are written into float64 arrays of shape (M, OUTPUT_WIDTH) and uint32 flags of
+//! shape (M,) that the caller allocates (`Navigator.output_capacity` says how many rows a chunk
+//! can give), so memory follows the decimated output. A run that stops (divergence, a sample that
+//! cannot be compensated, a time stamp out of order) returns how many rows it wrote together with
+//! the error's kind and message, so that the caller keeps the rows before it.
+
+use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use strapdown_core::attitude::AttitudeMethod;
+use strapdown_core::compensation::Level;
+use strapdown_core::computer::{
+    AnglesComputer, ChainError, Decimator, NavigationComputer, NavigationConfig, OutputRow,
+    RunError, OUTPUT_FIELDS, OUTPUT_WIDTH,
+};
+use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityModel};
+use strapdown_core::navigation::NavigationError;
+use strapdown_core::sensors::{Accelerometer, Gyro, SensorBlock};
+use strapdown_core::Vec3;
+
+use crate::arrays::{column, rows3, same_length};
+use crate::errors::{detached, invalid};
+
+type EllipsoidTuple = (f64, f64, f64, f64);
+/// (launch_lat_rad, launch_lon_rad, ellipsoid, gravity_model, earth_rotation, initial_euler_rad,
+/// initial_position_l_m, initial_velocity_i_m_s, attitude_method, min_radius_m).
+type ConfigTuple = (
+    f64,
+    f64,
+    EllipsoidTuple,
+    String,
+    bool,
+    [f64; 3],
+    [f64; 3],
+    Option<[f64; 3]>,
+    String,
+    Option<f64>,
+);
+/// Gyro fields in declaration order (B, Q, H, C, b, stop).
+type GyroTuple = (f64, f64, f64, f64, f64, f64);
+/// Accelerometer fields in declaration order (I, D, k_D, k_Y, m, L, Q_co, stop).
+type AccelerometerTuple = (f64, f64, f64, f64, f64, f64, f64, f64);
+type BlockTuple = ([GyroTuple; 3], [AccelerometerTuple; 3]);
+/// (rows written, error kind "invalid" or "numerical", message).
+type RunOutcome = (usize, Option<(&'static str, String)>);
+
+fn to_config(
+    (
+        launch_lat_rad,
+        launch_lon_rad,
+        (a_m, b_m, c_m, a_axis_longitude_rad),
+        gravity_model,
+        earth_rotation,
+        initial_euler_rad,
+        initial_position_l_m,
+        initial_velocity_i_m_s,
+        attitude_method,
+        min_radius_m,
+    ): ConfigTuple,
+) -> PyResult<NavigationConfig> {
+    let ellipsoid = Ellipsoid::triaxial(a_m, b_m, c_m, a_axis_longitude_rad)
+        .map_err(|e| invalid(e.to_string()))?;
+    let gravity_model = GravityModel::from_name(&gravity_model).ok_or_else(|| {
+        invalid(format!(
+            "gravity_model must be one of 'maccullagh', 'paper-printed', 'j2', 'central'; got {gravity_model:?}"
+        ))
+    })?;
+    let attitude_method = AttitudeMethod::from_name(&attitude_method).ok_or_else(|| {
+        invalid(format!(
+            "attitude_method must be 'rotation-vector' or 'poisson'; got {attitude_method:?}"
+        ))
+    })?;
+    Ok(NavigationConfig {
+        launch_lat_rad,
+        launch_lon_rad,
+        ellipsoid,
+        gravity_model,
+        earth_rotation: if earth_rotation {
+            EarthRotation::ON
+        } else {
+            EarthRotation::OFF
+        },
+        initial_euler_rad,
+        initial_position_l_m: Vec3::from(initial_position_l_m),
+        initial_velocity_i_m_s: initial_velocity_i_m_s.map(Vec3::from),
+        attitude_method,
+        min_radius_m,
+    })
+}
+
+fn to_block((gyros, accelerometers): BlockTuple) -> SensorBlock {
+    SensorBlock {
+        gyros: gyros.map(
+            |(
+                inertia_kg_m2,
+                q_kg_m2,
+                angular_momentum_kg_m2_s,
+                spring_rate_n_m_rad,
+                damping_n_m_s_rad,
+                stop_rad,
+            )| Gyro {
+                inertia_kg_m2,
+                q_kg_m2,
+                angular_momentum_kg_m2_s,
+                spring_rate_n_m_rad,
+                damping_n_m_s_rad,
+                stop_rad,
+            },
+        ),
+        accelerometers: accelerometers.map(
+            |(
+                inertia_kg_m2,
+                d_kg_m2,
+                damping_n_m_s_rad,
+                spring_rate_n_m_rad,
+                mass_kg,
+                arm_m,
+                friction_n_m,
+                stop_rad,
+            )| Accelerometer {
+                inertia_kg_m2,
+                d_kg_m2,
+                damping_n_m_s_rad,
+                spring_rate_n_m_rad,
+                mass_kg,
+                arm_m,
+                friction_n_m,
+                stop_rad,
+            },
+        ),
+    }
+}
+
+fn navigation_error(error: NavigationError) -> PyErr {
+    invalid(error.to_string())
+}
+
+/// The kind and message of a run that stopped at input sample `offset + error.sample`.
+fn outcome(result: Result<usize, RunError>, offset: usize) -> RunOutcome {
+    match result {
+        Ok(written) => (written, None),
+        Err(RunError {
+            written,
+            sample,
+            error,
+        }) => {
+            let kind = match error {
+                NavigationError::Diverged { .. } | NavigationError::Unrecoverable { .. } => {
+                    "numerical"
+                }
+                _ => "invalid",
+            };
+            (
+                written,
+                Some((kind, format!("sample {}: {error}", offset + sample))),
+            )
+        }
+    }
+}
+
+fn output_slices<'a>(
+    rows: &'a mut PyReadwriteArray2<'_, f64>,
+    flags: &'a mut PyReadwriteArray1<'_, u32>,
+    needed: usize,
+) -> PyResult<(&'a mut [OutputRow], &'a mut [u32])> {
+    let rows = rows
+        .as_slice_mut()
+        .map_err(|_| invalid("rows must be a C-contiguous float64 array"))?;
+    let flags = flags
+        .as_slice_mut()
+        .map_err(|_| invalid("flags must be a C-contiguous uint32 array"))?;
+    let (rows, rest) = rows.as_chunks_mut::<OUTPUT_WIDTH>();
+    if !rest.is_empty() || rows.len() < needed || flags.len() < needed {
+        return Err(invalid(format!(
+            "rows must have shape (M, {OUTPUT_WIDTH}) and flags (M,) with M ≥ {needed}"
+        )));
+    }
+    Ok((rows, flags))
+}
+
+/// Boxed, both: the compensator's windows make the angles chain ten times the size of the
+/// rates-in computer, and the box is allocated once per run.
+enum Chain {
+    Rates(Box<NavigationComputer>),
+    Angles(Box<AnglesComputer>),
+}
+
+/// A streaming run: samples in by chunks, decimated rows out into caller-owned arrays.
+#[pyclass(module = "strapdown._core")]
+struct Navigator {
+    chain: Chain,
+    decimator: Decimator,
+    /// Input samples fed so far (for the sample index of error messages).
+    fed: usize,
+}
+
+#[pymethods]
+impl Navigator {
+    /// A run configured by `config` that writes every `decimation`-th sample. With `angles` =
+    /// (block, level, sample_interval_s) it takes deflection angles and chains the compensation;
+    /// a block of `None` is the paper's (`SensorBlock::paper()`).
+    #[new]
+    #[pyo3(signature = (config, decimation, angles=None))]
+    fn new(
+        config: ConfigTuple,
+        decimation: usize,
+        angles: Option<(Option<BlockTuple>, String, f64)>,
+    ) -> PyResult<Self> {
+        if decimation == 0 {
+            return Err(invalid("decimation must be an integer ≥ 1, got 0"));
+        }
+        let config = to_config(config)?;
+        let chain = match angles {
+            None => Chain::Rates(Box::new(
+                NavigationComputer::new(&config).map_err(navigation_error)?,
+            )),
+            Some((block, level, sample_interval_s)) => {
+                let level = Level::from_name(&level).ok_or_else(|| {
+                    invalid(format!(
+                        "level must be 'naive', 'paper' or 'full'; got {level:?}"
+                    ))
+                })?;
+                let chain = AnglesComputer::new(
+                    &config,
+                    &block.map_or_else(SensorBlock::paper, to_block),
+                    level,
+                    sample_interval_s,
+                )
+                .map_err(|error| match error {
+                    ChainError::Compensation(e) => invalid(e.to_string()),
+                    ChainError::Navigation(e) => navigation_error(e),
+                })?;
+                Chain::Angles(Box::new(chain))
+            }
+        };
+        Ok(Self {
+            chain,
+            decimator: Decimator::new(decimation),
+            fed: 0,
+        })
+    }
+
+    /// Rows that the next `samples` samples can give at most.
+    fn output_capacity(&self, samples: usize) -> usize {
+        self.decimator.outputs_in(samples)
+    }
+
+    /// Samples still inside the compensator, given out by `finish` (0 for rates in).
+    #[getter]
+    fn latency_samples(&self) -> usize {
+        match &self.chain {
+            Chain::Rates(_) => 0,
+            Chain::Angles(chain) => chain.compensator().latency_samples(),
+        }
+    }
+
+    /// Feeds samples `t_s` (N,), and (N, 3) arrays `first`, `second`: ω (rad/s) and W (m/s²) for
+    /// rates in, β and φ (rad) for angles in. Writes rows into `rows`/`flags`.
+    fn feed(
+        &mut self,
+        py: Python<'_>,
+        t_s: PyReadonlyArray1<'_, f64>,
+        first: PyReadonlyArray2<'_, f64>,
+        second: PyReadonlyArray2<'_, f64>,
+        mut rows: PyReadwriteArray2<'_, f64>,
+        mut flags: PyReadwriteArray1<'_, u32>,
+    ) -> PyResult<RunOutcome> {
+        let (first_name, second_name) = match self.chain {
+            Chain::Rates(_) => ("omega_b_rad_s", "w_b_m_s2"),
+            Chain::Angles(_) => ("beta_rad", "phi_rad"),
+        };
+        let times = column(&t_s, "t_s")?;
+        let a = rows3(&first, first_name)?;
+        let b = rows3(&second, second_name)?;
+        let n = same_length(&[
+            ("t_s", times.len()),
+            (first_name, a.len()),
+            (second_name, b.len()),
+        ])?;
+        let (out_rows, out_flags) =
+            output_slices(&mut rows, &mut flags, self.decimator.outputs_in(n))?;
+        // Rates-in errors count samples within the chunk, angles-in errors from the run's start.
+        let offset = match self.chain {
+            Chain::Rates(_) => self.fed,
+            Chain::Angles(_) => 0,
+        };
+        self.fed += n;
+        let (chain, decimator) = (&mut self.chain, &mut self.decimator);
+        let result = detached(py, move || match chain {
+            Chain::Rates(computer) => {
+                computer.run_rates(decimator, times, a, b, out_rows, out_flags)
+            }
+            Chain::Angles(chain) => chain.run_angles(decimator, times, a, b, out_rows, out_flags),
+        })?;
+        Ok(outcome(result, offset))
+    }
+
+    /// After the last chunk: the samples still inside the compensator (angles in), written into
+    /// `rows`/`flags` (at least `output_capacity(latency_samples)` rows).
+    fn finish(
+        &mut self,
+        py: Python<'_>,
+        mut rows: PyReadwriteArray2<'_, f64>,
+        mut flags: PyReadwriteArray1<'_, u32>,
+    ) -> PyResult<RunOutcome> {
+        let latency = self.latency_samples();
+        let (out_rows, out_flags) =
+            output_slices(&mut rows, &mut flags, self.decimator.outputs_in(latency))?;
+        let (chain, decimator) = (&mut self.chain, &mut self.decimator);
+        let result = detached(py, move || match chain {
+            Chain::Rates(_) => Ok(0),
+            Chain::Angles(chain) => chain.finish(decimator, out_rows, out_flags),
+        })?;
+        Ok(outcome(result, 0))
+    }
+}
+
+/// The output columns: (name, width) in row order.
+#[pyfunction]
+fn output_fields() -> Vec<(&'static str, usize)> {
+    OUTPUT_FIELDS.to_vec()
+}
+
+/// Independent rates-in runs, in parallel threads: `runs` is a list of (t_s (N,), ω (N, 3),
+/// W (N, 3)), `outputs` a list of (rows (M, OUTPUT_WIDTH), flags (M,)) with M the run's
+/// capacity at `decimation`. Returns each run's outcome.
+#[pyfunction]
+fn navigate_batch(
+    py: Python<'_>,
+    config: ConfigTuple,
+    decimation: usize,
+    runs: Vec<(
+        PyReadonlyArray1<'_, f64>,
+        PyReadonlyArray2<'_, f64>,
+        PyReadonlyArray2<'_, f64>,
+    )>,
+    outputs: Vec<(PyReadwriteArray2<'_, f64>, PyReadwriteArray1<'_, u32>)>,
+) -> PyResult<Vec<RunOutcome>> {
+    if decimation == 0 {
+        return Err(invalid("decimation must be an integer ≥ 1, got 0"));
+    }
+    if runs.len() != outputs.len() {
+        return Err(invalid(format!(
+            "{} runs but {} outputs; give one output per run",
+            runs.len(),
+            outputs.len()
+        )));
+    }
+    let config = to_config(config)?;
+    let computer = NavigationComputer::new(&config).map_err(navigation_error)?;
+    let mut outputs = outputs;
+    let mut jobs = Vec::with_capacity(runs.len());
+    for ((index, (t_s, omega, w)), (rows, flags)) in runs.iter().enumerate().zip(outputs.iter_mut())
+    {
+        let times = column(t_s, &format!("runs[{index}].t_s"))?;
+        let omega = rows3(omega, &format!("runs[{index}].omega_b_rad_s"))?;
+        let w = rows3(w, &format!("runs[{index}].w_b_m_s2"))?;
+        let n = same_length(&[
+            ("t_s", times.len()),
+            ("omega_b_rad_s", omega.len()),
+            ("w_b_m_s2", w.len()),
+        ])?;
+        let (out_rows, out_flags) =
+            output_slices(rows, flags, Decimator::new(decimation).outputs_in(n))?;
+        jobs.push((times, omega, w, out_rows, out_flags));
+    }
+    detached(py, move || {
+        jobs.into_par_iter()
+            .map(|(times, omega, w, out_rows, out_flags)| {
+                let mut computer = computer;
+                let mut decimator = Decimator::new(decimation);
+                outcome(
+                    computer.run_rates(&mut decimator, times, omega, w, out_rows, out_flags),
+                    0,
+                )
+            })
+            .collect()
+    })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Navigator>()?;
+    m.add_function(wrap_pyfunction!(output_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(navigate_batch, m)?)?;
+    m.add("OUTPUT_WIDTH", OUTPUT_WIDTH)?;
+    Ok(())
+}

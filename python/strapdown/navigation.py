@@ -1,0 +1,510 @@
+"""The navigation computer (blocks 3 to 7 of the paper; spec sections 1, 5, 6 and 8): attitude,
+acceleration, velocity and position in the launch-centred inertial frame I, planetocentric
+coordinates and height.
+
+- :func:`navigate` takes the body rate ω (rad/s) and the specific force W (m/s²), body axes;
+- :func:`process_angles` takes the deflection angles β and φ (rad) and recovers ω and W first
+  (the kinematic-algorithmic compensation, blocks 1 and 2) at a chosen ``level``;
+- :class:`Navigator` and :class:`AngleNavigator` take the same inputs in chunks, so that memory
+  follows the decimated output rather than the input length;
+- :func:`navigate_batch` runs many independent rates-in runs in parallel threads.
+
+Every run releases the GIL. Results are ``xarray.Dataset`` objects with dims ``time``
+(coordinate ``t_s``), ``axis`` (x, y, z) and ``quaternion`` (w, x, y, z); every variable has
+``units`` and ``frame`` attributes (see ``docs/architecture.md``, "Results as xarray").
+
+Configuration, by keyword (all optional): ``launch_lat_rad``, ``launch_lon_rad`` (geocentric
+latitude and east longitude of the launch point; default Kharkiv, 50.0° N 36.25° E),
+``ellipsoid`` (an :class:`~strapdown.earth.Ellipsoid` or a preset name, default
+``"krasovsky_triaxial"``), ``gravity_model`` (default ``"maccullagh"``), ``earth_rotation``
+(default False, as in the paper), ``initial_euler_rad`` ((yaw, pitch, roll), default zeros),
+``initial_position_l_m`` (default zeros), ``initial_velocity_i_m_s`` (default None: at rest on
+the ground), ``decimation`` (every n-th sample is output, default 1), ``attitude_method``
+(``"rotation-vector"``, default, or ``"poisson"``) and ``min_radius_m`` (a run whose position
+comes closer than this to the Earth's centre stops; default 100 km below the polar semi-axis).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from typing import Any, Literal, get_args
+
+import numpy as np
+import numpy.typing as npt
+import xarray as xr
+
+from strapdown import _core
+from strapdown._validation import FloatArray, column, finite_scalar, rows3
+from strapdown.earth import Ellipsoid, GravityModelName, ellipsoid_named
+from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
+
+__all__ = [
+    "AngleNavigator",
+    "AttitudeMethod",
+    "CompensationLevel",
+    "NavigationConfig",
+    "Navigator",
+    "navigate",
+    "navigate_batch",
+    "process_angles",
+]
+
+AttitudeMethod = Literal["rotation-vector", "poisson"]
+"""Integrators of Poisson's equation (spec section 5)."""
+CompensationLevel = Literal["naive", "paper", "full"]
+"""Instrument models inverted by the compensation (spec section 4)."""
+
+_FlagArray = npt.NDArray[np.uint32]
+
+# name: (units, frame, long name)
+_VARIABLES: dict[str, tuple[str, str, str]] = {
+    "a_i_m_s2": ("m s-2", "I", "total acceleration C_IB^T W + g_I (the paper's Fig. 3)"),
+    "v_i_m_s": ("m s-1", "I", "velocity (the paper's Fig. 4)"),
+    "r_i_m": ("m", "I", "position (the paper's Fig. 5)"),
+    "q_ib": ("1", "I to B", "quaternion of C_IB (maps I components to body), scalar first"),
+    "yaw_rad": ("rad", "I to B", "yaw psi about the launch-frame up axis (spec section 1)"),
+    "pitch_rad": ("rad", "I to B", "pitch theta about the new z axis (spec section 1)"),
+    "roll_rad": ("rad", "I to B", "roll gamma about x_B (spec section 1)"),
+    "latitude_rad": ("rad", "P", "planetocentric (geocentric) latitude"),
+    "longitude_rad": ("rad", "P", "east longitude"),
+    "height_m": ("m", "P", "planetocentric height |r| - r_s along the geocentric radius"),
+    "geodetic_latitude_rad": ("rad", "P", "geodetic latitude (biaxial ellipsoids only)"),
+    "geodetic_height_m": ("m", "P", "height along the ellipsoid normal (biaxial only)"),
+    "v_rel_p_m_s": ("m s-1", "P", "Earth-relative velocity R3(w_e t) M_LP V_I - w_e x r_P"),
+    "omega_b_rad_s": ("rad s-1", "B", "body rate the navigation used"),
+    "w_b_m_s2": ("m s-2", "B", "specific force the navigation used"),
+}
+_GEODETIC = ("geodetic_latitude_rad", "geodetic_height_m")
+_FIELDS: list[tuple[str, int]] = _core.output_fields()
+_WIDTH: int = _core.OUTPUT_WIDTH
+
+
+@dataclass(frozen=True)
+class NavigationConfig:
+    """Everything a navigation run is configured by (see the module note for each key)."""
+
+    launch_lat_rad: float = math.radians(50.0)
+    launch_lon_rad: float = math.radians(36.25)
+    ellipsoid: Ellipsoid | str = "krasovsky_triaxial"
+    gravity_model: GravityModelName = "maccullagh"
+    earth_rotation: bool = False
+    initial_euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    initial_position_l_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    initial_velocity_i_m_s: tuple[float, float, float] | None = None
+    decimation: int = 1
+    attitude_method: AttitudeMethod = "rotation-vector"
+    min_radius_m: float | None = None
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "launch_lat_rad", finite_scalar(self.launch_lat_rad, "launch_lat_rad"))
+        set_(self, "launch_lon_rad", finite_scalar(self.launch_lon_rad, "launch_lon_rad"))
+        if isinstance(self.ellipsoid, str):
+            set_(self, "ellipsoid", ellipsoid_named(self.ellipsoid))
+        elif not isinstance(self.ellipsoid, Ellipsoid):
+            raise InvalidInputError(
+                f"ellipsoid must be an Ellipsoid or a preset name, got {self.ellipsoid!r}"
+            )
+        if self.gravity_model not in get_args(GravityModelName):
+            raise InvalidInputError(
+                f"gravity_model must be one of {list(get_args(GravityModelName))}, "
+                f"got {self.gravity_model!r}"
+            )
+        if not isinstance(self.earth_rotation, bool | np.bool_):
+            raise InvalidInputError(
+                f"earth_rotation must be True or False, got {self.earth_rotation!r}"
+            )
+        set_(self, "earth_rotation", bool(self.earth_rotation))
+        set_(self, "initial_euler_rad", _vector3(self.initial_euler_rad, "initial_euler_rad"))
+        set_(
+            self,
+            "initial_position_l_m",
+            _vector3(self.initial_position_l_m, "initial_position_l_m"),
+        )
+        if self.initial_velocity_i_m_s is not None:
+            set_(
+                self,
+                "initial_velocity_i_m_s",
+                _vector3(self.initial_velocity_i_m_s, "initial_velocity_i_m_s"),
+            )
+        if (
+            isinstance(self.decimation, bool)
+            or not isinstance(self.decimation, int | np.integer)
+            or self.decimation < 1
+        ):
+            raise InvalidInputError(f"decimation must be an integer >= 1, got {self.decimation!r}")
+        set_(self, "decimation", int(self.decimation))
+        if self.attitude_method not in get_args(AttitudeMethod):
+            raise InvalidInputError(
+                f"attitude_method must be one of {list(get_args(AttitudeMethod))}, "
+                f"got {self.attitude_method!r}"
+            )
+        if self.min_radius_m is not None:
+            set_(self, "min_radius_m", finite_scalar(self.min_radius_m, "min_radius_m"))
+
+    @classmethod
+    def from_keywords(cls, **config: Any) -> NavigationConfig:
+        """The configuration of these keywords; an unknown keyword raises
+        :class:`~strapdown.errors.InvalidInputError` naming it."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(config) - known)
+        if unknown:
+            raise InvalidInputError(
+                f"unknown navigation keyword(s) {unknown}; allowed: {sorted(known)}"
+            )
+        return cls(**config)
+
+    @property
+    def shape(self) -> Ellipsoid:
+        """The ellipsoid (a preset name resolved)."""
+        assert isinstance(self.ellipsoid, Ellipsoid)
+        return self.ellipsoid
+
+    def core_tuple(self) -> tuple[Any, ...]:
+        """The form the compiled core takes."""
+        return (
+            self.launch_lat_rad,
+            self.launch_lon_rad,
+            self.shape.core_tuple,
+            self.gravity_model,
+            self.earth_rotation,
+            self.initial_euler_rad,
+            self.initial_position_l_m,
+            self.initial_velocity_i_m_s,
+            self.attitude_method,
+            self.min_radius_m,
+        )
+
+    def attributes(self) -> dict[str, Any]:
+        """The configuration as Dataset attributes (netCDF-compatible values)."""
+        attrs: dict[str, Any] = {
+            "launch_lat_rad": self.launch_lat_rad,
+            "launch_lon_rad": self.launch_lon_rad,
+            "ellipsoid": self.shape.name,
+            "gravity_model": self.gravity_model,
+            "earth_rotation": int(self.earth_rotation),
+            "initial_euler_rad": list(self.initial_euler_rad),
+            "initial_position_l_m": list(self.initial_position_l_m),
+            "decimation": self.decimation,
+            "attitude_method": self.attitude_method,
+        }
+        if self.initial_velocity_i_m_s is not None:
+            attrs["initial_velocity_i_m_s"] = list(self.initial_velocity_i_m_s)
+        if self.min_radius_m is not None:
+            attrs["min_radius_m"] = self.min_radius_m
+        return attrs
+
+
+def _vector3(value: Any, name: str) -> tuple[float, float, float]:
+    array = np.asarray(value, dtype=np.float64) if not isinstance(value, str) else None
+    if array is None or array.shape != (3,):
+        raise InvalidInputError(f"{name} must be a sequence of 3 numbers, got {value!r}")
+    x, y, z = (finite_scalar(v, f"{name}[{i}]") for i, v in enumerate(array))
+    return (x, y, z)
+
+
+def _warn_if_misprint(config: NavigationConfig) -> None:
+    if config.gravity_model == "paper-printed":
+        warnings.warn(
+            "gravity model 'paper-printed' reproduces the paper's eq. (19), whose coefficients "
+            "swap the moments B and C; use 'maccullagh' for the correct field",
+            PaperMisprintWarning,
+            stacklevel=3,
+        )
+
+
+def _increasing_times(t_s: Any) -> FloatArray:
+    times, _ = column(t_s, "t_s")
+    steps = np.diff(times)
+    bad = np.flatnonzero(~(steps > 0.0))
+    if bad.size:
+        i = int(bad[0]) + 1
+        raise InvalidInputError(
+            f"t_s must increase strictly: t_s[{i}] = {times[i]} s follows {times[i - 1]} s"
+        )
+    return times
+
+
+def _finite_rows(value: Any, name: str) -> FloatArray:
+    rows, _ = rows3(value, name)
+    bad = np.argwhere(~np.isfinite(rows))
+    if bad.size:
+        i, j = (int(k) for k in bad[0])
+        raise InvalidInputError(f"{name}[{i}, {j}] is {rows[i, j]}; every value must be finite")
+    return rows
+
+
+class Navigator:
+    """A rates-in run fed in chunks: :meth:`feed` samples, then :meth:`result`.
+
+    Keywords are those of :class:`NavigationConfig`. Memory grows with the decimated output only;
+    each chunk's input can be dropped once fed.
+    """
+
+    _first_name = "omega_b_rad_s"
+    _second_name = "w_b_m_s2"
+
+    def __init__(self, **config: Any) -> None:
+        self.config = NavigationConfig.from_keywords(**config)
+        _warn_if_misprint(self.config)
+        self._core = self._make_core()
+        self._rows: list[FloatArray] = []
+        self._flags: list[_FlagArray] = []
+        self._stopped: str | None = None
+
+    def _make_core(self) -> Any:
+        return _core.Navigator(self.config.core_tuple(), self.config.decimation)
+
+    def _attributes(self) -> dict[str, Any]:
+        return {"input": "rates", **self.config.attributes()}
+
+    def feed(self, t_s: Any, first: Any, second: Any) -> int:
+        """Feeds the samples at times ``t_s`` (N,), s, strictly increasing (and after the
+        previous chunk): body rate ω (N, 3), rad/s, and specific force W (N, 3), m/s², body
+        axes. Returns the number of output rows added."""
+        if self._stopped is not None:
+            raise InvalidInputError(f"this run has stopped ({self._stopped}); start a new one")
+        times = _increasing_times(t_s)
+        a = _finite_rows(first, self._first_name)
+        b = _finite_rows(second, self._second_name)
+        capacity = self._core.output_capacity(times.shape[0])
+        return self._collect(
+            *self._buffers(capacity), lambda r, f: self._core.feed(times, a, b, r, f)
+        )
+
+    @staticmethod
+    def _buffers(capacity: int) -> tuple[FloatArray, _FlagArray]:
+        return np.empty((capacity, _WIDTH)), np.zeros(capacity, dtype=np.uint32)
+
+    def _collect(self, rows: FloatArray, flags: _FlagArray, run: Any) -> int:
+        written, error = run(rows, flags)
+        if written < rows.shape[0]:
+            rows, flags = rows[:written].copy(), flags[:written].copy()
+        self._rows.append(rows)
+        self._flags.append(flags)
+        if error is not None:
+            kind, message = error
+            self._stopped = message
+            if kind == "invalid":
+                raise InvalidInputError(message)
+            raise RunStoppedError(message, self._dataset())
+        return int(written)
+
+    def result(self) -> xr.Dataset:
+        """The Dataset of every output row so far."""
+        return self._dataset()
+
+    def _dataset(self) -> xr.Dataset:
+        rows = np.concatenate(self._rows) if self._rows else np.empty((0, _WIDTH))
+        flags = np.concatenate(self._flags) if self._flags else np.zeros(0, np.uint32)
+        return _to_dataset(rows, flags, self.config.shape.is_biaxial, self._attributes())
+
+
+class AngleNavigator(Navigator):
+    """An angles-in run fed in chunks: the compensation of blocks 1–2 at ``level`` chained into
+    the navigation computer. Samples must be ``sample_interval_s`` seconds apart. Outputs lag
+    the input by the compensator's latency; :meth:`result` flushes the tail (once)."""
+
+    _first_name = "beta_rad"
+    _second_name = "phi_rad"
+
+    def __init__(
+        self,
+        sample_interval_s: float,
+        block: Any = None,
+        *,
+        level: CompensationLevel = "paper",
+        **config: Any,
+    ) -> None:
+        if level not in get_args(CompensationLevel):
+            raise InvalidInputError(
+                f"level must be one of {list(get_args(CompensationLevel))}, got {level!r}"
+            )
+        self.level = level
+        self.sample_interval_s = finite_scalar(sample_interval_s, "sample_interval_s")
+        self.block_tuple = _block_tuple(block)
+        self._finished = False
+        super().__init__(**config)
+
+    def _make_core(self) -> Any:
+        angles = (self.block_tuple, self.level, self.sample_interval_s)
+        return _core.Navigator(self.config.core_tuple(), self.config.decimation, angles)
+
+    def _attributes(self) -> dict[str, Any]:
+        return {"input": "angles", "level": self.level, **self.config.attributes()}
+
+    def feed(self, t_s: Any, first: Any, second: Any) -> int:
+        """Feeds angle samples at ``t_s`` (N,), s: β = (β_X, β_Y, β_Z) (N, 3) and
+        φ = (φ_X, φ_Y, φ_Z) (N, 3), rad. Returns the number of output rows added."""
+        if self._finished:
+            raise InvalidInputError("this run is finished; start a new one")
+        return super().feed(t_s, first, second)
+
+    def result(self) -> xr.Dataset:
+        """Flushes the compensator (the first time) and returns the Dataset of every row."""
+        if not self._finished and self._stopped is None:
+            self._finished = True
+            capacity = self._core.output_capacity(self._core.latency_samples)
+            self._collect(*self._buffers(capacity), self._core.finish)
+        return self._dataset()
+
+
+def _block_tuple(block: Any) -> Any:
+    if block is None or (isinstance(block, str) and block == "paper"):
+        return None
+    core_tuple = getattr(block, "core_tuple", None)
+    if core_tuple is None:
+        raise InvalidInputError(
+            "block must be None or 'paper' (the paper's sensor block) or a "
+            f"strapdown.sensors.SensorBlock, got {block!r}"
+        )
+    return core_tuple() if callable(core_tuple) else core_tuple
+
+
+def _to_dataset(
+    rows: FloatArray, flags: _FlagArray, biaxial: bool, attrs: dict[str, Any]
+) -> xr.Dataset:
+    data: dict[str, Any] = {}
+    offset = 0
+    t_s = rows[:, 0]
+    for name, width in _FIELDS:
+        block = rows[:, offset : offset + width]
+        offset += width
+        if name == "t_s" or (name in _GEODETIC and not biaxial):
+            continue
+        units, frame, long_name = _VARIABLES[name]
+        dims: tuple[str, ...]
+        if width == 1:
+            dims, values = ("time",), block[:, 0]
+        else:
+            dims, values = ("time", "quaternion" if width == 4 else "axis"), block
+        data[name] = (dims, values, {"units": units, "frame": frame, "long_name": long_name})
+    data["flags"] = (
+        ("time",),
+        flags,
+        {"units": "1", "frame": "", "long_name": "per-sample flags (strapdown_core::flags)"},
+    )
+    return xr.Dataset(
+        data,
+        coords={
+            "t_s": (("time",), t_s, {"units": "s", "long_name": "sample time"}),
+            "axis": (("axis",), ["x", "y", "z"]),
+            "quaternion": (("quaternion",), ["w", "x", "y", "z"]),
+        },
+        attrs=attrs,
+    )
+
+
+def navigate(t_s: Any, omega_b_rad_s: Any, w_b_m_s2: Any, **config: Any) -> xr.Dataset:
+    """Navigates from body rate and specific force samples.
+
+    Parameters
+    ----------
+    t_s
+        Sample times (N,), s, strictly increasing. The launch-centred inertial frame I is the
+        launch frame frozen at ``t_s[0]``.
+    omega_b_rad_s
+        Body rate ω (N, 3), rad/s, body axes.
+    w_b_m_s2
+        Specific force W (N, 3), m/s², body axes.
+    **config
+        Keywords of :class:`NavigationConfig` (see the module note).
+
+    Returns
+    -------
+    xarray.Dataset
+        One time step per ``decimation`` samples, starting with the first (the initial state).
+
+    Raises
+    ------
+    InvalidInputError
+        Bad shapes, NaN, times that do not increase, bad configuration.
+    RunStoppedError
+        The run diverged (position below ``min_radius_m``); ``.partial`` holds the samples
+        before.
+    """
+    navigator = Navigator(**config)
+    navigator.feed(t_s, omega_b_rad_s, w_b_m_s2)
+    return navigator.result()
+
+
+def process_angles(
+    t_s: Any,
+    beta_rad: Any,
+    phi_rad: Any,
+    block: Any = None,
+    *,
+    level: CompensationLevel = "paper",
+    **config: Any,
+) -> xr.Dataset:
+    """Navigates from the sensor block's deflection angles: compensation at ``level``
+    (``"naive"``, ``"paper"``, ``"full"``), then attitude, navigation and coordinates.
+
+    ``t_s`` (N,), s, evenly spaced; ``beta_rad`` = (β_X, β_Y, β_Z) and ``phi_rad`` =
+    (φ_X, φ_Y, φ_Z), each (N, 3), rad, ordered by body axis. ``block`` is a
+    ``strapdown.sensors.SensorBlock`` or None for the paper's. The Dataset also holds the
+    recovered ``omega_b_rad_s`` and ``w_b_m_s2``; ``flags`` carries the compensation's flags.
+    Other keywords as :func:`navigate`.
+    """
+    times = _increasing_times(t_s)
+    n = times.shape[0]
+    interval_s = (times[-1] - times[0]) / (n - 1) if n > 1 else 1.0
+    uneven = np.flatnonzero(np.abs(np.diff(times) - interval_s) > 1e-6 * interval_s)
+    if uneven.size:
+        i = int(uneven[0]) + 1
+        raise InvalidInputError(
+            f"t_s must be evenly spaced: t_s[{i}] - t_s[{i - 1}] = "
+            f"{times[i] - times[i - 1]} s, the mean interval is {interval_s} s"
+        )
+    navigator = AngleNavigator(interval_s, block, level=level, **config)
+    navigator.feed(times, beta_rad, phi_rad)
+    return navigator.result()
+
+
+def navigate_batch(runs: Sequence[tuple[Any, Any, Any]], **config: Any) -> list[xr.Dataset]:
+    """Independent rates-in runs with one configuration, in parallel threads.
+
+    ``runs`` is a sequence of ``(t_s, omega_b_rad_s, w_b_m_s2)`` as for :func:`navigate`.
+    Returns one Dataset per run. If a run stops, :class:`RunStoppedError` names it and its
+    ``.partial`` is the list of every run's Dataset (the stopped ones cut at the failure).
+    """
+    settings = NavigationConfig.from_keywords(**config)
+    _warn_if_misprint(settings)
+    inputs = []
+    outputs = []
+    for index, run in enumerate(runs):
+        if len(run) != 3:
+            raise InvalidInputError(
+                f"runs[{index}] must be (t_s, omega_b_rad_s, w_b_m_s2), got {len(run)} items"
+            )
+        t_s, omega, w = run
+        times = _increasing_times(t_s)
+        inputs.append(
+            (
+                times,
+                _finite_rows(omega, f"runs[{index}].omega_b_rad_s"),
+                _finite_rows(w, f"runs[{index}].w_b_m_s2"),
+            )
+        )
+        capacity = -(-times.shape[0] // settings.decimation)
+        outputs.append(Navigator._buffers(capacity))
+    outcomes = _core.navigate_batch(settings.core_tuple(), settings.decimation, inputs, outputs)
+    attrs = {"input": "rates", **settings.attributes()}
+    datasets = []
+    failures = []
+    for index, ((rows, flags), (written, error)) in enumerate(zip(outputs, outcomes, strict=True)):
+        datasets.append(
+            _to_dataset(rows[:written], flags[:written], settings.shape.is_biaxial, attrs)
+        )
+        if error is not None:
+            failures.append((index, error))
+    if failures:
+        index, (kind, message) = failures[0]
+        text = f"runs[{index}]: {message}"
+        if kind == "invalid":
+            raise InvalidInputError(text)
+        raise RunStoppedError(text, datasets)
+    return datasets

@@ -1,0 +1,304 @@
+"""strapdown.navigate / process_angles / Navigator / navigate_batch against closed forms and
+physics (spec section 11), the Dataset layout of docs/architecture.md, bad input, divergence and
+chunked feeding."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import tracemalloc
+
+import numpy as np
+import pytest
+import strapdown as sd
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from strapdown import earth
+from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
+
+LAT = math.radians(50.0)
+LON = math.radians(36.25)
+
+
+def rest_inputs() -> tuple[np.ndarray, np.ndarray]:
+    """Exact ω_B and W_B of a body at rest on the rotating Earth, aligned with L, from the Earth
+    model alone: ω_B = M_LPᵀ ω_e, W_B = M_LPᵀ (ω_e × (ω_e × r_O) − g_P(r_O))."""
+    frame = earth.launch_frame(LAT, LON)
+    omega_p = np.array([0.0, 0.0, earth.EARTH_RATE_RAD_S])
+    a_p = np.cross(omega_p, np.cross(omega_p, frame.r_o_p_m))
+    g_p = earth.gravity(frame.r_o_p_m)
+    return frame.m_lp.T @ omega_p, frame.m_lp.T @ (a_p - g_p)
+
+
+def test_vehicle_at_rest_on_the_rotating_earth_drifts_under_1_mm_in_1_h_at_1_khz() -> None:
+    omega_b, w_b = rest_inputs()
+    navigator = sd.Navigator(earth_rotation=True, decimation=600_000)
+    chunk = 100_000
+    for start in range(0, 3_600_001, chunk):
+        t = np.arange(start, min(start + chunk, 3_600_001)) * 1e-3
+        navigator.feed(t, np.tile(omega_b, (t.size, 1)), np.tile(w_b, (t.size, 1)))
+    ds = navigator.result()
+    assert ds.t_s.values[-1] == pytest.approx(3600.0)
+    r_p = earth.inertial_to_planetocentric(ds.r_i_m.values, ds.t_s.values, LAT, LON)
+    frame = earth.launch_frame(LAT, LON)
+    drift_m = np.linalg.norm(r_p - frame.r_o_p_m, axis=1)
+    print(f"rest on the rotating Earth, 1 h at 1 kHz: drift {drift_m[-1]:.3e} m")
+    assert drift_m[-1] < 1e-3
+    assert np.abs(ds.v_rel_p_m_s.values).max() < 1e-6
+    assert np.abs(ds.height_m.values).max() < 1e-3
+    # The initial inertial velocity is that of the ground: M_LPᵀ (ω_e × r_O).
+    ground = earth.ground_velocity([0.0, 0.0, 0.0], LAT, LON)
+    np.testing.assert_allclose(ds.v_i_m_s.values[0], ground, rtol=0, atol=1e-12)
+
+
+def circle(height_m: float, rate_rad_s: float, duration_s: float, rate_hz: float):  # type: ignore[no-untyped-def]
+    """A circular path about the Earth's centre in the up–north plane of the launch point, the
+    body turning with it: constant ω_B and W_B = (K_g/R² − n²R) up, central gravity (f M of
+    the paper). Returns (t, ω, W, exact position in I)."""
+    frame = earth.launch_frame(LAT, LON)
+    centre_i = -frame.m_lp.T @ frame.r_o_p_m
+    start = np.array([0.0, height_m, 0.0])
+    radius = np.linalg.norm(start - centre_i)
+    e_up = (start - centre_i) / radius
+    e_north = np.array([1.0, 0.0, 0.0])
+    k_g = 6.6742e-11 * 5.9742e24
+    n = round(duration_s * rate_hz) + 1
+    t = np.arange(n) / rate_hz
+    omega = np.tile(np.cross(e_up, e_north) * rate_rad_s, (n, 1))
+    w = np.tile(e_up * (k_g / radius**2 - rate_rad_s**2 * radius), (n, 1))
+    angle = rate_rad_s * t[:, None]
+    exact = centre_i + radius * (np.cos(angle) * e_up + np.sin(angle) * e_north)
+    config = {
+        "gravity_model": "central",
+        "initial_position_l_m": tuple(start),
+        "initial_velocity_i_m_s": tuple(e_north * rate_rad_s * radius),
+    }
+    return t, omega, w, exact, config
+
+
+@pytest.mark.parametrize("method", ["rotation-vector", "poisson"])
+def test_constant_specific_force_in_a_central_field_follows_the_circle(method: str) -> None:
+    t, omega, w, exact, config = circle(300e3, 2e-3, 600.0, 100.0)
+    ds = sd.navigate(t, omega, w, attitude_method=method, **config)
+    error_m = np.linalg.norm(ds.r_i_m.values - exact, axis=1).max()
+    assert error_m < 1e-3, error_m
+
+
+def test_position_error_converges_at_second_order() -> None:
+    errors = []
+    for rate_hz in (5.0, 10.0, 20.0):
+        t, omega, w, exact, config = circle(300e3, 2e-2, 200.0, rate_hz)
+        ds = sd.navigate(t, omega, w, **config)
+        errors.append(np.linalg.norm(ds.r_i_m.values[-1] - exact[-1]))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    np.testing.assert_allclose(orders, 2.0, atol=0.1)
+
+
+def test_dataset_layout_follows_the_architecture() -> None:
+    t = np.arange(11) * 0.1
+    ds = sd.navigate(
+        t, np.zeros((11, 3)), np.tile([0.0, 9.8, 0.0], (11, 1)), ellipsoid="wgs84", decimation=5
+    )
+    assert ds.sizes == {"time": 3, "axis": 3, "quaternion": 4}
+    np.testing.assert_array_equal(ds.t_s.values, [0.0, 0.5, 1.0])
+    assert list(ds.axis.values) == ["x", "y", "z"]
+    assert list(ds.quaternion.values) == ["w", "x", "y", "z"]
+    for name in ("a_i_m_s2", "v_i_m_s", "r_i_m", "omega_b_rad_s", "w_b_m_s2"):
+        assert ds[name].dims == ("time", "axis")
+    assert ds.q_ib.dims == ("time", "quaternion")
+    for name in ds.data_vars:
+        assert "units" in ds[name].attrs, name
+        assert "frame" in ds[name].attrs, name
+    assert ds.r_i_m.attrs["frame"] == "I"
+    assert ds.w_b_m_s2.attrs["frame"] == "B"
+    assert ds.flags.dtype == np.uint32
+    assert "geodetic_height_m" in ds
+    triaxial = sd.navigate(t, np.zeros((11, 3)), np.tile([0.0, 9.8, 0.0], (11, 1)))
+    assert "geodetic_height_m" not in triaxial
+    assert "height_m" in triaxial
+
+
+def test_initial_euler_angles_come_back_out() -> None:
+    t = np.arange(3) * 0.01
+    ds = sd.navigate(t, np.zeros((3, 3)), np.zeros((3, 3)), initial_euler_rad=(0.4, -0.3, 1.2))
+    assert ds.yaw_rad.values[0] == pytest.approx(0.4, abs=1e-14)
+    assert ds.pitch_rad.values[0] == pytest.approx(-0.3, abs=1e-14)
+    assert ds.roll_rad.values[0] == pytest.approx(1.2, abs=1e-14)
+
+
+def test_gimbal_lock_is_flagged() -> None:
+    t = np.arange(3) * 0.01
+    ds = sd.navigate(
+        t, np.zeros((3, 3)), np.zeros((3, 3)), initial_euler_rad=(0.0, math.pi / 2, 0.0)
+    )
+    assert np.all(ds.flags.values & (1 << 8))
+
+
+def test_free_fall_into_the_earth_stops_and_keeps_the_samples() -> None:
+    n = 200_000
+    t = np.arange(n) * 1e-3
+    with pytest.raises(RunStoppedError, match="diverged") as caught:
+        sd.navigate(t, np.zeros((n, 3)), np.zeros((n, 3)), decimation=100)
+    partial = caught.value.partial
+    # Falling with W = 0 from the surface to 100 km below the polar semi-axis: ~143 s.
+    assert 130.0 < partial.t_s.values[-1] < 160.0
+    assert partial.height_m.values[-1] < -20e3
+    assert isinstance(caught.value, sd.NumericalError)
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"omega": "nan"}, r"omega_b_rad_s\[4, 1\] is nan"),
+        ({"omega": "shape"}, r"omega_b_rad_s must have shape \(N, 3\)"),
+        ({"t": "repeat"}, r"t_s must increase strictly: t_s\[3\]"),
+        ({"t": "short"}, r"omega_b_rad_s has 9 samples but t_s has 10"),
+        ({"config": {"launch_lat": 1.0}}, "unknown navigation keyword"),
+        ({"config": {"decimation": 0}}, "decimation must be an integer >= 1"),
+        ({"config": {"gravity_model": "flat"}}, "gravity_model must be one of"),
+        ({"config": {"attitude_method": "euler"}}, "attitude_method must be one of"),
+        ({"config": {"initial_euler_rad": (0.0, math.nan, 0.0)}}, r"initial_euler_rad\[1\]"),
+        ({"config": {"initial_position_l_m": (0.0, -2e6, 0.0)}}, "initial_position_l_m"),
+        ({"config": {"launch_lat_rad": 2.0}}, "launch_lat_rad"),
+    ],
+)
+def test_bad_input_names_the_argument(change: dict[str, object], match: str) -> None:
+    n = 10
+    t = np.arange(n) * 0.1
+    omega = np.zeros((n, 3))
+    w = np.zeros((n, 3))
+    config: dict[str, object] = {}
+    if change.get("omega") == "nan":
+        omega[4, 1] = math.nan
+    if change.get("omega") == "shape":
+        omega = np.zeros((n, 2))
+    if change.get("t") == "repeat":
+        t[3] = t[2]
+    if change.get("t") == "short":
+        omega = omega[:9]
+    if isinstance(change.get("config"), dict):
+        config = change["config"]  # type: ignore[assignment]
+    with pytest.raises(InvalidInputError, match=match):
+        sd.navigate(t, omega, w, **config)
+
+
+def test_paper_printed_gravity_warns() -> None:
+    with pytest.warns(PaperMisprintWarning):
+        sd.navigate([0.0, 0.1], np.zeros((2, 3)), np.zeros((2, 3)), gravity_model="paper-printed")
+
+
+def test_time_must_continue_across_chunks() -> None:
+    navigator = sd.Navigator()
+    navigator.feed([0.0, 0.1], np.zeros((2, 3)), np.zeros((2, 3)))
+    with pytest.raises(InvalidInputError, match="t_s must increase"):
+        navigator.feed([0.1, 0.2], np.zeros((2, 3)), np.zeros((2, 3)))
+
+
+def smooth_inputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    t = np.arange(n) * 1e-2
+    omega = np.stack([0.1 * np.sin(t), 0.05 + 0 * t, -0.02 * t], axis=1)
+    w = np.stack([1.0 + 0 * t, 9.9 + np.cos(t), 0.3 + 0 * t], axis=1)
+    return t, omega, w
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    cuts=st.lists(st.integers(min_value=1, max_value=499), max_size=6, unique=True),
+    decimation=st.integers(min_value=1, max_value=40),
+)
+def test_chunked_feeding_gives_the_same_result(cuts: list[int], decimation: int) -> None:
+    t, omega, w = smooth_inputs(500)
+    whole = sd.navigate(t, omega, w, decimation=decimation)
+    navigator = sd.Navigator(decimation=decimation)
+    bounds = [0, *sorted(cuts), 500]
+    for a, b in itertools.pairwise(bounds):
+        navigator.feed(t[a:b], omega[a:b], w[a:b])
+    chunked = navigator.result()
+    assert chunked.sizes["time"] == -(-500 // decimation)
+    for name in whole.data_vars:
+        np.testing.assert_array_equal(chunked[name].values, whole[name].values)
+
+
+def test_memory_follows_the_decimated_output_not_the_input() -> None:
+    # 2e6 samples (96 MB of ω and W) fed in chunks of 2e4: the memory held at the peak is the
+    # chunk's input and its output, far below the input total; what is kept is the output.
+    chunk = 20_000
+    frame = earth.launch_frame(LAT, LON)
+    t0 = np.arange(chunk) * 1e-2
+    omega0 = np.zeros((chunk, 3))
+    # At rest on the non-rotating Earth: W = −g in L axes.
+    w0 = np.tile(-frame.m_lp.T @ earth.gravity(frame.r_o_p_m), (chunk, 1))
+    navigator = sd.Navigator(decimation=1000)
+    tracemalloc.start()
+    try:
+        for k in range(100):
+            navigator.feed(t0 + k * chunk * 1e-2, omega0.copy(), w0.copy())
+        _, peak = tracemalloc.get_traced_memory()
+        ds = navigator.result()
+    finally:
+        tracemalloc.stop()
+    assert ds.sizes["time"] == 2000
+    output_bytes = 2000 * (31 * 8 + 4)
+    input_total_bytes = 100 * chunk * 6 * 8
+    print(f"peak traced {peak / 1e6:.2f} MB for {input_total_bytes / 1e6:.0f} MB of input")
+    assert peak < 2 * chunk * 6 * 8 + 4 * output_bytes
+    assert peak < input_total_bytes / 20
+
+
+def test_batch_equals_one_run_at_a_time() -> None:
+    runs = []
+    for k in range(6):
+        t, omega, w = smooth_inputs(300 + 50 * k)
+        runs.append((t, omega * (1 + 0.1 * k), w))
+    batch = sd.navigate_batch(runs, decimation=7, earth_rotation=True)
+    for (t, omega, w), ds in zip(runs, batch, strict=True):
+        single = sd.navigate(t, omega, w, decimation=7, earth_rotation=True)
+        for name in single.data_vars:
+            np.testing.assert_array_equal(ds[name].values, single[name].values)
+
+
+def test_batch_reports_the_run_that_diverged() -> None:
+    n = 200_000
+    t = np.arange(n) * 1e-3
+    rest = np.tile([0.0, 9.8, 0.0], (n, 1))
+    runs = [(t, np.zeros((n, 3)), rest), (t, np.zeros((n, 3)), np.zeros((n, 3)))]
+    with pytest.raises(RunStoppedError, match=r"runs\[1\]") as caught:
+        sd.navigate_batch(runs, decimation=1000)
+    first, second = caught.value.partial  # type: ignore[misc]
+    assert first.sizes["time"] == 200
+    assert second.sizes["time"] < 200
+
+
+# The paper's block (spec section 9): H = 0.237 kg·m²/s, C = 2.8 N·m/rad for every gyro;
+# m = 30 g, L = 12 mm, k_Y = 15.6e-3 N·m/rad for every accelerometer.
+H, C, M, L, KY = 0.237, 2.8, 30e-3, 12e-3, 15.6e-3
+
+
+def naive_angles(omega: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The `naive` model's angles (β_k = H ω_i / C, φ_k = m L W_i / k_Y), by output axis k with
+    input axis i: X→Y, Y→Z, Z→X (spec section 2)."""
+    input_of = [1, 2, 0]
+    return H * omega[:, input_of] / C, M * L * w[:, input_of] / KY
+
+
+def test_process_angles_at_naive_level_matches_navigate_on_the_same_motion() -> None:
+    t, omega, w = smooth_inputs(2001)
+    beta, phi = naive_angles(omega, w)
+    from_angles = sd.process_angles(t, beta, phi, level="naive", decimation=10)
+    from_rates = sd.navigate(t, omega, w, decimation=10)
+    assert from_angles.sizes["time"] == from_rates.sizes["time"]
+    np.testing.assert_allclose(from_angles.omega_b_rad_s, from_rates.omega_b_rad_s, atol=1e-12)
+    np.testing.assert_allclose(from_angles.w_b_m_s2, from_rates.w_b_m_s2, atol=1e-12)
+    np.testing.assert_allclose(from_angles.r_i_m, from_rates.r_i_m, atol=1e-6)
+    assert from_angles.attrs["level"] == "naive"
+
+
+def test_process_angles_needs_even_sampling() -> None:
+    t = np.array([0.0, 0.01, 0.02, 0.035])
+    with pytest.raises(InvalidInputError, match="evenly spaced"):
+        sd.process_angles(t, np.zeros((4, 3)), np.zeros((4, 3)))
+
+
+def test_process_angles_refuses_an_unknown_block() -> None:
+    with pytest.raises(InvalidInputError, match="block must be"):
+        sd.process_angles(np.arange(3) * 0.01, np.zeros((3, 3)), np.zeros((3, 3)), block=42)
