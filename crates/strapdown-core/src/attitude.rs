@@ -128,9 +128,15 @@ pub fn rotation_vector_rad(omega0_b_rad_s: &Vec3, omega1_b_rad_s: &Vec3, h_s: f6
 #[inline]
 pub fn quaternion_from_rotation_vector(phi_rad: &Vec3) -> UnitQuaternion<f64> {
     let angle2 = phi_rad.norm_squared();
-    // sin(x/2)/x and cos(x/2) by their series below 1e-4 rad, where the closed form loses digits.
-    let (scalar, vector_scale) = if angle2 < 1e-8 {
-        (1.0 - angle2 / 8.0, 0.5 - angle2 / 48.0)
+    // cos(x/2) and sin(x/2)/x by their series below x ≈ 0.032 rad (x² < 1e-3), where the first
+    // left-out terms, x⁸/10321920 and x⁸/185794560, are under 1e-19; this spares the
+    // trigonometry on the hot path and keeps the digits the closed form loses at small x.
+    let (scalar, vector_scale) = if angle2 < 1e-3 {
+        let x2 = angle2;
+        (
+            1.0 - x2 / 8.0 * (1.0 - x2 / 48.0 * (1.0 - x2 / 120.0)),
+            0.5 * (1.0 - x2 / 24.0 * (1.0 - x2 / 80.0 * (1.0 - x2 / 168.0))),
+        )
     } else {
         let angle = sqrt(angle2);
         let (s, c) = sin_cos(0.5 * angle);
@@ -245,6 +251,18 @@ mod tests {
             0 => Mat3::new(1.0, 0.0, 0.0, 0.0, c, s, 0.0, -s, c),
             1 => Mat3::new(c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c),
             _ => Mat3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0),
+        }
+    }
+
+    #[test]
+    fn rotation_vector_quaternion_matches_the_axis_angle_form_on_both_sides_of_the_series() {
+        let axis = Vec3::new(0.3, -0.5, 0.8).normalize();
+        for angle in [1e-9, 1e-4, 0.0316, 0.0317, 0.5, 3.0] {
+            let ours = quaternion_from_rotation_vector(&(axis * angle)).into_inner();
+            let reference =
+                UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), angle)
+                    .into_inner();
+            assert!((ours - reference).norm() < 2e-16, "angle {angle}");
         }
     }
 

@@ -341,21 +341,19 @@ impl NavigationComputer {
         let state = &self.state;
         let t_s = state.t_s - self.start_t_s;
         let euler = euler_from_c_ib(&state.c_ib);
+        let turn = self.earth.earth_turn(t_s);
+        let r_p_m = turn * self.earth.site.launch_to_planetocentric(&state.r_i_m);
         let a_i_m_s2 =
-            state.c_ib.tr_mul(&state.w_b_m_s2) + self.earth.gravitation_i_m_s2(&state.r_i_m, t_s);
-        let r_p_m = self.earth.r_p_m(&state.r_i_m, t_s);
+            state.c_ib.tr_mul(&state.w_b_m_s2) + self.earth.gravitation_i_unchecked(&r_p_m, &turn);
         let planetocentric = self.earth.ellipsoid.planetocentric(&r_p_m)?;
         let geodetic = if self.earth.ellipsoid.is_biaxial() {
             Some(self.earth.ellipsoid.geodetic(&r_p_m)?)
         } else {
             None
         };
-        let v_rel_p_m_s = self.earth.rotation.earth_relative_velocity_p_m_s(
-            &self.earth.site,
-            &state.r_i_m,
-            &state.v_i_m_s,
-            t_s,
-        );
+        // `EarthRotation::earth_relative_velocity_p_m_s`, with the turn and r_P already at hand.
+        let v_rel_p_m_s = turn * (self.earth.site.m_lp * state.v_i_m_s)
+            - self.earth.rotation.omega_p_rad_s().cross(&r_p_m);
         Ok(NavOutput {
             a_i_m_s2,
             q_ib: self.attitude.q_ib(),

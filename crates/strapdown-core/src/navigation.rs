@@ -18,7 +18,7 @@ use thiserror::Error;
 
 use crate::earth::frames::r3;
 use crate::earth::{EarthError, EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite};
-use crate::Vec3;
+use crate::{Mat3, Vec3};
 
 /// Why a navigation computation was refused or stopped. Each variant names the argument at fault
 /// and carries the value with its unit.
@@ -141,35 +141,59 @@ impl EarthModel {
         })
     }
 
+    /// `R3(ω_e t)`: maps components in P at t = 0 to those in P at `t_s`; the identity (without
+    /// trigonometry) when rotation is off.
+    #[inline]
+    pub fn earth_turn(&self, t_s: f64) -> Mat3 {
+        if self.rotation.rate_rad_s == 0.0 {
+            Mat3::identity()
+        } else {
+            r3(self.rotation.rate_rad_s * t_s)
+        }
+    }
+
     /// Planetocentric position (m) at `t_s` of the I-position `r_i_m` (m).
     #[inline]
     pub fn r_p_m(&self, r_i_m: &Vec3, t_s: f64) -> Vec3 {
-        self.rotation
-            .inertial_to_planetocentric(&self.site, r_i_m, t_s)
+        self.earth_turn(t_s) * self.site.launch_to_planetocentric(r_i_m)
     }
 
-    /// Gravitation in I (m/s²) at the I-position `r_i_m` (m) and time `t_s`. The caller keeps the
-    /// position finite and above the radius limit (checked after every step).
+    /// Gravitation in I (m/s²) at the planetocentric position `r_p_m` (m) of the time whose
+    /// [`Self::earth_turn`] is `turn`, unchecked: the caller keeps the position finite and above
+    /// the radius limit.
     #[inline]
-    pub fn gravitation_i_m_s2(&self, r_i_m: &Vec3, t_s: f64) -> Vec3 {
-        let m_earth = r3(self.rotation.rate_rad_s * t_s);
-        let r_p_m = m_earth * self.site.launch_to_planetocentric(r_i_m);
-        let g_p_m_s2 = self.field.gravitation_p_unchecked(&r_p_m);
-        self.site.m_lp.tr_mul(&m_earth.tr_mul(&g_p_m_s2))
+    pub fn gravitation_i_unchecked(&self, r_p_m: &Vec3, turn: &Mat3) -> Vec3 {
+        let g_p_m_s2 = self.field.gravitation_p_unchecked(r_p_m);
+        self.site.m_lp.tr_mul(&turn.tr_mul(&g_p_m_s2))
+    }
+
+    /// Gravitation in I (m/s²) at the I-position `r_i_m` (m) and time `t_s`; fails with
+    /// [`NavigationError::Diverged`] if the position is not finite or below the radius limit.
+    #[inline]
+    pub fn gravitation_i_m_s2(&self, r_i_m: &Vec3, t_s: f64) -> Result<Vec3, NavigationError> {
+        // |R3 x| = |x|: the limit is checked before the Earth's turn is applied.
+        let r_unturned_m = self.site.launch_to_planetocentric(r_i_m);
+        self.check_centre_distance(&r_unturned_m, t_s)?;
+        let turn = self.earth_turn(t_s);
+        Ok(self.gravitation_i_unchecked(&(turn * r_unturned_m), &turn))
     }
 
     /// Fails with [`NavigationError::Diverged`] unless the I-position `r_i_m` at `t_s` is finite
     /// and at least `min_radius_m` from the centre.
     #[inline]
     pub fn check_radius(&self, r_i_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
-        let radius_m = (self.site.r_o_p_m + self.site.m_lp * r_i_m).norm();
-        // Written so that a NaN radius fails too.
-        if radius_m >= self.min_radius_m {
+        self.check_centre_distance(&self.site.launch_to_planetocentric(r_i_m), t_s)
+    }
+
+    #[inline]
+    fn check_centre_distance(&self, r_p_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
+        // Squared, to spare the square root on the hot path; written so that NaN fails too.
+        if r_p_m.norm_squared() >= self.min_radius_m * self.min_radius_m {
             Ok(())
         } else {
             Err(NavigationError::Diverged {
                 t_s,
-                radius_m,
+                radius_m: r_p_m.norm(),
                 min_radius_m: self.min_radius_m,
             })
         }
@@ -221,16 +245,21 @@ impl Translation {
     ) -> Result<Self, NavigationError> {
         check_finite_vec("initial_position_l_m", r_i_m)?;
         check_finite_vec("initial_velocity_i_m_s", v_i_m_s)?;
-        if let Err(NavigationError::Diverged { radius_m, .. }) = earth.check_radius(r_i_m, t_s) {
-            return Err(NavigationError::InitialPositionInsideEarth {
-                radius_m,
-                min_radius_m: earth.min_radius_m,
-            });
-        }
+        let g_i_m_s2 = earth
+            .gravitation_i_m_s2(r_i_m, t_s)
+            .map_err(|error| match error {
+                NavigationError::Diverged { radius_m, .. } => {
+                    NavigationError::InitialPositionInsideEarth {
+                        radius_m,
+                        min_radius_m: earth.min_radius_m,
+                    }
+                }
+                other => other,
+            })?;
         Ok(Self {
             r_i_m: *r_i_m,
             v_i_m_s: *v_i_m_s,
-            g_last_i_m_s2: earth.gravitation_i_m_s2(r_i_m, t_s),
+            g_last_i_m_s2: g_i_m_s2,
         })
     }
 
@@ -249,8 +278,7 @@ impl Translation {
         let a0_i_m_s2 = f0_i_m_s2 + self.g_last_i_m_s2;
         let r_mid_i_m = self.r_i_m + self.v_i_m_s * (0.5 * h_s) + a0_i_m_s2 * (0.125 * h_s * h_s);
         let t_mid_s = t0_s + 0.5 * h_s;
-        earth.check_radius(&r_mid_i_m, t_mid_s)?;
-        let g_mid_i_m_s2 = earth.gravitation_i_m_s2(&r_mid_i_m, t_mid_s);
+        let g_mid_i_m_s2 = earth.gravitation_i_m_s2(&r_mid_i_m, t_mid_s)?;
         let v1_i_m_s = self.v_i_m_s + dv_f_i_m_s + g_mid_i_m_s2 * h_s;
         let r1_i_m = self.r_i_m + (self.v_i_m_s + v1_i_m_s) * (0.5 * h_s);
         earth.check_radius(&r1_i_m, t0_s + h_s)?;
@@ -284,7 +312,7 @@ mod tests {
         let t = 1234.0;
         let r_p = model.r_p_m(&r_i, t);
         let g_p = model.field.gravitation_p(&r_p).unwrap();
-        let g_i = model.gravitation_i_m_s2(&r_i, t);
+        let g_i = model.gravitation_i_m_s2(&r_i, t).unwrap();
         let back = model.rotation.m_ip(&model.site, t) * g_i;
         assert!((back - g_p).amax() < 1e-14);
     }
