@@ -1,5 +1,7 @@
 """Type stub of the compiled core, ``strapdown._core`` (crates/strapdown-py)."""
 
+from typing import final
+
 import numpy as np
 import numpy.typing as npt
 
@@ -69,13 +71,14 @@ OUTPUT_WIDTH: int
 
 def output_fields() -> list[tuple[str, int]]: ...
 
+@final
 class Navigator:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         config: tuple[object, ...],
         decimation: int,
         angles: tuple[object, str, float] | None = None,
-    ) -> None: ...
+    ) -> Navigator: ...
     @property
     def latency_samples(self) -> int: ...
     def output_capacity(self, samples: int) -> int: ...
