@@ -13,26 +13,16 @@ import os
 import platform
 import subprocess
 import sys
-import time
 from collections.abc import Callable
 
 import numpy as np
+from bench_python import best_of
 
 import strapdown as sd
 from strapdown import earth
 
 LAT = np.radians(50.0)
 LON = np.radians(36.25)
-
-
-def best_of(function: Callable[[], object], repeats: int = 5) -> float:
-    """Best wall time of ``repeats`` calls, seconds."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def still_run(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -303,3 +303,31 @@ def test_process_angles_needs_even_sampling() -> None:
 def test_process_angles_refuses_an_unknown_block() -> None:
     with pytest.raises(InvalidInputError, match="block must be"):
         sd.process_angles(np.arange(3) * 0.01, np.zeros((3, 3)), np.zeros((3, 3)), block=42)
+
+
+def test_process_angles_at_paper_level_keeps_a_vehicle_at_rest() -> None:
+    # At rest on the non-rotating Earth: ω = 0, so β = 0, and each pendulum obeys the `paper`
+    # steady state m L (W_i cos φ_k + W_j sin φ_k) = k_Y φ_k with W = −g (spec section 4),
+    # solved here by bisection; its nonlinear geometry matters at φ ≈ 0.2 rad.
+    from scipy.optimize import brentq
+
+    frame = earth.launch_frame(LAT, LON)
+    w_b = -frame.m_lp.T @ earth.gravity(frame.r_o_p_m)
+    phi_k = []
+    for i, j in ((1, 2), (2, 0), (0, 1)):  # output axis X, Y, Z
+        phi_k.append(
+            brentq(
+                lambda phi, i=i, j=j: (
+                    M * L * (w_b[i] * np.cos(phi) + w_b[j] * np.sin(phi)) - KY * phi
+                ),
+                -1.0,
+                1.0,
+                xtol=1e-15,
+            )
+        )
+    n = 60_001
+    t = np.arange(n) * 1e-3
+    ds = sd.process_angles(t, np.zeros((n, 3)), np.tile(phi_k, (n, 1)), decimation=1000)
+    np.testing.assert_allclose(ds.w_b_m_s2.values, np.tile(w_b, (61, 1)), rtol=0, atol=1e-12)
+    assert np.abs(ds.r_i_m.values).max() < 1e-6
+    assert ds.t_s.values[-1] == pytest.approx(60.0)

@@ -291,11 +291,13 @@ impl NavigationComputer {
             .iter()
             .chain(w_b_m_s2.iter())
             .all(|x| x.is_finite());
-        if !finite && flags & (flags::SINGULAR | flags::INVALID_INPUT) != 0 {
-            return Err(NavigationError::Unrecoverable { t_s, flags });
+        if !finite {
+            if flags & (flags::SINGULAR | flags::INVALID_INPUT) != 0 {
+                return Err(NavigationError::Unrecoverable { t_s, flags });
+            }
+            check_finite_vec("omega_b_rad_s", omega_b_rad_s)?;
+            check_finite_vec("w_b_m_s2", w_b_m_s2)?;
         }
-        check_finite_vec("omega_b_rad_s", omega_b_rad_s)?;
-        check_finite_vec("w_b_m_s2", w_b_m_s2)?;
         if self.started {
             let h_s = t_s - self.state.t_s;
             if h_s.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {

@@ -101,6 +101,9 @@ pub struct EarthModel {
     pub rotation: EarthRotation,
     /// Positions closer than this to the Earth's centre (m) stop the run as diverged.
     pub min_radius_m: f64,
+    /// The launch point seen from the Earth's centre, in I axes (m): `M_LPᵀ r_O`. Distances from
+    /// the centre are `|r_I + r_O,I|`, since M_LP and R3 keep lengths.
+    r_o_i_m: Vec3,
 }
 
 /// The default divergence limit: this far (m) below the ellipsoid's polar semi-axis.
@@ -138,6 +141,7 @@ impl EarthModel {
             field: GravityField::new(model, ellipsoid.a_axis_longitude_rad()),
             rotation,
             min_radius_m,
+            r_o_i_m: site.m_lp.tr_mul(&site.r_o_p_m),
         })
     }
 
@@ -171,9 +175,13 @@ impl EarthModel {
     /// [`NavigationError::Diverged`] if the position is not finite or below the radius limit.
     #[inline]
     pub fn gravitation_i_m_s2(&self, r_i_m: &Vec3, t_s: f64) -> Result<Vec3, NavigationError> {
-        // |R3 x| = |x|: the limit is checked before the Earth's turn is applied.
-        let r_unturned_m = self.site.launch_to_planetocentric(r_i_m);
-        self.check_centre_distance(&r_unturned_m, t_s)?;
+        let from_centre_i_m = r_i_m + self.r_o_i_m;
+        self.check_centre_distance(&from_centre_i_m, t_s)?;
+        let r_unturned_m = self.site.m_lp * from_centre_i_m;
+        if self.rotation.rate_rad_s == 0.0 {
+            let g_p_m_s2 = self.field.gravitation_p_unchecked(&r_unturned_m);
+            return Ok(self.site.m_lp.tr_mul(&g_p_m_s2));
+        }
         let turn = self.earth_turn(t_s);
         Ok(self.gravitation_i_unchecked(&(turn * r_unturned_m), &turn))
     }
@@ -182,18 +190,18 @@ impl EarthModel {
     /// and at least `min_radius_m` from the centre.
     #[inline]
     pub fn check_radius(&self, r_i_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
-        self.check_centre_distance(&self.site.launch_to_planetocentric(r_i_m), t_s)
+        self.check_centre_distance(&(r_i_m + self.r_o_i_m), t_s)
     }
 
     #[inline]
-    fn check_centre_distance(&self, r_p_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
+    fn check_centre_distance(&self, from_centre_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
         // Squared, to spare the square root on the hot path; written so that NaN fails too.
-        if r_p_m.norm_squared() >= self.min_radius_m * self.min_radius_m {
+        if from_centre_m.norm_squared() >= self.min_radius_m * self.min_radius_m {
             Ok(())
         } else {
             Err(NavigationError::Diverged {
                 t_s,
-                radius_m: r_p_m.norm(),
+                radius_m: from_centre_m.norm(),
                 min_radius_m: self.min_radius_m,
             })
         }
