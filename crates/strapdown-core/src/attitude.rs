@@ -120,7 +120,7 @@ pub fn euler_from_c_ib(c_ib: &Mat3) -> EulerAngles {
 #[inline]
 pub fn rotation_vector_rad(omega0_b_rad_s: &Vec3, omega1_b_rad_s: &Vec3, h_s: f64) -> Vec3 {
     (omega0_b_rad_s + omega1_b_rad_s) * (0.5 * h_s)
-        + omega0_b_rad_s.cross(omega1_b_rad_s) * (h_s * h_s / 12.0)
+        + omega0_b_rad_s.cross(omega1_b_rad_s) * (h_s * h_s * (1.0 / 12.0))
 }
 
 /// The unit quaternion of the rotation by the rotation vector `phi_rad` (rad), accurate at every
@@ -132,10 +132,12 @@ pub fn quaternion_from_rotation_vector(phi_rad: &Vec3) -> UnitQuaternion<f64> {
     // left-out terms, x⁸/10321920 and x⁸/185794560, are under 1e-19; this spares the
     // trigonometry on the hot path and keeps the digits the closed form loses at small x.
     let (scalar, vector_scale) = if angle2 < 1e-3 {
+        // Products with the reciprocals: a division costs several multiplications.
         let x2 = angle2;
         (
-            1.0 - x2 / 8.0 * (1.0 - x2 / 48.0 * (1.0 - x2 / 120.0)),
-            0.5 * (1.0 - x2 / 24.0 * (1.0 - x2 / 80.0 * (1.0 - x2 / 168.0))),
+            1.0 - x2 * 0.125 * (1.0 - x2 * (1.0 / 48.0) * (1.0 - x2 * (1.0 / 120.0))),
+            0.5 * (1.0
+                - x2 * (1.0 / 24.0) * (1.0 - x2 * (1.0 / 80.0) * (1.0 - x2 * (1.0 / 168.0)))),
         )
     } else {
         let angle = sqrt(angle2);
@@ -214,7 +216,10 @@ impl AttitudeIntegrator {
                 let phi_rad = rotation_vector_rad(omega0_b_rad_s, omega1_b_rad_s, h_s);
                 let q =
                     self.q_bi.into_inner() * quaternion_from_rotation_vector(&phi_rad).into_inner();
-                self.q_bi = UnitQuaternion::new_normalize(q);
+                // The product of two unit quaternions is off unit length by round-off ε only, so
+                // one Newton step for 1/|q|, (3 − |q|²)/2, normalises it to O(ε²) without a
+                // square root or a division.
+                self.q_bi = UnitQuaternion::new_unchecked(q * (0.5 * (3.0 - q.norm_squared())));
                 self.c_ib = self.q_bi.to_rotation_matrix().into_inner().transpose();
             }
             AttitudeMethod::Poisson => {
@@ -309,6 +314,8 @@ mod tests {
         let expected = turned.transpose() * c0;
         let error = angle_between(attitude.c_ib(), &expected);
         assert!(error < 1e-12, "attitude error {error:e} rad");
+        // Normalised every step: still of unit length to round-off.
+        assert!((attitude.q_ib().into_inner().norm() - 1.0).abs() < 1e-15);
     }
 
     /// Classical coning: the body-to-inertial quaternion (cos α/2, 0, sin α/2 cos Ωt,

@@ -224,8 +224,8 @@ pub fn specific_force_increment_b(
     let d_omega = omega1_b_rad_s - omega0_b_rad_s;
     let d_w = w1_b_m_s2 - w0_b_m_s2;
     let rotation_and_sculling = omega0_b_rad_s.cross(w0_b_m_s2) * 0.5
-        + omega0_b_rad_s.cross(&d_w) / 3.0
-        + d_omega.cross(w0_b_m_s2) / 6.0
+        + omega0_b_rad_s.cross(&d_w) * (1.0 / 3.0)
+        + d_omega.cross(w0_b_m_s2) * (1.0 / 6.0)
         + d_omega.cross(&d_w) * 0.125;
     (w0_b_m_s2 + w1_b_m_s2) * (0.5 * h_s) + rotation_and_sculling * (h_s * h_s)
 }
