@@ -331,3 +331,19 @@ def test_process_angles_at_paper_level_keeps_a_vehicle_at_rest() -> None:
     np.testing.assert_allclose(ds.w_b_m_s2.values, np.tile(w_b, (61, 1)), rtol=0, atol=1e-12)
     assert np.abs(ds.r_i_m.values).max() < 1e-6
     assert ds.t_s.values[-1] == pytest.approx(60.0)
+
+
+@pytest.mark.parametrize("level", ["paper", "full"])
+def test_full_chain_follows_the_circle_from_simulated_angles(level: str) -> None:
+    # The circle's exact ω and W through the sensor simulator (strapdown.sensors) with the
+    # physics of `level`, then process_angles at the same level: the closed-form path again.
+    from strapdown.sensors import SensorBlock, deflection_angles
+
+    t, omega, w, exact, config = circle(300e3, 2e-3, 200.0, 100.0)
+    block = SensorBlock.paper()
+    angles = deflection_angles(t, omega, np.zeros_like(omega), w, block, physics=level)
+    ds = sd.process_angles(t, angles.beta_rad, angles.phi_rad, block, level=level, **config)
+    assert ds.sizes["time"] == t.size
+    error_m = np.linalg.norm(ds.r_i_m.values - exact, axis=1).max()
+    assert error_m < 1e-3, error_m
+    assert ds.attrs["level"] == level

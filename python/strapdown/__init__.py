@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import earth, navigation
+from strapdown import compensation, earth, navigation, sensors
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -39,9 +39,11 @@ __all__ = [
     "RunStoppedError",
     "StrapdownError",
     "__version__",
+    "compensation",
     "earth",
     "navigate",
     "navigate_batch",
     "navigation",
     "process_angles",
+    "sensors",
 ]

@@ -40,6 +40,7 @@ from strapdown import _core
 from strapdown._validation import FloatArray, column, finite_scalar, rows3
 from strapdown.earth import Ellipsoid, GravityModelName, ellipsoid_named
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
+from strapdown.sensors import SensorBlock
 
 __all__ = [
     "AngleNavigator",
@@ -314,7 +315,7 @@ class AngleNavigator(Navigator):
     def __init__(
         self,
         sample_interval_s: float,
-        block: Any = None,
+        block: SensorBlock | str | None = None,
         *,
         level: CompensationLevel = "paper",
         **config: Any,
@@ -352,16 +353,15 @@ class AngleNavigator(Navigator):
         return self._dataset()
 
 
-def _block_tuple(block: Any) -> Any:
-    if block is None or (isinstance(block, str) and block == "paper"):
+def _block_tuple(block: SensorBlock | str | None) -> Any:
+    if block is None or block == "paper":
         return None
-    core_tuple = getattr(block, "core_tuple", None)
-    if core_tuple is None:
-        raise InvalidInputError(
-            "block must be None or 'paper' (the paper's sensor block) or a "
-            f"strapdown.sensors.SensorBlock, got {block!r}"
-        )
-    return core_tuple() if callable(core_tuple) else core_tuple
+    if isinstance(block, SensorBlock):
+        return block.core_tuple
+    raise InvalidInputError(
+        f"block must be a strapdown.sensors.SensorBlock, or None or 'paper' for the paper's "
+        f"block, got {block!r}"
+    )
 
 
 def _to_dataset(
@@ -435,7 +435,7 @@ def process_angles(
     t_s: Any,
     beta_rad: Any,
     phi_rad: Any,
-    block: Any = None,
+    block: SensorBlock | str | None = None,
     *,
     level: CompensationLevel = "paper",
     **config: Any,
@@ -445,7 +445,8 @@ def process_angles(
 
     ``t_s`` (N,), s, evenly spaced; ``beta_rad`` = (β_X, β_Y, β_Z) and ``phi_rad`` =
     (φ_X, φ_Y, φ_Z), each (N, 3), rad, ordered by body axis. ``block`` is a
-    ``strapdown.sensors.SensorBlock`` or None for the paper's. The Dataset also holds the
+    :class:`strapdown.sensors.SensorBlock`, or None (or ``"paper"``) for
+    ``SensorBlock.paper()``. The Dataset also holds the
     recovered ``omega_b_rad_s`` and ``w_b_m_s2``; ``flags`` carries the compensation's flags.
     Other keywords as :func:`navigate`.
     """

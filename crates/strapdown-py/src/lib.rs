@@ -9,6 +9,7 @@ mod arrays;
 mod earth;
 mod errors;
 mod navigation;
+mod sensors;
 
 use pyo3::prelude::*;
 
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
     navigation::register(m)?;
+    sensors::register(m)?;
     Ok(())
 }
