@@ -347,3 +347,26 @@ def test_full_chain_follows_the_circle_from_simulated_angles(level: str) -> None
     error_m = np.linalg.norm(ds.r_i_m.values - exact, axis=1).max()
     assert error_m < 1e-3, error_m
     assert ds.attrs["level"] == level
+
+
+@pytest.mark.parametrize("method", ["rotation-vector", "poisson"])
+def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
+    # ψ̇ = (ω_Y cos γ − ω_Z sin γ)/cos ϑ, ϑ̇ = ω_Y sin γ + ω_Z cos γ,
+    # γ̇ = ω_X − tan ϑ (ω_Y cos γ − ω_Z sin γ), against central differences of the output angles.
+    n = 4001
+    t = np.arange(n) * 1e-3
+    omega = np.stack([0.3 * np.sin(2 * t), 0.2 + 0.1 * np.cos(3 * t), -0.25 * np.cos(t)], axis=1)
+    ds = sd.navigate(
+        t, omega, np.zeros((n, 3)), initial_euler_rad=(0.2, 0.3, -0.4), attitude_method=method
+    )
+    yaw, pitch, roll = (ds[k].values for k in ("yaw_rad", "pitch_rad", "roll_rad"))
+    wx, wy, wz = omega.T
+    across = wy * np.cos(roll) - wz * np.sin(roll)
+    expected = {
+        "yaw": across / np.cos(pitch),
+        "pitch": wy * np.sin(roll) + wz * np.cos(roll),
+        "roll": wx - np.tan(pitch) * across,
+    }
+    for name, angle in (("yaw", yaw), ("pitch", pitch), ("roll", roll)):
+        rate = (angle[2:] - angle[:-2]) / 2e-3
+        np.testing.assert_allclose(rate, expected[name][1:-1], rtol=0, atol=1e-5, err_msg=name)
