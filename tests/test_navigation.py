@@ -370,3 +370,17 @@ def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
     for name, angle in (("yaw", yaw), ("pitch", pitch), ("roll", roll)):
         rate = (angle[2:] - angle[:-2]) / 2e-3
         np.testing.assert_allclose(rate, expected[name][1:-1], rtol=0, atol=1e-5, err_msg=name)
+
+
+@pytest.mark.parametrize("level", ["naive", "paper", "full"])
+def test_angles_fed_in_chunks_give_the_whole_run(level: str) -> None:
+    t, omega, w = smooth_inputs(1000)
+    beta, phi = naive_angles(omega, w)
+    whole = sd.process_angles(t, beta, phi, level=level, decimation=3)
+    navigator = sd.AngleNavigator(1e-2, level=level, decimation=3)
+    for a, b in ((0, 1), (1, 5), (5, 377), (377, 1000)):
+        navigator.feed(t[a:b], beta[a:b], phi[a:b])
+    chunked = navigator.result()
+    assert chunked.sizes["time"] == 334
+    for name in whole.data_vars:
+        np.testing.assert_array_equal(chunked[name].values, whole[name].values)
