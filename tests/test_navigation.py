@@ -384,3 +384,15 @@ def test_angles_fed_in_chunks_give_the_whole_run(level: str) -> None:
     assert chunked.sizes["time"] == 334
     for name in whole.data_vars:
         np.testing.assert_array_equal(chunked[name].values, whole[name].values)
+
+
+def test_a_sample_that_cannot_be_compensated_stops_the_run_and_keeps_the_samples() -> None:
+    # φ = (π/2, 0, 0) makes the accelerometers' Δ = cX cY cZ + sX sY sZ vanish (spec section 4).
+    n = 200
+    t = np.arange(n) * 1e-2
+    phi = np.tile([0.2, 0.0, 0.0], (n, 1))
+    phi[50] = [math.pi / 2, 0.0, 0.0]
+    with pytest.raises(RunStoppedError, match="sample 50: .* could not be compensated") as caught:
+        sd.process_angles(t, np.zeros((n, 3)), phi)
+    partial = caught.value.partial
+    np.testing.assert_array_equal(partial.t_s.values, t[:50])

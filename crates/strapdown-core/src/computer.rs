@@ -12,6 +12,12 @@
 //! trigonometry, so they are computed only for the samples that are written out
 //! ([`NavigationComputer::output`], [`Decimator`]). [`NavigationComputer::run_rates`] runs a
 //! slice of samples into caller-owned output rows of the layout [`OUTPUT_FIELDS`].
+//!
+//! [`AnglesComputer`] is the whole chain, angles in: blocks 1–2 ([`StreamingCompensator`], a
+//! fixed latency of a few samples) feeding the navigation computer. A sample the compensation
+//! could not recover (NaN outputs flagged `SINGULAR` or `INVALID_INPUT`) stops the run with
+//! [`NavigationError::Unrecoverable`]; a position below the radius limit with
+//! [`NavigationError::Diverged`]. In both cases the rows written before stay valid.
 
 use nalgebra::UnitQuaternion;
 use thiserror::Error;
