@@ -392,7 +392,7 @@ def test_a_sample_that_cannot_be_compensated_stops_the_run_and_keeps_the_samples
     t = np.arange(n) * 1e-2
     phi = np.tile([0.2, 0.0, 0.0], (n, 1))
     phi[50] = [math.pi / 2, 0.0, 0.0]
-    with pytest.raises(RunStoppedError, match="sample 50: .* could not be compensated") as caught:
+    with pytest.raises(RunStoppedError, match=r"sample 50: .* could not be compensated") as caught:
         sd.process_angles(t, np.zeros((n, 3)), phi)
     partial = caught.value.partial
     np.testing.assert_array_equal(partial.t_s.values, t[:50])
