@@ -262,10 +262,13 @@ class Navigator:
     def _attributes(self) -> dict[str, Any]:
         return {"input": "rates", **self.config.attributes()}
 
-    def feed(self, t_s: Any, first: Any, second: Any) -> int:
+    def feed(self, t_s: Any, omega_b_rad_s: Any, w_b_m_s2: Any) -> int:
         """Feeds the samples at times ``t_s`` (N,), s, strictly increasing (and after the
-        previous chunk): body rate ω (N, 3), rad/s, and specific force W (N, 3), m/s², body
-        axes. Returns the number of output rows added."""
+        previous chunk): body rate ``omega_b_rad_s`` (N, 3), rad/s, and specific force
+        ``w_b_m_s2`` (N, 3), m/s², body axes. Returns the number of output rows added."""
+        return self._feed(t_s, omega_b_rad_s, w_b_m_s2)
+
+    def _feed(self, t_s: Any, first: Any, second: Any) -> int:
         if self._stopped is not None:
             raise InvalidInputError(f"this run has stopped ({self._stopped}); start a new one")
         times = _increasing_times(t_s)
@@ -337,12 +340,13 @@ class AngleNavigator(Navigator):
     def _attributes(self) -> dict[str, Any]:
         return {"input": "angles", "level": self.level, **self.config.attributes()}
 
-    def feed(self, t_s: Any, first: Any, second: Any) -> int:
-        """Feeds angle samples at ``t_s`` (N,), s: β = (β_X, β_Y, β_Z) (N, 3) and
-        φ = (φ_X, φ_Y, φ_Z) (N, 3), rad. Returns the number of output rows added."""
+    def feed(self, t_s: Any, beta_rad: Any, phi_rad: Any) -> int:
+        """Feeds angle samples at ``t_s`` (N,), s, ``sample_interval_s`` apart:
+        ``beta_rad`` = (β_X, β_Y, β_Z) (N, 3) and ``phi_rad`` = (φ_X, φ_Y, φ_Z) (N, 3), rad.
+        Returns the number of output rows added."""
         if self._finished:
             raise InvalidInputError("this run is finished; start a new one")
-        return super().feed(t_s, first, second)
+        return self._feed(t_s, beta_rad, phi_rad)
 
     def result(self) -> xr.Dataset:
         """Flushes the compensator (the first time) and returns the Dataset of every row."""
