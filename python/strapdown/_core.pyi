@@ -1,5 +1,7 @@
 """Type stub of the compiled core, ``strapdown._core`` (crates/strapdown-py)."""
 
+from typing import final
+
 import numpy as np
 import numpy.typing as npt
 
@@ -60,3 +62,55 @@ def ground_velocity(
     ellipsoid: _Ellipsoid,
     earth_rate_rad_s: float,
 ) -> _F: ...
+
+_GyroTuple = tuple[float, float, float, float, float, float]
+_AccelerometerTuple = tuple[float, float, float, float, float, float, float, float]
+_SensorBlock = tuple[
+    tuple[_GyroTuple, _GyroTuple, _GyroTuple],
+    tuple[_AccelerometerTuple, _AccelerometerTuple, _AccelerometerTuple],
+]
+
+def check_sensor_block(block: _SensorBlock) -> None: ...
+def paper_sensor_block(damping_ratio: float) -> _SensorBlock: ...
+def deflection_angles(
+    t_s: _F,
+    omega_b_rad_s: _F,
+    omega_dot_b_rad_s2: _F,
+    w_b_m_s2: _F,
+    block: _SensorBlock,
+    physics: str,
+    max_step_s: float,
+    start_at_rest: bool,
+) -> tuple[_F, _F, npt.NDArray[np.bool_], npt.NDArray[np.uint32]]: ...
+def recover(
+    t_s: _F, beta_rad: _F, phi_rad: _F, block: _SensorBlock, level: str
+) -> tuple[_F, _F, _F, npt.NDArray[np.uint32]]: ...
+
+# Navigation (crates/strapdown-py/src/navigation.rs)
+_U32 = npt.NDArray[np.uint32]
+_RunOutcome = tuple[int, tuple[str, str] | None]
+
+OUTPUT_WIDTH: int
+
+def output_fields() -> list[tuple[str, int]]: ...
+
+@final
+class Navigator:
+    def __new__(
+        cls,
+        config: tuple[object, ...],
+        decimation: int,
+        angles: tuple[object, str, float] | None = None,
+    ) -> Navigator: ...
+    @property
+    def latency_samples(self) -> int: ...
+    def output_capacity(self, samples: int) -> int: ...
+    def feed(self, t_s: _F, first: _F, second: _F, rows: _F, flags: _U32) -> _RunOutcome: ...
+    def finish(self, rows: _F, flags: _U32) -> _RunOutcome: ...
+
+def navigate_batch(
+    config: tuple[object, ...],
+    decimation: int,
+    runs: list[tuple[_F, _F, _F]],
+    outputs: list[tuple[_F, _U32]],
+) -> list[_RunOutcome]: ...

@@ -8,6 +8,8 @@
 mod arrays;
 mod earth;
 mod errors;
+mod navigation;
+mod sensors;
 
 use pyo3::prelude::*;
 
@@ -15,5 +17,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
+    navigation::register(m)?;
+    sensors::register(m)?;
     Ok(())
 }
