@@ -225,6 +225,19 @@ pub struct TruthBatch<'o> {
     pub flags: &'o mut [u32],
 }
 
+/// The unit quaternion (w, x, y, z) whose rotation matrix is `c_ib`, of the sign that lies
+/// nearer `previous_wxyz`, so a sequence of attitudes gives a continuous quaternion sequence.
+pub fn quaternion_near(c_ib: &Mat3, previous_wxyz: &[f64; 4]) -> [f64; 4] {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*c_ib));
+    let wxyz = [q.w, q.i, q.j, q.k];
+    let dot: f64 = wxyz.iter().zip(previous_wxyz).map(|(a, b)| a * b).sum();
+    if dot < 0.0 {
+        wxyz.map(|x| -x)
+    } else {
+        wxyz
+    }
+}
+
 /// Pitch closer than this to ±90° (rad) sets [`flags::GIMBAL_LOCK`]; the spec's threshold.
 const GIMBAL_LOCK_MARGIN_RAD: f64 = 1e-6;
 
@@ -265,12 +278,7 @@ pub fn sample_batch(
             .sample(environment, t)
             .map_err(|error| (index, error))?;
         let k = &sample.kinematics;
-        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(k.c_ib));
-        let mut q_wxyz = [q.w, q.i, q.j, q.k];
-        let dot: f64 = q_wxyz.iter().zip(&previous_q).map(|(a, b)| a * b).sum();
-        if dot < 0.0 {
-            q_wxyz = q_wxyz.map(|x| -x);
-        }
+        let q_wxyz = quaternion_near(&k.c_ib, &previous_q);
         previous_q = q_wxyz;
         let euler = euler_from_c_ib(&k.c_ib);
         out.q_ib[index] = q_wxyz;
