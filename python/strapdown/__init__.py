@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import earth
+from strapdown import earth, instruments, truth
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -27,4 +27,6 @@ __all__ = [
     "StrapdownError",
     "__version__",
     "earth",
+    "instruments",
+    "truth",
 ]

@@ -60,3 +60,17 @@ def ground_velocity(
     ellipsoid: _Ellipsoid,
     earth_rate_rad_s: float,
 ) -> _F: ...
+def truth_sample(
+    kind: str,
+    t_s: _F,
+    parameters: dict[str, float],
+    launch_latitude_rad: float,
+    launch_longitude_rad: float,
+    ellipsoid: _Ellipsoid,
+    gravity_model: str,
+    earth_rate_rad_s: float,
+    waypoint_t_s: _F | None = None,
+    waypoint_r_i_m: _F | None = None,
+    waypoint_euler_rad: _F | None = None,
+) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, npt.NDArray[np.uint32]]: ...
+def quaternion_from_euler(euler_rad: _F) -> _F: ...
