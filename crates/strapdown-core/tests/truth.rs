@@ -435,45 +435,62 @@ fn bad_parameters_are_rejected_by_name() {
     ));
 }
 
+/// Owned output rows for [`sample_batch`], `n` samples (flags `n_flags`, to test a mismatch).
+struct Buffers {
+    q: Vec<[f64; 4]>,
+    rows: [Vec<[f64; 3]>; 7],
+    flags: Vec<u32>,
+}
+
+impl Buffers {
+    fn new(n: usize, n_flags: usize) -> Self {
+        Self {
+            q: vec![[0.0; 4]; n],
+            rows: core::array::from_fn(|_| vec![[0.0; 3]; n]),
+            flags: vec![u32::MAX; n_flags],
+        }
+    }
+
+    fn run(
+        &mut self,
+        trajectory: &Trajectory<'_>,
+        env: &Environment,
+        times: &[f64],
+    ) -> Result<(), (usize, TruthError)> {
+        let [e, w, wd, r, v, a, f_b] = &mut self.rows;
+        let out = TruthBatch {
+            q_ib: &mut self.q,
+            euler_rad: e,
+            omega_b_rad_s: w,
+            omega_dot_b_rad_s2: wd,
+            r_i_m: r,
+            v_i_m_s: v,
+            a_i_m_s2: a,
+            w_b_m_s2: f_b,
+            flags: &mut self.flags,
+        };
+        sample_batch(trajectory, env, times, out)
+    }
+}
+
 #[test]
 fn batch_fills_every_row_and_keeps_the_quaternion_continuous() {
     let env = environment(EarthRotation::ON);
     let trajectory = Trajectory::Manoeuvre(default_manoeuvre());
     let times: Vec<f64> = (0..700).map(|i| 290.0 + 0.05 * i as f64).collect();
-    let n = times.len();
-    let (mut q, mut e, mut w, mut wd, mut r, mut v, mut a, mut f_b) = (
-        vec![[0.0; 4]; n],
-        vec![[0.0; 3]; n],
-        vec![[0.0; 3]; n],
-        vec![[0.0; 3]; n],
-        vec![[0.0; 3]; n],
-        vec![[0.0; 3]; n],
-        vec![[0.0; 3]; n],
-        vec![[0.0; 3]; n],
-    );
-    let mut fl = vec![u32::MAX; n];
-    let out = TruthBatch {
-        q_ib: &mut q,
-        euler_rad: &mut e,
-        omega_b_rad_s: &mut w,
-        omega_dot_b_rad_s2: &mut wd,
-        r_i_m: &mut r,
-        v_i_m_s: &mut v,
-        a_i_m_s2: &mut a,
-        w_b_m_s2: &mut f_b,
-        flags: &mut fl,
-    };
-    sample_batch(&trajectory, &env, &times, out).unwrap();
-    for i in 0..n {
-        let sample = trajectory.sample(&env, times[i]).unwrap();
+    let mut buffers = Buffers::new(times.len(), times.len());
+    buffers.run(&trajectory, &env, &times).unwrap();
+    let q = &buffers.q;
+    for (i, &t) in times.iter().enumerate() {
+        let sample = trajectory.sample(&env, t).unwrap();
         let quaternion = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
             q[i][0], q[i][1], q[i][2], q[i][3],
         ));
         assert!(
             (quaternion.to_rotation_matrix().into_inner() - sample.kinematics.c_ib).norm() < 1e-13
         );
-        assert_eq!(Vec3::from(f_b[i]), sample.w_b_m_s2);
-        assert_eq!(fl[i], 0);
+        assert_eq!(Vec3::from(buffers.rows[6][i]), sample.w_b_m_s2);
+        assert_eq!(buffers.flags[i], 0);
         if i > 0 {
             let dot: f64 = q[i].iter().zip(&q[i - 1]).map(|(x, y)| x * y).sum();
             assert!(dot > 0.99, "quaternion sign flipped at row {i}");
@@ -481,44 +498,12 @@ fn batch_fills_every_row_and_keeps_the_quaternion_continuous() {
     }
     // The launch starts exactly vertical: gimbal lock flagged there only.
     let launch = Trajectory::Launch(Launch::new(0.0).unwrap());
-    let times = [0.0, 1.0];
-    let (mut q, mut e, mut w, mut wd, mut r, mut v, mut a, mut f_b) = (
-        [[0.0; 4]; 2],
-        [[0.0; 3]; 2],
-        [[0.0; 3]; 2],
-        [[0.0; 3]; 2],
-        [[0.0; 3]; 2],
-        [[0.0; 3]; 2],
-        [[0.0; 3]; 2],
-        [[0.0; 3]; 2],
-    );
-    let mut fl = [0u32; 2];
-    let out = TruthBatch {
-        q_ib: &mut q,
-        euler_rad: &mut e,
-        omega_b_rad_s: &mut w,
-        omega_dot_b_rad_s2: &mut wd,
-        r_i_m: &mut r,
-        v_i_m_s: &mut v,
-        a_i_m_s2: &mut a,
-        w_b_m_s2: &mut f_b,
-        flags: &mut fl,
-    };
-    sample_batch(&launch, &env, &times, out).unwrap();
-    assert_eq!(fl, [flags::GIMBAL_LOCK, 0]);
-    let mut short = [0u32; 1];
-    let out = TruthBatch {
-        q_ib: &mut q,
-        euler_rad: &mut e,
-        omega_b_rad_s: &mut w,
-        omega_dot_b_rad_s2: &mut wd,
-        r_i_m: &mut r,
-        v_i_m_s: &mut v,
-        a_i_m_s2: &mut a,
-        w_b_m_s2: &mut f_b,
-        flags: &mut short,
-    };
-    let error = sample_batch(&launch, &env, &times, out).unwrap_err();
+    let mut buffers = Buffers::new(2, 2);
+    buffers.run(&launch, &env, &[0.0, 1.0]).unwrap();
+    assert_eq!(buffers.flags, [flags::GIMBAL_LOCK, 0]);
+    let error = Buffers::new(2, 1)
+        .run(&launch, &env, &[0.0, 1.0])
+        .unwrap_err();
     assert_eq!(
         error,
         (

@@ -10,36 +10,26 @@ use core::f64::consts::{PI, TAU};
 /// Standard gravity g₀ (m/s²), used only to size the manoeuvre's coordinated bank.
 const STANDARD_GRAVITY_M_S2: f64 = 9.806_65;
 
-fn check_positive(
+/// `value` if it is finite and positive (or zero, when `zero_allowed`), else the error naming
+/// `parameter`.
+fn check_sign(
     parameter: &'static str,
     value: f64,
     unit: &'static str,
+    zero_allowed: bool,
 ) -> Result<f64, TruthError> {
-    if value.is_finite() && value > 0.0 {
+    if value.is_finite() && (value > 0.0 || (zero_allowed && value == 0.0)) {
         Ok(value)
     } else {
         Err(TruthError::OutOfRange {
             parameter,
             value,
             unit,
-            allowed: "positive and finite",
-        })
-    }
-}
-
-fn check_non_negative(
-    parameter: &'static str,
-    value: f64,
-    unit: &'static str,
-) -> Result<f64, TruthError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(TruthError::OutOfRange {
-            parameter,
-            value,
-            unit,
-            allowed: "non-negative and finite",
+            allowed: if zero_allowed {
+                "non-negative and finite"
+            } else {
+                "positive and finite"
+            },
         })
     }
 }
@@ -291,23 +281,25 @@ impl Manoeuvre {
     /// The flight of `parameters`; each is checked and a bad one is named.
     pub fn new(parameters: &ManoeuvreParameters) -> Result<Self, TruthError> {
         let turn_amplitude_m =
-            check_non_negative("turn_amplitude_m", parameters.turn_amplitude_m, "m")?;
-        let turn_rate_rad_s = TAU / check_positive("turn_period_s", parameters.turn_period_s, "s")?;
+            check_sign("turn_amplitude_m", parameters.turn_amplitude_m, "m", true)?;
+        let turn_rate_rad_s =
+            TAU / check_sign("turn_period_s", parameters.turn_period_s, "s", false)?;
         Ok(Self {
-            speed_m_s: check_positive("speed_m_s", parameters.speed_m_s, "m/s")?,
+            speed_m_s: check_sign("speed_m_s", parameters.speed_m_s, "m/s", false)?,
             heading_rad: check_finite("heading_rad", parameters.heading_rad)?,
             altitude_m: check_finite("altitude_m", parameters.altitude_m)?,
             turn_amplitude_m,
             turn_rate_rad_s,
-            climb_amplitude_m: check_non_negative(
+            climb_amplitude_m: check_sign(
                 "climb_amplitude_m",
                 parameters.climb_amplitude_m,
                 "m",
+                true,
             )?,
             climb_rate_rad_s: TAU
-                / check_positive("climb_period_s", parameters.climb_period_s, "s")?,
+                / check_sign("climb_period_s", parameters.climb_period_s, "s", false)?,
             roll_start_s: check_finite("roll_start_s", parameters.roll_start_s)?,
-            roll_duration_s: check_positive("roll_duration_s", parameters.roll_duration_s, "s")?,
+            roll_duration_s: check_sign("roll_duration_s", parameters.roll_duration_s, "s", false)?,
             bank_amplitude_rad: atan(
                 turn_amplitude_m * turn_rate_rad_s * turn_rate_rad_s / STANDARD_GRAVITY_M_S2,
             ),
