@@ -160,7 +160,9 @@ const LAUNCH_Q: [f64; 2] = [9.12e-4, 1.19e-6];
 
 /// A launch-vehicle ascent from the launch point: vertical rise, pitch-over and gravity turn in
 /// the vertical plane of the launch azimuth, the body x axis along the velocity relative to the
-/// pad (zero angle of attack), no roll, over [0, 120] s. With Earth rotation on, the pad's
+/// pad (zero angle of attack, as in a gravity turn), no roll, over [0, 120] s. The trajectory is
+/// kinematic: its flight-path angle is the fitted polynomial program above, not a solution of the
+/// gravity-turn equation V ϑ̇ = −g cos ϑ, which a truth reference does not need. With Earth rotation on, the pad's
 /// initial inertial velocity is added, so the vehicle starts at rest on the rotating Earth.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Launch {
