@@ -237,12 +237,20 @@ fn launch_rises_vertically_and_its_specific_force_peaks_near_5_g() {
     assert!(peak.1 > 110.0);
     let lift_off = start.w_b_m_s2.norm() / G0_M_S2;
     assert!((1.3..1.5).contains(&lift_off), "lift-off {lift_off} g");
+    // Burn-out state from the profile's polynomials, integrated by hand (azimuth 0: downrange is
+    // north): altitude p₀T²/2 + p₁T³/3 + p₂T⁴/4 = 53 395.2 m, downrange q₀T⁴/4 + q₁T⁵/5 =
+    // 53 200.2816 m, speed 2010.573 m/s, flight-path angle 24.967°; 64.988° at 60 s.
     let end = kin(&trajectory, &env, 120.0);
-    assert!(
-        end.r_i_m.y > 40e3 && end.v_i_m_s.norm() > 1500.0,
-        "{:?}",
-        end.r_i_m
+    assert_close(
+        "burn-out position",
+        &end.r_i_m,
+        &Vec3::new(53_200.2816, 53_395.2, 0.0),
+        1e-14,
     );
+    assert!((end.v_i_m_s.norm() - 2010.573_233_033_644).abs() < 1e-9);
+    let pitch_at = |t: f64| euler_from_c_ib(&kin(&trajectory, &env, t).c_ib)[1].to_degrees();
+    assert!((pitch_at(120.0) - 24.966_518_635_031_18).abs() < 1e-9);
+    assert!((pitch_at(60.0) - 64.988_232_489_089_33).abs() < 1e-9);
     assert!(matches!(
         trajectory.kinematics(&env, 120.5),
         Err(TruthError::TimeOutsideSpan { .. })
