@@ -244,10 +244,10 @@ fn launch_rises_vertically_and_its_specific_force_peaks_near_5_g() {
     assert_close(
         "burn-out position",
         &end.r_i_m,
-        &Vec3::new(53_200.2816, 53_395.2, 0.0),
+        &Vec3::new(53_200.281_6, 53_395.2, 0.0),
         1e-14,
     );
-    assert!((end.v_i_m_s.norm() - 2010.573_233_033_644).abs() < 1e-9);
+    assert!((end.v_i_m_s.norm() - 2_010.573_233_033_644).abs() < 1e-9);
     let pitch_at = |t: f64| euler_from_c_ib(&kin(&trajectory, &env, t).c_ib)[1].to_degrees();
     assert!((pitch_at(120.0) - 24.966_518_635_031_18).abs() < 1e-9);
     assert!((pitch_at(60.0) - 64.988_232_489_089_33).abs() < 1e-9);
