@@ -75,18 +75,11 @@ fn batch(c: &mut Criterion) {
     let mut flags = vec![0u32; n];
     c.bench_function("truth_batch_manoeuvre_1000", |b| {
         b.iter(|| {
-            let [e, w, wd, r, v, a, f_b] = &mut rows;
-            let out = TruthBatch {
-                q_ib: &mut q,
-                euler_rad: e,
-                omega_b_rad_s: w,
-                omega_dot_b_rad_s2: wd,
-                r_i_m: r,
-                v_i_m_s: v,
-                a_i_m_s2: a,
-                w_b_m_s2: f_b,
-                flags: &mut flags,
-            };
+            let out = TruthBatch::from_rows(
+                &mut q,
+                rows.each_mut().map(|row| row.as_mut_slice()),
+                &mut flags,
+            );
             sample_batch(&trajectory, &env, black_box(&times), out)
         })
     });

@@ -465,18 +465,11 @@ impl Buffers {
         env: &Environment,
         times: &[f64],
     ) -> Result<(), (usize, TruthError)> {
-        let [e, w, wd, r, v, a, f_b] = &mut self.rows;
-        let out = TruthBatch {
-            q_ib: &mut self.q,
-            euler_rad: e,
-            omega_b_rad_s: w,
-            omega_dot_b_rad_s2: wd,
-            r_i_m: r,
-            v_i_m_s: v,
-            a_i_m_s2: a,
-            w_b_m_s2: f_b,
-            flags: &mut self.flags,
-        };
+        let out = TruthBatch::from_rows(
+            &mut self.q,
+            self.rows.each_mut().map(|row| row.as_mut_slice()),
+            &mut self.flags,
+        );
         sample_batch(trajectory, env, times, out)
     }
 }

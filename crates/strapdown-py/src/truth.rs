@@ -219,22 +219,15 @@ fn truth_sample<'py>(
     let mut rows: [Vec<[f64; 3]>; 7] = std::array::from_fn(|_| vec![[0.0; 3]; n]);
     let mut flags = vec![0u32; n];
     let result = detached(py, || {
-        let [euler, omega, omega_dot, r, v, a, w] = &mut rows;
         sample_batch(
             &trajectory,
             &environment,
             times,
-            TruthBatch {
-                q_ib: &mut q_ib,
-                euler_rad: euler,
-                omega_b_rad_s: omega,
-                omega_dot_b_rad_s2: omega_dot,
-                r_i_m: r,
-                v_i_m_s: v,
-                a_i_m_s2: a,
-                w_b_m_s2: w,
-                flags: &mut flags,
-            },
+            TruthBatch::from_rows(
+                &mut q_ib,
+                rows.each_mut().map(|row| row.as_mut_slice()),
+                &mut flags,
+            ),
         )
     })?;
     result.map_err(|(index, error)| invalid(format!("t_s[{index}]: {error}")))?;

@@ -225,6 +225,31 @@ pub struct TruthBatch<'o> {
     pub flags: &'o mut [u32],
 }
 
+impl<'o> TruthBatch<'o> {
+    /// The outputs from the quaternion rows, the seven (N, 3) row slices in the order of the
+    /// fields (`euler_rad`, `omega_b_rad_s`, `omega_dot_b_rad_s2`, `r_i_m`, `v_i_m_s`,
+    /// `a_i_m_s2`, `w_b_m_s2`) and the flags.
+    pub fn from_rows(
+        q_ib: &'o mut [[f64; 4]],
+        rows: [&'o mut [[f64; 3]]; 7],
+        flags: &'o mut [u32],
+    ) -> Self {
+        let [euler_rad, omega_b_rad_s, omega_dot_b_rad_s2, r_i_m, v_i_m_s, a_i_m_s2, w_b_m_s2] =
+            rows;
+        Self {
+            q_ib,
+            euler_rad,
+            omega_b_rad_s,
+            omega_dot_b_rad_s2,
+            r_i_m,
+            v_i_m_s,
+            a_i_m_s2,
+            w_b_m_s2,
+            flags,
+        }
+    }
+}
+
 /// The unit quaternion (w, x, y, z) whose rotation matrix is `c_ib`, of the sign that lies
 /// nearer `previous_wxyz`, so a sequence of attitudes gives a continuous quaternion sequence.
 pub fn quaternion_near(c_ib: &Mat3, previous_wxyz: &[f64; 4]) -> [f64; 4] {
