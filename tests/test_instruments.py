@@ -127,14 +127,20 @@ def test_misalignment_rotates_what_one_instrument_senses() -> None:
 
 
 @dataclass(frozen=True)
-class Gyros:
-    h_kg_m2_s: tuple[float, float, float] = (0.237, 0.237, 0.237)
-    c_n_m_rad: tuple[float, float, float] = (2.8, 2.8, 2.8)
+class Gyro:
+    angular_momentum_kg_m2_s: float = 0.237
+    spring_rate_n_m_rad: float = 2.8
+
+
+@dataclass(frozen=True)
+class Accelerometers:
+    spring_rate_n_m_rad: tuple[float, float, float] = (15.6e-3, 15.6e-3, 15.6e-3)
 
 
 @dataclass(frozen=True)
 class Block:
-    gyros: Gyros = Gyros()
+    gyros: tuple[Gyro, Gyro, Gyro] = (Gyro(), Gyro(), Gyro())
+    accelerometers: Accelerometers = Accelerometers()
     m_l_kg_m: float = 30e-3 * 12e-3
     name: str = "paper"
 
@@ -142,19 +148,40 @@ class Block:
 def test_parameter_errors_scale_exactly_the_named_parameters() -> None:
     block = Block()
     changed = instruments.with_parameter_errors(
-        block, {"m_l_kg_m": 0.01, "gyros.h_kg_m2_s": [0.0, -0.002, 0.001], "gyros.c_n_m_rad": 0.05}
+        block,
+        {
+            "m_l_kg_m": 0.01,
+            "gyros.angular_momentum_kg_m2_s": [0.0, -0.002, 0.001],
+            "gyros.2.spring_rate_n_m_rad": 0.05,
+            "accelerometers.spring_rate_n_m_rad": -0.1,
+        },
     )
     assert changed.m_l_kg_m == pytest.approx(3.6e-4 * 1.01, rel=1e-15)
-    assert changed.gyros.h_kg_m2_s == pytest.approx((0.237, 0.237 * 0.998, 0.237 * 1.001))
-    assert changed.gyros.c_n_m_rad == pytest.approx((2.94, 2.94, 2.94))
+    h = [g.angular_momentum_kg_m2_s for g in changed.gyros]
+    assert h == pytest.approx([0.237, 0.237 * 0.998, 0.237 * 1.001], rel=1e-15)
+    assert [g.spring_rate_n_m_rad for g in changed.gyros] == pytest.approx([2.8, 2.8, 2.94])
+    assert changed.accelerometers.spring_rate_n_m_rad == pytest.approx((15.6e-3 * 0.9,) * 3)
     assert changed.name == "paper"
     assert block == Block()  # the original is untouched
-    with pytest.raises(InvalidInputError, match="unknown parameter 'k_y'"):
-        instruments.with_parameter_errors(block, {"k_y": 0.1})
-    with pytest.raises(InvalidInputError, match="3 instruments"):
-        instruments.with_parameter_errors(block, {"gyros.h_kg_m2_s": [0.1, 0.2]})
-    with pytest.raises(InvalidInputError, match="not a number"):
-        instruments.with_parameter_errors(block, {"name": 0.1})
+
+
+@pytest.mark.parametrize(
+    ("errors", "message"),
+    [
+        ({"k_y": 0.1}, "unknown parameter 'k_y'"),
+        ({"gyros.3.spring_rate_n_m_rad": 0.1}, "index below 3"),
+        ({"gyros.1.h": 0.1}, "unknown parameter 'gyros.1.h'"),
+        ({"gyros.spring_rate_n_m_rad": [0.1, 0.2]}, "2 values for 3 instruments"),
+        ({"accelerometers.spring_rate_n_m_rad": [0.1]}, "1 values for 3 instruments"),
+        ({"name": 0.1}, "not a number"),
+        ({"m_l_kg_m": -1.0}, "greater than -1"),
+    ],
+)
+def test_bad_parameter_errors_are_refused_by_their_path(
+    errors: dict[str, object], message: str
+) -> None:
+    with pytest.raises(InvalidInputError, match=message):
+        instruments.with_parameter_errors(Block(), errors)
 
 
 @settings(max_examples=30, deadline=None)

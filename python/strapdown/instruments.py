@@ -204,19 +204,23 @@ def misaligned_angles(
     return angles["G"], angles["A"]
 
 
+def _per_instrument(relative_error: Any, count: int, key: str) -> list[Any]:
+    """One relative error per instrument: a sequence of ``count`` errors, or one for all."""
+    if isinstance(relative_error, Sequence) and not isinstance(relative_error, str):
+        errors = list(relative_error)
+        if len(errors) != count:
+            raise InvalidInputError(
+                f"parameter error {key!r} has {len(errors)} values for {count} instruments"
+            )
+        return errors
+    return [relative_error] * count
+
+
 def _scaled(value: Any, relative_error: Any, key: str) -> Any:
     if isinstance(value, int | float) and not isinstance(value, bool):
         return float(value) * (1.0 + _relative(relative_error, key))
     if isinstance(value, tuple) and all(isinstance(v, int | float) for v in value):
-        errors = (
-            list(relative_error)
-            if isinstance(relative_error, Sequence) and not isinstance(relative_error, str)
-            else [relative_error] * len(value)
-        )
-        if len(errors) != len(value):
-            raise InvalidInputError(
-                f"parameter error {key!r} has {len(errors)} values for {len(value)} instruments"
-            )
+        errors = _per_instrument(relative_error, len(value), key)
         return tuple(
             float(v) * (1.0 + _relative(e, key)) for v, e in zip(value, errors, strict=True)
         )
@@ -236,10 +240,17 @@ def with_parameter_errors(block: _Block, relative_errors: Mapping[str, Any]) -> 
     """A copy of the frozen dataclass ``block`` with each named parameter multiplied by
     (1 + relative error).
 
-    Keys are field names, or dotted paths into nested dataclasses (``"gyros.h_kg_m2_s"``). A
-    number field takes one relative error; a tuple field (one value per instrument) takes one
-    error for all or a sequence of one per instrument. Unknown keys are refused by name.
+    Keys are field names or dotted paths into nested dataclasses. A number field takes one
+    relative error; a tuple of numbers (one per instrument) takes one error for all or a sequence
+    of one per instrument. A tuple of dataclasses (one per instrument, like the sensor block's
+    gyros) is reached as ``"gyros.spring_rate_n_m_rad"`` (one error for all, or one per
+    instrument) or ``"gyros.1.spring_rate_n_m_rad"`` (that instrument only). Unknown keys are
+    refused by their full path.
     """
+    return _with_errors(block, relative_errors, "")
+
+
+def _with_errors(block: _Block, relative_errors: Mapping[str, Any], prefix: str) -> _Block:
     if not dataclasses.is_dataclass(block) or isinstance(block, type):
         raise InvalidInputError(f"block must be a dataclass instance, got {block!r}")
     changes: dict[str, Any] = {}
@@ -249,12 +260,36 @@ def with_parameter_errors(block: _Block, relative_errors: Mapping[str, Any]) -> 
         head, _, rest = key.partition(".")
         if head not in names:
             raise InvalidInputError(
-                f"unknown parameter {key!r} of {type(block).__name__}; fields: {names}"
+                f"unknown parameter {prefix + key!r} of {type(block).__name__}; fields: {names}"
             )
         if rest:
             nested.setdefault(head, {})[rest] = error
         else:
-            changes[head] = _scaled(getattr(block, head), error, key)
+            changes[head] = _scaled(getattr(block, head), error, prefix + key)
     for head, inner in nested.items():
-        changes[head] = with_parameter_errors(getattr(block, head), inner)
+        changes[head] = _nested_with_errors(getattr(block, head), inner, f"{prefix}{head}.")
     return dataclasses.replace(block, **changes)
+
+
+def _nested_with_errors(value: Any, relative_errors: dict[str, Any], prefix: str) -> Any:
+    if not (isinstance(value, tuple) and value and all(dataclasses.is_dataclass(v) for v in value)):
+        return _with_errors(value, relative_errors, prefix)
+    per_instrument: list[dict[str, Any]] = [{} for _ in value]
+    for path, error in relative_errors.items():
+        index_text, _, rest = path.partition(".")
+        if index_text.isdigit():
+            index = int(index_text)
+            if index >= len(value) or not rest:
+                raise InvalidInputError(
+                    f"parameter {prefix + path!r} needs an instrument index below {len(value)} "
+                    "and a field"
+                )
+            per_instrument[index][rest] = error
+        else:
+            errors = _per_instrument(error, len(value), prefix + path)
+            for instrument, instrument_error in zip(per_instrument, errors, strict=True):
+                instrument[path] = instrument_error
+    return tuple(
+        _with_errors(element, errors, f"{prefix}{index}.")
+        for index, (element, errors) in enumerate(zip(value, per_instrument, strict=True))
+    )
