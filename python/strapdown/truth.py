@@ -138,12 +138,13 @@ def _knot_rows(value: Any, name: str) -> FloatArray:
     return rows
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Waypoints:
     """Knots of a C² spline: times ``t_s`` (K,) in s, strictly increasing, K ≥ 3; positions
     ``r_i_m`` (K, 3) in m, I axes; attitudes ``euler_rad`` (K, 3), yaw, pitch, roll in rad
     (unwrapped: no 2π jumps between knots). The spline passes through every knot and reproduces
-    motion quadratic in time exactly; it is defined on [t_s[0], t_s[-1]]."""
+    motion quadratic in time exactly; it is defined on [t_s[0], t_s[-1]]. Compared by identity
+    (its fields are arrays)."""
 
     t_s: FloatArray
     r_i_m: FloatArray
@@ -158,12 +159,12 @@ class Waypoints:
         object.__setattr__(self, "euler_rad", _knot_rows(self.euler_rad, "euler_rad"))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Replay:
     """Truth read from a file: ``dataset`` in the layout of :func:`sample`.
 
     ω̇_b is not in the file; it is the second-order finite difference of the file's ω_b
-    (``numpy.gradient``, error O(h²) in the sample spacing h).
+    (``numpy.gradient``, error O(h²) in the sample spacing h). Compared by identity.
     """
 
     dataset: xr.Dataset = field(repr=False)
