@@ -547,3 +547,34 @@ proptest! {
         prop_assert!((omega_dot_fd - omega_dot).norm() < 1e-8, "{omega_dot_fd:?} vs {omega_dot:?}");
     }
 }
+
+proptest! {
+    #[test]
+    fn random_waypoints_pass_through_their_knots_with_continuous_acceleration(
+        steps in prop::collection::vec(0.1f64..2.0, 3..9),
+        seed_values in prop::collection::vec(-50.0f64..50.0, 60),
+    ) {
+        let mut t_s = vec![0.0];
+        for step in &steps {
+            t_s.push(t_s[t_s.len() - 1] + step);
+        }
+        let n = t_s.len();
+        let r: Vec<[f64; 3]> = (0..n).map(|i| [seed_values[i], seed_values[i + 10], seed_values[i + 20]]).collect();
+        let e: Vec<[f64; 3]> = (0..n).map(|i| [seed_values[i + 30] / 50.0, seed_values[i + 40] / 50.0, seed_values[i + 50] / 50.0]).collect();
+        let env = environment(EarthRotation::OFF);
+        let trajectory = Trajectory::Waypoints(Waypoints::new(&t_s, &r, &e).unwrap());
+        for i in 0..n {
+            let k = kin(&trajectory, &env, t_s[i]);
+            prop_assert!((k.r_i_m - Vec3::from(r[i])).amax() < 1e-12);
+            prop_assert!((k.c_ib - c_ib_from_euler(e[i][0], e[i][1], e[i][2])).amax() < 1e-12);
+            if i > 0 && i < n - 1 {
+                // Left and right limits at an interior knot: the quintic pieces share a, ω̇
+                // exactly, so the one-sided values differ only by ε = 1e-10 s times the jerk (below
+                // 1e5 m/s³ for knots 0.1 s apart moving 100 m).
+                let (left, right) = (kin(&trajectory, &env, t_s[i] - 1e-10), kin(&trajectory, &env, t_s[i] + 1e-10));
+                prop_assert!((left.a_i_m_s2 - right.a_i_m_s2).amax() < 1e-4 * (1.0 + left.a_i_m_s2.amax()));
+                prop_assert!((left.omega_dot_b_rad_s2 - right.omega_dot_b_rad_s2).amax() < 1e-4 * (1.0 + left.omega_dot_b_rad_s2.amax()));
+            }
+        }
+    }
+}
