@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import earth, instruments, truth
+from strapdown import compensation, earth, instruments, sensors, truth
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -26,7 +26,9 @@ __all__ = [
     "PaperMisprintWarning",
     "StrapdownError",
     "__version__",
+    "compensation",
     "earth",
     "instruments",
+    "sensors",
     "truth",
 ]

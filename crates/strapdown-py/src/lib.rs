@@ -8,6 +8,7 @@
 mod arrays;
 mod earth;
 mod errors;
+mod sensors;
 mod truth;
 
 use pyo3::prelude::*;
@@ -16,6 +17,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
+    sensors::register(m)?;
     truth::register(m)?;
     Ok(())
 }
