@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import compensation, earth, navigation, sensors
+from strapdown import compensation, earth, instruments, navigation, sensors, truth
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -41,9 +41,11 @@ __all__ = [
     "__version__",
     "compensation",
     "earth",
+    "instruments",
     "navigate",
     "navigate_batch",
     "navigation",
     "process_angles",
     "sensors",
+    "truth",
 ]
