@@ -14,7 +14,7 @@ use strapdown_core::Vec3;
 use crate::arrays::{column, column_to_numpy, rows3, rows3_to_numpy, same_length};
 use crate::errors::{detached, invalid};
 
-type EllipsoidTuple = (f64, f64, f64, f64);
+pub(crate) type EllipsoidTuple = (f64, f64, f64, f64);
 type LaunchSiteArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 type Columns3<'py> = (
     Bound<'py, PyArray1<f64>>,
@@ -30,11 +30,13 @@ fn row_error((row, error): (usize, EarthError)) -> PyErr {
     invalid(format!("row {row}: {error}"))
 }
 
-fn to_ellipsoid((a_m, b_m, c_m, a_axis_longitude_rad): EllipsoidTuple) -> PyResult<Ellipsoid> {
+pub(crate) fn to_ellipsoid(
+    (a_m, b_m, c_m, a_axis_longitude_rad): EllipsoidTuple,
+) -> PyResult<Ellipsoid> {
     Ellipsoid::triaxial(a_m, b_m, c_m, a_axis_longitude_rad).map_err(earth_error)
 }
 
-fn to_site(
+pub(crate) fn to_site(
     launch_latitude_rad: f64,
     launch_longitude_rad: f64,
     ellipsoid: EllipsoidTuple,
@@ -45,6 +47,15 @@ fn to_site(
         &to_ellipsoid(ellipsoid)?,
     )
     .map_err(earth_error)
+}
+
+/// The gravity model called `name`; `argument` names the parameter in the error.
+pub(crate) fn gravity_model_named(argument: &str, name: &str) -> PyResult<GravityModel> {
+    GravityModel::from_name(name).ok_or_else(|| {
+        invalid(format!(
+            "{argument} must be one of 'maccullagh', 'paper-printed', 'j2', 'central'; got {name:?}"
+        ))
+    })
 }
 
 /// Applies a fallible per-row computation to every row, stopping at the first failure.
@@ -112,11 +123,7 @@ fn gravity<'py>(
     model: &str,
     a_axis_longitude_rad: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let model = GravityModel::from_name(model).ok_or_else(|| {
-        invalid(format!(
-            "model must be one of 'maccullagh', 'paper-printed', 'j2', 'central'; got {model:?}"
-        ))
-    })?;
+    let model = gravity_model_named("model", model)?;
     if !a_axis_longitude_rad.is_finite() {
         return Err(invalid(format!(
             "a_axis_longitude_rad must be finite, got {a_axis_longitude_rad}"
@@ -315,7 +322,7 @@ fn planetocentric_to_launch<'py>(
     Ok(rows3_to_numpy(py, out))
 }
 
-fn earth_rotation(earth_rate_rad_s: f64) -> PyResult<EarthRotation> {
+pub(crate) fn earth_rotation(earth_rate_rad_s: f64) -> PyResult<EarthRotation> {
     if earth_rate_rad_s.is_finite() {
         Ok(EarthRotation {
             rate_rad_s: earth_rate_rad_s,

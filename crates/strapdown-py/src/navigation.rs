@@ -16,7 +16,9 @@ use strapdown_core::computer::{
     AnglesComputer, ChainError, Decimator, NavigationComputer, NavigationConfig, OutputRow,
     RunError, OUTPUT_FIELDS, OUTPUT_WIDTH,
 };
-use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityModel};
+use strapdown_core::earth::EarthRotation;
+
+use crate::earth::{gravity_model_named, to_ellipsoid};
 use strapdown_core::navigation::NavigationError;
 use strapdown_core::sensors::SensorBlock;
 use strapdown_core::Vec3;
@@ -47,7 +49,7 @@ fn to_config(
     (
         launch_lat_rad,
         launch_lon_rad,
-        (a_m, b_m, c_m, a_axis_longitude_rad),
+        ellipsoid,
         gravity_model,
         earth_rotation,
         initial_euler_rad,
@@ -57,13 +59,8 @@ fn to_config(
         min_radius_m,
     ): ConfigTuple,
 ) -> PyResult<NavigationConfig> {
-    let ellipsoid = Ellipsoid::triaxial(a_m, b_m, c_m, a_axis_longitude_rad)
-        .map_err(|e| invalid(e.to_string()))?;
-    let gravity_model = GravityModel::from_name(&gravity_model).ok_or_else(|| {
-        invalid(format!(
-            "gravity_model must be one of 'maccullagh', 'paper-printed', 'j2', 'central'; got {gravity_model:?}"
-        ))
-    })?;
+    let ellipsoid = to_ellipsoid(ellipsoid)?;
+    let gravity_model = gravity_model_named("gravity_model", &gravity_model)?;
     let attitude_method = AttitudeMethod::from_name(&attitude_method).ok_or_else(|| {
         invalid(format!(
             "attitude_method must be 'rotation-vector' or 'poisson'; got {attitude_method:?}"

@@ -9,7 +9,9 @@ use std::collections::HashMap;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite};
+use strapdown_core::earth::GravityField;
+
+use crate::earth::{earth_rotation, gravity_model_named, to_site};
 use strapdown_core::truth::{
     c_ib_from_euler, quaternion_near, sample_batch, Coning, Environment, Launch, Manoeuvre,
     ManoeuvreParameters, StaticPose, Trajectory, TruthBatch, TruthError, Waypoints,
@@ -73,27 +75,12 @@ fn environment(
     gravity_model: &str,
     earth_rate_rad_s: f64,
 ) -> PyResult<Environment> {
-    let (a_m, b_m, c_m, a_axis_longitude_rad) = ellipsoid;
-    let ellipsoid = Ellipsoid::triaxial(a_m, b_m, c_m, a_axis_longitude_rad)
-        .map_err(|e| invalid(e.to_string()))?;
-    let site = LaunchSite::new(launch_latitude_rad, launch_longitude_rad, &ellipsoid)
-        .map_err(|e| invalid(e.to_string()))?;
-    let model = GravityModel::from_name(gravity_model).ok_or_else(|| {
-        invalid(format!(
-            "gravity_model must be one of 'maccullagh', 'paper-printed', 'j2', 'central'; got {gravity_model:?}"
-        ))
-    })?;
-    if !earth_rate_rad_s.is_finite() {
-        return Err(invalid(format!(
-            "earth_rate_rad_s must be finite, got {earth_rate_rad_s}"
-        )));
-    }
+    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let model = gravity_model_named("gravity_model", gravity_model)?;
     Ok(Environment {
         site,
-        rotation: EarthRotation {
-            rate_rad_s: earth_rate_rad_s,
-        },
-        gravity: GravityField::new(model, a_axis_longitude_rad),
+        rotation: earth_rotation(earth_rate_rad_s)?,
+        gravity: GravityField::new(model, ellipsoid.3),
     })
 }
 
