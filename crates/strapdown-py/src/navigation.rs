@@ -18,12 +18,12 @@ use strapdown_core::computer::{
 };
 use strapdown_core::earth::EarthRotation;
 
-use crate::earth::{gravity_model_named, to_ellipsoid};
 use strapdown_core::navigation::NavigationError;
 use strapdown_core::sensors::SensorBlock;
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3, same_length};
+use crate::earth::{gravity_model_named, to_ellipsoid};
 use crate::errors::{detached, invalid};
 use crate::sensors::{to_block, BlockTuple};
 

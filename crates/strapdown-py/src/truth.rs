@@ -11,7 +11,6 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::prelude::*;
 use strapdown_core::earth::GravityField;
 
-use crate::earth::{earth_rotation, gravity_model_named, to_site};
 use strapdown_core::truth::{
     c_ib_from_euler, quaternion_near, sample_batch, Coning, Environment, Launch, Manoeuvre,
     ManoeuvreParameters, StaticPose, Trajectory, TruthBatch, TruthError, Waypoints,
@@ -19,6 +18,7 @@ use strapdown_core::truth::{
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3};
+use crate::earth::{earth_rotation, gravity_model_named, to_site};
 use crate::errors::{detached, invalid};
 
 type EllipsoidTuple = (f64, f64, f64, f64);
