@@ -17,17 +17,15 @@ use strapdown_core::computer::{
     RunError, OUTPUT_FIELDS, OUTPUT_WIDTH,
 };
 use strapdown_core::earth::EarthRotation;
-
 use strapdown_core::navigation::NavigationError;
 use strapdown_core::sensors::SensorBlock;
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3, same_length};
-use crate::earth::{gravity_model_named, to_ellipsoid};
+use crate::earth::{gravity_model_named, to_ellipsoid, EllipsoidTuple};
 use crate::errors::{detached, invalid};
 use crate::sensors::{to_block, BlockTuple};
 
-type EllipsoidTuple = (f64, f64, f64, f64);
 /// (launch_lat_rad, launch_lon_rad, ellipsoid, gravity_model, earth_rotation, initial_euler_rad,
 /// initial_position_l_m, initial_velocity_i_m_s, attitude_method, min_radius_m).
 type ConfigTuple = (
