@@ -18,10 +18,9 @@ use strapdown_core::truth::{
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3};
-use crate::earth::{earth_rotation, gravity_model_named, to_site};
+use crate::earth::{earth_rotation, gravity_model_named, to_site, EllipsoidTuple};
 use crate::errors::{detached, invalid};
 
-type EllipsoidTuple = (f64, f64, f64, f64);
 type Rows<'py> = Bound<'py, PyArray2<f64>>;
 type TruthArrays<'py> = (
     Rows<'py>,
