@@ -8,7 +8,9 @@
 mod arrays;
 mod earth;
 mod errors;
+mod navigation;
 mod sensors;
+mod truth;
 
 use pyo3::prelude::*;
 
@@ -16,6 +18,8 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
+    navigation::register(m)?;
     sensors::register(m)?;
+    truth::register(m)?;
     Ok(())
 }

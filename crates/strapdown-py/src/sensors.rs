@@ -20,7 +20,7 @@ use crate::errors::{detached, invalid, NumericalError};
 
 type GyroTuple = (f64, f64, f64, f64, f64, f64);
 type AccelerometerTuple = (f64, f64, f64, f64, f64, f64, f64, f64);
-type BlockTuple = ([GyroTuple; 3], [AccelerometerTuple; 3]);
+pub(crate) type BlockTuple = ([GyroTuple; 3], [AccelerometerTuple; 3]);
 type Rows<'py> = Bound<'py, PyArray2<f64>>;
 type AnglesResult<'py> = (
     Rows<'py>,
@@ -33,7 +33,7 @@ const PART_SAMPLES: usize = 50_000;
 
 type RecoverResult<'py> = (Rows<'py>, Rows<'py>, Rows<'py>, Bound<'py, PyArray1<u32>>);
 
-fn to_block((gyros, accelerometers): BlockTuple) -> PyResult<SensorBlock> {
+pub(crate) fn to_block((gyros, accelerometers): BlockTuple) -> PyResult<SensorBlock> {
     let block = SensorBlock {
         gyros: gyros.map(|(b, q, h, c, damping, stop)| Gyro {
             inertia_kg_m2: b,
