@@ -429,8 +429,19 @@ impl StreamingCompensator {
                     + axis.gyro_damping * beta_dot[k]
                     + axis.gyro_inertia * beta_ddot[k];
             }
+            let mut start = None;
             match model.linear_gyro_inverse(pending) {
-                Some(inverse) => pending.gyro_inverse = inverse,
+                Some(inverse) => {
+                    // The linear solution is within Q|ω|/H ≈ 3e-4 of ω⁽⁰⁾; the Jacobian there
+                    // makes every later iteration (this pass's and the next ones', which move ω
+                    // by only B ω̇ / H) Newton-fast from the start.
+                    let linear = inverse * pending.gyro_torque;
+                    pending.gyro_inverse = model
+                        .gyro_jacobian(pending, &linear)
+                        .try_inverse()
+                        .unwrap_or(inverse);
+                    start = Some(linear);
+                }
                 None if sample_flags & flags::INVALID_INPUT == 0 => {
                     sample_flags |= flags::SINGULAR;
                 }
@@ -439,19 +450,12 @@ impl StreamingCompensator {
             let (omega, solve_flags) = model.solve_gyros(
                 pending,
                 &pending.gyro_torque,
-                None,
+                start,
                 PROVISIONAL_TOLERANCE,
                 sample_flags,
             );
             pending.omega = omega;
             sample_flags |= solve_flags;
-            // The later passes move ω by only B ω̇ / H: the Jacobian here makes their
-            // iterations converge quadratically-fast from the start.
-            if sample_flags & (flags::INVALID_INPUT | flags::SINGULAR) == 0 {
-                if let Some(inverse) = model.gyro_jacobian(pending, &omega).try_inverse() {
-                    pending.gyro_inverse = inverse;
-                }
-            }
         }
         let omega = to_array(&pending.omega);
         let derived = self.first_pass.push(derived.payload, omega, sample_flags)?;
