@@ -69,6 +69,13 @@ pub struct EulerAngles {
     pub gimbal_lock: bool,
 }
 
+impl EulerAngles {
+    /// (yaw, pitch, roll) in radians.
+    pub fn to_array(&self) -> [f64; 3] {
+        [self.yaw_rad, self.pitch_rad, self.roll_rad]
+    }
+}
+
 /// `C_IB = R_x(γ) R_z(ϑ) R_y(ψ)` (maps I-components to body components) for yaw ψ, pitch ϑ and
 /// roll γ in radians (spec section 1).
 pub fn c_ib_from_euler(yaw_rad: f64, pitch_rad: f64, roll_rad: f64) -> Mat3 {

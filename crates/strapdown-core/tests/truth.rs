@@ -4,14 +4,14 @@
 
 use core::f64::consts::{PI, TAU};
 use proptest::prelude::*;
+use strapdown_core::attitude::{c_ib_from_euler, euler_from_c_ib};
 use strapdown_core::earth::{
     EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite, EARTH_RATE_RAD_S,
 };
 use strapdown_core::flags;
 use strapdown_core::truth::{
-    c_ib_from_euler, euler_from_c_ib, euler_kinematics, sample_batch, Coning, Environment, Jet,
-    Kinematics, Launch, Manoeuvre, ManoeuvreParameters, StaticPose, Trajectory, TruthBatch,
-    TruthError, Waypoints,
+    euler_kinematics, sample_batch, Coning, Environment, Jet, Kinematics, Launch, Manoeuvre,
+    ManoeuvreParameters, StaticPose, Trajectory, TruthBatch, TruthError, Waypoints,
 };
 use strapdown_core::{Mat3, Vec3};
 
@@ -248,7 +248,11 @@ fn launch_rises_vertically_and_its_specific_force_peaks_near_5_g() {
         1e-14,
     );
     assert!((end.v_i_m_s.norm() - 2_010.573_233_033_644).abs() < 1e-9);
-    let pitch_at = |t: f64| euler_from_c_ib(&kin(&trajectory, &env, t).c_ib)[1].to_degrees();
+    let pitch_at = |t: f64| {
+        euler_from_c_ib(&kin(&trajectory, &env, t).c_ib)
+            .pitch_rad
+            .to_degrees()
+    };
     assert!((pitch_at(120.0) - 24.966_518_635_031_18).abs() < 1e-9);
     assert!((pitch_at(60.0) - 64.988_232_489_089_33).abs() < 1e-9);
     assert!(matches!(
@@ -281,7 +285,7 @@ fn manoeuvre_follows_its_closed_form() {
     );
     // The aileron roll adds exactly one turn of roll between 300 s and 320 s, while the
     // coordinated bank (period 120 s) is the same at 300 s and 420 s.
-    let roll_at = |t: f64| euler_from_c_ib(&kin(&trajectory, &env, t).c_ib)[2];
+    let roll_at = |t: f64| euler_from_c_ib(&kin(&trajectory, &env, t).c_ib).roll_rad;
     assert!((roll_at(300.0) - roll_at(420.0)).abs() < 1e-12);
     let roll_mid = roll_at(310.0) - roll_at(430.0);
     assert!(
@@ -523,7 +527,7 @@ proptest! {
     fn euler_angles_round_trip(yaw in -3.1f64..3.1, pitch in -1.5f64..1.5, roll in -3.1f64..3.1) {
         let c = c_ib_from_euler(yaw, pitch, roll);
         prop_assert!((c * c.transpose() - Mat3::identity()).norm() < 1e-14);
-        let [y, p, r] = euler_from_c_ib(&c);
+        let [y, p, r] = euler_from_c_ib(&c).to_array();
         prop_assert!((y - yaw).abs() < 1e-12 && (p - pitch).abs() < 1e-12 && (r - roll).abs() < 1e-12);
     }
 

@@ -9,11 +9,12 @@ use std::collections::HashMap;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
+use strapdown_core::attitude::c_ib_from_euler;
 use strapdown_core::earth::GravityField;
 
 use strapdown_core::truth::{
-    c_ib_from_euler, quaternion_near, sample_batch, Coning, Environment, Launch, Manoeuvre,
-    ManoeuvreParameters, StaticPose, Trajectory, TruthBatch, TruthError, Waypoints,
+    quaternion_near, sample_batch, Coning, Environment, Launch, Manoeuvre, ManoeuvreParameters,
+    StaticPose, Trajectory, TruthBatch, TruthError, Waypoints,
 };
 use strapdown_core::Vec3;
 

@@ -6,6 +6,7 @@
 //! body rate ω and its derivative ω̇ follow analytically from the Euler-angle programs, without
 //! finite differences.
 
+use crate::attitude::c_ib_from_euler;
 use crate::math::{atan2, sin_cos, sqrt};
 use crate::{Mat3, Vec3};
 use core::ops::{Add, Mul};
@@ -83,36 +84,6 @@ impl Mul for Jet {
             self.accel * other.value + 2.0 * self.rate * other.rate + self.value * other.accel,
         )
     }
-}
-
-/// The spec's attitude matrix C_IB = R_x(γ) R_z(ϑ) R_y(ψ) (I components to body components) of
-/// yaw ψ, pitch ϑ and roll γ (rad).
-pub fn c_ib_from_euler(yaw_rad: f64, pitch_rad: f64, roll_rad: f64) -> Mat3 {
-    let (s_psi, c_psi) = sin_cos(yaw_rad);
-    let (s_theta, c_theta) = sin_cos(pitch_rad);
-    let (s_gamma, c_gamma) = sin_cos(roll_rad);
-    Mat3::new(
-        c_psi * c_theta,
-        s_theta,
-        -s_psi * c_theta,
-        s_gamma * s_psi - c_gamma * c_psi * s_theta,
-        c_gamma * c_theta,
-        s_gamma * c_psi + c_gamma * s_psi * s_theta,
-        c_gamma * s_psi + s_gamma * c_psi * s_theta,
-        -s_gamma * c_theta,
-        c_gamma * c_psi - s_gamma * s_psi * s_theta,
-    )
-}
-
-/// Yaw, pitch and roll (rad) of the attitude matrix `c_ib`: pitch in [−π/2, π/2], yaw and roll
-/// in (−π, π]. Near pitch ±90° yaw and roll are not separable and the split is arbitrary.
-pub fn euler_from_c_ib(c_ib: &Mat3) -> [f64; 3] {
-    let (c_00, c_02) = (c_ib[(0, 0)], c_ib[(0, 2)]);
-    [
-        atan2(-c_02, c_00),
-        atan2(c_ib[(0, 1)], sqrt(c_00 * c_00 + c_02 * c_02)),
-        atan2(-c_ib[(2, 1)], c_ib[(1, 1)]),
-    ]
 }
 
 /// Attitude, body rate ω_b (rad/s) and its derivative ω̇_b (rad/s²) of an attitude given by

@@ -1,7 +1,8 @@
 //! The built-in truth trajectories: closed forms in time with analytic derivatives.
 
-use super::jet::{c_ib_from_euler, euler_kinematics, Jet};
+use super::jet::{euler_kinematics, Jet};
 use super::{check_finite, Environment, Kinematics, TruthError};
+use crate::attitude::c_ib_from_euler;
 use crate::earth::frames::r3;
 use crate::math::{atan, sin_cos};
 use crate::{Mat3, Vec3};

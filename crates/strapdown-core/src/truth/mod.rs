@@ -20,10 +20,11 @@ pub mod jet;
 mod kinds;
 pub mod waypoints;
 
-pub use jet::{c_ib_from_euler, euler_from_c_ib, euler_kinematics, Jet};
+pub use jet::{euler_kinematics, Jet};
 pub use kinds::{Coning, Launch, Manoeuvre, ManoeuvreParameters, StaticPose, LAUNCH_DURATION_S};
 pub use waypoints::Waypoints;
 
+use crate::attitude::euler_from_c_ib;
 use crate::earth::{EarthError, EarthRotation, GravityField, LaunchSite};
 use crate::flags;
 use crate::math::cos;
@@ -305,7 +306,7 @@ pub fn sample_batch(
         let k = &sample.kinematics;
         let q_wxyz = quaternion_near(&k.c_ib, &previous_q);
         previous_q = q_wxyz;
-        let euler = euler_from_c_ib(&k.c_ib);
+        let euler = euler_from_c_ib(&k.c_ib).to_array();
         out.q_ib[index] = q_wxyz;
         out.euler_rad[index] = euler;
         out.omega_b_rad_s[index] = k.omega_b_rad_s.into();
