@@ -141,6 +141,41 @@ fn gravity<'py>(
     Ok(rows3_to_numpy(py, result.map_err(row_error)?))
 }
 
+/// Three (N,) coordinate columns of the positions `r_p_m` (N, 3), one `convert` per row.
+fn coordinates_of_rows<'py, F>(
+    py: Python<'py>,
+    r_p_m: &PyReadonlyArray2<'py, f64>,
+    convert: F,
+) -> PyResult<Columns3<'py>>
+where
+    F: Fn(&Vec3) -> Result<[f64; 3], EarthError> + Send + Sync,
+{
+    let rows = rows3(r_p_m, "r_p_m")?;
+    let result = detached(py, || map_rows(rows, |r| convert(&Vec3::from(*r))))?;
+    Ok(split_columns(py, result.map_err(row_error)?))
+}
+
+/// Positions (N, 3) of (latitude_rad, longitude_rad, height_m) columns, one `convert` per row.
+fn positions_of_coordinates<'py, F>(
+    py: Python<'py>,
+    latitude_rad: &PyReadonlyArray1<'py, f64>,
+    longitude_rad: &PyReadonlyArray1<'py, f64>,
+    height_m: &PyReadonlyArray1<'py, f64>,
+    convert: F,
+) -> PyResult<Bound<'py, PyArray2<f64>>>
+where
+    F: Fn([f64; 3]) -> Result<Vec3, EarthError> + Send + Sync,
+{
+    let inputs = zip3(
+        ["latitude_rad", "longitude_rad", "height_m"],
+        [latitude_rad, longitude_rad, height_m],
+    )?;
+    let result = detached(py, || {
+        map_rows(&inputs, |row| convert(*row).map(|r| [r.x, r.y, r.z]))
+    })?;
+    Ok(rows3_to_numpy(py, result.map_err(row_error)?))
+}
+
 /// (latitude_rad, longitude_rad, height_m), each (N,), of positions `r_p_m` (N, 3) in metres:
 /// geocentric latitude, east longitude and planetocentric height.
 #[pyfunction]
@@ -150,15 +185,11 @@ fn planetocentric<'py>(
     ellipsoid: EllipsoidTuple,
 ) -> PyResult<Columns3<'py>> {
     let ellipsoid = to_ellipsoid(ellipsoid)?;
-    let rows = rows3(&r_p_m, "r_p_m")?;
-    let result = detached(py, || {
-        map_rows(rows, |r| {
-            ellipsoid
-                .planetocentric(&Vec3::from(*r))
-                .map(|c| [c.latitude_rad, c.longitude_rad, c.height_m])
-        })
-    })?;
-    Ok(split_columns(py, result.map_err(row_error)?))
+    coordinates_of_rows(py, &r_p_m, |r| {
+        ellipsoid
+            .planetocentric(r)
+            .map(|c| [c.latitude_rad, c.longitude_rad, c.height_m])
+    })
 }
 
 /// Positions (N, 3) in metres, planetocentric axes, of planetocentric coordinates given as
@@ -172,22 +203,19 @@ fn from_planetocentric<'py>(
     ellipsoid: EllipsoidTuple,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let ellipsoid = to_ellipsoid(ellipsoid)?;
-    let inputs = zip3(
-        ["latitude_rad", "longitude_rad", "height_m"],
-        [&latitude_rad, &longitude_rad, &height_m],
-    )?;
-    let result = detached(py, || {
-        map_rows(&inputs, |&[latitude_rad, longitude_rad, height_m]| {
-            ellipsoid
-                .from_planetocentric(&Planetocentric {
-                    latitude_rad,
-                    longitude_rad,
-                    height_m,
-                })
-                .map(|r| [r.x, r.y, r.z])
-        })
-    })?;
-    Ok(rows3_to_numpy(py, result.map_err(row_error)?))
+    positions_of_coordinates(
+        py,
+        &latitude_rad,
+        &longitude_rad,
+        &height_m,
+        |[latitude_rad, longitude_rad, height_m]| {
+            ellipsoid.from_planetocentric(&Planetocentric {
+                latitude_rad,
+                longitude_rad,
+                height_m,
+            })
+        },
+    )
 }
 
 /// (latitude_rad, longitude_rad, height_m), each (N,), geodetic, of positions `r_p_m` (N, 3) in
@@ -199,15 +227,11 @@ fn geodetic<'py>(
     ellipsoid: EllipsoidTuple,
 ) -> PyResult<Columns3<'py>> {
     let ellipsoid = to_ellipsoid(ellipsoid)?;
-    let rows = rows3(&r_p_m, "r_p_m")?;
-    let result = detached(py, || {
-        map_rows(rows, |r| {
-            ellipsoid
-                .geodetic(&Vec3::from(*r))
-                .map(|c| [c.latitude_rad, c.longitude_rad, c.height_m])
-        })
-    })?;
-    Ok(split_columns(py, result.map_err(row_error)?))
+    coordinates_of_rows(py, &r_p_m, |r| {
+        ellipsoid
+            .geodetic(r)
+            .map(|c| [c.latitude_rad, c.longitude_rad, c.height_m])
+    })
 }
 
 /// Positions (N, 3) in metres, planetocentric axes, of geodetic latitude, east longitude (rad)
@@ -221,22 +245,19 @@ fn from_geodetic<'py>(
     ellipsoid: EllipsoidTuple,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let ellipsoid = to_ellipsoid(ellipsoid)?;
-    let inputs = zip3(
-        ["latitude_rad", "longitude_rad", "height_m"],
-        [&latitude_rad, &longitude_rad, &height_m],
-    )?;
-    let result = detached(py, || {
-        map_rows(&inputs, |&[latitude_rad, longitude_rad, height_m]| {
-            ellipsoid
-                .from_geodetic(&Geodetic {
-                    latitude_rad,
-                    longitude_rad,
-                    height_m,
-                })
-                .map(|r| [r.x, r.y, r.z])
-        })
-    })?;
-    Ok(rows3_to_numpy(py, result.map_err(row_error)?))
+    positions_of_coordinates(
+        py,
+        &latitude_rad,
+        &longitude_rad,
+        &height_m,
+        |[latitude_rad, longitude_rad, height_m]| {
+            ellipsoid.from_geodetic(&Geodetic {
+                latitude_rad,
+                longitude_rad,
+                height_m,
+            })
+        },
+    )
 }
 
 /// Surface radius r_s (N,) in metres at geocentric latitudes and east longitudes (N,) in rad.
@@ -283,6 +304,23 @@ fn launch_site<'py>(
     ))
 }
 
+/// Applies a launch-frame transform to every row of `rows` (named `name` in errors).
+fn transform_with_site<'py>(
+    py: Python<'py>,
+    name: &str,
+    rows: PyReadonlyArray2<'py, f64>,
+    site: LaunchSite,
+    transform: fn(&LaunchSite, &Vec3) -> Vec3,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows = rows3(&rows, name)?;
+    let out = detached(py, || {
+        rows.iter()
+            .map(|row| transform(&site, &Vec3::from(*row)).into())
+            .collect()
+    })?;
+    Ok(rows3_to_numpy(py, out))
+}
+
 /// Planetocentric positions (N, 3) in metres of launch-frame coordinates `x_l_m` (N, 3) in
 /// metres (north, up, east at the launch point).
 #[pyfunction]
@@ -294,13 +332,13 @@ fn launch_to_planetocentric<'py>(
     ellipsoid: EllipsoidTuple,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
-    let rows = rows3(&x_l_m, "x_l_m")?;
-    let out = detached(py, || {
-        rows.iter()
-            .map(|x| site.launch_to_planetocentric(&Vec3::from(*x)).into())
-            .collect()
-    })?;
-    Ok(rows3_to_numpy(py, out))
+    transform_with_site(
+        py,
+        "x_l_m",
+        x_l_m,
+        site,
+        LaunchSite::launch_to_planetocentric,
+    )
 }
 
 /// Launch-frame coordinates (N, 3) in metres of planetocentric positions `r_p_m` (N, 3) in metres.
@@ -313,13 +351,13 @@ fn planetocentric_to_launch<'py>(
     ellipsoid: EllipsoidTuple,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
-    let rows = rows3(&r_p_m, "r_p_m")?;
-    let out = detached(py, || {
-        rows.iter()
-            .map(|r| site.planetocentric_to_launch(&Vec3::from(*r)).into())
-            .collect()
-    })?;
-    Ok(rows3_to_numpy(py, out))
+    transform_with_site(
+        py,
+        "r_p_m",
+        r_p_m,
+        site,
+        LaunchSite::planetocentric_to_launch,
+    )
 }
 
 pub(crate) fn earth_rotation(earth_rate_rad_s: f64) -> PyResult<EarthRotation> {
@@ -334,10 +372,37 @@ pub(crate) fn earth_rotation(earth_rate_rad_s: f64) -> PyResult<EarthRotation> {
     }
 }
 
+/// Applies a time-dependent frame transform of the Earth's rotation to every row of `rows`
+/// (named `name` in errors) at the matching time of `t_s`.
+#[allow(clippy::too_many_arguments)]
+fn transform_with_rotation<'py>(
+    py: Python<'py>,
+    name: &str,
+    rows: PyReadonlyArray2<'py, f64>,
+    t_s: PyReadonlyArray1<'py, f64>,
+    launch_latitude_rad: f64,
+    launch_longitude_rad: f64,
+    ellipsoid: EllipsoidTuple,
+    earth_rate_rad_s: f64,
+    transform: fn(&EarthRotation, &LaunchSite, &Vec3, f64) -> Vec3,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let rotation = earth_rotation(earth_rate_rad_s)?;
+    let rows = rows3(&rows, name)?;
+    let times = column(&t_s, "t_s")?;
+    same_length(&[(name, rows.len()), ("t_s", times.len())])?;
+    let out = detached(py, || {
+        rows.iter()
+            .zip(times)
+            .map(|(row, &t)| transform(&rotation, &site, &Vec3::from(*row), t).into())
+            .collect()
+    })?;
+    Ok(rows3_to_numpy(py, out))
+}
+
 /// Planetocentric positions (N, 3) in metres at times `t_s` (N,) of points with launch-centred
 /// inertial coordinates `x_i_m` (N, 3) in metres, the Earth turning at `earth_rate_rad_s`.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
 fn inertial_to_planetocentric<'py>(
     py: Python<'py>,
     x_i_m: PyReadonlyArray2<'py, f64>,
@@ -347,28 +412,22 @@ fn inertial_to_planetocentric<'py>(
     ellipsoid: EllipsoidTuple,
     earth_rate_rad_s: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
-    let rotation = earth_rotation(earth_rate_rad_s)?;
-    let rows = rows3(&x_i_m, "x_i_m")?;
-    let times = column(&t_s, "t_s")?;
-    same_length(&[("x_i_m", rows.len()), ("t_s", times.len())])?;
-    let out = detached(py, || {
-        rows.iter()
-            .zip(times)
-            .map(|(x, &t)| {
-                rotation
-                    .inertial_to_planetocentric(&site, &Vec3::from(*x), t)
-                    .into()
-            })
-            .collect()
-    })?;
-    Ok(rows3_to_numpy(py, out))
+    transform_with_rotation(
+        py,
+        "x_i_m",
+        x_i_m,
+        t_s,
+        launch_latitude_rad,
+        launch_longitude_rad,
+        ellipsoid,
+        earth_rate_rad_s,
+        EarthRotation::inertial_to_planetocentric,
+    )
 }
 
 /// Launch-centred inertial coordinates (N, 3) in metres of planetocentric positions `r_p_m`
 /// (N, 3) in metres at times `t_s` (N,).
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
 fn planetocentric_to_inertial<'py>(
     py: Python<'py>,
     r_p_m: PyReadonlyArray2<'py, f64>,
@@ -378,22 +437,17 @@ fn planetocentric_to_inertial<'py>(
     ellipsoid: EllipsoidTuple,
     earth_rate_rad_s: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
-    let rotation = earth_rotation(earth_rate_rad_s)?;
-    let rows = rows3(&r_p_m, "r_p_m")?;
-    let times = column(&t_s, "t_s")?;
-    same_length(&[("r_p_m", rows.len()), ("t_s", times.len())])?;
-    let out = detached(py, || {
-        rows.iter()
-            .zip(times)
-            .map(|(r, &t)| {
-                rotation
-                    .planetocentric_to_inertial(&site, &Vec3::from(*r), t)
-                    .into()
-            })
-            .collect()
-    })?;
-    Ok(rows3_to_numpy(py, out))
+    transform_with_rotation(
+        py,
+        "r_p_m",
+        r_p_m,
+        t_s,
+        launch_latitude_rad,
+        launch_longitude_rad,
+        ellipsoid,
+        earth_rate_rad_s,
+        EarthRotation::planetocentric_to_inertial,
+    )
 }
 
 /// Earth-relative velocities (N, 3) in m/s, planetocentric axes, at times `t_s` (N,) of points
