@@ -148,6 +148,17 @@ def _ellipsoid(value: Ellipsoid | str) -> Ellipsoid:
     )
 
 
+def _site(
+    launch_lat_rad: float, launch_lon_rad: float, ellipsoid: Ellipsoid | str
+) -> tuple[float, float, tuple[float, float, float, float]]:
+    """The launch site as the compiled core takes it, each part checked and named."""
+    return (
+        finite_scalar(launch_lat_rad, "launch_lat_rad"),
+        finite_scalar(launch_lon_rad, "launch_lon_rad"),
+        _ellipsoid(ellipsoid).core_tuple,
+    )
+
+
 def _single(result: FloatArray, single: bool) -> FloatArray:
     return result[0] if single else result
 
@@ -263,9 +274,7 @@ def launch_frame(
     """The launch point and launch-frame axes for a launch at geocentric latitude
     ``launch_lat_rad`` and east longitude ``launch_lon_rad`` on the ellipsoid's surface."""
     r_o, m_lp = _core.launch_site(
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
+        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
     )
     return LaunchFrame(r_o[0], m_lp)
 
@@ -281,9 +290,7 @@ def launch_to_planetocentric(
     rows, single = rows3(x_l_m, "x_l_m")
     result = _core.launch_to_planetocentric(
         rows,
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
+        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
     )
     return _single(result, single)
 
@@ -299,9 +306,7 @@ def planetocentric_to_launch(
     rows, single = rows3(r_p_m, "r_p_m")
     result = _core.planetocentric_to_launch(
         rows,
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
+        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
     )
     return _single(result, single)
 
@@ -326,9 +331,7 @@ def inertial_to_planetocentric(
     result = _core.inertial_to_planetocentric(
         rows,
         _times(t_s, rows.shape[0]),
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
+        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
@@ -348,9 +351,7 @@ def planetocentric_to_inertial(
     result = _core.planetocentric_to_inertial(
         rows,
         _times(t_s, rows.shape[0]),
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
+        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
@@ -374,9 +375,7 @@ def earth_relative_velocity(
         positions,
         velocities,
         _times(t_s, positions.shape[0]),
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
+        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
@@ -396,9 +395,7 @@ def ground_velocity(
         raise InvalidInputError(f"x_l_m must be one 3-vector, got shape {rows.shape}")
     result = _core.ground_velocity(
         tuple(rows[0]),
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
+        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     velocity: FloatArray = result[0]
