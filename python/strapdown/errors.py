@@ -12,6 +12,7 @@ __all__ = [
     "InvalidInputError",
     "NumericalError",
     "PaperMisprintWarning",
+    "ScenarioError",
     "StrapdownError",
 ]
 
@@ -22,6 +23,12 @@ class StrapdownError(Exception):
 
 class InvalidInputError(StrapdownError, ValueError):
     """An argument, array or scenario value is not allowed; the message names it."""
+
+
+class ScenarioError(InvalidInputError):
+    """A scenario file or name is not allowed: a TOML syntax error, an unknown key, a wrong type,
+    a value out of range or a missing key. The message gives the key path, the bad value and what
+    is allowed."""
 
 
 class NumericalError(StrapdownError):

@@ -1,0 +1,242 @@
+"""Result files of a run: ``trajectory.csv``, ``trajectory.mat`` (MATLAB), ``trajectory.nc``
+(NetCDF-4) and ``summary.json``, written atomically into an output folder.
+
+The input is a result :class:`xarray.Dataset` laid out as in ``docs/architecture.md`` ("Results as
+xarray"). The CSV columns are, in order: ``t_s``, the total acceleration ``a_{x,y,z}_m_s2``, the
+velocity ``v_{x,y,z}_m_s`` and position ``r_{x,y,z}_m`` in the launch-centred inertial frame I
+(x north, y up, z east at launch; spec section 1), ``yaw_rad pitch_rad roll_rad``,
+``latitude_rad longitude_rad height_m`` (planetocentric), the body rate ``omega_{x,y,z}_rad_s``
+and apparent acceleration ``w_{x,y,z}_m_s2`` in body axes, and ``flags``. Floats are written with
+17 significant digits, so the CSV, MAT and NetCDF files hold the same float64 numbers.
+
+Every file is written to a temporary name and moved into place with :func:`os.replace`; a whole
+run is written into a temporary folder that is renamed when complete (:func:`output_directory`),
+so an interrupted run never leaves a complete-looking file or folder behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from strapdown.errors import InvalidInputError
+
+__all__ = [
+    "CSV_COLUMNS",
+    "FLAG_BITS",
+    "atomic_file",
+    "output_directory",
+    "summarize",
+    "write_csv",
+    "write_json",
+    "write_mat",
+    "write_netcdf",
+    "write_table_csv",
+]
+
+_AXES = ("x", "y", "z")
+_CSV_GROUPS: tuple[tuple[str, str, str], ...] = (
+    ("a_i_m_s2", "a", "m_s2"),
+    ("v_i_m_s", "v", "m_s"),
+    ("r_i_m", "r", "m"),
+    ("yaw_rad", "", ""),
+    ("pitch_rad", "", ""),
+    ("roll_rad", "", ""),
+    ("latitude_rad", "", ""),
+    ("longitude_rad", "", ""),
+    ("height_m", "", ""),
+    ("omega_b_rad_s", "omega", "rad_s"),
+    ("w_b_m_s2", "w", "m_s2"),
+)
+
+
+def _csv_columns() -> tuple[str, ...]:
+    columns = ["t_s"]
+    for variable, prefix, unit in _CSV_GROUPS:
+        if prefix:
+            columns.extend(f"{prefix}_{axis}_{unit}" for axis in _AXES)
+        else:
+            columns.append(variable)
+    columns.append("flags")
+    return tuple(columns)
+
+
+CSV_COLUMNS = _csv_columns()
+"""The columns of ``trajectory.csv``, in order."""
+
+FLAG_BITS = {
+    "saturated": 0,
+    "singular": 1,
+    "not_converged": 2,
+    "invalid_input": 3,
+    "friction_band": 4,
+    "edge_window": 5,
+    "gimbal_lock": 8,
+    "diverged": 9,
+}
+"""The per-sample flag bits of ``docs/architecture.md`` ("Per-sample flags") by name."""
+
+
+@contextlib.contextmanager
+def atomic_file(path: Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` to write to; moved onto ``path`` when the block ends
+    without an exception, deleted otherwise."""
+    handle, temporary = tempfile.mkstemp(
+        prefix=f".{path.name}.", suffix=".partial", dir=path.parent
+    )
+    os.close(handle)
+    temporary_path = Path(temporary)
+    try:
+        yield temporary_path
+        os.replace(temporary_path, path)
+    finally:
+        temporary_path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def output_directory(target: Path, *, force: bool = False) -> Iterator[Path]:
+    """A temporary folder beside ``target`` to write a run into; renamed to ``target`` when the
+    block ends without an exception, deleted otherwise.
+
+    An existing ``target`` is refused with :class:`~strapdown.errors.InvalidInputError` unless
+    ``force`` is set; then it is replaced only once the new folder is complete.
+    """
+    if target.exists() and not force:
+        raise InvalidInputError(
+            f"output folder {str(target)!r} already exists; choose another with -o or pass "
+            "--force to replace it"
+        )
+    if target.exists() and not target.is_dir():
+        raise InvalidInputError(f"output path {str(target)!r} exists and is not a folder")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(
+        tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+    )
+    try:
+        yield staging
+        if target.exists():
+            retired = Path(
+                tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent)
+            )
+            os.replace(target, retired / target.name)
+            os.replace(staging, target)
+            shutil.rmtree(retired)
+        else:
+            os.replace(staging, target)
+    finally:
+        if staging.exists():
+            shutil.rmtree(staging)
+
+
+def _csv_table(dataset: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any]]:
+    blocks: list[np.ndarray[Any, Any]] = [dataset["t_s"].values[:, np.newaxis]]
+    for variable, prefix, _ in _CSV_GROUPS:
+        values = dataset[variable].transpose("time", ...).values
+        blocks.append(values if prefix else values[:, np.newaxis])
+    return np.hstack(blocks).astype(np.float64), dataset["flags"].values.astype(np.uint32)
+
+
+def write_csv(dataset: xr.Dataset, path: Path) -> None:
+    """``trajectory.csv``: one row per sample, the columns of :data:`CSV_COLUMNS`."""
+    numbers, flags = _csv_table(dataset)
+    row = ",".join(["%.17g"] * numbers.shape[1]) + ",%d\n"
+    cells = np.empty((numbers.shape[0], numbers.shape[1] + 1), dtype=object)
+    cells[:, :-1] = numbers
+    cells[:, -1] = flags
+    # One formatting pass over the whole table is about twice as fast as numpy.savetxt.
+    text = ",".join(CSV_COLUMNS) + "\n" + (row * numbers.shape[0]) % tuple(cells.ravel().tolist())
+    with atomic_file(path) as temporary:
+        temporary.write_text(text, encoding="ascii")
+
+
+def _mat_name(name: str) -> str:
+    return name if name[0].isalpha() else f"v{name}"
+
+
+def write_mat(dataset: xr.Dataset, path: Path) -> None:
+    """``trajectory.mat`` (MATLAB 5 format): one array per variable of ``dataset`` under the
+    same name, ``t_s``, and the dataset's attributes as the struct ``attributes``."""
+    from scipy.io import savemat
+
+    contents: dict[str, Any] = {"t_s": dataset["t_s"].values}
+    for name, variable in dataset.data_vars.items():
+        contents[_mat_name(str(name))] = variable.transpose("time", ...).values
+    contents["attributes"] = {_mat_name(str(k)): v for k, v in dataset.attrs.items()}
+    with atomic_file(path) as temporary, temporary.open("wb") as stream:
+        savemat(stream, contents, oned_as="column")
+
+
+def write_netcdf(dataset: xr.Dataset, path: Path) -> None:
+    """``trajectory.nc``: the dataset as NetCDF-4 (xarray with h5netcdf)."""
+    with atomic_file(path) as temporary:
+        dataset.to_netcdf(temporary, engine="h5netcdf")
+
+
+def write_json(document: Any, path: Path) -> None:
+    """``document`` as indented JSON."""
+    with atomic_file(path) as temporary:
+        temporary.write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+
+
+def _state(dataset: xr.Dataset, index: int) -> dict[str, Any]:
+    sample = dataset.isel(time=index)
+    state: dict[str, Any] = {"t_s": float(sample["t_s"])}
+    for variable, _, _ in _CSV_GROUPS:
+        values = sample[variable].values
+        state[variable] = values.tolist() if values.ndim else float(values)
+    return state
+
+
+def _extremes(dataset: xr.Dataset) -> dict[str, Any]:
+    extremes: dict[str, Any] = {}
+    for variable, _, _ in _CSV_GROUPS:
+        values = dataset[variable].transpose("time", ...).values
+        extremes[variable] = {
+            "min": np.min(values, axis=0).tolist(),
+            "max": np.max(values, axis=0).tolist(),
+        }
+    return extremes
+
+
+def summarize(dataset: xr.Dataset, **metadata: Any) -> dict[str, Any]:
+    """The contents of ``summary.json``: the final state, the extremes of every quantity (per
+    component, in the units of its name), the count of samples with each flag bit set, and
+    ``metadata`` (package version, scenario digest, level, timings, ...)."""
+    flags = dataset["flags"].values.astype(np.uint32)
+    flag_counts = {
+        name: int(np.count_nonzero(flags & np.uint32(1 << bit))) for name, bit in FLAG_BITS.items()
+    }
+    return {
+        "metadata": metadata,
+        "samples": int(dataset.sizes["time"]),
+        "final_state": _state(dataset, -1),
+        "extremes": _extremes(dataset),
+        "flagged_samples": {k: v for k, v in flag_counts.items() if v},
+    }
+
+
+def write_table_csv(rows: list[dict[str, Any]], path: Path) -> None:
+    """``rows`` (dicts with the same keys) as a CSV file with a header line; floats with 17
+    significant digits."""
+    if not rows:
+        raise InvalidInputError("a table to write needs at least one row")
+    columns = list(rows[0])
+    lines = [",".join(columns)]
+    for row in rows:
+        lines.append(
+            ",".join(
+                f"{value:.17g}" if isinstance(value, float) else str(value)
+                for value in row.values()
+            )
+        )
+    with atomic_file(path) as temporary:
+        temporary.write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -1,0 +1,178 @@
+"""Figures of a run and of a comparison of levels, as PNG files (matplotlib, Agg, no pyplot).
+
+:func:`run_figures` draws the paper's Figs. 3–5 (components of the total acceleration a_I, the
+velocity V_I and the position r_I in the launch-centred inertial frame I; spec sections 6 and 9)
+and the attitude, the recovered body rate ω and apparent acceleration W, and the sensor angles β
+and φ. :func:`comparison_figures` draws, for ω, W, V_I and r_I, the difference of the ``naive``
+and ``paper`` levels from the ``full`` one: the methodological error that compensation removes.
+Every axis is labelled with its unit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from strapdown._validation import FloatArray
+from strapdown.outputs import atomic_file
+
+__all__ = ["COMPARISON_FIGURES", "RUN_FIGURES", "comparison_figures", "run_figures"]
+
+_AXES = ("x", "y", "z")
+_DPI = 100
+
+RUN_FIGURES = (
+    "acceleration.png",
+    "velocity.png",
+    "position.png",
+    "attitude.png",
+    "rates.png",
+    "angles.png",
+)
+"""The files :func:`run_figures` writes."""
+
+COMPARISON_FIGURES = (
+    "difference_omega.png",
+    "difference_w.png",
+    "difference_velocity.png",
+    "difference_position.png",
+)
+"""The files :func:`comparison_figures` writes."""
+
+_VECTOR_FIGURES = {
+    "acceleration.png": ("a_i_m_s2", "total acceleration a_I (paper's Fig. 3)", "a_{}, m/s²"),
+    "velocity.png": ("v_i_m_s", "velocity V_I (paper's Fig. 4)", "V_{}, m/s"),
+    "position.png": ("r_i_m", "position r_I (paper's Fig. 5)", "r_{}, m"),
+}
+_DIFFERENCES = {
+    "difference_omega.png": ("omega_b_rad_s", "body rate ω", "Δω_{}, rad/s"),
+    "difference_w.png": ("w_b_m_s2", "apparent acceleration W", "ΔW_{}, m/s²"),
+    "difference_velocity.png": ("v_i_m_s", "velocity V_I", "ΔV_{}, m/s"),
+    "difference_position.png": ("r_i_m", "position r_I", "Δr_{}, m"),
+}
+
+
+def _save(figure: Figure, path: Path) -> None:
+    # Fixed margins: tight_layout draws every figure twice, doubling the plotting time.
+    figure.subplots_adjust(left=0.11, right=0.97, bottom=0.08, top=0.93, hspace=0.12)
+    with atomic_file(path) as temporary:
+        figure.savefig(temporary, format="png", dpi=_DPI)
+
+
+def _title(dataset: xr.Dataset, what: str) -> str:
+    scenario = dataset.attrs.get("scenario", "")
+    level = dataset.attrs.get("level", "")
+    context = ", ".join(str(part) for part in (scenario, level and f"level {level}") if part)
+    return f"{what} ({context})" if context else what
+
+
+def _time_s(dataset: xr.Dataset) -> FloatArray:
+    return np.asarray(dataset["t_s"].values, dtype=np.float64)
+
+
+def _components(dataset: xr.Dataset, variable: str, title: str, label: str, path: Path) -> None:
+    """One panel per component x, y, z (north, up, east at launch) of the I-frame ``variable``
+    against time."""
+    figure = Figure(figsize=(8.0, 6.5))
+    panels = figure.subplots(3, 1, sharex=True)
+    t_s = _time_s(dataset)
+    values = dataset[variable].transpose("time", "axis").values
+    for index, (panel, axis) in enumerate(zip(panels, _AXES, strict=True)):
+        panel.plot(t_s, values[:, index], linewidth=1.0)
+        panel.set_ylabel(label.format(axis))
+        panel.grid(visible=True, alpha=0.3)
+    panels[-1].set_xlabel("t, s")
+    figure.suptitle(_title(dataset, f"{title}, I axes"))
+    _save(figure, path)
+
+
+def _attitude(dataset: xr.Dataset, path: Path) -> None:
+    figure = Figure(figsize=(8.0, 6.5))
+    panels = figure.subplots(3, 1, sharex=True)
+    t_s = _time_s(dataset)
+    for panel, name, label in zip(
+        panels,
+        ("yaw_rad", "pitch_rad", "roll_rad"),
+        ("yaw ψ, rad", "pitch ϑ, rad", "roll γ, rad"),
+        strict=True,
+    ):
+        panel.plot(t_s, dataset[name].values, linewidth=1.0)
+        panel.set_ylabel(label)
+        panel.grid(visible=True, alpha=0.3)
+    panels[-1].set_xlabel("t, s")
+    figure.suptitle(_title(dataset, "attitude, Euler angles (I to body)"))
+    _save(figure, path)
+
+
+def _pairs(
+    dataset: xr.Dataset,
+    variables: tuple[str, str],
+    labels: tuple[str, str],
+    title: str,
+    path: Path,
+) -> None:
+    """Two panels, each with the three components of one body-axis variable."""
+    figure = Figure(figsize=(8.0, 6.5))
+    panels = figure.subplots(2, 1, sharex=True)
+    t_s = _time_s(dataset)
+    for panel, variable, label in zip(panels, variables, labels, strict=True):
+        values = dataset[variable].transpose("time", "axis").values
+        for index, axis in enumerate(_AXES):
+            panel.plot(t_s, values[:, index], linewidth=1.0, label=axis)
+        panel.set_ylabel(label)
+        panel.grid(visible=True, alpha=0.3)
+        panel.legend(loc="upper right", title="body axis")
+    panels[-1].set_xlabel("t, s")
+    figure.suptitle(_title(dataset, title))
+    _save(figure, path)
+
+
+def run_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
+    """Write :data:`RUN_FIGURES` into ``directory`` from a result dataset (with the sensor angles
+    ``beta_rad`` and ``phi_rad`` that :func:`strapdown.simulate` adds); the paths written."""
+    for name, (variable, title, label) in _VECTOR_FIGURES.items():
+        _components(dataset, variable, title, label, directory / name)
+    _attitude(dataset, directory / "attitude.png")
+    _pairs(
+        dataset,
+        ("omega_b_rad_s", "w_b_m_s2"),
+        ("ω, rad/s", "W, m/s²"),
+        "recovered body rate ω and apparent acceleration W",
+        directory / "rates.png",
+    )
+    _pairs(
+        dataset,
+        ("beta_rad", "phi_rad"),
+        ("gyro angle β, rad", "accelerometer angle φ, rad"),
+        "sensor deflection angles",
+        directory / "angles.png",
+    )
+    return [directory / name for name in RUN_FIGURES]
+
+
+def comparison_figures(runs: xr.Dataset, directory: Path, reference: str = "full") -> list[Path]:
+    """Write :data:`COMPARISON_FIGURES` into ``directory``: per component, each level of ``runs``
+    (dimension ``level``) minus the ``reference`` level, against time; the paths written."""
+    t_s = _time_s(runs)
+    others = [str(level) for level in runs["level"].values if level != reference]
+    for name, (variable, what, label) in _DIFFERENCES.items():
+        figure = Figure(figsize=(8.0, 6.5))
+        panels = figure.subplots(3, 1, sharex=True)
+        reference_values = runs[variable].sel(level=reference).transpose("time", "axis").values
+        for level in others:
+            values = runs[variable].sel(level=level).transpose("time", "axis").values
+            difference = values - reference_values
+            for index, panel in enumerate(panels):
+                panel.plot(t_s, difference[:, index], linewidth=1.0, label=f"{level} − {reference}")
+        for panel, axis in zip(panels, _AXES, strict=True):
+            panel.set_ylabel(label.format(axis))
+            panel.grid(visible=True, alpha=0.3)
+        panels[0].legend(loc="upper left")
+        panels[-1].set_xlabel("t, s")
+        scenario = runs.attrs.get("scenario", "")
+        figure.suptitle(f"{what}: difference from level {reference} ({scenario})")
+        _save(figure, directory / name)
+    return [directory / name for name in COMPARISON_FIGURES]

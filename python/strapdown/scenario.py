@@ -1,0 +1,365 @@
+"""Scenarios: what to simulate, read from TOML and validated by a typed schema (spec section 9).
+
+A scenario names the instruments (G1–G3, A1–A3, each overriding the paper's defaults of
+:meth:`strapdown.sensors.SensorBlock.paper`), the sensor-angle laws of the paper's Table 2
+(β and φ per body axis, ``amplitude_rad · sin(frequency_rad_s · t + phase_rad)``), the initial
+state, the launch site, the Earth model, the sampling, the compensation level and the outputs.
+Every key carries its unit in its name. Unknown keys, wrong types, out-of-range values and missing
+keys raise :class:`~strapdown.errors.ScenarioError` naming the key path, the bad value and what is
+allowed.
+
+The ``[truth]`` section is reserved for reference motions (a trajectory that drives the forward
+sensor model); it is not available yet, and a scenario that sets it is refused with that reason.
+
+The built-in scenarios live in ``strapdown/scenarios/*.toml`` (package data): ``paper`` is the
+paper's simulation with the defaults of spec section 9, its unstated assumptions listed in its
+``assumptions`` key and marked in comments.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from strapdown import earth
+from strapdown.errors import ScenarioError
+
+__all__ = [
+    "AccelerometerParameters",
+    "AngleLaw",
+    "AngleLaws",
+    "Compensation",
+    "EarthModel",
+    "GyroParameters",
+    "InitialState",
+    "Instruments",
+    "LaunchSite",
+    "Level",
+    "Outputs",
+    "Sampling",
+    "Scenario",
+    "builtin_scenarios",
+    "builtin_text",
+    "load_scenario",
+    "parse_scenario",
+]
+
+Level = Literal["naive", "paper", "full"]
+"""Compensation levels of spec section 4."""
+
+MAX_SAMPLES = 20_000_000
+"""Largest number of sensor samples a scenario may ask for (about 4 GB of results)."""
+
+_ANGLE_KEYS = ("beta_x", "beta_y", "beta_z", "phi_x", "phi_y", "phi_z")
+
+PositiveFloat = Annotated[float, Field(gt=0.0)]
+NonNegativeFloat = Annotated[float, Field(ge=0.0)]
+Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class _Section(BaseModel):
+    """Common configuration: no unknown keys, no coercion from strings, no NaN or infinity."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+
+class GyroParameters(_Section):
+    """Overrides of one rate gyro's parameters (spec sections 2–3); a key left out keeps the
+    value of :meth:`SensorBlock.paper`."""
+
+    inertia_kg_m2: PositiveFloat | None = None
+    q_kg_m2: float | None = None
+    angular_momentum_kg_m2_s: PositiveFloat | None = None
+    spring_rate_n_m_rad: PositiveFloat | None = None
+    damping_n_m_s_rad: NonNegativeFloat | None = None
+    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi)] | None = None
+
+
+class AccelerometerParameters(_Section):
+    """Overrides of one pendulous accelerometer's parameters (spec sections 2–3); a key left out
+    keeps the value of :meth:`SensorBlock.paper`."""
+
+    inertia_kg_m2: PositiveFloat | None = None
+    d_kg_m2: float | None = None
+    damping_n_m_s_rad: NonNegativeFloat | None = None
+    spring_rate_n_m_rad: PositiveFloat | None = None
+    mass_kg: PositiveFloat | None = None
+    arm_m: PositiveFloat | None = None
+    friction_n_m: NonNegativeFloat | None = None
+    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi)] | None = None
+
+
+class Instruments(_Section):
+    """The sensor block: the paper's instruments with a damping ratio for b and k_D, and
+    per-instrument overrides keyed by the paper's names (G1 has output axis Z, G2 X, G3 Y; A1 Z,
+    A2 X, A3 Y)."""
+
+    model_config = ConfigDict(populate_by_name=True)
+
+    damping_ratio: Annotated[float, Field(ge=0.0, le=10.0)] = 0.7
+    g1: GyroParameters = Field(default_factory=GyroParameters, alias="G1")
+    g2: GyroParameters = Field(default_factory=GyroParameters, alias="G2")
+    g3: GyroParameters = Field(default_factory=GyroParameters, alias="G3")
+    a1: AccelerometerParameters = Field(default_factory=AccelerometerParameters, alias="A1")
+    a2: AccelerometerParameters = Field(default_factory=AccelerometerParameters, alias="A2")
+    a3: AccelerometerParameters = Field(default_factory=AccelerometerParameters, alias="A3")
+
+
+class AngleLaw(_Section):
+    """One sensor angle as a function of time: ``amplitude_rad · sin(frequency_rad_s · t +
+    phase_rad)`` (rad), the form of the paper's Table 2."""
+
+    amplitude_rad: Annotated[float, Field(ge=0.0, le=math.pi / 2)]
+    frequency_rad_s: NonNegativeFloat
+    phase_rad: Annotated[float, Field(ge=-2 * math.pi, le=2 * math.pi)] = 0.0
+
+
+class AngleLaws(_Section):
+    """The gyro angles β and accelerometer angles φ about each body axis (Table 2)."""
+
+    beta_x: AngleLaw
+    beta_y: AngleLaw
+    beta_z: AngleLaw
+    phi_x: AngleLaw
+    phi_y: AngleLaw
+    phi_z: AngleLaw
+
+    def laws(self) -> dict[str, AngleLaw]:
+        """The six laws by key, β_X, β_Y, β_Z then φ_X, φ_Y, φ_Z."""
+        return {key: getattr(self, key) for key in _ANGLE_KEYS}
+
+
+class InitialState(_Section):
+    """The state at t = 0: Euler angles (section 1 convention, degrees), position in the launch
+    frame L (m) and velocity relative to the Earth in L axes (m/s)."""
+
+    yaw_deg: Annotated[float, Field(ge=-180.0, le=360.0)] = 0.0
+    pitch_deg: Annotated[float, Field(gt=-90.0, lt=90.0)] = 0.0
+    roll_deg: Annotated[float, Field(ge=-180.0, le=360.0)] = 0.0
+    position_l_m: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    velocity_l_m_s: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+class LaunchSite(_Section):
+    """The launch point O on the ellipsoid: planetocentric (geocentric) latitude and east
+    longitude, degrees."""
+
+    latitude_deg: Annotated[float, Field(ge=-90.0, le=90.0)]
+    longitude_deg: Annotated[float, Field(ge=-180.0, le=360.0)]
+
+
+class EarthModel(_Section):
+    """The figure of the Earth (a preset of :data:`strapdown.earth.ELLIPSOIDS`), the gravity
+    model of spec section 7 and whether the Earth rotates."""
+
+    ellipsoid: str = "krasovsky_triaxial"
+    gravity_model: earth.GravityModelName = "maccullagh"
+    rotation: bool = False
+
+    @field_validator("ellipsoid")
+    @classmethod
+    def _known_ellipsoid(cls, value: str) -> str:
+        if value not in earth.ELLIPSOIDS:
+            raise ValueError(f"must be one of {sorted(earth.ELLIPSOIDS)}")
+        return value
+
+
+class Sampling(_Section):
+    """Duration (s) and sensor sampling rate (Hz). The rate range is the one over which the
+    compensation's ω̇ estimate is required to be stable (spec section 4)."""
+
+    duration_s: PositiveFloat
+    rate_hz: Annotated[float, Field(ge=100.0, le=100_000.0)]
+
+    @model_validator(mode="after")
+    def _not_too_many_samples(self) -> Sampling:
+        if self.sample_count > MAX_SAMPLES:
+            raise ValueError(
+                f"duration_s × rate_hz gives {self.sample_count} samples; at most {MAX_SAMPLES} "
+                "are allowed"
+            )
+        if self.sample_count < 3:
+            raise ValueError(
+                f"duration_s × rate_hz gives {self.sample_count} samples; at least 3 are needed"
+            )
+        return self
+
+    @property
+    def sample_count(self) -> int:
+        """Number of sensor samples, t = 0, 1/rate_hz, …, duration_s (inclusive)."""
+        return math.floor(self.duration_s * self.rate_hz + 1e-9) + 1
+
+
+class Compensation(_Section):
+    """The compensation level of spec section 4: ``naive``, ``paper`` or ``full``."""
+
+    level: Level = "paper"
+
+
+class Outputs(_Section):
+    """What ``strapdown run`` writes: every ``decimation``-th sample, and which files."""
+
+    decimation: Annotated[int, Field(ge=1, le=1_000_000)] = 1
+    csv: bool = True
+    mat: bool = True
+    netcdf: bool = True
+    figures: bool = True
+
+
+class Scenario(_Section):
+    """A validated scenario. Build one with :func:`load_scenario` or :func:`parse_scenario`."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]{1,64}$")]
+    description: str = ""
+    assumptions: list[str] = Field(default_factory=list)
+    sampling: Sampling
+    compensation: Compensation = Field(default_factory=Compensation)
+    launch: LaunchSite
+    earth: EarthModel = Field(default_factory=EarthModel)
+    initial: InitialState = Field(default_factory=InitialState)
+    instruments: Instruments = Field(default_factory=Instruments)
+    angles: AngleLaws
+    outputs: Outputs = Field(default_factory=Outputs)
+    truth: None = None
+
+    @field_validator("truth", mode="before")
+    @classmethod
+    def _truth_reserved(cls, value: Any) -> None:
+        if value is not None:
+            raise ValueError(
+                "the [truth] reference-motion section is reserved and not available yet; "
+                "drive the sensors with the [angles] laws"
+            )
+        return None
+
+    @model_validator(mode="after")
+    def _angles_below_nyquist(self) -> Scenario:
+        nyquist_rad_s = math.pi * self.sampling.rate_hz
+        for key, law in self.angles.laws().items():
+            if law.frequency_rad_s >= nyquist_rad_s:
+                raise ValueError(
+                    f"angles.{key}.frequency_rad_s = {law.frequency_rad_s} is at or above the "
+                    f"Nyquist rate π·rate_hz = {nyquist_rad_s:g} rad/s; lower it or raise "
+                    "sampling.rate_hz"
+                )
+        return self
+
+    @property
+    def digest(self) -> str:
+        """SHA-256 of the scenario's canonical JSON form: equal for equal scenarios, whatever
+        the file's layout and comments."""
+        canonical = json.dumps(self.model_dump(mode="json"), sort_keys=True)
+        return hashlib.sha256(canonical.encode()).hexdigest()
+
+    def with_overrides(
+        self,
+        *,
+        level: Level | None = None,
+        duration_s: float | None = None,
+        rate_hz: float | None = None,
+    ) -> Scenario:
+        """A copy with the given values replaced and validated again (the command's options)."""
+        data = self.model_dump(by_alias=True)
+        if level is not None:
+            data["compensation"]["level"] = level
+        if duration_s is not None:
+            data["sampling"]["duration_s"] = duration_s
+        if rate_hz is not None:
+            data["sampling"]["rate_hz"] = rate_hz
+        return _validated(data, f"scenario {self.name!r} with command-line overrides")
+
+
+def _allowed_keys(location: tuple[int | str, ...]) -> list[str]:
+    """The keys the schema allows in the table that holds the key at ``location``."""
+    model: type[BaseModel] = Scenario
+    for part in location[:-1]:
+        field = model.model_fields.get(str(part))
+        if field is None:
+            field = next(
+                (f for f in model.model_fields.values() if f.alias == part),
+                None,
+            )
+        annotation = field.annotation if field is not None else None
+        if not (isinstance(annotation, type) and issubclass(annotation, BaseModel)):
+            return []
+        model = annotation
+    return sorted(field.alias or name for name, field in model.model_fields.items())
+
+
+def _describe(error: Any) -> str:
+    location = tuple(error["loc"])
+    path = ".".join(str(part) for part in location)
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        allowed = ", ".join(_allowed_keys(location)) or "none"
+        return f"{path}: unknown key (value {error['input']!r}); allowed keys here: {allowed}"
+    if kind == "missing":
+        return f"{path}: required key is missing"
+    message = str(error["msg"]).removeprefix("Value error, ")
+    if not location:
+        return message
+    return f"{path} = {error['input']!r}: {message}"
+
+
+def _validated(data: Any, source: str) -> Scenario:
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as error:
+        problems = "; ".join(_describe(e) for e in error.errors())
+        raise ScenarioError(f"{source} is not a valid scenario: {problems}") from None
+
+
+def parse_scenario(text: str, source: str = "scenario") -> Scenario:
+    """The scenario in the TOML ``text``; ``source`` names it in error messages."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(f"{source} is not valid TOML: {error}") from None
+    return _validated(data, source)
+
+
+def _builtin_directory() -> Any:
+    return resources.files("strapdown").joinpath("scenarios")
+
+
+def builtin_scenarios() -> list[str]:
+    """Names of the scenarios shipped with the package."""
+    return sorted(
+        entry.name.removesuffix(".toml")
+        for entry in _builtin_directory().iterdir()
+        if entry.name.endswith(".toml")
+    )
+
+
+def builtin_text(name: str) -> str:
+    """The TOML text of the built-in scenario ``name``, comments included."""
+    names = builtin_scenarios()
+    if name not in names:
+        raise ScenarioError(f"no built-in scenario {name!r}; the built-in scenarios are {names}")
+    text: str = _builtin_directory().joinpath(f"{name}.toml").read_text(encoding="utf-8")
+    return text
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """The built-in scenario called ``name_or_path`` or the scenario in that TOML file.
+
+    A name without a path separator or ``.toml`` suffix is looked up among
+    :func:`builtin_scenarios`; anything else is read as a file.
+    """
+    text_name = str(name_or_path)
+    is_path = isinstance(name_or_path, Path) or text_name.endswith(".toml") or "/" in text_name
+    if not is_path:
+        return parse_scenario(builtin_text(text_name), f"built-in scenario {text_name!r}")
+    path = Path(name_or_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ScenarioError(f"cannot read scenario file {str(path)!r}: {error}") from None
+    return parse_scenario(text, f"scenario file {str(path)!r}")

@@ -1,0 +1,223 @@
+"""Result files: the CSV columns of issue 5 in order, the same float64 numbers in the CSV, MAT and
+NetCDF files, the summary, and atomic writes that never leave a complete-looking partial file."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.io
+import xarray as xr
+from strapdown import InvalidInputError, outputs
+
+from tests.conftest import result_dataset
+
+ISSUE_5_COLUMNS = [
+    "t_s",
+    "a_x_m_s2",
+    "a_y_m_s2",
+    "a_z_m_s2",
+    "v_x_m_s",
+    "v_y_m_s",
+    "v_z_m_s",
+    "r_x_m",
+    "r_y_m",
+    "r_z_m",
+    "yaw_rad",
+    "pitch_rad",
+    "roll_rad",
+    "latitude_rad",
+    "longitude_rad",
+    "height_m",
+    "omega_x_rad_s",
+    "omega_y_rad_s",
+    "omega_z_rad_s",
+    "w_x_m_s2",
+    "w_y_m_s2",
+    "w_z_m_s2",
+    "flags",
+]
+
+
+def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    lines = path.read_text(encoding="ascii").splitlines()
+    return lines[0].split(","), np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+
+
+def interrupted_run(target: Path, *, force: bool) -> None:
+    """Write one file into an output folder, then stop as Ctrl-C would."""
+    with outputs.output_directory(target, force=force) as staging:
+        (staging / "new.txt").write_text("new", encoding="ascii")
+        raise KeyboardInterrupt
+
+
+def test_csv_columns_in_issue_order(tmp_path: Path, result: xr.Dataset) -> None:
+    assert list(outputs.CSV_COLUMNS) == ISSUE_5_COLUMNS
+    outputs.write_csv(result, tmp_path / "trajectory.csv")
+    header, table = read_csv(tmp_path / "trajectory.csv")
+    assert header == ISSUE_5_COLUMNS
+    assert table.shape == (result.sizes["time"], len(ISSUE_5_COLUMNS))
+
+
+def test_csv_columns_hold_their_variables(tmp_path: Path, result: xr.Dataset) -> None:
+    outputs.write_csv(result, tmp_path / "trajectory.csv")
+    header, table = read_csv(tmp_path / "trajectory.csv")
+    column = {name: table[:, index] for index, name in enumerate(header)}
+    np.testing.assert_array_equal(column["t_s"], result["t_s"].values)
+    np.testing.assert_array_equal(column["r_y_m"], result["r_i_m"].sel(axis="y").values)
+    np.testing.assert_array_equal(column["a_z_m_s2"], result["a_i_m_s2"].sel(axis="z").values)
+    np.testing.assert_array_equal(column["v_x_m_s"], result["v_i_m_s"].sel(axis="x").values)
+    np.testing.assert_array_equal(column["omega_z_rad_s"], result["omega_b_rad_s"][:, 2].values)
+    np.testing.assert_array_equal(column["w_y_m_s2"], result["w_b_m_s2"][:, 1].values)
+    np.testing.assert_array_equal(column["pitch_rad"], result["pitch_rad"].values)
+    np.testing.assert_array_equal(column["height_m"], result["height_m"].values)
+    np.testing.assert_array_equal(column["flags"], [0, 0, 0, 1, 0, 258, *[0] * 194, 512])
+
+
+def test_csv_mat_netcdf_hold_the_same_numbers(tmp_path: Path, result: xr.Dataset) -> None:
+    outputs.write_csv(result, tmp_path / "trajectory.csv")
+    outputs.write_mat(result, tmp_path / "trajectory.mat")
+    outputs.write_netcdf(result, tmp_path / "trajectory.nc")
+    _, table = read_csv(tmp_path / "trajectory.csv")
+    mat = scipy.io.loadmat(tmp_path / "trajectory.mat", squeeze_me=False)
+    with xr.open_dataset(tmp_path / "trajectory.nc", engine="h5netcdf") as netcdf:
+        netcdf.load()
+    csv_by_variable = {
+        "a_i_m_s2": table[:, 1:4],
+        "v_i_m_s": table[:, 4:7],
+        "r_i_m": table[:, 7:10],
+        "yaw_rad": table[:, 10],
+        "latitude_rad": table[:, 13],
+        "height_m": table[:, 15],
+        "omega_b_rad_s": table[:, 16:19],
+        "w_b_m_s2": table[:, 19:22],
+        "flags": table[:, 22],
+    }
+    np.testing.assert_array_equal(mat["t_s"][:, 0], table[:, 0])
+    np.testing.assert_array_equal(netcdf["t_s"].values, table[:, 0])
+    for name, from_csv in csv_by_variable.items():
+        from_mat = mat[name][:, 0] if from_csv.ndim == 1 else mat[name]
+        np.testing.assert_array_equal(from_mat, from_csv, err_msg=f"MAT {name}")
+        np.testing.assert_array_equal(netcdf[name].values, from_csv, err_msg=f"NetCDF {name}")
+    assert netcdf["flags"].dtype == np.uint32
+    assert mat["flags"].dtype == np.uint32
+    np.testing.assert_array_equal(mat["q_ib"], result["q_ib"].values)
+    np.testing.assert_array_equal(netcdf["beta_rad"].values, result["beta_rad"].values)
+    assert netcdf.attrs["scenario"] == "synthetic"
+    assert netcdf["r_i_m"].attrs["frame"] == "I"
+    assert str(mat["attributes"]["level"][0, 0][0]) == "paper"
+
+
+def test_summary_final_state_extremes_and_flags(tmp_path: Path, result: xr.Dataset) -> None:
+    summary = outputs.summarize(result, level="paper", wall_time_s=1.5)
+    outputs.write_json(summary, tmp_path / "summary.json")
+    loaded = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))
+    assert loaded["metadata"] == {"level": "paper", "wall_time_s": 1.5}
+    assert loaded["samples"] == 201
+    final = loaded["final_state"]
+    assert final["t_s"] == 0.2
+    assert final["r_i_m"] == result["r_i_m"].values[-1].tolist()
+    assert final["height_m"] == float(result["height_m"].values[-1])
+    extremes = loaded["extremes"]
+    assert extremes["v_i_m_s"]["max"] == result["v_i_m_s"].values.max(axis=0).tolist()
+    assert extremes["roll_rad"]["min"] == float(result["roll_rad"].values.min())
+    assert loaded["flagged_samples"] == {
+        "saturated": 1,
+        "singular": 1,
+        "gimbal_lock": 1,
+        "diverged": 1,
+    }
+
+
+def test_atomic_file_leaves_nothing_on_failure(tmp_path: Path) -> None:
+    target = tmp_path / "trajectory.csv"
+    target.write_text("old complete file", encoding="ascii")
+
+    def interrupted_write() -> None:
+        with outputs.atomic_file(target) as temporary:
+            temporary.write_text("half of the new", encoding="ascii")
+            raise RuntimeError("interrupted")
+
+    with pytest.raises(RuntimeError):
+        interrupted_write()
+    assert target.read_text(encoding="ascii") == "old complete file"
+    assert [p.name for p in tmp_path.iterdir()] == ["trajectory.csv"]
+
+
+def test_atomic_file_replaces_on_success(tmp_path: Path) -> None:
+    target = tmp_path / "summary.json"
+    with outputs.atomic_file(target) as temporary:
+        assert temporary.parent == tmp_path
+        assert not target.exists()
+        temporary.write_text("{}", encoding="ascii")
+    assert target.read_text(encoding="ascii") == "{}"
+    assert [p.name for p in tmp_path.iterdir()] == ["summary.json"]
+
+
+def test_output_directory_appears_only_when_complete(tmp_path: Path) -> None:
+    target = tmp_path / "runs" / "paper-1"
+    with outputs.output_directory(target) as staging:
+        (staging / "trajectory.csv").write_text("x", encoding="ascii")
+        assert not target.exists()
+    assert sorted(p.name for p in target.iterdir()) == ["trajectory.csv"]
+    assert [p.name for p in target.parent.iterdir()] == ["paper-1"]
+
+
+def test_output_directory_failure_leaves_nothing(tmp_path: Path) -> None:
+    target = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        interrupted_run(target, force=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_output_directory_refuses_existing_without_force(tmp_path: Path) -> None:
+    target = tmp_path / "run"
+    target.mkdir()
+    (target / "keep.txt").write_text("mine", encoding="ascii")
+    with pytest.raises(InvalidInputError, match=r"already exists.*--force"):
+        interrupted_run(target, force=False)
+    assert (target / "keep.txt").read_text(encoding="ascii") == "mine"
+
+
+def test_output_directory_force_replaces_only_when_complete(tmp_path: Path) -> None:
+    target = tmp_path / "run"
+    target.mkdir()
+    (target / "old.txt").write_text("old", encoding="ascii")
+    with pytest.raises(KeyboardInterrupt):
+        interrupted_run(target, force=True)
+    assert [p.name for p in target.iterdir()] == ["old.txt"]
+    with outputs.output_directory(target, force=True) as staging:
+        (staging / "new.txt").write_text("new", encoding="ascii")
+    assert [p.name for p in target.iterdir()] == ["new.txt"]
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+def test_output_path_that_is_a_file_is_refused(tmp_path: Path) -> None:
+    target = tmp_path / "run"
+    target.write_text("a file", encoding="ascii")
+    with pytest.raises(InvalidInputError, match="is not a folder"):
+        interrupted_run(target, force=True)
+
+
+def test_table_csv(tmp_path: Path) -> None:
+    rows = [
+        {"level": "naive", "max_abs_d_r_m": 0.1 + 0.2},
+        {"level": "paper", "max_abs_d_r_m": 1e-9},
+    ]
+    outputs.write_table_csv(rows, tmp_path / "comparison.csv")
+    lines = (tmp_path / "comparison.csv").read_text(encoding="utf-8").splitlines()
+    assert lines[0] == "level,max_abs_d_r_m"
+    assert lines[1].split(",")[0] == "naive"
+    assert float(lines[1].split(",")[1]) == 0.1 + 0.2
+    with pytest.raises(InvalidInputError, match="at least one row"):
+        outputs.write_table_csv([], tmp_path / "empty.csv")
+
+
+def test_single_sample_dataset(tmp_path: Path) -> None:
+    one = result_dataset(samples=1)
+    outputs.write_csv(one, tmp_path / "one.csv")
+    _, table = read_csv(tmp_path / "one.csv")
+    assert table.shape == (1, 23)
+    assert table[0, 0] == 0.0
