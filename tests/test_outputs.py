@@ -4,12 +4,17 @@ NetCDF files, the summary, and atomic writes that never leave a complete-looking
 from __future__ import annotations
 
 import json
+import os
+import stat
 from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.io
 import xarray as xr
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 from strapdown import InvalidInputError, outputs
 
 from tests.conftest import result_dataset
@@ -221,3 +226,37 @@ def test_single_sample_dataset(tmp_path: Path) -> None:
     _, table = read_csv(tmp_path / "one.csv")
     assert table.shape == (1, 23)
     assert table[0, 0] == 0.0
+
+
+def test_files_and_folder_get_the_usual_permissions(tmp_path: Path) -> None:
+    """Temporary files and folders are private; the results must not stay so."""
+    mask = os.umask(0o022)
+    try:
+        with (
+            outputs.output_directory(tmp_path / "run") as staging,
+            outputs.atomic_file(staging / "summary.json") as temporary,
+        ):
+            temporary.write_text("{}", encoding="ascii")
+    finally:
+        os.umask(mask)
+    assert stat.S_IMODE((tmp_path / "run").stat().st_mode) == 0o755
+    assert stat.S_IMODE((tmp_path / "run" / "summary.json").stat().st_mode) == 0o644
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    arrays(
+        np.float64,
+        (4, 3),
+        elements=st.floats(allow_nan=False, allow_infinity=False, width=64),
+    )
+)
+def test_csv_round_trips_every_float(tmp_path: Path, positions_m: np.ndarray) -> None:
+    """17 significant digits give back the same float64, for any finite value."""
+    dataset = result_dataset(samples=4)
+    dataset["r_i_m"] = (("time", "axis"), positions_m)
+    outputs.write_csv(dataset, tmp_path / "trajectory.csv")
+    _, table = read_csv(tmp_path / "trajectory.csv")
+    np.testing.assert_array_equal(table[:, 7:10], positions_m)

@@ -18,13 +18,19 @@ from strapdown.errors import (
     PaperMisprintWarning,
     StrapdownError,
 )
+from strapdown.scenario import Scenario, load_scenario
+from strapdown.simulation import compare, simulate
 
 __all__ = [
     "InternalError",
     "InvalidInputError",
     "NumericalError",
     "PaperMisprintWarning",
+    "Scenario",
     "StrapdownError",
     "__version__",
+    "compare",
     "earth",
+    "load_scenario",
+    "simulate",
 ]

@@ -86,6 +86,12 @@ FLAG_BITS = {
 """The per-sample flag bits of ``docs/architecture.md`` ("Per-sample flags") by name."""
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def atomic_file(path: Path) -> Iterator[Path]:
     """A temporary path beside ``path`` to write to; moved onto ``path`` when the block ends
@@ -95,6 +101,8 @@ def atomic_file(path: Path) -> Iterator[Path]:
     )
     os.close(handle)
     temporary_path = Path(temporary)
+    # mkstemp makes the file private (0600); a result file gets the user's usual permissions.
+    temporary_path.chmod(0o666 & ~_umask())
     try:
         yield temporary_path
         os.replace(temporary_path, path)
@@ -121,6 +129,7 @@ def output_directory(target: Path, *, force: bool = False) -> Iterator[Path]:
     staging = Path(
         tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
     )
+    staging.chmod(0o777 & ~_umask())  # mkdtemp makes it private (0700)
     try:
         yield staging
         if target.exists():

@@ -21,7 +21,8 @@ from strapdown.outputs import atomic_file
 
 __all__ = ["COMPARISON_FIGURES", "RUN_FIGURES", "comparison_figures", "run_figures"]
 
-_AXES = ("x", "y", "z")
+_LAUNCH_AXES = ("x (north)", "y (up)", "z (east)")
+_BODY_AXES = ("x (longitudinal)", "y (normal)", "z (transverse)")
 _DPI = 100
 
 RUN_FIGURES = (
@@ -48,16 +49,16 @@ _VECTOR_FIGURES = {
     "position.png": ("r_i_m", "position r_I (paper's Fig. 5)", "r_{}, m"),
 }
 _DIFFERENCES = {
-    "difference_omega.png": ("omega_b_rad_s", "body rate ω", "Δω_{}, rad/s"),
-    "difference_w.png": ("w_b_m_s2", "apparent acceleration W", "ΔW_{}, m/s²"),
-    "difference_velocity.png": ("v_i_m_s", "velocity V_I", "ΔV_{}, m/s"),
-    "difference_position.png": ("r_i_m", "position r_I", "Δr_{}, m"),
+    "difference_omega.png": ("omega_b_rad_s", "body rate ω", "Δω_{}, rad/s", _BODY_AXES),
+    "difference_w.png": ("w_b_m_s2", "apparent acceleration W", "ΔW_{}, m/s²", _BODY_AXES),
+    "difference_velocity.png": ("v_i_m_s", "velocity V_I", "ΔV_{}, m/s", _LAUNCH_AXES),
+    "difference_position.png": ("r_i_m", "position r_I", "Δr_{}, m", _LAUNCH_AXES),
 }
 
 
-def _save(figure: Figure, path: Path) -> None:
+def _save(figure: Figure, path: Path, bottom: float = 0.08) -> None:
     # Fixed margins: tight_layout draws every figure twice, doubling the plotting time.
-    figure.subplots_adjust(left=0.11, right=0.97, bottom=0.08, top=0.93, hspace=0.12)
+    figure.subplots_adjust(left=0.12, right=0.97, bottom=bottom, top=0.92, hspace=0.12)
     with atomic_file(path) as temporary:
         figure.savefig(temporary, format="png", dpi=_DPI)
 
@@ -80,7 +81,7 @@ def _components(dataset: xr.Dataset, variable: str, title: str, label: str, path
     panels = figure.subplots(3, 1, sharex=True)
     t_s = _time_s(dataset)
     values = dataset[variable].transpose("time", "axis").values
-    for index, (panel, axis) in enumerate(zip(panels, _AXES, strict=True)):
+    for index, (panel, axis) in enumerate(zip(panels, _LAUNCH_AXES, strict=True)):
         panel.plot(t_s, values[:, index], linewidth=1.0)
         panel.set_ylabel(label.format(axis))
         panel.grid(visible=True, alpha=0.3)
@@ -120,14 +121,15 @@ def _pairs(
     t_s = _time_s(dataset)
     for panel, variable, label in zip(panels, variables, labels, strict=True):
         values = dataset[variable].transpose("time", "axis").values
-        for index, axis in enumerate(_AXES):
-            panel.plot(t_s, values[:, index], linewidth=1.0, label=axis)
+        for index, axis in enumerate(_BODY_AXES):
+            panel.plot(t_s, values[:, index], linewidth=1.0, label=f"body {axis}")
         panel.set_ylabel(label)
         panel.grid(visible=True, alpha=0.3)
-        panel.legend(loc="upper right", title="body axis")
+    handles, names = panels[0].get_legend_handles_labels()
+    figure.legend(handles, names, loc="lower center", ncol=3, frameon=False, fontsize="small")
     panels[-1].set_xlabel("t, s")
     figure.suptitle(_title(dataset, title))
-    _save(figure, path)
+    _save(figure, path, bottom=0.13)
 
 
 def run_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
@@ -158,7 +160,7 @@ def comparison_figures(runs: xr.Dataset, directory: Path, reference: str = "full
     (dimension ``level``) minus the ``reference`` level, against time; the paths written."""
     t_s = _time_s(runs)
     others = [str(level) for level in runs["level"].values if level != reference]
-    for name, (variable, what, label) in _DIFFERENCES.items():
+    for name, (variable, what, label, axes) in _DIFFERENCES.items():
         figure = Figure(figsize=(8.0, 6.5))
         panels = figure.subplots(3, 1, sharex=True)
         reference_values = runs[variable].sel(level=reference).transpose("time", "axis").values
@@ -167,10 +169,10 @@ def comparison_figures(runs: xr.Dataset, directory: Path, reference: str = "full
             difference = values - reference_values
             for index, panel in enumerate(panels):
                 panel.plot(t_s, difference[:, index], linewidth=1.0, label=f"{level} − {reference}")
-        for panel, axis in zip(panels, _AXES, strict=True):
+        for panel, axis in zip(panels, axes, strict=True):
             panel.set_ylabel(label.format(axis))
             panel.grid(visible=True, alpha=0.3)
-        panels[0].legend(loc="upper left")
+        panels[0].legend(loc="upper left", ncol=2, fontsize="small")
         panels[-1].set_xlabel("t, s")
         scenario = runs.attrs.get("scenario", "")
         figure.suptitle(f"{what}: difference from level {reference} ({scenario})")

@@ -79,7 +79,7 @@ class GyroParameters(_Section):
     angular_momentum_kg_m2_s: PositiveFloat | None = None
     spring_rate_n_m_rad: PositiveFloat | None = None
     damping_n_m_s_rad: NonNegativeFloat | None = None
-    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi)] | None = None
+    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi / 2)] | None = None
 
 
 class AccelerometerParameters(_Section):
@@ -93,7 +93,7 @@ class AccelerometerParameters(_Section):
     mass_kg: PositiveFloat | None = None
     arm_m: PositiveFloat | None = None
     friction_n_m: NonNegativeFloat | None = None
-    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi)] | None = None
+    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi / 2)] | None = None
 
 
 class Instruments(_Section):

@@ -1,0 +1,205 @@
+"""Running a scenario: the sensor angles of its laws through the whole navigation computer
+(blocks 1–7, spec sections 4–8), at one compensation level or at all three (spec section 9).
+
+:func:`simulate` samples the angle laws (the paper's Table 2), builds the sensor block (the
+paper's Table 1 with the scenario's overrides) and calls :func:`strapdown.process_angles`; the
+result is the dataset of ``docs/architecture.md`` ("Results as xarray") with the sensor angles
+``beta_rad`` and ``phi_rad`` (time, axis; rad) added. :func:`compare` runs ``naive``, ``paper`` and
+``full`` on the same angles, and :func:`comparison_table` measures how far each level is from the
+``full`` one: the methodological error of the simpler inversions. No plotting or file I/O here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, get_args
+
+import numpy as np
+import xarray as xr
+
+from strapdown import __version__, earth
+from strapdown._validation import FloatArray
+from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.scenario import Level, Scenario
+
+__all__ = [
+    "LEVELS",
+    "compare",
+    "comparison_table",
+    "sensor_angles",
+    "sensor_block",
+    "simulate",
+]
+
+LEVELS: tuple[Level, ...] = get_args(Level)
+"""The compensation levels, simplest first."""
+
+_BETA_KEYS = ("beta_x", "beta_y", "beta_z")
+_PHI_KEYS = ("phi_x", "phi_y", "phi_z")
+_DIFFERENCE_VARIABLES = {
+    "omega_b_rad_s": "max_abs_d_omega_rad_s",
+    "w_b_m_s2": "max_abs_d_w_m_s2",
+    "v_i_m_s": "max_abs_d_v_m_s",
+    "r_i_m": "max_abs_d_r_m",
+}
+
+
+def _angles_at(scenario: Scenario, t_s: FloatArray, keys: tuple[str, str, str]) -> FloatArray:
+    laws = scenario.angles.laws()
+    columns = [
+        laws[key].amplitude_rad * np.sin(laws[key].frequency_rad_s * t_s + laws[key].phase_rad)
+        for key in keys
+    ]
+    return np.ascontiguousarray(np.column_stack(columns))
+
+
+def sensor_angles(scenario: Scenario) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The sampled angle laws: times ``t_s`` (N,) in seconds from 0 to ``duration_s`` at
+    ``rate_hz``, gyro angles ``beta_rad`` (N, 3) and accelerometer angles ``phi_rad`` (N, 3) in
+    radians, columns about the body axes X, Y, Z."""
+    sampling = scenario.sampling
+    t_s = np.arange(sampling.sample_count, dtype=np.float64) / sampling.rate_hz
+    return t_s, _angles_at(scenario, t_s, _BETA_KEYS), _angles_at(scenario, t_s, _PHI_KEYS)
+
+
+def sensor_block(scenario: Scenario) -> Any:
+    """The :class:`strapdown.sensors.SensorBlock` of the scenario: ``SensorBlock.paper`` at its
+    damping ratio with each instrument's overrides applied."""
+    from strapdown.sensors import SensorBlock
+
+    instruments = scenario.instruments
+    try:
+        paper = SensorBlock.paper(damping_ratio=instruments.damping_ratio)
+        gyros = tuple(
+            dataclasses.replace(gyro, **overrides.model_dump(exclude_none=True))
+            for gyro, overrides in zip(
+                paper.gyros, (instruments.g1, instruments.g2, instruments.g3), strict=True
+            )
+        )
+        accelerometers = tuple(
+            dataclasses.replace(accelerometer, **overrides.model_dump(exclude_none=True))
+            for accelerometer, overrides in zip(
+                paper.accelerometers, (instruments.a1, instruments.a2, instruments.a3), strict=True
+            )
+        )
+        return dataclasses.replace(paper, gyros=gyros, accelerometers=accelerometers)
+    except InvalidInputError as error:
+        raise ScenarioError(f"scenario {scenario.name!r}, [instruments]: {error}") from None
+
+
+def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:
+    """Inertial velocity at t = 0: the Earth-relative velocity plus the ground's own velocity when
+    the Earth rotates (I and L coincide at t = 0)."""
+    initial = scenario.initial
+    velocity = np.asarray(initial.velocity_l_m_s, dtype=np.float64)
+    if not scenario.earth.rotation:
+        return velocity
+    return velocity + earth.ground_velocity(
+        np.asarray(initial.position_l_m, dtype=np.float64),
+        math.radians(scenario.launch.latitude_deg),
+        math.radians(scenario.launch.longitude_deg),
+        scenario.earth.ellipsoid,
+    )
+
+
+def simulate(scenario: Scenario) -> xr.Dataset:
+    """Run ``scenario`` at its compensation level.
+
+    Returns
+    -------
+    xarray.Dataset
+        The navigation result of :func:`strapdown.process_angles` (dimensions ``time`` with
+        coordinate ``t_s`` in seconds and ``axis``), every ``outputs.decimation``-th sample, plus
+        ``beta_rad`` and ``phi_rad`` (time, axis; rad, body axes) and the attributes
+        ``scenario``, ``scenario_digest``, ``level`` and ``strapdown_version``.
+    """
+    from strapdown import process_angles
+
+    t_s, beta_rad, phi_rad = sensor_angles(scenario)
+    initial = scenario.initial
+    result: xr.Dataset = process_angles(
+        t_s,
+        beta_rad,
+        phi_rad,
+        sensor_block(scenario),
+        level=scenario.compensation.level,
+        launch_lat_rad=math.radians(scenario.launch.latitude_deg),
+        launch_lon_rad=math.radians(scenario.launch.longitude_deg),
+        ellipsoid=scenario.earth.ellipsoid,
+        gravity_model=scenario.earth.gravity_model,
+        earth_rotation=scenario.earth.rotation,
+        initial_euler_rad=np.radians([initial.yaw_deg, initial.pitch_deg, initial.roll_deg]),
+        initial_position_l_m=np.asarray(initial.position_l_m, dtype=np.float64),
+        initial_velocity_i_m_s=_initial_velocity_i_m_s(scenario),
+        decimation=scenario.outputs.decimation,
+    )
+    return _with_angles_and_provenance(result, scenario)
+
+
+def _with_angles_and_provenance(result: xr.Dataset, scenario: Scenario) -> xr.Dataset:
+    output_t_s = np.asarray(result["t_s"].values, dtype=np.float64)
+    angle_attributes = {"frame": "B"}
+    result = result.assign(
+        beta_rad=(
+            ("time", "axis"),
+            _angles_at(scenario, output_t_s, _BETA_KEYS),
+            {**angle_attributes, "units": "rad", "long_name": "gyro deflection angles"},
+        ),
+        phi_rad=(
+            ("time", "axis"),
+            _angles_at(scenario, output_t_s, _PHI_KEYS),
+            {**angle_attributes, "units": "rad", "long_name": "accelerometer deflection angles"},
+        ),
+    )
+    result.attrs.update(
+        scenario=scenario.name,
+        scenario_digest=scenario.digest,
+        level=scenario.compensation.level,
+        strapdown_version=__version__,
+    )
+    return result
+
+
+def compare(scenario: Scenario) -> xr.Dataset:
+    """Run ``scenario`` at every level of :data:`LEVELS` on the same sensor angles.
+
+    Returns
+    -------
+    xarray.Dataset
+        The results of :func:`simulate` stacked along a new first dimension ``level``
+        (``naive``, ``paper``, ``full``); the sensor angles, equal for all levels, once.
+    """
+    runs = [simulate(scenario.with_overrides(level=level)) for level in LEVELS]
+    angles = runs[0][["beta_rad", "phi_rad"]]
+    stacked = xr.concat(
+        [run.drop_vars(["beta_rad", "phi_rad"]) for run in runs],
+        dim="level",
+        data_vars="all",
+        coords="minimal",
+        compat="equals",
+        combine_attrs="drop_conflicts",
+    )
+    return stacked.assign_coords(level=list(LEVELS)).assign(angles)
+
+
+def comparison_table(runs: xr.Dataset, reference: Level = "full") -> list[dict[str, Any]]:
+    """For every level of ``runs`` (from :func:`compare`) but ``reference``: the largest norm
+    over time of its difference from ``reference`` in ω (rad/s), W (m/s²), V_I (m/s) and r_I (m),
+    and the norm of the position difference at the last sample (m)."""
+    rows: list[dict[str, Any]] = []
+    for level in runs["level"].values:
+        if level == reference:
+            continue
+        row: dict[str, Any] = {"level": str(level), "reference": reference}
+        for variable, column in _DIFFERENCE_VARIABLES.items():
+            difference = (
+                runs[variable].sel(level=level) - runs[variable].sel(level=reference)
+            ).transpose("time", "axis")
+            row[column] = float(np.max(np.linalg.norm(difference.values, axis=1)))
+        final = runs["r_i_m"].isel(time=-1)
+        row["final_d_r_m"] = float(
+            np.linalg.norm(final.sel(level=level).values - final.sel(level=reference).values)
+        )
+        rows.append(row)
+    return rows

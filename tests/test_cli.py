@@ -1,0 +1,224 @@
+"""The ``strapdown`` command, run in a subprocess: listing and showing scenarios, and exit codes 0
+(success), 2 (bad input: one paragraph, no traceback) and 1 (internal error)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import pytest
+from strapdown import __version__ as strapdown_version
+from strapdown.scenario import builtin_text, load_scenario
+
+
+def strapdown(*arguments: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "strapdown", *arguments],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+        check=False,
+    )
+
+
+def assert_bad_input(process: subprocess.CompletedProcess[str], *fragments: str) -> None:
+    assert process.returncode == 2, process.stderr
+    assert "Traceback" not in process.stderr
+    message = " ".join(process.stderr.split())
+    for fragment in fragments:
+        assert fragment in message, (fragment, message)
+
+
+def test_scenarios_lists_paper() -> None:
+    process = strapdown("scenarios")
+    assert process.returncode == 0, process.stderr
+    assert "paper" in process.stdout
+    assert "Table 1" in process.stdout
+
+
+def test_show_prints_the_file_with_its_comments() -> None:
+    process = strapdown("show", "paper")
+    assert process.returncode == 0, process.stderr
+    assert process.stdout == builtin_text("paper")
+    assert "# ASSUMPTION" in process.stdout
+    assert tomllib.loads(process.stdout)["sampling"]["rate_hz"] == 1000.0
+
+
+def test_show_a_file(tmp_path: Path) -> None:
+    copy = tmp_path / "mine.toml"
+    copy.write_text(builtin_text("paper").replace('name = "paper"', 'name = "mine"'), "utf-8")
+    process = strapdown("show", str(copy))
+    assert process.returncode == 0, process.stderr
+    assert 'name = "mine"' in process.stdout
+
+
+def test_unknown_scenario_name_exits_2(tmp_path: Path) -> None:
+    assert_bad_input(
+        strapdown("run", "papr", "-o", str(tmp_path / "out")),
+        "no built-in scenario 'papr'",
+        "['paper']",
+    )
+    assert not (tmp_path / "out").exists()
+
+
+def test_missing_file_exits_2(tmp_path: Path) -> None:
+    assert_bad_input(strapdown("run", str(tmp_path / "nowhere.toml")), "cannot read scenario file")
+
+
+def test_bad_scenario_file_exits_2_naming_the_key(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        builtin_text("paper").replace("[instruments.G1]", "[instruments.G1]\nspring_n_m = 2.0"),
+        encoding="utf-8",
+    )
+    assert_bad_input(
+        strapdown("run", str(bad), "-o", str(tmp_path / "out")),
+        "instruments.G1.spring_n_m: unknown key (value 2.0)",
+        "spring_rate_n_m_rad",
+    )
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("options", "fragment"),
+    [
+        (
+            ["--rate-hz", "5"],
+            "sampling.rate_hz = 5.0: Input should be greater than or equal to 100",
+        ),
+        (["--duration-s", "-1"], "sampling.duration_s = -1.0: Input should be greater than 0"),
+        (["--level", "exact"], "Invalid value for '--level'"),
+        (["--duration-s", "ten"], "Invalid value for '--duration-s'"),
+    ],
+)
+def test_bad_option_exits_2(tmp_path: Path, options: list[str], fragment: str) -> None:
+    assert_bad_input(strapdown("run", "paper", "-o", str(tmp_path / "out"), *options), fragment)
+    assert not (tmp_path / "out").exists()
+
+
+def test_existing_output_folder_exits_2_and_is_kept(tmp_path: Path) -> None:
+    folder = tmp_path / "out"
+    folder.mkdir()
+    (folder / "mine.txt").write_text("keep", encoding="utf-8")
+    assert_bad_input(strapdown("run", "paper", "-o", str(folder)), "already exists", "--force")
+    assert [p.name for p in folder.iterdir()] == ["mine.txt"]
+
+
+def test_internal_error_exits_1(tmp_path: Path) -> None:
+    """A failure that is not bad input (here a numerical one, injected) exits 1, leaves no
+    output folder behind and prints a message."""
+    inject = (
+        "import strapdown.simulation as simulation\n"
+        "from strapdown.errors import NumericalError\n"
+        "def fail(scenario):\n"
+        "    raise NumericalError('navigation diverged at t = 1.0 s')\n"
+        "simulation.simulate = fail\n"
+        "from strapdown.cli import main\n"
+        "main()\n"
+    )
+    process = subprocess.run(
+        [sys.executable, "-c", inject, "run", "paper", "-o", str(tmp_path / "out"), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert process.returncode == 1, process.stderr
+    assert "navigation diverged at t = 1.0 s" in process.stderr
+    assert "Traceback" not in process.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_version() -> None:
+    process = strapdown("--version")
+    assert process.returncode == 0
+    assert process.stdout.startswith("strapdown ")
+
+
+def test_background_returns_the_time_and_raises_a_failure() -> None:
+    from strapdown.cli import _Background
+    from strapdown.errors import InternalError
+
+    assert 0.05 <= _Background(lambda: time.sleep(0.05)).wait() < 5.0
+    with pytest.raises(InternalError, match="drawing the figures failed: ZeroDivisionError"):
+        _Background(lambda: 1 / 0).wait()
+
+
+RUN_FILES = {
+    "trajectory.csv",
+    "trajectory.mat",
+    "trajectory.nc",
+    "summary.json",
+    "acceleration.png",
+    "velocity.png",
+    "position.png",
+    "attitude.png",
+    "rates.png",
+    "angles.png",
+}
+
+
+def test_run_paper_writes_every_file(tmp_path: Path) -> None:
+    """The README's command, `strapdown run paper` (60 s at 1 kHz), into the default folder."""
+    process = strapdown("run", "paper", cwd=tmp_path)
+    assert process.returncode == 0, process.stderr
+    (folder,) = (tmp_path / "runs").iterdir()
+    assert folder.name.startswith("paper-")
+    assert {p.name for p in folder.iterdir()} == RUN_FILES
+    header = (folder / "trajectory.csv").open(encoding="ascii").readline().strip().split(",")
+    assert header[:4] == ["t_s", "a_x_m_s2", "a_y_m_s2", "a_z_m_s2"]
+    assert header[-1] == "flags"
+    assert len(header) == 23
+    with (folder / "trajectory.csv").open(encoding="ascii") as stream:
+        assert sum(1 for _ in stream) == 60_002
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    metadata = summary["metadata"]
+    assert metadata["level"] == "paper"
+    assert metadata["scenario_digest"] == load_scenario("paper").digest
+    assert metadata["strapdown_version"] == strapdown_version
+    assert metadata["wall_time_s"] > 0.0
+    assert {"navigation", "csv", "mat", "netcdf", "figures_in_parallel"} <= set(
+        metadata["stage_wall_time_s"]
+    )
+    assert summary["final_state"]["t_s"] == 60.0
+    for name in RUN_FILES - {"trajectory.csv", "trajectory.mat", "trajectory.nc", "summary.json"}:
+        assert (folder / name).read_bytes()[:4] == b"\x89PNG"
+    assert str(folder) in " ".join(process.stdout.split())
+
+
+def test_run_options_and_force(tmp_path: Path) -> None:
+    folder = tmp_path / "short"
+    options = ["--duration-s", "1", "--rate-hz", "200", "--level", "naive", "--quiet"]
+    first = strapdown("run", "paper", "-o", str(folder), *options)
+    assert first.returncode == 0, first.stderr
+    assert first.stdout == ""
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    assert (summary["samples"], summary["metadata"]["level"]) == (201, "naive")
+    again = strapdown("run", "paper", "-o", str(folder), *options, "--force")
+    assert again.returncode == 0, again.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["short"]
+
+
+def test_compare_writes_table_and_figures(tmp_path: Path) -> None:
+    folder = tmp_path / "compare"
+    process = strapdown("compare", "paper", "-o", str(folder), "--duration-s", "2")
+    assert process.returncode == 0, process.stderr
+    assert {p.name for p in folder.iterdir()} == {
+        "comparison.csv",
+        "difference_omega.png",
+        "difference_w.png",
+        "difference_velocity.png",
+        "difference_position.png",
+    }
+    lines = (folder / "comparison.csv").read_text(encoding="utf-8").splitlines()
+    assert lines[0] == (
+        "level,reference,max_abs_d_omega_rad_s,max_abs_d_w_m_s2,max_abs_d_v_m_s,max_abs_d_r_m,"
+        "final_d_r_m"
+    )
+    assert [line.split(",")[0] for line in lines[1:]] == ["naive", "paper"]
+    assert "difference of each level from level full" in process.stdout

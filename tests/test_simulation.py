@@ -1,0 +1,95 @@
+"""Running scenarios end to end: the sampled angle laws against Table 2's closed forms, the
+`naive` level against its closed form ω_i = C β / H and W_i = k_Y φ / (m L), the start of the
+run against the physics of a vehicle at rest (a_I is gravity), and the comparison of levels."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import strapdown
+from strapdown.scenario import load_scenario
+from strapdown.simulation import comparison_table, sensor_angles
+
+PAPER = load_scenario("paper")
+SHORT = PAPER.with_overrides(duration_s=2.0, rate_hz=500.0)
+
+
+def test_sensor_angles_follow_table_2() -> None:
+    t_s, beta_rad, phi_rad = sensor_angles(PAPER)
+    assert t_s.shape == (60_001,)
+    assert t_s[-1] == 60.0
+    assert t_s[1] == pytest.approx(1e-3, rel=1e-15)
+    k = 12_345
+    t = k / 1000.0
+    np.testing.assert_allclose(
+        beta_rad[k],
+        [0.1 * math.sin(0.8 * t), 0.07 * math.sin(t), 0.13 * math.sin(0.2 * t)],
+        rtol=1e-14,
+    )
+    np.testing.assert_allclose(
+        phi_rad[k],
+        [0.05 * math.sin(2.0 * t), 0.1 * math.sin(1.1 * t), math.sin(0.6 * t)],
+        rtol=1e-14,
+    )
+    # β_X peaks at 0.8 t = π/2.
+    assert beta_rad[:, 0].max() == pytest.approx(0.1, rel=1e-6)
+
+
+def test_naive_level_is_the_linear_sensor_law() -> None:
+    """Spec section 4, `naive`: ω_i = C β_k / H with G1 sensing ω_X through β_Z, G2 ω_Y through
+    β_X, G3 ω_Z through β_Y; W_i = k_Y φ_k / (m L) with A1 W_X through φ_Z, A2 W_Y through φ_X,
+    A3 W_Z through φ_Y (Table 1 values)."""
+    result = strapdown.simulate(SHORT.with_overrides(level="naive"))
+    beta = result["beta_rad"].values
+    phi = result["phi_rad"].values
+    expected_omega = 2.8 / 0.237 * beta[:, [2, 0, 1]]
+    expected_w = 15.6e-3 / (30e-3 * 12e-3) * phi[:, [2, 0, 1]]
+    np.testing.assert_allclose(
+        result["omega_b_rad_s"].values, expected_omega, rtol=1e-9, atol=1e-12
+    )
+    np.testing.assert_allclose(result["w_b_m_s2"].values, expected_w, rtol=1e-9, atol=1e-9)
+
+
+def test_run_starts_at_rest_under_gravity() -> None:
+    """At t = 0 every angle is zero, so ω = W = 0 and the total acceleration is gravitation at
+    the launch point, about 9.8 m/s² down (−y, the geocentric up of the launch frame)."""
+    result = strapdown.simulate(SHORT)
+    first = result.isel(time=0)
+    np.testing.assert_allclose(first["omega_b_rad_s"].values, 0.0, atol=1e-12)
+    np.testing.assert_allclose(first["w_b_m_s2"].values, 0.0, atol=1e-9)
+    np.testing.assert_allclose(first["v_i_m_s"].values, 0.0, atol=1e-12)
+    np.testing.assert_allclose(first["r_i_m"].values, 0.0, atol=1e-9)
+    a_i = first["a_i_m_s2"].values
+    assert -9.84 < a_i[1] < -9.78
+    assert abs(a_i[0]) < 0.05
+    assert abs(a_i[2]) < 0.05
+    assert result.attrs["scenario"] == "paper"
+    assert result.attrs["level"] == "paper"
+    assert result.attrs["scenario_digest"] == SHORT.digest
+    assert result.sizes["time"] == 1001
+
+
+def test_decimation_keeps_every_nth_sample() -> None:
+    data = SHORT.model_dump(by_alias=True)
+    data["outputs"]["decimation"] = 10
+    decimated = strapdown.simulate(type(SHORT).model_validate(data))
+    t_s = decimated["t_s"].values
+    np.testing.assert_allclose(np.diff(t_s), 10 / 500.0, rtol=1e-12)
+    np.testing.assert_allclose(
+        decimated["beta_rad"].values[:, 1], 0.07 * np.sin(t_s), rtol=1e-13, atol=1e-16
+    )
+
+
+def test_compare_levels_share_the_angles_and_differ() -> None:
+    runs = strapdown.compare(SHORT)
+    assert list(runs["level"].values) == ["naive", "paper", "full"]
+    assert runs["beta_rad"].dims == ("time", "axis")
+    rows = {row["level"]: row for row in comparison_table(runs)}
+    assert set(rows) == {"naive", "paper"}
+    for row in rows.values():
+        assert row["max_abs_d_omega_rad_s"] > 0.0
+        assert row["max_abs_d_r_m"] >= row["final_d_r_m"] >= 0.0
+    # The naive law leaves out the cross-axis terms, which the paper's steady state keeps.
+    assert rows["naive"]["max_abs_d_omega_rad_s"] > rows["paper"]["max_abs_d_omega_rad_s"]
