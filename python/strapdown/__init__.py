@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import earth
+from strapdown import compensation, earth, sensors
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -30,7 +30,9 @@ __all__ = [
     "StrapdownError",
     "__version__",
     "compare",
+    "compensation",
     "earth",
     "load_scenario",
+    "sensors",
     "simulate",
 ]
