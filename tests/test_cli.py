@@ -134,10 +134,25 @@ def test_internal_error_exits_1(tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
-def test_version() -> None:
-    process = strapdown("--version")
-    assert process.returncode == 0
-    assert process.stdout.startswith("strapdown ")
+def test_help_and_version() -> None:
+    help_run = strapdown("--help")
+    assert help_run.returncode == 0
+    assert "Usage" in help_run.stdout
+    version_run = strapdown("--version")
+    assert version_run.returncode == 0
+    assert version_run.stdout.strip() == f"strapdown {strapdown_version}"
+
+
+def test_ellipsoids_lists_the_presets() -> None:
+    result = strapdown("ellipsoids")
+    assert result.returncode == 0
+    for name in ("krasovsky_triaxial", "krasovsky_1940", "wgs84"):
+        assert name in result.stdout.replace("…", "") or name[:10] in result.stdout
+
+
+def test_unknown_command_is_a_usage_error() -> None:
+    result = strapdown("fly-to-the-moon")
+    assert result.returncode == 2
 
 
 def test_background_returns_the_time_and_raises_a_failure() -> None:

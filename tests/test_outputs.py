@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from strapdown import InvalidInputError, outputs
 
-from tests.conftest import result_dataset
+from synthetic import result_dataset
 
 ISSUE_5_COLUMNS = [
     "t_s",

@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 from strapdown import plots
 
-from tests.conftest import result_dataset
+from synthetic import result_dataset
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

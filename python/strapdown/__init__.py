@@ -9,23 +9,36 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import compensation, earth, sensors
+from strapdown import compensation, earth, navigation, sensors
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
     InvalidInputError,
     NumericalError,
     PaperMisprintWarning,
+    RunStoppedError,
     StrapdownError,
+)
+from strapdown.navigation import (
+    AngleNavigator,
+    NavigationConfig,
+    Navigator,
+    navigate,
+    navigate_batch,
+    process_angles,
 )
 from strapdown.scenario import Scenario, load_scenario
 from strapdown.simulation import compare, simulate
 
 __all__ = [
+    "AngleNavigator",
     "InternalError",
     "InvalidInputError",
+    "NavigationConfig",
+    "Navigator",
     "NumericalError",
     "PaperMisprintWarning",
+    "RunStoppedError",
     "Scenario",
     "StrapdownError",
     "__version__",
@@ -33,6 +46,10 @@ __all__ = [
     "compensation",
     "earth",
     "load_scenario",
+    "navigate",
+    "navigate_batch",
+    "navigation",
+    "process_angles",
     "sensors",
     "simulate",
 ]

@@ -9,6 +9,7 @@ mod arrays;
 mod earth;
 mod errors;
 mod sensors;
+mod navigation;
 
 use pyo3::prelude::*;
 
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
     sensors::register(m)?;
+    navigation::register(m)?;
     Ok(())
 }
