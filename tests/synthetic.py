@@ -48,4 +48,3 @@ def result_dataset(samples: int = 201, seed: int = 7) -> xr.Dataset:
         },
         attrs={"scenario": "synthetic", "level": "paper", "scenario_digest": "0" * 64},
     )
-

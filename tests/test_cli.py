@@ -11,6 +11,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+
 from strapdown import __version__ as strapdown_version
 from strapdown.scenario import builtin_text, load_scenario
 
@@ -185,12 +186,12 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
     (folder,) = (tmp_path / "runs").iterdir()
     assert folder.name.startswith("paper-")
     assert {p.name for p in folder.iterdir()} == RUN_FILES
-    header = (folder / "trajectory.csv").open(encoding="ascii").readline().strip().split(",")
+    with (folder / "trajectory.csv").open(encoding="ascii") as stream:
+        header = stream.readline().strip().split(",")
+        assert sum(1 for _ in stream) == 60_001
     assert header[:4] == ["t_s", "a_x_m_s2", "a_y_m_s2", "a_z_m_s2"]
     assert header[-1] == "flags"
     assert len(header) == 23
-    with (folder / "trajectory.csv").open(encoding="ascii") as stream:
-        assert sum(1 for _ in stream) == 60_002
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     metadata = summary["metadata"]
     assert metadata["level"] == "paper"
@@ -203,7 +204,7 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
     assert summary["final_state"]["t_s"] == 60.0
     for name in RUN_FILES - {"trajectory.csv", "trajectory.mat", "trajectory.nc", "summary.json"}:
         assert (folder / name).read_bytes()[:4] == b"\x89PNG"
-    assert str(folder) in " ".join(process.stdout.split())
+    assert f"written to runs/{folder.name}" in " ".join(process.stdout.split())
 
 
 def test_run_options_and_force(tmp_path: Path) -> None:

@@ -10,9 +10,10 @@ import tracemalloc
 
 import numpy as np
 import pytest
-import strapdown as sd
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+import strapdown as sd
 from strapdown import earth
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
 

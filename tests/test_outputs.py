@@ -15,9 +15,9 @@ import xarray as xr
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from strapdown import InvalidInputError, outputs
-
 from synthetic import result_dataset
+
+from strapdown import InvalidInputError, outputs
 
 ISSUE_5_COLUMNS = [
     "t_s",

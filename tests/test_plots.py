@@ -9,9 +9,9 @@ import matplotlib.image
 import numpy as np
 import pytest
 import xarray as xr
-from strapdown import plots
-
 from synthetic import result_dataset
+
+from strapdown import plots
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -62,3 +62,29 @@ def test_a_flat_signal_draws_a_flat_line(tmp_path: Path, name: str) -> None:
     blue = (image[..., 2] > 0.6) & (image[..., 0] < 0.3)
     rows_with_line = np.flatnonzero(blue.sum(axis=1) > 300)
     assert 3 <= len(rows_with_line) <= 9
+
+
+def test_envelope_keeps_spikes_and_extremes() -> None:
+    """The plotted envelope of 60 001 samples has a few thousand points and still holds the
+    one-sample spike, the minimum and the end points."""
+    from matplotlib.figure import Figure
+
+    t_s = np.arange(60_001) / 1000.0
+    values = np.sin(0.6 * t_s)
+    values[12_345] = 7.0
+    panel = Figure().subplots()
+    plots._line(panel, t_s, values)
+    x, y = panel.lines[0].get_xdata(), panel.lines[0].get_ydata()
+    assert len(x) <= 2 * plots._BUCKETS + 30
+    assert y.max() == 7.0
+    assert x[np.argmax(y)] == t_s[12_345]
+    assert y.min() == values.min()
+    assert (x[0], x[-1]) == (0.0, 60.0)
+    assert np.all(np.diff(x) > 0)
+
+
+def test_wrapped_angle_breaks_instead_of_jumping() -> None:
+    angle_rad = np.array([3.0, 3.1, -3.1, -3.0, -2.9, -2.8])
+    broken = plots._broken_at_wraps(angle_rad)
+    np.testing.assert_array_equal(np.isnan(broken), [False, False, True, False, False, False])
+    np.testing.assert_array_equal(broken[[0, 1, 3, 4, 5]], angle_rad[[0, 1, 3, 4, 5]])

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
+
 from strapdown import InvalidInputError
 from strapdown.errors import ScenarioError
 from strapdown.scenario import (
@@ -199,6 +200,11 @@ def test_wrong_type(old: str, new: str, expected: str) -> None:
             'ellipsoid = "sphere"',
             "earth.ellipsoid = 'sphere': must be one of ['krasovsky_1940', 'krasovsky_triaxial', "
             "'wgs84']",
+        ),
+        (
+            'attitude_method = "rotation-vector"',
+            'attitude_method = "euler"',
+            "navigation.attitude_method = 'euler': Input should be 'rotation-vector' or 'poisson'",
         ),
         (
             'gravity_model = "maccullagh"',

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from strapdown.compensation import FLAGS
 from strapdown.errors import InvalidInputError
 from strapdown.sensors import Accelerometer, Gyro, SensorBlock, deflection_angles

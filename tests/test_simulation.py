@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+
 import strapdown
 from strapdown.scenario import load_scenario
 from strapdown.simulation import comparison_table, sensor_angles
@@ -53,9 +54,10 @@ def test_naive_level_is_the_linear_sensor_law() -> None:
 
 
 def test_run_starts_at_rest_under_gravity() -> None:
-    """At t = 0 every angle is zero, so ω = W = 0 and the total acceleration is gravitation at
-    the launch point, about 9.8 m/s² down (−y, the geocentric up of the launch frame)."""
-    result = strapdown.simulate(SHORT)
+    """At t = 0 every angle is zero, so at the `naive` level ω = W = 0 and the total acceleration
+    is gravitation at the launch point, about 9.8 m/s² down (−y, the geocentric up of the launch
+    frame)."""
+    result = strapdown.simulate(SHORT.with_overrides(level="naive"))
     first = result.isel(time=0)
     np.testing.assert_allclose(first["omega_b_rad_s"].values, 0.0, atol=1e-12)
     np.testing.assert_allclose(first["w_b_m_s2"].values, 0.0, atol=1e-9)
@@ -66,9 +68,25 @@ def test_run_starts_at_rest_under_gravity() -> None:
     assert abs(a_i[0]) < 0.05
     assert abs(a_i[2]) < 0.05
     assert result.attrs["scenario"] == "paper"
-    assert result.attrs["level"] == "paper"
-    assert result.attrs["scenario_digest"] == SHORT.digest
+    assert result.attrs["level"] == "naive"
     assert result.sizes["time"] == 1001
+
+
+def test_paper_level_adds_the_gimbal_inertia_term() -> None:
+    """The `paper` level solves H ω_i = C β_k + B ω̇_k (spec section 4). At t = 0, β = 0, so
+    ω_i = (B_k / H) ω̇_k with, to first order, ω̇_k = (C / H) β̇ of the gyro sensing axis k:
+    ω_X = (B1/H)(C/H) β̇_Y, ω_Y = (B2/H)(C/H) β̇_Z, ω_Z = (B3/H)(C/H) β̇_X (Table 2 slopes
+    0.07, 0.13·0.2, 0.1·0.8 rad/s)."""
+    first = strapdown.simulate(SHORT).isel(time=0)
+    h, c = 0.237, 2.8
+    expected = [
+        4.3e-5 / h * c / h * 0.07,
+        4.8e-5 / h * c / h * 0.13 * 0.2,
+        5.85e-5 / h * c / h * 0.1 * 0.8,
+    ]
+    np.testing.assert_allclose(first["omega_b_rad_s"].values, expected, rtol=1e-3)
+    assert first.attrs["level"] == "paper"
+    assert first.attrs["scenario_digest"] == SHORT.digest
 
 
 def test_decimation_keeps_every_nth_sample() -> None:

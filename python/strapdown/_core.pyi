@@ -83,6 +83,7 @@ def deflection_angles(
 def recover(
     t_s: _F, beta_rad: _F, phi_rad: _F, block: _SensorBlock, level: str
 ) -> tuple[_F, _F, _F, npt.NDArray[np.uint32]]: ...
+
 # Navigation (crates/strapdown-py/src/navigation.rs)
 _U32 = npt.NDArray[np.uint32]
 _RunOutcome = tuple[int, tuple[str, str] | None]

@@ -11,6 +11,7 @@ Every axis is labelled with its unit.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -24,6 +25,7 @@ __all__ = ["COMPARISON_FIGURES", "RUN_FIGURES", "comparison_figures", "run_figur
 _LAUNCH_AXES = ("x (north)", "y (up)", "z (east)")
 _BODY_AXES = ("x (longitudinal)", "y (normal)", "z (transverse)")
 _DPI = 100
+_BUCKETS = 2000
 
 RUN_FIGURES = (
     "acceleration.png",
@@ -70,6 +72,25 @@ def _title(dataset: xr.Dataset, what: str) -> str:
     return f"{what} ({context})" if context else what
 
 
+def _line(panel: Any, t_s: FloatArray, values: Any, **style: Any) -> None:
+    """Plot ``values`` against ``t_s`` through their envelope: in each of about
+    :data:`_BUCKETS` runs of samples, the smallest and the largest, in time order. A figure a
+    few hundred pixels wide looks the same, spikes included, and draws several times faster
+    than with all 60 001 samples."""
+    values = np.asarray(values, dtype=np.float64)
+    per_bucket = len(t_s) // _BUCKETS
+    if per_bucket < 2:
+        panel.plot(t_s, values, linewidth=1.0, **style)
+        return
+    whole = len(t_s) // per_bucket * per_bucket
+    buckets = values[:whole].reshape(-1, per_bucket)
+    starts = np.arange(0, whole, per_bucket)
+    lowest = starts + np.argmin(buckets, axis=1)
+    highest = starts + np.argmax(buckets, axis=1)
+    kept = np.unique(np.concatenate([lowest, highest, np.arange(whole, len(t_s))]))
+    panel.plot(t_s[kept], values[kept], linewidth=1.0, **style)
+
+
 def _time_s(dataset: xr.Dataset) -> FloatArray:
     return np.asarray(dataset["t_s"].values, dtype=np.float64)
 
@@ -82,12 +103,20 @@ def _components(dataset: xr.Dataset, variable: str, title: str, label: str, path
     t_s = _time_s(dataset)
     values = dataset[variable].transpose("time", "axis").values
     for index, (panel, axis) in enumerate(zip(panels, _LAUNCH_AXES, strict=True)):
-        panel.plot(t_s, values[:, index], linewidth=1.0)
+        _line(panel, t_s, values[:, index])
         panel.set_ylabel(label.format(axis))
         panel.grid(visible=True, alpha=0.3)
     panels[-1].set_xlabel("t, s")
     figure.suptitle(_title(dataset, f"{title}, I axes"))
     _save(figure, path)
+
+
+def _broken_at_wraps(angle_rad: Any) -> FloatArray:
+    """``angle_rad`` with NaN at each sample where it wraps by more than π, so that the line
+    breaks there instead of crossing the panel."""
+    angle = np.array(angle_rad, dtype=np.float64)
+    angle[np.flatnonzero(np.abs(np.diff(angle)) > np.pi) + 1] = np.nan
+    return angle
 
 
 def _attitude(dataset: xr.Dataset, path: Path) -> None:
@@ -100,7 +129,7 @@ def _attitude(dataset: xr.Dataset, path: Path) -> None:
         ("yaw ψ, rad", "pitch ϑ, rad", "roll γ, rad"),
         strict=True,
     ):
-        panel.plot(t_s, dataset[name].values, linewidth=1.0)
+        _line(panel, t_s, _broken_at_wraps(dataset[name].values))
         panel.set_ylabel(label)
         panel.grid(visible=True, alpha=0.3)
     panels[-1].set_xlabel("t, s")
@@ -122,7 +151,7 @@ def _pairs(
     for panel, variable, label in zip(panels, variables, labels, strict=True):
         values = dataset[variable].transpose("time", "axis").values
         for index, axis in enumerate(_BODY_AXES):
-            panel.plot(t_s, values[:, index], linewidth=1.0, label=f"body {axis}")
+            _line(panel, t_s, values[:, index], label=f"body {axis}")
         panel.set_ylabel(label)
         panel.grid(visible=True, alpha=0.3)
     handles, names = panels[0].get_legend_handles_labels()
@@ -168,7 +197,7 @@ def comparison_figures(runs: xr.Dataset, directory: Path, reference: str = "full
             values = runs[variable].sel(level=level).transpose("time", "axis").values
             difference = values - reference_values
             for index, panel in enumerate(panels):
-                panel.plot(t_s, difference[:, index], linewidth=1.0, label=f"{level} − {reference}")
+                _line(panel, t_s, difference[:, index], label=f"{level} − {reference}")
         for panel, axis in zip(panels, axes, strict=True):
             panel.set_ylabel(label.format(axis))
             panel.grid(visible=True, alpha=0.3)

@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from strapdown import earth
 from strapdown.errors import ScenarioError
+from strapdown.navigation import AttitudeMethod
 
 __all__ = [
     "AccelerometerParameters",
@@ -42,6 +43,7 @@ __all__ = [
     "Instruments",
     "LaunchSite",
     "Level",
+    "Navigation",
     "Outputs",
     "Sampling",
     "Scenario",
@@ -203,6 +205,12 @@ class Compensation(_Section):
     level: Level = "paper"
 
 
+class Navigation(_Section):
+    """The integrator of Poisson's equation (spec section 5)."""
+
+    attitude_method: AttitudeMethod = "rotation-vector"
+
+
 class Outputs(_Section):
     """What ``strapdown run`` writes: every ``decimation``-th sample, and which files."""
 
@@ -226,6 +234,7 @@ class Scenario(_Section):
     initial: InitialState = Field(default_factory=InitialState)
     instruments: Instruments = Field(default_factory=Instruments)
     angles: AngleLaws
+    navigation: Navigation = Field(default_factory=Navigation)
     outputs: Outputs = Field(default_factory=Outputs)
     truth: None = None
 

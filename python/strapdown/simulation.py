@@ -13,15 +13,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, get_args
+from typing import Any, TypeVar, get_args
 
 import numpy as np
 import xarray as xr
+from pydantic import BaseModel
 
 from strapdown import __version__, earth
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.navigation import process_angles
 from strapdown.scenario import Level, Scenario
+from strapdown.sensors import Accelerometer, Gyro, SensorBlock
 
 __all__ = [
     "LEVELS",
@@ -31,6 +34,8 @@ __all__ = [
     "sensor_block",
     "simulate",
 ]
+
+_Instrument = TypeVar("_Instrument", Gyro, Accelerometer)
 
 LEVELS: tuple[Level, ...] = get_args(Level)
 """The compensation levels, simplest first."""
@@ -63,25 +68,27 @@ def sensor_angles(scenario: Scenario) -> tuple[FloatArray, FloatArray, FloatArra
     return t_s, _angles_at(scenario, t_s, _BETA_KEYS), _angles_at(scenario, t_s, _PHI_KEYS)
 
 
-def sensor_block(scenario: Scenario) -> Any:
+def _overridden(instrument: _Instrument, overrides: BaseModel) -> _Instrument:
+    return dataclasses.replace(instrument, **overrides.model_dump(exclude_none=True))
+
+
+def sensor_block(scenario: Scenario) -> SensorBlock:
     """The :class:`strapdown.sensors.SensorBlock` of the scenario: ``SensorBlock.paper`` at its
     damping ratio with each instrument's overrides applied."""
-    from strapdown.sensors import SensorBlock
-
     instruments = scenario.instruments
     try:
         paper = SensorBlock.paper(damping_ratio=instruments.damping_ratio)
-        gyros = tuple(
-            dataclasses.replace(gyro, **overrides.model_dump(exclude_none=True))
-            for gyro, overrides in zip(
-                paper.gyros, (instruments.g1, instruments.g2, instruments.g3), strict=True
-            )
+        g1, g2, g3 = paper.gyros
+        a1, a2, a3 = paper.accelerometers
+        gyros = (
+            _overridden(g1, instruments.g1),
+            _overridden(g2, instruments.g2),
+            _overridden(g3, instruments.g3),
         )
-        accelerometers = tuple(
-            dataclasses.replace(accelerometer, **overrides.model_dump(exclude_none=True))
-            for accelerometer, overrides in zip(
-                paper.accelerometers, (instruments.a1, instruments.a2, instruments.a3), strict=True
-            )
+        accelerometers = (
+            _overridden(a1, instruments.a1),
+            _overridden(a2, instruments.a2),
+            _overridden(a3, instruments.a3),
         )
         return dataclasses.replace(paper, gyros=gyros, accelerometers=accelerometers)
     except InvalidInputError as error:
@@ -114,11 +121,9 @@ def simulate(scenario: Scenario) -> xr.Dataset:
         ``beta_rad`` and ``phi_rad`` (time, axis; rad, body axes) and the attributes
         ``scenario``, ``scenario_digest``, ``level`` and ``strapdown_version``.
     """
-    from strapdown import process_angles
-
     t_s, beta_rad, phi_rad = sensor_angles(scenario)
     initial = scenario.initial
-    result: xr.Dataset = process_angles(
+    result = process_angles(
         t_s,
         beta_rad,
         phi_rad,
@@ -129,10 +134,13 @@ def simulate(scenario: Scenario) -> xr.Dataset:
         ellipsoid=scenario.earth.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
         earth_rotation=scenario.earth.rotation,
-        initial_euler_rad=np.radians([initial.yaw_deg, initial.pitch_deg, initial.roll_deg]),
-        initial_position_l_m=np.asarray(initial.position_l_m, dtype=np.float64),
-        initial_velocity_i_m_s=_initial_velocity_i_m_s(scenario),
+        initial_euler_rad=tuple(
+            math.radians(angle) for angle in (initial.yaw_deg, initial.pitch_deg, initial.roll_deg)
+        ),
+        initial_position_l_m=tuple(initial.position_l_m),
+        initial_velocity_i_m_s=tuple(_initial_velocity_i_m_s(scenario)),
         decimation=scenario.outputs.decimation,
+        attitude_method=scenario.navigation.attitude_method,
     )
     return _with_angles_and_provenance(result, scenario)
 

@@ -8,8 +8,8 @@
 mod arrays;
 mod earth;
 mod errors;
-mod sensors;
 mod navigation;
+mod sensors;
 
 use pyo3::prelude::*;
 
