@@ -238,3 +238,12 @@ def test_compare_writes_table_and_figures(tmp_path: Path) -> None:
     )
     assert [line.split(",")[0] for line in lines[1:]] == ["naive", "paper"]
     assert "difference of each level from level full" in process.stdout
+
+
+def test_unwritable_output_folder_exits_2(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder", encoding="utf-8")
+    assert_bad_input(
+        strapdown("run", "paper", "-o", str(blocker / "out"), "--duration-s", "1"),
+        "cannot create output folder",
+    )

@@ -111,3 +111,16 @@ def test_compare_levels_share_the_angles_and_differ() -> None:
         assert row["max_abs_d_r_m"] >= row["final_d_r_m"] >= 0.0
     # The naive law leaves out the cross-axis terms, which the paper's steady state keeps.
     assert rows["naive"]["max_abs_d_omega_rad_s"] > rows["paper"]["max_abs_d_omega_rad_s"]
+
+
+def test_rotating_earth_starts_at_rest_on_the_ground() -> None:
+    """With Earth rotation on, a vehicle at rest at the launch point moves east in I at
+    ω_e r cos φ (about 298.7 m/s at 50° N on Krasovsky's ellipsoid), and its velocity relative
+    to the Earth is zero."""
+    data = SHORT.model_dump(by_alias=True)
+    data["earth"]["rotation"] = True
+    first = strapdown.simulate(type(SHORT).model_validate(data)).isel(time=0)
+    radius_m = strapdown.earth.surface_radius(math.radians(50.0), math.radians(36.25))
+    east_m_s = 7.292115e-5 * radius_m * math.cos(math.radians(50.0))
+    np.testing.assert_allclose(first["v_i_m_s"].values, [0.0, 0.0, east_m_s], atol=1e-9)
+    np.testing.assert_allclose(first["v_rel_p_m_s"].values, 0.0, atol=1e-9)

@@ -125,10 +125,13 @@ def output_directory(target: Path, *, force: bool = False) -> Iterator[Path]:
         )
     if target.exists() and not target.is_dir():
         raise InvalidInputError(f"output path {str(target)!r} exists and is not a folder")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(
-        tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
-    )
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(
+            tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+        )
+    except OSError as error:
+        raise InvalidInputError(f"cannot create output folder {str(target)!r}: {error}") from None
     staging.chmod(0o777 & ~_umask())  # mkdtemp makes it private (0700)
     try:
         yield staging
