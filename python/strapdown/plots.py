@@ -26,6 +26,7 @@ _LAUNCH_AXES = ("x (north)", "y (up)", "z (east)")
 _BODY_AXES = ("x (longitudinal)", "y (normal)", "z (transverse)")
 _DPI = 100
 _BUCKETS = 2000
+_BOTTOM_WITH_LEGEND = 0.13
 
 RUN_FIGURES = (
     "acceleration.png",
@@ -63,6 +64,12 @@ def _save(figure: Figure, path: Path, bottom: float = 0.08) -> None:
     figure.subplots_adjust(left=0.12, right=0.97, bottom=bottom, top=0.92, hspace=0.12)
     with atomic_file(path) as temporary:
         figure.savefig(temporary, format="png", dpi=_DPI)
+
+
+def _legend_below(figure: Figure, panel: Any) -> None:
+    """One legend for every panel, under the time axis, where it hides no data."""
+    handles, names = panel.get_legend_handles_labels()
+    figure.legend(handles, names, loc="lower center", ncol=3, frameon=False, fontsize="small")
 
 
 def _title(dataset: xr.Dataset, what: str) -> str:
@@ -154,11 +161,10 @@ def _pairs(
             _line(panel, t_s, values[:, index], label=f"body {axis}")
         panel.set_ylabel(label)
         panel.grid(visible=True, alpha=0.3)
-    handles, names = panels[0].get_legend_handles_labels()
-    figure.legend(handles, names, loc="lower center", ncol=3, frameon=False, fontsize="small")
+    _legend_below(figure, panels[0])
     panels[-1].set_xlabel("t, s")
     figure.suptitle(_title(dataset, title))
-    _save(figure, path, bottom=0.13)
+    _save(figure, path, bottom=_BOTTOM_WITH_LEGEND)
 
 
 def run_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
@@ -201,9 +207,9 @@ def comparison_figures(runs: xr.Dataset, directory: Path, reference: str = "full
         for panel, axis in zip(panels, axes, strict=True):
             panel.set_ylabel(label.format(axis))
             panel.grid(visible=True, alpha=0.3)
-        panels[0].legend(loc="upper left", ncol=2, fontsize="small")
+        _legend_below(figure, panels[0])
         panels[-1].set_xlabel("t, s")
         scenario = runs.attrs.get("scenario", "")
         figure.suptitle(f"{what}: difference from level {reference} ({scenario})")
-        _save(figure, directory / name)
+        _save(figure, directory / name, bottom=_BOTTOM_WITH_LEGEND)
     return [directory / name for name in COMPARISON_FIGURES]
