@@ -331,3 +331,42 @@ def test_process_angles_at_paper_level_keeps_a_vehicle_at_rest() -> None:
     np.testing.assert_allclose(ds.w_b_m_s2.values, np.tile(w_b, (61, 1)), rtol=0, atol=1e-12)
     assert np.abs(ds.r_i_m.values).max() < 1e-6
     assert ds.t_s.values[-1] == pytest.approx(60.0)
+
+
+@pytest.mark.parametrize("level", ["paper", "full"])
+def test_full_chain_follows_the_circle_from_simulated_angles(level: str) -> None:
+    # The circle's exact ω and W through the sensor simulator (strapdown.sensors) with the
+    # physics of `level`, then process_angles at the same level: the closed-form path again.
+    from strapdown.sensors import SensorBlock, deflection_angles
+
+    t, omega, w, exact, config = circle(300e3, 2e-3, 200.0, 100.0)
+    block = SensorBlock.paper()
+    angles = deflection_angles(t, omega, np.zeros_like(omega), w, block, physics=level)
+    ds = sd.process_angles(t, angles.beta_rad, angles.phi_rad, block, level=level, **config)
+    assert ds.sizes["time"] == t.size
+    error_m = np.linalg.norm(ds.r_i_m.values - exact, axis=1).max()
+    assert error_m < 1e-3, error_m
+    assert ds.attrs["level"] == level
+
+
+@pytest.mark.parametrize("method", ["rotation-vector", "poisson"])
+def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
+    # ψ̇ = (ω_Y cos γ − ω_Z sin γ)/cos ϑ, ϑ̇ = ω_Y sin γ + ω_Z cos γ,
+    # γ̇ = ω_X − tan ϑ (ω_Y cos γ − ω_Z sin γ), against central differences of the output angles.
+    n = 4001
+    t = np.arange(n) * 1e-3
+    omega = np.stack([0.3 * np.sin(2 * t), 0.2 + 0.1 * np.cos(3 * t), -0.25 * np.cos(t)], axis=1)
+    ds = sd.navigate(
+        t, omega, np.zeros((n, 3)), initial_euler_rad=(0.2, 0.3, -0.4), attitude_method=method
+    )
+    yaw, pitch, roll = (ds[k].values for k in ("yaw_rad", "pitch_rad", "roll_rad"))
+    wx, wy, wz = omega.T
+    across = wy * np.cos(roll) - wz * np.sin(roll)
+    expected = {
+        "yaw": across / np.cos(pitch),
+        "pitch": wy * np.sin(roll) + wz * np.cos(roll),
+        "roll": wx - np.tan(pitch) * across,
+    }
+    for name, angle in (("yaw", yaw), ("pitch", pitch), ("roll", roll)):
+        rate = (angle[2:] - angle[:-2]) / 2e-3
+        np.testing.assert_allclose(rate, expected[name][1:-1], rtol=0, atol=1e-5, err_msg=name)

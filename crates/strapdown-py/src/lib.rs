@@ -17,7 +17,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
-    sensors::register(m)?;
     navigation::register(m)?;
+    sensors::register(m)?;
     Ok(())
 }

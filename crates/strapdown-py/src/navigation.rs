@@ -18,11 +18,12 @@ use strapdown_core::computer::{
 };
 use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityModel};
 use strapdown_core::navigation::NavigationError;
-use strapdown_core::sensors::{Accelerometer, Gyro, SensorBlock};
+use strapdown_core::sensors::SensorBlock;
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3, same_length};
 use crate::errors::{detached, invalid};
+use crate::sensors::{to_block, BlockTuple};
 
 type EllipsoidTuple = (f64, f64, f64, f64);
 /// (launch_lat_rad, launch_lon_rad, ellipsoid, gravity_model, earth_rotation, initial_euler_rad,
@@ -39,11 +40,6 @@ type ConfigTuple = (
     String,
     Option<f64>,
 );
-/// Gyro fields in declaration order (B, Q, H, C, b, stop).
-type GyroTuple = (f64, f64, f64, f64, f64, f64);
-/// Accelerometer fields in declaration order (I, D, k_D, k_Y, m, L, Q_co, stop).
-type AccelerometerTuple = (f64, f64, f64, f64, f64, f64, f64, f64);
-type BlockTuple = ([GyroTuple; 3], [AccelerometerTuple; 3]);
 /// (rows written, error kind "invalid" or "numerical", message).
 type RunOutcome = (usize, Option<(&'static str, String)>);
 
@@ -89,49 +85,6 @@ fn to_config(
         attitude_method,
         min_radius_m,
     })
-}
-
-fn to_block((gyros, accelerometers): BlockTuple) -> SensorBlock {
-    SensorBlock {
-        gyros: gyros.map(
-            |(
-                inertia_kg_m2,
-                q_kg_m2,
-                angular_momentum_kg_m2_s,
-                spring_rate_n_m_rad,
-                damping_n_m_s_rad,
-                stop_rad,
-            )| Gyro {
-                inertia_kg_m2,
-                q_kg_m2,
-                angular_momentum_kg_m2_s,
-                spring_rate_n_m_rad,
-                damping_n_m_s_rad,
-                stop_rad,
-            },
-        ),
-        accelerometers: accelerometers.map(
-            |(
-                inertia_kg_m2,
-                d_kg_m2,
-                damping_n_m_s_rad,
-                spring_rate_n_m_rad,
-                mass_kg,
-                arm_m,
-                friction_n_m,
-                stop_rad,
-            )| Accelerometer {
-                inertia_kg_m2,
-                d_kg_m2,
-                damping_n_m_s_rad,
-                spring_rate_n_m_rad,
-                mass_kg,
-                arm_m,
-                friction_n_m,
-                stop_rad,
-            },
-        ),
-    }
 }
 
 fn navigation_error(error: NavigationError) -> PyErr {
@@ -223,16 +176,12 @@ impl Navigator {
                         "level must be 'naive', 'paper' or 'full'; got {level:?}"
                     ))
                 })?;
-                let chain = AnglesComputer::new(
-                    &config,
-                    &block.map_or_else(SensorBlock::paper, to_block),
-                    level,
-                    sample_interval_s,
-                )
-                .map_err(|error| match error {
-                    ChainError::Compensation(e) => invalid(e.to_string()),
-                    ChainError::Navigation(e) => navigation_error(e),
-                })?;
+                let block = block.map_or_else(|| Ok(SensorBlock::paper()), to_block)?;
+                let chain = AnglesComputer::new(&config, &block, level, sample_interval_s)
+                    .map_err(|error| match error {
+                        ChainError::Compensation(e) => invalid(e.to_string()),
+                        ChainError::Navigation(e) => navigation_error(e),
+                    })?;
                 Chain::Angles(Box::new(chain))
             }
         };
