@@ -160,14 +160,16 @@ def _csv_table(dataset: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[An
 def write_csv(dataset: xr.Dataset, path: Path) -> None:
     """``trajectory.csv``: one row per sample, the columns of :data:`CSV_COLUMNS`."""
     numbers, flags = _csv_table(dataset)
-    row = ",".join(["%.17g"] * numbers.shape[1]) + ",%d\n"
-    cells = np.empty((numbers.shape[0], numbers.shape[1] + 1), dtype=object)
-    cells[:, :-1] = numbers
-    cells[:, -1] = flags
-    # One formatting pass over the whole table is about twice as fast as numpy.savetxt.
-    text = ",".join(CSV_COLUMNS) + "\n" + (row * numbers.shape[0]) % tuple(cells.ravel().tolist())
     with atomic_file(path) as temporary:
-        temporary.write_text(text, encoding="ascii")
+        np.savetxt(
+            temporary,
+            np.column_stack([numbers, flags]),
+            fmt=["%.17g"] * numbers.shape[1] + ["%d"],
+            delimiter=",",
+            header=",".join(CSV_COLUMNS),
+            comments="",
+            encoding="ascii",
+        )
 
 
 def _mat_name(name: str) -> str:
