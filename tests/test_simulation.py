@@ -11,7 +11,7 @@ import pytest
 
 import strapdown
 from strapdown.scenario import load_scenario
-from strapdown.simulation import comparison_table, sensor_angles
+from strapdown.simulation import comparison_table, sensor_angles, sensor_block
 
 PAPER = load_scenario("paper")
 SHORT = PAPER.with_overrides(duration_s=2.0, rate_hz=500.0)
@@ -124,3 +124,35 @@ def test_rotating_earth_starts_at_rest_on_the_ground() -> None:
     east_m_s = 7.292115e-5 * radius_m * math.cos(math.radians(50.0))
     np.testing.assert_allclose(first["v_i_m_s"].values, [0.0, 0.0, east_m_s], atol=1e-9)
     np.testing.assert_allclose(first["v_rel_p_m_s"].values, 0.0, atol=1e-9)
+
+
+def test_instrument_overrides_reach_the_sensor_block() -> None:
+    """Doubling G1's spring rate doubles the naive ω_X = C1 β_Z / H; halving A3's arm doubles
+    the naive W_Z = k_Y φ_Y / (m L); the other axes keep the paper's values."""
+    data = SHORT.with_overrides(level="naive").model_dump(by_alias=True)
+    data["instruments"]["G1"]["spring_rate_n_m_rad"] = 5.6
+    data["instruments"]["A3"]["arm_m"] = 6e-3
+    scenario = type(SHORT).model_validate(data)
+    block = sensor_block(scenario)
+    assert block.gyros[0].spring_rate_n_m_rad == 5.6
+    assert block.gyros[1].spring_rate_n_m_rad == 2.8
+    assert block.accelerometers[2].arm_m == 6e-3
+    result = strapdown.simulate(scenario)
+    beta, phi = result["beta_rad"].values, result["phi_rad"].values
+    omega, w = result["omega_b_rad_s"].values, result["w_b_m_s2"].values
+    np.testing.assert_allclose(omega[:, 0], 5.6 / 0.237 * beta[:, 2], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(omega[:, 1], 2.8 / 0.237 * beta[:, 0], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(w[:, 2], 15.6e-3 / (30e-3 * 6e-3) * phi[:, 1], rtol=1e-9, atol=1e-9)
+
+
+def test_paper_block_matches_table_1() -> None:
+    """The block built from the paper scenario carries Table 1 and the section 9 assumptions."""
+    block = sensor_block(PAPER)
+    assert [g.q_kg_m2 for g in block.gyros] == [4.3e-5, 4.8e-5, 5.85e-5]
+    assert [g.inertia_kg_m2 for g in block.gyros] == [4.3e-5, 4.8e-5, 5.85e-5]
+    assert {g.angular_momentum_kg_m2_s for g in block.gyros} == {0.237}
+    for accelerometer in block.accelerometers:
+        assert accelerometer.inertia_kg_m2 == pytest.approx(30e-3 * 12e-3**2, rel=1e-12)
+        assert accelerometer.friction_n_m == 0.0
+    # Damping ratio 0.7: b = 2 ζ sqrt(B C) for G1.
+    assert block.gyros[0].damping_n_m_s_rad == pytest.approx(2 * 0.7 * math.sqrt(4.3e-5 * 2.8))
