@@ -212,7 +212,7 @@ def test_run_options_and_force(tmp_path: Path) -> None:
     options = ["--duration-s", "1", "--rate-hz", "200", "--level", "naive", "--quiet"]
     first = strapdown("run", "paper", "-o", str(folder), *options)
     assert first.returncode == 0, first.stderr
-    assert first.stdout == ""
+    assert (first.stdout, first.stderr) == ("", "")
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     assert (summary["samples"], summary["metadata"]["level"]) == (201, "naive")
     again = strapdown("run", "paper", "-o", str(folder), *options, "--force")
