@@ -196,6 +196,14 @@ class _Background:
             self._process.join()
 
 
+def _draw_run_figures(result: Any, folder: Path) -> None:
+    # Imported here, in the drawing process: matplotlib's half-second import then overlaps the
+    # data files instead of delaying them.
+    from strapdown import plots
+
+    plots.run_figures(result, folder)
+
+
 @contextlib.contextmanager
 def _in_background(action: Callable[[], object]) -> Iterator[_Background]:
     background = _Background(action)
@@ -279,7 +287,7 @@ def run(
 ) -> None:
     """Run a scenario and write trajectory.csv, trajectory.mat, trajectory.nc, summary.json and
     the figures into one folder."""
-    from strapdown import outputs, plots
+    from strapdown import outputs
     from strapdown.simulation import simulate
 
     started = time.perf_counter()
@@ -292,7 +300,9 @@ def run(
             with stages.stage("navigation"):
                 result = simulate(scenario)
             wanted = scenario.outputs
-            draw = (lambda: plots.run_figures(result, staging)) if wanted.figures else (lambda: [])
+            draw: Callable[[], object] = (
+                (lambda: _draw_run_figures(result, staging)) if wanted.figures else (lambda: None)
+            )
             with _in_background(draw) as figures:
                 with stages.stage("csv"):
                     if wanted.csv:
