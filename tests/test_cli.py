@@ -10,7 +10,10 @@ import time
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
+import scipy.io
+import xarray as xr
 
 from strapdown import __version__ as strapdown_version
 from strapdown.scenario import builtin_text, load_scenario
@@ -205,6 +208,14 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
     for name in RUN_FILES - {"trajectory.csv", "trajectory.mat", "trajectory.nc", "summary.json"}:
         assert (folder / name).read_bytes()[:4] == b"\x89PNG"
     assert f"written to runs/{folder.name}" in " ".join(process.stdout.split())
+    table = np.loadtxt(folder / "trajectory.csv", delimiter=",", skiprows=1)
+    mat = scipy.io.loadmat(folder / "trajectory.mat")
+    with xr.open_dataset(folder / "trajectory.nc", engine="h5netcdf") as netcdf:
+        for name, columns in (("r_i_m", slice(7, 10)), ("w_b_m_s2", slice(19, 22))):
+            np.testing.assert_array_equal(netcdf[name].values, table[:, columns], err_msg=name)
+            np.testing.assert_array_equal(mat[name], table[:, columns], err_msg=name)
+        np.testing.assert_array_equal(netcdf["flags"].values, table[:, 22])
+        np.testing.assert_array_equal(netcdf["t_s"].values, table[:, 0])
 
 
 def test_run_options_and_force(tmp_path: Path) -> None:
