@@ -370,3 +370,29 @@ def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
     for name, angle in (("yaw", yaw), ("pitch", pitch), ("roll", roll)):
         rate = (angle[2:] - angle[:-2]) / 2e-3
         np.testing.assert_allclose(rate, expected[name][1:-1], rtol=0, atol=1e-5, err_msg=name)
+
+
+@pytest.mark.parametrize("level", ["naive", "paper", "full"])
+def test_angles_fed_in_chunks_give_the_whole_run(level: str) -> None:
+    t, omega, w = smooth_inputs(1000)
+    beta, phi = naive_angles(omega, w)
+    whole = sd.process_angles(t, beta, phi, level=level, decimation=3)
+    navigator = sd.AngleNavigator(1e-2, level=level, decimation=3)
+    for a, b in ((0, 1), (1, 5), (5, 377), (377, 1000)):
+        navigator.feed(t[a:b], beta[a:b], phi[a:b])
+    chunked = navigator.result()
+    assert chunked.sizes["time"] == 334
+    for name in whole.data_vars:
+        np.testing.assert_array_equal(chunked[name].values, whole[name].values)
+
+
+def test_a_sample_that_cannot_be_compensated_stops_the_run_and_keeps_the_samples() -> None:
+    # φ = (π/2, 0, 0) makes the accelerometers' Δ = cX cY cZ + sX sY sZ vanish (spec section 4).
+    n = 200
+    t = np.arange(n) * 1e-2
+    phi = np.tile([0.2, 0.0, 0.0], (n, 1))
+    phi[50] = [math.pi / 2, 0.0, 0.0]
+    with pytest.raises(RunStoppedError, match=r"sample 50: .* could not be compensated") as caught:
+        sd.process_angles(t, np.zeros((n, 3)), phi)
+    partial = caught.value.partial
+    np.testing.assert_array_equal(partial.t_s.values, t[:50])
