@@ -5,6 +5,8 @@ run against the physics of a vehicle at rest (a_I is gravity), and the compariso
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -156,3 +158,17 @@ def test_paper_block_matches_table_1() -> None:
         assert accelerometer.friction_n_m == 0.0
     # Damping ratio 0.7: b = 2 ζ sqrt(B C) for G1.
     assert block.gyros[0].damping_n_m_s_rad == pytest.approx(2 * 0.7 * math.sqrt(4.3e-5 * 2.8))
+
+
+def test_numerics_never_load_plotting_or_file_formats() -> None:
+    """The import rule of docs/architecture.md: simulating loads no matplotlib, no file writers."""
+    code = (
+        "import sys, strapdown\n"
+        "strapdown.simulate(strapdown.load_scenario('paper').with_overrides(duration_s=1.0))\n"
+        "names = ('matplotlib', 'strapdown.plots', 'strapdown.outputs', 'scipy.io', 'h5netcdf')\n"
+        "print([name for name in names if name in sys.modules])\n"
+    )
+    process = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+    )
+    assert process.stdout.strip() == "[]"
