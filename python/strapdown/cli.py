@@ -285,8 +285,11 @@ def run(
     force: ForceOption = False,
     quiet: QuietOption = False,
 ) -> None:
-    """Run a scenario and write trajectory.csv, trajectory.mat, trajectory.nc, summary.json and
-    the figures into one folder."""
+    """Run a scenario and write its result files and figures.
+
+    Writes trajectory.csv, trajectory.mat, trajectory.nc, summary.json and six figures into one
+    folder, which appears only when complete.
+    """
     from strapdown import outputs
     from strapdown.simulation import simulate
 
@@ -340,8 +343,11 @@ def compare(
     force: ForceOption = False,
     quiet: QuietOption = False,
 ) -> None:
-    """Run a scenario's angles through the naive, paper and full levels; write comparison.csv
-    and figures of each level's difference from full in ω, W, velocity and position."""
+    """Compare the naive, paper and full levels on a scenario's angles.
+
+    Writes comparison.csv and figures of each level's difference from full in ω, W, velocity and
+    position.
+    """
     from strapdown import outputs, plots, simulation
 
     with _progress(quiet) as progress:
