@@ -140,7 +140,7 @@ def _attitude(dataset: xr.Dataset, path: Path) -> None:
         panel.set_ylabel(label)
         panel.grid(visible=True, alpha=0.3)
     panels[-1].set_xlabel("t, s")
-    figure.suptitle(_title(dataset, "attitude, Euler angles (I to body)"))
+    figure.suptitle(_title(dataset, "attitude, Euler angles from I to body"))
     _save(figure, path)
 
 
