@@ -10,6 +10,7 @@ mod earth;
 mod errors;
 mod navigation;
 mod sensors;
+mod truth;
 
 use pyo3::prelude::*;
 
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     earth::register(m)?;
     navigation::register(m)?;
     sensors::register(m)?;
+    truth::register(m)?;
     Ok(())
 }
