@@ -27,4 +27,4 @@ python-test:
 
 bench:
 	cargo bench -p strapdown-core
-	$(PYTHON) benchmarks/bench_python.py
+	for script in benchmarks/bench_*.py; do $(PYTHON) "$$script" || exit 1; done
