@@ -1,5 +1,7 @@
 """Type stub of the compiled core, ``strapdown._core`` (crates/strapdown-py)."""
 
+from typing import final
+
 import numpy as np
 import numpy.typing as npt
 
@@ -97,3 +99,32 @@ def truth_sample(
     waypoint_euler_rad: _F | None = None,
 ) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, npt.NDArray[np.uint32]]: ...
 def quaternion_from_euler(euler_rad: _F) -> _F: ...
+
+# Navigation (crates/strapdown-py/src/navigation.rs)
+_U32 = npt.NDArray[np.uint32]
+_RunOutcome = tuple[int, tuple[str, str] | None]
+
+OUTPUT_WIDTH: int
+
+def output_fields() -> list[tuple[str, int]]: ...
+
+@final
+class Navigator:
+    def __new__(
+        cls,
+        config: tuple[object, ...],
+        decimation: int,
+        angles: tuple[object, str, float] | None = None,
+    ) -> Navigator: ...
+    @property
+    def latency_samples(self) -> int: ...
+    def output_capacity(self, samples: int) -> int: ...
+    def feed(self, t_s: _F, first: _F, second: _F, rows: _F, flags: _U32) -> _RunOutcome: ...
+    def finish(self, rows: _F, flags: _U32) -> _RunOutcome: ...
+
+def navigate_batch(
+    config: tuple[object, ...],
+    decimation: int,
+    runs: list[tuple[_F, _F, _F]],
+    outputs: list[tuple[_F, _U32]],
+) -> list[_RunOutcome]: ...

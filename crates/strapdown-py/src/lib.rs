@@ -8,6 +8,7 @@
 mod arrays;
 mod earth;
 mod errors;
+mod navigation;
 mod sensors;
 mod truth;
 
@@ -17,6 +18,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
+    navigation::register(m)?;
     sensors::register(m)?;
     truth::register(m)?;
     Ok(())
