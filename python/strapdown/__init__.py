@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import compensation, earth, instruments, navigation, sensors, truth
+from strapdown import compensation, earth, evaluation, instruments, navigation, sensors, truth
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -41,6 +41,7 @@ __all__ = [
     "__version__",
     "compensation",
     "earth",
+    "evaluation",
     "instruments",
     "navigate",
     "navigate_batch",

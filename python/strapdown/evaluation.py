@@ -1,0 +1,507 @@
+"""Evaluation: how well the navigation computer navigates a known motion at each compensation
+level (issue 6; spec sections 3, 4, 5 and 8).
+
+The chain: a truth trajectory (:func:`strapdown.truth.sample`) → the deflection angles the
+instruments show at their true physics (:func:`strapdown.sensors.deflection_angles`, with optional
+misalignment) → optional pick-off errors (:mod:`strapdown.instruments`, seeded) → the navigation
+computer (:func:`strapdown.navigation.process_angles`) at a compensation level, with its own,
+possibly erroneous, description of the sensor block → errors against the truth at the navigation
+output's time stamps.
+
+Errors (navigation minus truth):
+
+- ``attitude_error_rad`` (time, axis): the rotation vector of C_true C_navᵀ, body axes, rad —
+  the small turn that takes the computed body axes to the true ones;
+- ``velocity_error_m_s`` (time, axis): v_nav − v_true, I axes, m/s;
+- ``position_error_m`` (time, axis): r_nav − r_true, I axes, m;
+- their Euclidean norms ``attitude_error_norm_rad``, ``velocity_error_norm_m_s``,
+  ``position_error_norm_m`` (time).
+
+The navigation starts from the truth's state at the first sample (Euler angles, position in I,
+velocity in I), with the same launch site, Earth model and Earth-rotation setting as the truth, so
+every error is the navigation's own.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+import xarray as xr
+from scipy.spatial.transform import Rotation
+
+from strapdown import instruments, sensors, truth
+from strapdown._validation import FloatArray, finite_scalar
+from strapdown.earth import GravityModelName
+from strapdown.errors import InvalidInputError
+from strapdown.navigation import AttitudeMethod, CompensationLevel, process_angles
+from strapdown.sensors import SensorBlock
+
+__all__ = [
+    "ERROR_VARIABLES",
+    "LEVELS",
+    "InstrumentErrors",
+    "LevelComparison",
+    "LevelErrors",
+    "Readings",
+    "compare_levels",
+    "errors_against_truth",
+    "evaluate",
+    "navigate_readings",
+    "sample_truth",
+    "sensor_readings",
+]
+
+LEVELS: tuple[CompensationLevel, ...] = ("naive", "paper", "full")
+"""The compensation levels, from the simplest."""
+
+ERROR_VARIABLES: dict[str, tuple[str, str, str]] = {
+    "attitude_error_rad": ("rad", "B", "rotation vector of C_true C_nav^T"),
+    "velocity_error_m_s": ("m s-1", "I", "v_nav - v_true"),
+    "position_error_m": ("m", "I", "r_nav - r_true"),
+    "attitude_error_norm_rad": ("rad", "", "|attitude_error_rad|"),
+    "velocity_error_norm_m_s": ("m s-1", "", "|velocity_error_m_s|"),
+    "position_error_norm_m": ("m", "", "|position_error_m|"),
+}
+"""The error variables: name → (units, frame, long name)."""
+
+_TIME_TOLERANCE_S = 1e-9
+
+
+@dataclass(frozen=True)
+class InstrumentErrors:
+    """What makes the real sensor block differ from the ideal one; every part off by default.
+
+    ``pickoff``: :class:`~strapdown.instruments.PickoffErrors` by instrument (``"G1"`` … ``"A3"``)
+    — noise, bias, scale factor and quantization of the angle reading. ``misalignment_rad``: the
+    rotation vector (3,), rad, body axes, of each misaligned instrument's axes.
+    ``parameter_errors``: relative errors of the navigation computer's sensor-block parameters
+    against the instruments' true ones, keys as :func:`strapdown.instruments.with_parameter_errors`
+    (``"gyros.angular_momentum_kg_m2_s"``, ``"accelerometers.2.spring_rate_n_m_rad"``).
+    ``seed``: seed of the pick-off noise streams.
+    """
+
+    pickoff: Mapping[str, instruments.PickoffErrors] = field(default_factory=dict)
+    misalignment_rad: Mapping[str, tuple[float, float, float]] = field(default_factory=dict)
+    parameter_errors: Mapping[str, Any] = field(default_factory=dict)
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("pickoff", "misalignment_rad", "parameter_errors"):
+            if not isinstance(getattr(self, name), Mapping):
+                raise InvalidInputError(
+                    f"{name} must be a mapping by instrument or parameter, got "
+                    f"{getattr(self, name)!r}"
+                )
+        # Seeds are checked here, not at the first noisy run, so a bad one fails early.
+        instruments.instrument_streams(self.seed)
+
+    @property
+    def is_exact(self) -> bool:
+        """Whether no error is set (the instruments and the computer's block are ideal)."""
+        active_pickoff = any(
+            error != instruments.PickoffErrors() for error in self.pickoff.values()
+        )
+        return not (active_pickoff or self.misalignment_rad or self.parameter_errors)
+
+    def description(self) -> str:
+        """The errors as JSON (for Dataset attributes and file metadata)."""
+        return json.dumps(
+            {
+                "pickoff": {name: asdict(error) for name, error in self.pickoff.items()},
+                "misalignment_rad": {k: list(v) for k, v in self.misalignment_rad.items()},
+                "parameter_errors": dict(self.parameter_errors),
+                "seed": self.seed,
+            },
+            sort_keys=True,
+        )
+
+
+NO_ERRORS = InstrumentErrors()
+
+
+class Readings(NamedTuple):
+    """The sensor block's output: ``beta_rad``, ``phi_rad`` (N, 3), rad, by body axis, as read
+    (with the instrument errors), and ``flags`` (N,) uint32 of the forward model (saturation,
+    friction)."""
+
+    beta_rad: FloatArray
+    phi_rad: FloatArray
+    flags: npt.NDArray[np.uint32]
+
+
+def sample_truth(
+    kind_or_trajectory: truth.TrajectoryKind | truth.Waypoints | truth.Replay,
+    *,
+    rate_hz: float,
+    duration_s: float | None = None,
+    launch_latitude_deg: float = 50.0,
+    launch_longitude_deg: float = 36.25,
+    ellipsoid: str = "krasovsky_triaxial",  # a preset name: the navigation reads it back
+    gravity_model: GravityModelName = "maccullagh",
+    earth_rotation: bool = False,
+    parameters: Mapping[str, float] | None = None,
+) -> xr.Dataset:
+    """The truth at ``rate_hz`` samples per second from t = 0 to ``duration_s`` (s) inclusive.
+
+    ``duration_s`` defaults to the kind's :data:`strapdown.truth.DEFAULT_DURATION_S` (for
+    waypoints: their last knot). A replay is used at its own times (it must be evenly spaced at
+    ``rate_hz``), cut at ``duration_s``. ``parameters`` are the kind's (units in the keys).
+    Returns the Dataset of :func:`strapdown.truth.sample`, with attribute ``rate_hz``.
+    """
+    rate_hz = finite_scalar(rate_hz, "rate_hz")
+    if not rate_hz > 0.0:
+        raise InvalidInputError(f"rate_hz must be > 0 Hz, got {rate_hz} Hz")
+    site: dict[str, Any] = {
+        "launch_latitude_deg": launch_latitude_deg,
+        "launch_longitude_deg": launch_longitude_deg,
+        "ellipsoid": ellipsoid,
+        "gravity_model": gravity_model,
+        "earth_rotation": earth_rotation,
+    }
+    if isinstance(kind_or_trajectory, truth.Replay):
+        dataset = truth.sample(kind_or_trajectory)
+        if duration_s is not None:
+            limit_s = finite_scalar(duration_s, "duration_s") + _TIME_TOLERANCE_S
+            dataset = dataset.isel(time=dataset["t_s"].to_numpy() <= limit_s)
+        return dataset.assign_attrs(rate_hz=rate_hz)
+    if duration_s is None:
+        if isinstance(kind_or_trajectory, truth.Waypoints):
+            duration_s = float(kind_or_trajectory.t_s[-1])
+        elif isinstance(kind_or_trajectory, str) and kind_or_trajectory in truth.PARAMETERS:
+            duration_s = truth.DEFAULT_DURATION_S[kind_or_trajectory]
+    duration_s = finite_scalar(duration_s, "duration_s")
+    count = math.floor(duration_s * rate_hz + 1e-9)
+    if count < 2:
+        raise InvalidInputError(
+            f"duration_s = {duration_s} s at rate_hz = {rate_hz} Hz gives {count + 1} samples; "
+            "at least 3 are needed"
+        )
+    t_s = np.arange(count + 1, dtype=np.float64) / rate_hz
+    keywords: dict[str, Any] = {**site, **dict(parameters or {})}
+    dataset = truth.sample(kind_or_trajectory, t_s, **keywords)
+    return dataset.assign_attrs(rate_hz=rate_hz)
+
+
+def _block(block: SensorBlock | None, name: str) -> SensorBlock:
+    if block is None:
+        return SensorBlock.paper()
+    if not isinstance(block, SensorBlock):
+        raise InvalidInputError(f"{name} must be a strapdown.sensors.SensorBlock, got {block!r}")
+    return block
+
+
+def sensor_readings(
+    truth_dataset: xr.Dataset,
+    *,
+    true_block: SensorBlock | None = None,
+    errors: InstrumentErrors = NO_ERRORS,
+    physics: sensors.PhysicsName = "full",
+    max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
+) -> Readings:
+    """The angles the instruments ``true_block`` (default: the paper's) read along the truth:
+    the forward model ``physics`` (default ``"full"``) on the truth's ω_b, ω̇_b, W_b, each
+    misaligned instrument on its own turned inputs, then the pick-off errors drawn from
+    ``errors.seed``."""
+    block = _block(true_block, "true_block")
+    t_s = truth_dataset["t_s"].to_numpy()
+    flags = np.zeros(t_s.shape[0], dtype=np.uint32)
+
+    def forward(
+        omega_b_rad_s: FloatArray, omega_dot_b_rad_s2: FloatArray, w_b_m_s2: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        nonlocal flags
+        angles = sensors.deflection_angles(
+            t_s, omega_b_rad_s, omega_dot_b_rad_s2, w_b_m_s2, block, physics, max_step_s
+        )
+        flags = flags | angles.flags
+        return angles.beta_rad, angles.phi_rad
+
+    beta_rad, phi_rad = instruments.misaligned_angles(
+        forward,
+        truth_dataset["omega_b_rad_s"].to_numpy(),
+        truth_dataset["omega_dot_b_rad_s2"].to_numpy(),
+        truth_dataset["w_b_m_s2"].to_numpy(),
+        errors.misalignment_rad,
+    )
+    beta_rad, phi_rad = instruments.apply_pickoff_errors(
+        beta_rad, phi_rad, errors.pickoff, errors.seed
+    )
+    return Readings(beta_rad, phi_rad, flags)
+
+
+def navigate_readings(
+    truth_dataset: xr.Dataset,
+    readings: Readings,
+    *,
+    level: CompensationLevel,
+    block: SensorBlock,
+    decimation: int = 1,
+    attitude_method: AttitudeMethod = "rotation-vector",
+) -> xr.Dataset:
+    """The navigation computer on ``readings`` at ``level`` with its sensor-block description
+    ``block``, started from the truth's first state and configured like the truth (launch site,
+    ellipsoid, gravity model, Earth rotation, from ``truth_dataset``'s attributes)."""
+    first = truth_dataset.isel(time=0)
+    attrs = truth_dataset.attrs
+    return process_angles(
+        truth_dataset["t_s"].to_numpy(),
+        readings.beta_rad,
+        readings.phi_rad,
+        block,
+        level=level,
+        launch_lat_rad=math.radians(attrs["launch_latitude_deg"]),
+        launch_lon_rad=math.radians(attrs["launch_longitude_deg"]),
+        ellipsoid=attrs["ellipsoid"],
+        gravity_model=attrs["gravity_model"],
+        earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
+        initial_euler_rad=tuple(
+            float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")
+        ),
+        initial_position_l_m=tuple(first["r_i_m"].to_numpy().tolist()),
+        initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
+        decimation=decimation,
+        attitude_method=attitude_method,
+    )
+
+
+def _truth_at(truth_dataset: xr.Dataset, t_s: FloatArray) -> xr.Dataset:
+    """The truth's samples at the times ``t_s``; each must be one of the truth's times (a time
+    that is not means the navigation output is out of step: the replay refuses it by name)."""
+    return truth.sample(truth.Replay(truth_dataset, "truth"), t_s)
+
+
+def _scalar_first_to_rotation(q: FloatArray) -> Rotation:
+    return Rotation.from_quat(q[:, [1, 2, 3, 0]])
+
+
+def errors_against_truth(navigation: xr.Dataset, truth_dataset: xr.Dataset) -> xr.Dataset:
+    """The errors of ``navigation`` against ``truth_dataset`` at the navigation's time stamps
+    (``t_s``; each must be a truth time): the variables of :data:`ERROR_VARIABLES`."""
+    t_s = navigation["t_s"].to_numpy()
+    matched = _truth_at(truth_dataset, t_s)
+    turn = (
+        _scalar_first_to_rotation(matched["q_ib"].to_numpy())
+        * _scalar_first_to_rotation(navigation["q_ib"].to_numpy()).inv()
+    )
+    values = {
+        "attitude_error_rad": turn.as_rotvec(),
+        "velocity_error_m_s": navigation["v_i_m_s"].to_numpy() - matched["v_i_m_s"].to_numpy(),
+        "position_error_m": navigation["r_i_m"].to_numpy() - matched["r_i_m"].to_numpy(),
+    }
+    for name in list(values):
+        norm_name = name.replace("_error_", "_error_norm_")
+        values[norm_name] = np.linalg.norm(values[name], axis=1)
+    data = {
+        name: (("time", "axis") if array.ndim == 2 else ("time",), array)
+        for name, array in values.items()
+    }
+    dataset = xr.Dataset(
+        data, coords={"t_s": ("time", t_s, {"units": "s"}), "axis": ["x", "y", "z"]}
+    )
+    for name, (units, frame, long_name) in ERROR_VARIABLES.items():
+        dataset[name].attrs.update(units=units, frame=frame, long_name=long_name)
+    return dataset
+
+
+def _combined(
+    navigation: xr.Dataset,
+    truth_dataset: xr.Dataset,
+    readings: Readings,
+    errors: InstrumentErrors,
+) -> xr.Dataset:
+    t_s = navigation["t_s"].to_numpy()
+    matched = _truth_at(truth_dataset, t_s)
+    truth_variables = matched.drop_vars("t_s").rename(
+        {str(name): f"true_{name}" for name in matched.data_vars}
+    )
+    sensor_index = np.searchsorted(truth_dataset["t_s"].to_numpy(), t_s - _TIME_TOLERANCE_S)
+    combined = xr.merge(
+        [navigation, truth_variables.assign_coords(t_s=navigation["t_s"])],
+        compat="override",
+        combine_attrs="override",
+    )
+    combined["sensor_flags"] = xr.DataArray(
+        readings.flags[sensor_index],
+        dims="time",
+        attrs={"units": "1", "frame": "", "long_name": "flags of the forward sensor model"},
+    )
+    combined = combined.merge(errors_against_truth(navigation, truth_dataset))
+    combined.attrs.update(
+        trajectory=truth_dataset.attrs.get("trajectory", ""),
+        trajectory_parameters=truth_dataset.attrs.get("parameters", "{}"),
+        rate_hz=truth_dataset.attrs.get("rate_hz", float("nan")),
+        instrument_errors=errors.description(),
+    )
+    return combined
+
+
+def evaluate(
+    kind_or_trajectory: truth.TrajectoryKind | truth.Waypoints | truth.Replay,
+    *,
+    level: CompensationLevel,
+    **options: Any,
+) -> xr.Dataset:
+    """Flies a truth trajectory through the sensors and the navigation computer at ``level``
+    (``"naive"``, ``"paper"`` or ``"full"``); ``options`` are the keywords of
+    :func:`compare_levels` (``rate_hz`` is required).
+
+    Returns
+    -------
+    xarray.Dataset
+        On the navigation output's time grid: the navigation's variables, the truth's as
+        ``true_<name>``, ``sensor_flags`` and the errors of :data:`ERROR_VARIABLES`.
+    """
+    return compare_levels(kind_or_trajectory, levels=(level,), **options).runs[level]
+
+
+_SUMMARY_FIELDS = (
+    ("attitude", "attitude_error_norm_rad", "rad"),
+    ("velocity", "velocity_error_norm_m_s", "m_s"),
+    ("position", "position_error_norm_m", "m"),
+)
+
+
+class LevelErrors(NamedTuple):
+    """Final and largest error norms of one run: attitude (rad), velocity (m/s), position (m)."""
+
+    level: str
+    final_attitude_error_rad: float
+    max_attitude_error_rad: float
+    final_velocity_error_m_s: float
+    max_velocity_error_m_s: float
+    final_position_error_m: float
+    max_position_error_m: float
+
+    @classmethod
+    def of(cls, level: str, run: xr.Dataset) -> LevelErrors:
+        """The summary of the evaluated ``run``."""
+        values: list[float] = []
+        for _, name, _ in _SUMMARY_FIELDS:
+            norms = run[name].to_numpy()
+            values += [float(norms[-1]), float(np.max(norms))]
+        return cls(level, *values)
+
+
+def _ratio(numerator: float, denominator: float) -> float:
+    return numerator / denominator if denominator > 0.0 else math.inf
+
+
+@dataclass(frozen=True)
+class LevelComparison:
+    """The runs of one truth at several levels (``runs``: level → evaluated Dataset) and their
+    summaries (``levels``: one :class:`LevelErrors` per level, in the order run)."""
+
+    runs: dict[str, xr.Dataset]
+    levels: tuple[LevelErrors, ...]
+
+    @property
+    def header(self) -> tuple[str, ...]:
+        """The column names of :meth:`table`."""
+        return LevelErrors._fields
+
+    def ratio(self, numerator: str, denominator: str) -> LevelErrors:
+        """Each error of level ``numerator`` divided by that of ``denominator`` (inf where the
+        denominator is 0), labelled ``"numerator/denominator"``."""
+        by_level = {row.level: row for row in self.levels}
+        for name in (numerator, denominator):
+            if name not in by_level:
+                raise InvalidInputError(f"level {name!r} was not run; run: {sorted(by_level)}")
+        top, bottom = by_level[numerator], by_level[denominator]
+        return LevelErrors(
+            f"{numerator}/{denominator}",
+            *(_ratio(a, b) for a, b in zip(top[1:], bottom[1:], strict=True)),
+        )
+
+    def table(self) -> list[LevelErrors]:
+        """One row per level, then the ratios naive/paper and naive/full (those whose levels
+        were run)."""
+        run = {row.level for row in self.levels}
+        ratios = [
+            self.ratio("naive", other)
+            for other in ("paper", "full")
+            if "naive" in run and other in run
+        ]
+        return [*self.levels, *ratios]
+
+
+def compare_levels(
+    kind_or_trajectory: truth.TrajectoryKind | truth.Waypoints | truth.Replay,
+    *,
+    rate_hz: float,
+    levels: tuple[CompensationLevel, ...] = LEVELS,
+    duration_s: float | None = None,
+    block: SensorBlock | None = None,
+    true_block: SensorBlock | None = None,
+    errors: InstrumentErrors = NO_ERRORS,
+    decimation: int = 1,
+    attitude_method: AttitudeMethod = "rotation-vector",
+    max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
+    **truth_keywords: Any,
+) -> LevelComparison:
+    """Evaluates one truth at each of ``levels`` (default all three) from the same sensor
+    readings (one forward run, one noise draw).
+
+    Parameters
+    ----------
+    kind_or_trajectory
+        A built-in truth kind (``"static"``, ``"coning"``, ``"launch"``, ``"manoeuvre"``), a
+        :class:`~strapdown.truth.Waypoints` or a :class:`~strapdown.truth.Replay`.
+    rate_hz, duration_s
+        Sampling rate (Hz) and span (s) of the sensor samples (see :func:`sample_truth`).
+    levels
+        The compensation levels to run, each on the same readings.
+    block
+        The navigation computer's description of the sensor block (default: ``true_block``),
+        with ``errors.parameter_errors`` applied on top.
+    true_block
+        The instruments' true physics (default: :meth:`SensorBlock.paper`).
+    errors
+        Instrument errors (:class:`InstrumentErrors`; default none).
+    decimation, attitude_method
+        As for :func:`strapdown.navigation.process_angles`.
+    max_step_s
+        Largest sub-step of the forward model (s).
+    **truth_keywords
+        ``launch_latitude_deg``, ``launch_longitude_deg``, ``ellipsoid`` (a preset name),
+        ``gravity_model``, ``earth_rotation`` and ``parameters`` (the kind's) of
+        :func:`sample_truth`.
+
+    Returns
+    -------
+    LevelComparison
+        ``runs`` (level → Dataset as :func:`evaluate` returns) and their summaries.
+    """
+    if not levels or any(level not in LEVELS for level in levels):
+        raise InvalidInputError(
+            f"levels must be a non-empty subset of {list(LEVELS)}, got {levels}"
+        )
+    if not isinstance(errors, InstrumentErrors):
+        raise InvalidInputError(f"errors must be an InstrumentErrors, got {errors!r}")
+    instruments_block = _block(true_block, "true_block")
+    computer_block = instruments.with_parameter_errors(
+        instruments_block if block is None else _block(block, "block"), errors.parameter_errors
+    )
+    truth_dataset = sample_truth(
+        kind_or_trajectory, rate_hz=rate_hz, duration_s=duration_s, **truth_keywords
+    )
+    readings = sensor_readings(
+        truth_dataset, true_block=instruments_block, errors=errors, max_step_s=max_step_s
+    )
+    runs: dict[str, xr.Dataset] = {}
+    for level in levels:
+        navigation = navigate_readings(
+            truth_dataset,
+            readings,
+            level=level,
+            block=computer_block,
+            decimation=decimation,
+            attitude_method=attitude_method,
+        )
+        runs[level] = _combined(navigation, truth_dataset, readings, errors)
+    return LevelComparison(runs, tuple(LevelErrors.of(level, run) for level, run in runs.items()))
