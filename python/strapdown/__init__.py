@@ -27,6 +27,8 @@ from strapdown.navigation import (
     navigate_batch,
     process_angles,
 )
+from strapdown.scenario import Scenario, load_scenario
+from strapdown.simulation import compare, simulate
 
 __all__ = [
     "AngleNavigator",
@@ -37,16 +39,20 @@ __all__ = [
     "NumericalError",
     "PaperMisprintWarning",
     "RunStoppedError",
+    "Scenario",
     "StrapdownError",
     "__version__",
+    "compare",
     "compensation",
     "earth",
     "evaluation",
     "instruments",
+    "load_scenario",
     "navigate",
     "navigate_batch",
     "navigation",
     "process_angles",
     "sensors",
+    "simulate",
     "truth",
 ]
