@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from strapdown import instruments
 from strapdown.errors import InvalidInputError
 from strapdown.instruments import PickoffErrors

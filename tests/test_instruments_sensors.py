@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.linalg import expm
+
 from strapdown import compensation, instruments, sensors, truth
 
 T_S = np.linspace(0.0, 2.0, 201)

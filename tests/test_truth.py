@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+
 from strapdown import earth, truth
 from strapdown.errors import InvalidInputError
 
