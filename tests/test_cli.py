@@ -62,7 +62,7 @@ def test_unknown_scenario_name_exits_2(tmp_path: Path) -> None:
     assert_bad_input(
         strapdown("run", "papr", "-o", str(tmp_path / "out")),
         "no built-in scenario 'papr'",
-        "['paper']",
+        "'paper'",
     )
     assert not (tmp_path / "out").exists()
 

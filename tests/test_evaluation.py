@@ -6,16 +6,18 @@ walk of the predicted spread with zero mean — and seeds reproduce end to end."
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from strapdown import evaluation, instruments, sensors
-from strapdown.errors import InvalidInputError
+from strapdown import evaluation, instruments, outputs, plots, sensors, simulation, truth
+from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.evaluation import InstrumentErrors
 from strapdown.instruments import PickoffErrors
-
-G_M_S2 = 9.81
+from strapdown.scenario import Scenario, builtin_text, parse_scenario
 
 
 @pytest.mark.parametrize("kind", ["launch", "manoeuvre"])
@@ -213,3 +215,111 @@ def test_decimated_output_is_compared_with_the_truth_at_its_own_times() -> None:
         decimated["position_error_m"], every["position_error_m"][::4], rtol=0, atol=1e-9
     )
     assert float(every["position_error_norm_m"][-1]) > 1e-3
+
+
+def truth_scenario(kind: str, extra: str = "") -> Scenario:
+    """A short built-in truth scenario with ``extra`` TOML appended."""
+    text = builtin_text(kind).replace("duration_s = ", "duration_s = 2.0  # was ", 1)
+    text = text.replace("rate_hz = 1000.0", "rate_hz = 200.0").replace(
+        "decimation = 10", "decimation = 2"
+    )
+    return parse_scenario(text + extra, f"short {kind}")
+
+
+def test_builtin_truth_scenarios_run_at_their_level_with_exact_instruments() -> None:
+    for kind in ("static", "coning", "launch", "manoeuvre"):
+        scenario = truth_scenario(kind)
+        assert scenario.truth is not None
+        assert scenario.truth.kind == kind
+        result = simulation.simulate(scenario)
+        assert result.attrs["level"] == "full"
+        assert result.attrs["scenario"] == kind
+        assert float(result["position_error_norm_m"].max()) < 1e-5, kind
+
+
+def test_scenario_seed_reproduces_and_changes_the_noise() -> None:
+    noise = "\n[instrument_errors.A2]\nnoise_std_rad = 1e-5\n"
+
+    def errors_with(seed: int) -> np.ndarray:
+        scenario = parse_scenario(
+            builtin_text("static")
+            .replace("seed = 0", f"seed = {seed}")
+            .replace("duration_s = 60.0", "duration_s = 2.0")
+            .replace("rate_hz = 1000.0", "rate_hz = 200.0")
+            + noise,
+            "noisy static",
+        )
+        assert simulation.instrument_errors(scenario).seed == seed
+        return simulation.simulate(scenario)["velocity_error_m_s"].to_numpy()
+
+    first = errors_with(1)
+    np.testing.assert_array_equal(errors_with(1), first)
+    assert np.max(np.abs(errors_with(2) - first)) > 1e-6
+
+
+def test_scenario_refuses_unknown_parameters_and_errors_without_truth() -> None:
+    with pytest.raises(ScenarioError, match=r"truth.parameters.speed: not a parameter of kind"):
+        parse_scenario(builtin_text("manoeuvre").replace("speed_m_s", "speed"), "bad")
+    with pytest.raises(ScenarioError, match=r"unknown parameter 'gyros.0.mass_kg' of Gyro"):
+        parse_scenario(
+            builtin_text("static")
+            + '\n[instrument_errors.parameter_errors]\n"gyros.mass_kg" = 0.1\n',
+            "bad",
+        )
+    with pytest.raises(ScenarioError, match=r"launch truth is defined on \[0, 120\] s"):
+        parse_scenario(
+            builtin_text("launch").replace("duration_s = 120.0", "duration_s = 150.0"), "bad"
+        )
+    with pytest.raises(ScenarioError, match=r"\[instrument_errors\] applies to \[truth\]"):
+        parse_scenario(builtin_text("paper") + "\n[instrument_errors]\nseed = 1\n", "bad")
+
+
+def strapdown(*arguments: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "strapdown", *arguments],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+
+
+def test_run_on_a_truth_scenario_writes_errors_against_an_independent_truth(
+    tmp_path: Path,
+) -> None:
+    """errors.csv holds the trajectory's position minus the truth sampled here, independently."""
+    folder = tmp_path / "launch"
+    process = strapdown("run", "launch", "--duration-s", "2", "--rate-hz", "200", "-o", str(folder))
+    assert process.returncode == 0, process.stderr
+    for name in ("errors.csv", *plots.ERROR_FIGURES, *plots.RUN_FIGURES, "trajectory.csv"):
+        assert (folder / name).is_file(), name
+    errors = np.loadtxt(folder / "errors.csv", delimiter=",", skiprows=1)
+    header = (folder / "errors.csv").read_text().splitlines()[0].split(",")
+    assert tuple(header) == outputs.ERROR_CSV_COLUMNS
+    trajectory = np.loadtxt(folder / "trajectory.csv", delimiter=",", skiprows=1)
+    columns = (folder / "trajectory.csv").read_text().splitlines()[0].split(",")
+    t_s = trajectory[:, 0]
+    np.testing.assert_array_equal(errors[:, 0], t_s)
+    reference = truth.sample("launch", t_s)["r_i_m"].to_numpy()
+    navigated = trajectory[:, [columns.index(f"r_{axis}_m") for axis in "xyz"]]
+    position = [header.index(f"position_error_{axis}_m") for axis in "xyz"]
+    np.testing.assert_allclose(errors[:, position], navigated - reference, atol=1e-9)
+    assert np.max(np.abs(errors[:, position])) < 1e-5
+
+
+def test_compare_on_a_truth_scenario_writes_the_level_table(tmp_path: Path) -> None:
+    folder = tmp_path / "compare"
+    process = strapdown(
+        "compare", "manoeuvre", "--duration-s", "2", "--rate-hz", "200", "-o", str(folder)
+    )
+    assert process.returncode == 0, process.stderr
+    lines = (folder / "comparison.csv").read_text().splitlines()
+    assert lines[0].split(",") == list(evaluation.LevelErrors._fields)
+    rows = {line.split(",")[0]: [float(v) for v in line.split(",")[1:]] for line in lines[1:]}
+    assert list(rows) == ["naive", "paper", "full", "naive/paper", "naive/full"]
+    np.testing.assert_allclose(
+        rows["naive/full"], np.divide(rows["naive"], rows["full"]), rtol=1e-12
+    )
+    assert rows["naive"][5] > rows["paper"][5] > rows["full"][5]
+    for name in plots.LEVEL_ERROR_FIGURES:
+        assert (folder / name).is_file(), name

@@ -264,10 +264,13 @@ def test_several_problems_reported_together() -> None:
     assert "launch.latitude_deg = -95.0" in message
 
 
-def test_truth_section_reserved() -> None:
+def test_truth_section_is_checked_and_excludes_the_angle_laws() -> None:
     message = rejected(PAPER_TEXT + '\n[truth]\nmotion = "circle"\n')
-    assert "truth = {'motion': 'circle'}" in message
-    assert "reserved" in message
+    assert "truth.motion: unknown key (value 'circle'); allowed keys here: kind, parameters" in (
+        message
+    )
+    message = rejected(PAPER_TEXT + '\n[truth]\nkind = "coning"\n')
+    assert "give exactly one of [angles] (sensor-angle laws) and [truth]" in message
 
 
 def test_toml_syntax_error() -> None:
@@ -277,7 +280,7 @@ def test_toml_syntax_error() -> None:
 
 
 def test_unknown_builtin_and_missing_file(tmp_path: Path) -> None:
-    with pytest.raises(ScenarioError, match=r"no built-in scenario 'papr'.*\['paper'"):
+    with pytest.raises(ScenarioError, match=r"no built-in scenario 'papr'.*'paper'"):
         load_scenario("papr")
     missing = tmp_path / "missing.toml"
     with pytest.raises(ScenarioError, match=r"cannot read scenario file .*missing\.toml"):

@@ -278,13 +278,13 @@ def run(
     quiet: QuietOption = False,
 ) -> None:
     """Run a scenario and write trajectory.csv, trajectory.mat, trajectory.nc, summary.json and
-    the figures into one folder."""
+    the figures into one folder; a [truth] scenario also errors.csv and the error figures."""
     from strapdown import outputs, plots
     from strapdown.simulation import simulate
 
     started = time.perf_counter()
     with _progress(quiet) as progress:
-        stages = _Stages(progress, total=7)
+        stages = _Stages(progress, total=8)
         with stages.stage("scenario"):
             scenario = _load(scenario_or_file, level=level, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario)
@@ -292,7 +292,14 @@ def run(
             with stages.stage("navigation"):
                 result = simulate(scenario)
             wanted = scenario.outputs
-            draw = (lambda: plots.run_figures(result, staging)) if wanted.figures else (lambda: [])
+            is_truth = scenario.truth is not None
+
+            def draw() -> list[Path]:
+                if not wanted.figures:
+                    return []
+                drawn = plots.run_figures(result, staging)
+                return drawn + (plots.error_figures(result, staging) if is_truth else [])
+
             with _in_background(draw) as figures:
                 with stages.stage("csv"):
                     if wanted.csv:
@@ -303,6 +310,9 @@ def run(
                 with stages.stage("netcdf"):
                     if wanted.netcdf:
                         outputs.write_netcdf(result, staging / "trajectory.nc")
+                with stages.stage("errors"):
+                    if is_truth:
+                        outputs.write_errors_csv(result, staging / "errors.csv")
                 with stages.stage("figures_wait"):
                     stages.seconds["figures_in_parallel"] = round(figures.wait(), 4)
             with stages.stage("summary"):
@@ -310,6 +320,13 @@ def run(
                     result, **_metadata(scenario, scenario_or_file, stages, started)
                 )
                 outputs.write_json(summary, staging / "summary.json")
+    if not quiet and scenario.truth is not None:
+        Console().print(
+            f"errors against the truth at the end: attitude "
+            f"{float(result['attitude_error_norm_rad'][-1]):.3e} rad, velocity "
+            f"{float(result['velocity_error_norm_m_s'][-1]):.3e} m/s, position "
+            f"{float(result['position_error_norm_m'][-1]):.3e} m"
+        )
     if not quiet:
         final = summary["final_state"]
         Console().print(
@@ -331,7 +348,9 @@ def compare(
     quiet: QuietOption = False,
 ) -> None:
     """Run a scenario's angles through the naive, paper and full levels; write comparison.csv
-    and figures of each level's difference from full in ω, W, velocity and position."""
+    and figures of each level's difference from full in ω, W, velocity and position. A [truth]
+    scenario writes instead the final and largest errors against the truth per level, the
+    ratios naive/paper and naive/full, and figures of the errors at each level."""
     from strapdown import outputs, plots, simulation
 
     with _progress(quiet) as progress:
@@ -339,6 +358,9 @@ def compare(
         with stages.stage("scenario"):
             scenario = _load(scenario_or_file, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario, "-compare")
+        if scenario.truth is not None:
+            _compare_against_truth(scenario, folder, stages, force=force, quiet=quiet)
+            return
         with outputs.output_directory(folder, force=force) as staging:
             with stages.stage("navigation"):
                 runs = simulation.compare(scenario)
@@ -374,6 +396,38 @@ def compare(
         console = Console()
         console.print(table)
         console.print(f"written to {folder}")
+
+
+def _compare_against_truth(
+    scenario: Scenario, folder: Path, stages: _Stages, *, force: bool, quiet: bool
+) -> None:
+    from strapdown import outputs, plots, simulation
+
+    with outputs.output_directory(folder, force=force) as staging:
+        with stages.stage("navigation"):
+            comparison = simulation.truth_comparison(scenario)
+        rows = comparison.table()
+        with stages.stage("table"):
+            outputs.write_table_csv([row._asdict() for row in rows], staging / "comparison.csv")
+        with stages.stage("figures"):
+            plots.level_error_figures(comparison.runs, staging)
+    if quiet:
+        return
+    table = Table(
+        "level",
+        "final |δθ|, rad",
+        "max |δθ|, rad",
+        "final |δV|, m/s",
+        "max |δV|, m/s",
+        "final |δr|, m",
+        "max |δr|, m",
+        title=f"{scenario.name}: errors against the truth (final and largest norms)",
+    )
+    for row in rows:
+        table.add_row(row.level, *(f"{value:.3e}" for value in row[1:]))
+    console = Console()
+    console.print(table)
+    console.print(f"written to {folder}")
 
 
 def main() -> None:

@@ -331,6 +331,15 @@ def _combined(
         dims="time",
         attrs={"units": "1", "frame": "", "long_name": "flags of the forward sensor model"},
     )
+    for name, angles, what in (
+        ("beta_rad", readings.beta_rad, "gyro deflection angles read"),
+        ("phi_rad", readings.phi_rad, "accelerometer deflection angles read"),
+    ):
+        combined[name] = xr.DataArray(
+            angles[sensor_index],
+            dims=("time", "axis"),
+            attrs={"units": "rad", "frame": "B", "long_name": what},
+        )
     combined = combined.merge(errors_against_truth(navigation, truth_dataset))
     combined.attrs.update(
         trajectory=truth_dataset.attrs.get("trajectory", ""),
@@ -355,7 +364,8 @@ def evaluate(
     -------
     xarray.Dataset
         On the navigation output's time grid: the navigation's variables, the truth's as
-        ``true_<name>``, ``sensor_flags`` and the errors of :data:`ERROR_VARIABLES`.
+        ``true_<name>``, the readings ``beta_rad``, ``phi_rad`` (time, axis; rad, body axes),
+        ``sensor_flags`` and the errors of :data:`ERROR_VARIABLES`.
     """
     return compare_levels(kind_or_trajectory, levels=(level,), **options).runs[level]
 

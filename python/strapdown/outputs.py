@@ -12,6 +12,11 @@ and apparent acceleration ``w_{x,y,z}_m_s2`` in body axes, and ``flags``. Floats
 Every file is written to a temporary name and moved into place with :func:`os.replace`; a whole
 run is written into a temporary folder that is renamed when complete (:func:`output_directory`),
 so an interrupted run never leaves a complete-looking file or folder behind.
+
+A truth run (:mod:`strapdown.evaluation`) also writes ``errors.csv`` (:data:`ERROR_CSV_COLUMNS`):
+``t_s``, the attitude error ``attitude_error_{x,y,z}_rad`` (rotation vector of C_true C_navᵀ, body
+axes), the velocity error ``velocity_error_{x,y,z}_m_s`` and the position error
+``position_error_{x,y,z}_m`` (navigation minus truth, I axes), each followed by its norm.
 """
 
 from __future__ import annotations
@@ -32,11 +37,13 @@ from strapdown.errors import InvalidInputError
 
 __all__ = [
     "CSV_COLUMNS",
+    "ERROR_CSV_COLUMNS",
     "FLAG_BITS",
     "atomic_file",
     "output_directory",
     "summarize",
     "write_csv",
+    "write_errors_csv",
     "write_json",
     "write_mat",
     "write_netcdf",
@@ -254,3 +261,40 @@ def write_table_csv(rows: list[dict[str, Any]], path: Path) -> None:
         )
     with atomic_file(path) as temporary:
         temporary.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+_ERROR_GROUPS = (
+    ("attitude_error_rad", "attitude_error_norm_rad"),
+    ("velocity_error_m_s", "velocity_error_norm_m_s"),
+    ("position_error_m", "position_error_norm_m"),
+)
+
+
+def _error_columns() -> tuple[str, ...]:
+    columns = ["t_s"]
+    for vector, norm in _ERROR_GROUPS:
+        stem, _, unit = vector.partition("_error_")
+        columns += [f"{stem}_error_{axis}_{unit}" for axis in _AXES] + [norm]
+    return tuple(columns)
+
+
+ERROR_CSV_COLUMNS = _error_columns()
+"""The columns of ``errors.csv``, in order."""
+
+
+def write_errors_csv(dataset: xr.Dataset, path: Path) -> None:
+    """``errors.csv`` of an evaluated truth run (:func:`strapdown.evaluation.evaluate`): one row
+    per output sample, the columns of :data:`ERROR_CSV_COLUMNS`, 17 significant digits."""
+    blocks: list[np.ndarray[Any, Any]] = [dataset["t_s"].values[:, np.newaxis]]
+    for vector, norm in _ERROR_GROUPS:
+        blocks += [dataset[vector].transpose("time", "axis").values, dataset[norm].values[:, None]]
+    with atomic_file(path) as temporary:
+        np.savetxt(
+            temporary,
+            np.hstack(blocks).astype(np.float64),
+            fmt="%.17g",
+            delimiter=",",
+            header=",".join(ERROR_CSV_COLUMNS),
+            comments="",
+            encoding="ascii",
+        )

@@ -5,7 +5,10 @@ velocity V_I and the position r_I in the launch-centred inertial frame I; spec s
 and the attitude, the recovered body rate ω and apparent acceleration W, and the sensor angles β
 and φ. :func:`comparison_figures` draws, for ω, W, V_I and r_I, the difference of the ``naive``
 and ``paper`` levels from the ``full`` one: the methodological error that compensation removes.
-Every axis is labelled with its unit.
+For a truth run, :func:`error_figures` draws the attitude, velocity and position errors against
+the truth (:mod:`strapdown.evaluation`), and :func:`level_error_figures` the norms of those
+errors at every level on a logarithmic scale: how much each compensation level improves on
+``naive``. Every axis is labelled with its unit.
 """
 
 from __future__ import annotations
@@ -20,7 +23,16 @@ from matplotlib.figure import Figure
 from strapdown._validation import FloatArray
 from strapdown.outputs import atomic_file
 
-__all__ = ["COMPARISON_FIGURES", "RUN_FIGURES", "comparison_figures", "run_figures"]
+__all__ = [
+    "COMPARISON_FIGURES",
+    "ERROR_FIGURES",
+    "LEVEL_ERROR_FIGURES",
+    "RUN_FIGURES",
+    "comparison_figures",
+    "error_figures",
+    "level_error_figures",
+    "run_figures",
+]
 
 _LAUNCH_AXES = ("x (north)", "y (up)", "z (east)")
 _BODY_AXES = ("x (longitudinal)", "y (normal)", "z (transverse)")
@@ -213,3 +225,61 @@ def comparison_figures(runs: xr.Dataset, directory: Path, reference: str = "full
         figure.suptitle(f"{what}: difference from level {reference} ({scenario})")
         _save(figure, directory / name, bottom=_BOTTOM_WITH_LEGEND)
     return [directory / name for name in COMPARISON_FIGURES]
+
+
+_ERRORS = {
+    "attitude_error.png": ("attitude_error_rad", "attitude error (C_true C_nav^T)", "δθ_{}, rad"),
+    "velocity_error.png": ("velocity_error_m_s", "velocity error V_nav − V_true", "δV_{}, m/s"),
+    "position_error.png": ("position_error_m", "position error r_nav − r_true", "δr_{}, m"),
+}
+ERROR_FIGURES = tuple(_ERRORS)
+"""The files :func:`error_figures` writes."""
+
+_ERROR_NORMS = {
+    "level_attitude_error.png": ("attitude_error_norm_rad", "attitude error", "|δθ|, rad"),
+    "level_velocity_error.png": ("velocity_error_norm_m_s", "velocity error", "|δV|, m/s"),
+    "level_position_error.png": ("position_error_norm_m", "position error", "|δr|, m"),
+}
+LEVEL_ERROR_FIGURES = tuple(_ERROR_NORMS)
+"""The files :func:`level_error_figures` writes."""
+
+
+def error_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
+    """Write :data:`ERROR_FIGURES` into ``directory`` from an evaluated truth run: per component,
+    the attitude error (body axes) and the velocity and position errors (I axes) against time;
+    the paths written."""
+    t_s = _time_s(dataset)
+    for name, (variable, what, label) in _ERRORS.items():
+        figure = Figure(figsize=(8.0, 6.5))
+        panels = figure.subplots(3, 1, sharex=True)
+        values = dataset[variable].transpose("time", "axis").values
+        axes = _BODY_AXES if variable == "attitude_error_rad" else _LAUNCH_AXES
+        for index, (panel, axis) in enumerate(zip(panels, axes, strict=True)):
+            _line(panel, t_s, values[:, index])
+            panel.set_ylabel(label.format(axis))
+            panel.grid(visible=True, alpha=0.3)
+        panels[-1].set_xlabel("t, s")
+        figure.suptitle(_title(dataset, what))
+        _save(figure, directory / name)
+    return [directory / name for name in ERROR_FIGURES]
+
+
+def level_error_figures(runs: dict[str, xr.Dataset], directory: Path) -> list[Path]:
+    """Write :data:`LEVEL_ERROR_FIGURES` into ``directory``: the norm of each error against time
+    for every level of ``runs`` (level → evaluated run), logarithmic; the paths written."""
+    for name, (variable, what, label) in _ERROR_NORMS.items():
+        figure = Figure(figsize=(8.0, 4.5))
+        panel = figure.subplots(1, 1)
+        for level, run in runs.items():
+            t_s = _time_s(run)
+            # The first sample is the exact initial state; zero has no place on a log axis.
+            _line(panel, t_s[1:], run[variable].values[1:], label=f"level {level}")
+        panel.set_yscale("log")
+        panel.set_ylabel(label)
+        panel.set_xlabel("t, s")
+        panel.grid(visible=True, alpha=0.3, which="both")
+        _legend_below(figure, panel)
+        scenario = next(iter(runs.values())).attrs.get("scenario", "")
+        figure.suptitle(f"{what} against the truth at each level ({scenario})")
+        _save(figure, directory / name, bottom=0.2)
+    return [directory / name for name in LEVEL_ERROR_FIGURES]

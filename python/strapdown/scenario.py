@@ -8,8 +8,17 @@ Every key carries its unit in its name. Unknown keys, wrong types, out-of-range 
 keys raise :class:`~strapdown.errors.ScenarioError` naming the key path, the bad value and what is
 allowed.
 
-The ``[truth]`` section is reserved for reference motions (a trajectory that drives the forward
-sensor model); it is not available yet, and a scenario that sets it is refused with that reason.
+A scenario drives the sensors either by the ``[angles]`` laws or by a ``[truth]`` reference motion
+(issue 6): ``kind`` (``static``, ``coning``, ``launch``, ``manoeuvre``) and, in
+``[truth.parameters]``, the kind's parameters with units in the keys
+(:data:`strapdown.truth.PARAMETERS`). The truth flies through the instruments' forward physics; the
+navigation starts from the truth's first state (``[initial]`` does not apply) and its errors
+against the truth are measured (:mod:`strapdown.evaluation`). ``[instrument_errors]`` (truth
+scenarios only, every part off by default) sets the ``seed``, per-instrument pick-off errors and
+misalignment (``[instrument_errors.G1]`` … ``[instrument_errors.A3]``: ``noise_std_rad``,
+``bias_rad``, ``scale_factor_error``, ``quantization_rad``, ``misalignment_rad``) and, in
+``[instrument_errors.parameter_errors]``, relative errors of the navigation computer's sensor-block
+parameters (quoted dotted keys such as ``"gyros.angular_momentum_kg_m2_s"``).
 
 The built-in scenarios live in ``strapdown/scenarios/*.toml`` (package data): ``paper`` is the
 paper's simulation with the defaults of spec section 9, its unstated assumptions listed in its
@@ -24,12 +33,12 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from strapdown import earth
-from strapdown.errors import ScenarioError
+from strapdown import earth, truth
+from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.navigation import AttitudeMethod
 
 __all__ = [
@@ -40,6 +49,8 @@ __all__ = [
     "EarthModel",
     "GyroParameters",
     "InitialState",
+    "InstrumentErrorSettings",
+    "InstrumentErrorsSection",
     "Instruments",
     "LaunchSite",
     "Level",
@@ -47,6 +58,7 @@ __all__ = [
     "Outputs",
     "Sampling",
     "Scenario",
+    "TruthMotion",
     "builtin_scenarios",
     "builtin_text",
     "load_scenario",
@@ -221,6 +233,72 @@ class Outputs(_Section):
     figures: bool = True
 
 
+class TruthMotion(_Section):
+    """A reference motion (:mod:`strapdown.truth`): ``kind`` and its ``parameters`` (units in
+    the keys; a key left out keeps the default of :data:`strapdown.truth.PARAMETERS`)."""
+
+    kind: truth.TrajectoryKind
+    parameters: dict[str, float] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _known_parameters(self) -> TruthMotion:
+        allowed = truth.PARAMETERS[self.kind]
+        unknown = sorted(set(self.parameters) - set(allowed))
+        if unknown:
+            raise ValueError(
+                f"truth.parameters.{unknown[0]}: not a parameter of kind {self.kind!r}; "
+                f"allowed: {', '.join(sorted(allowed))}"
+            )
+        return self
+
+
+class InstrumentErrorSettings(_Section):
+    """One instrument's errors (spec: issue 6), all off by default: pick-off white noise
+    ``noise_std_rad`` (per sample), ``bias_rad``, ``scale_factor_error`` (dimensionless, > −1),
+    ``quantization_rad`` (0 = none) and the rotation vector ``misalignment_rad`` of its axes (rad,
+    body axes)."""
+
+    noise_std_rad: NonNegativeFloat = 0.0
+    bias_rad: float = 0.0
+    scale_factor_error: Annotated[float, Field(gt=-1.0)] = 0.0
+    quantization_rad: NonNegativeFloat = 0.0
+    misalignment_rad: Vector3 | None = None
+
+
+class InstrumentErrorsSection(_Section):
+    """The errors of the real sensor block (truth scenarios only): the ``seed`` of the noise,
+    each instrument's errors by its paper name, and relative errors of the navigation computer's
+    parameters against the instruments' true ones (keys of
+    :func:`strapdown.instruments.with_parameter_errors`)."""
+
+    model_config = ConfigDict(populate_by_name=True)
+
+    seed: Annotated[int, Field(ge=0)] = 0
+    g1: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G1")
+    g2: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G2")
+    g3: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G3")
+    a1: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A1")
+    a2: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A2")
+    a3: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A3")
+    parameter_errors: dict[str, Annotated[float, Field(gt=-1.0)]] = Field(default_factory=dict)
+
+    @field_validator("parameter_errors")
+    @classmethod
+    def _known_parameter_paths(cls, value: dict[str, float]) -> dict[str, float]:
+        from strapdown.instruments import with_parameter_errors
+        from strapdown.sensors import SensorBlock
+
+        try:
+            with_parameter_errors(SensorBlock.paper(), value)
+        except InvalidInputError as error:
+            raise ValueError(str(error)) from None
+        return value
+
+    def by_instrument(self) -> dict[str, InstrumentErrorSettings]:
+        """Each instrument's settings by its paper name, G1 … A3."""
+        return {name: getattr(self, name.lower()) for name in ("G1", "G2", "G3", "A1", "A2", "A3")}
+
+
 class Scenario(_Section):
     """A validated scenario. Build one with :func:`load_scenario` or :func:`parse_scenario`."""
 
@@ -233,23 +311,38 @@ class Scenario(_Section):
     earth: EarthModel = Field(default_factory=EarthModel)
     initial: InitialState = Field(default_factory=InitialState)
     instruments: Instruments = Field(default_factory=Instruments)
-    angles: AngleLaws
+    angles: AngleLaws | None = None
     navigation: Navigation = Field(default_factory=Navigation)
     outputs: Outputs = Field(default_factory=Outputs)
-    truth: None = None
+    truth: TruthMotion | None = None
+    instrument_errors: InstrumentErrorsSection | None = None
 
-    @field_validator("truth", mode="before")
-    @classmethod
-    def _truth_reserved(cls, value: Any) -> None:
-        if value is not None:
+    @model_validator(mode="after")
+    def _one_source_of_motion(self) -> Scenario:
+        if (self.angles is None) == (self.truth is None):
             raise ValueError(
-                "the [truth] reference-motion section is reserved and not available yet; "
-                "drive the sensors with the [angles] laws"
+                "give exactly one of [angles] (sensor-angle laws) and [truth] (a reference motion)"
             )
-        return None
+        if self.instrument_errors is not None and self.truth is None:
+            raise ValueError(
+                "[instrument_errors] applies to [truth] scenarios only (the [angles] laws are "
+                "the angles read)"
+            )
+        if (
+            self.truth is not None
+            and self.truth.kind == "launch"
+            and self.sampling.duration_s > truth.DEFAULT_DURATION_S["launch"]
+        ):
+            raise ValueError(
+                f"sampling.duration_s = {self.sampling.duration_s}: the launch truth is defined "
+                f"on [0, {truth.DEFAULT_DURATION_S['launch']:g}] s only"
+            )
+        return self
 
     @model_validator(mode="after")
     def _angles_below_nyquist(self) -> Scenario:
+        if self.angles is None:
+            return self
         nyquist_rad_s = math.pi * self.sampling.rate_hz
         for key, law in self.angles.laws().items():
             if law.frequency_rad_s >= nyquist_rad_s:
@@ -296,9 +389,12 @@ def _allowed_keys(location: tuple[int | str, ...]) -> list[str]:
                 None,
             )
         annotation = field.annotation if field is not None else None
-        if not (isinstance(annotation, type) and issubclass(annotation, BaseModel)):
+        # An optional section (``X | None``) lists the keys of X.
+        candidates = (annotation, *get_args(annotation))
+        sections = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
+        if not sections:
             return []
-        model = annotation
+        model = sections[0]
     return sorted(field.alias or name for name, field in model.model_fields.items())
 
 

@@ -7,6 +7,11 @@ result is the dataset of ``docs/architecture.md`` ("Results as xarray") with the
 ``beta_rad`` and ``phi_rad`` (time, axis; rad) added. :func:`compare` runs ``naive``, ``paper`` and
 ``full`` on the same angles, and :func:`comparison_table` measures how far each level is from the
 ``full`` one: the methodological error of the simpler inversions. No plotting or file I/O here.
+
+A ``[truth]`` scenario flies its reference motion through the instruments instead
+(:mod:`strapdown.evaluation`): :func:`simulate` then also holds the truth (``true_<name>``) and the
+errors against it, and :func:`truth_comparison` gives the table of final and largest errors per
+level with the ratios naive/paper and naive/full.
 """
 
 from __future__ import annotations
@@ -19,9 +24,10 @@ import numpy as np
 import xarray as xr
 from pydantic import BaseModel
 
-from strapdown import __version__, earth
+from strapdown import __version__, earth, evaluation
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.instruments import PickoffErrors
 from strapdown.navigation import process_angles
 from strapdown.scenario import Level, Scenario
 from strapdown.sensors import Accelerometer, Gyro, SensorBlock
@@ -33,6 +39,7 @@ __all__ = [
     "sensor_angles",
     "sensor_block",
     "simulate",
+    "truth_comparison",
 ]
 
 _Instrument = TypeVar("_Instrument", Gyro, Accelerometer)
@@ -51,6 +58,8 @@ _DIFFERENCE_VARIABLES = {
 
 
 def _angles_at(scenario: Scenario, t_s: FloatArray, keys: tuple[str, str, str]) -> FloatArray:
+    if scenario.angles is None:
+        raise ScenarioError(f"scenario {scenario.name!r} has no [angles] laws (it is a truth run)")
     laws = scenario.angles.laws()
     columns = [
         laws[key].amplitude_rad * np.sin(laws[key].frequency_rad_s * t_s + laws[key].phase_rad)
@@ -121,6 +130,10 @@ def simulate(scenario: Scenario) -> xr.Dataset:
         ``beta_rad`` and ``phi_rad`` (time, axis; rad, body axes) and the attributes
         ``scenario``, ``scenario_digest``, ``level`` and ``strapdown_version``.
     """
+    if scenario.truth is not None:
+        return truth_comparison(scenario, levels=(scenario.compensation.level,)).runs[
+            scenario.compensation.level
+        ]
     t_s, beta_rad, phi_rad = sensor_angles(scenario)
     initial = scenario.initial
     result = process_angles(
@@ -160,13 +173,78 @@ def _with_angles_and_provenance(result: xr.Dataset, scenario: Scenario) -> xr.Da
             {**angle_attributes, "units": "rad", "long_name": "accelerometer deflection angles"},
         ),
     )
+    return _with_provenance(result, scenario, scenario.compensation.level)
+
+
+def _with_provenance(result: xr.Dataset, scenario: Scenario, level: str) -> xr.Dataset:
     result.attrs.update(
         scenario=scenario.name,
         scenario_digest=scenario.digest,
-        level=scenario.compensation.level,
+        level=level,
         strapdown_version=__version__,
     )
     return result
+
+
+def instrument_errors(scenario: Scenario) -> evaluation.InstrumentErrors:
+    """The :class:`strapdown.evaluation.InstrumentErrors` of the scenario's
+    ``[instrument_errors]`` (none if the section is absent)."""
+    section = scenario.instrument_errors
+    if section is None:
+        return evaluation.InstrumentErrors()
+    settings = section.by_instrument()
+    pickoff = {
+        name: PickoffErrors(
+            noise_std_rad=entry.noise_std_rad,
+            bias_rad=entry.bias_rad,
+            scale_factor_error=entry.scale_factor_error,
+            quantization_rad=entry.quantization_rad,
+        )
+        for name, entry in settings.items()
+    }
+    misalignment = {
+        name: (entry.misalignment_rad[0], entry.misalignment_rad[1], entry.misalignment_rad[2])
+        for name, entry in settings.items()
+        if entry.misalignment_rad is not None
+    }
+    return evaluation.InstrumentErrors(
+        pickoff={name: error for name, error in pickoff.items() if error != PickoffErrors()},
+        misalignment_rad=misalignment,
+        parameter_errors=dict(section.parameter_errors),
+        seed=section.seed,
+    )
+
+
+def truth_comparison(
+    scenario: Scenario,
+    levels: tuple[Level, ...] = LEVELS,
+    errors: evaluation.InstrumentErrors | None = None,
+) -> evaluation.LevelComparison:
+    """The ``[truth]`` scenario flown at each of ``levels`` on the same sensor readings: the
+    runs (the datasets of :func:`strapdown.evaluation.evaluate` with the provenance attributes)
+    and the table of their errors. ``errors`` replaces the scenario's ``[instrument_errors]``."""
+    if scenario.truth is None:
+        raise ScenarioError(f"scenario {scenario.name!r} has no [truth] section")
+    sampling = scenario.sampling
+    comparison = evaluation.compare_levels(
+        scenario.truth.kind,
+        rate_hz=sampling.rate_hz,
+        duration_s=sampling.duration_s,
+        levels=levels,
+        true_block=sensor_block(scenario),
+        errors=instrument_errors(scenario) if errors is None else errors,
+        decimation=scenario.outputs.decimation,
+        attitude_method=scenario.navigation.attitude_method,
+        launch_latitude_deg=scenario.launch.latitude_deg,
+        launch_longitude_deg=scenario.launch.longitude_deg,
+        ellipsoid=scenario.earth.ellipsoid,
+        gravity_model=scenario.earth.gravity_model,
+        earth_rotation=scenario.earth.rotation,
+        parameters=scenario.truth.parameters,
+    )
+    for level, run in comparison.runs.items():
+        _with_provenance(run, scenario, level)
+    return comparison
 
 
 def compare(scenario: Scenario) -> xr.Dataset:
