@@ -424,7 +424,7 @@ def _compare_against_truth(
         title=f"{scenario.name}: errors against the truth (final and largest norms)",
     )
     for row in rows:
-        table.add_row(row.level, *(f"{value:.3e}" for value in row[1:]))
+        table.add_row(row.level, *(f"{value:.2e}" for value in row[1:]))
     console = Console()
     console.print(table)
     console.print(f"written to {folder}")
