@@ -323,3 +323,17 @@ def test_compare_on_a_truth_scenario_writes_the_level_table(tmp_path: Path) -> N
     assert rows["naive"][5] > rows["paper"][5] > rows["full"][5]
     for name in plots.LEVEL_ERROR_FIGURES:
         assert (folder / name).is_file(), name
+
+
+def test_a_replayed_truth_is_evaluated_like_the_analytic_one(tmp_path: Path) -> None:
+    """The manoeuvre written as trajectory.csv and replayed (ω̇ then from second-order finite
+    differences) gives the analytic run's errors, at the replay's own times."""
+    t_s = np.arange(801) / 200.0
+    path = tmp_path / "trajectory.csv"
+    outputs.write_csv(truth.sample("manoeuvre", t_s), path)
+    replayed = evaluation.evaluate(truth.Replay.from_csv(path), level="full", rate_hz=200.0)
+    analytic = evaluation.evaluate("manoeuvre", level="full", rate_hz=200.0, duration_s=4.0)
+    np.testing.assert_array_equal(replayed["t_s"], t_s)
+    final_m = float(analytic["position_error_norm_m"][-1])
+    assert final_m > 1e-8
+    assert float(replayed["position_error_norm_m"][-1]) == pytest.approx(final_m, rel=1e-4)

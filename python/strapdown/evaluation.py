@@ -35,7 +35,7 @@ import numpy.typing as npt
 import xarray as xr
 from scipy.spatial.transform import Rotation
 
-from strapdown import instruments, sensors, truth
+from strapdown import earth, instruments, sensors, truth
 from strapdown._validation import FloatArray, finite_scalar
 from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError
@@ -101,14 +101,6 @@ class InstrumentErrors:
         # Seeds are checked here, not at the first noisy run, so a bad one fails early.
         instruments.instrument_streams(self.seed)
 
-    @property
-    def is_exact(self) -> bool:
-        """Whether no error is set (the instruments and the computer's block are ideal)."""
-        active_pickoff = any(
-            error != instruments.PickoffErrors() for error in self.pickoff.values()
-        )
-        return not (active_pickoff or self.misalignment_rad or self.parameter_errors)
-
     def description(self) -> str:
         """The errors as JSON (for Dataset attributes and file metadata)."""
         return json.dumps(
@@ -150,9 +142,10 @@ def sample_truth(
     """The truth at ``rate_hz`` samples per second from t = 0 to ``duration_s`` (s) inclusive.
 
     ``duration_s`` defaults to the kind's :data:`strapdown.truth.DEFAULT_DURATION_S` (for
-    waypoints: their last knot). A replay is used at its own times (it must be evenly spaced at
-    ``rate_hz``), cut at ``duration_s``. ``parameters`` are the kind's (units in the keys).
-    Returns the Dataset of :func:`strapdown.truth.sample`, with attribute ``rate_hz``.
+    waypoints: their last knot). A replay is used at its own times (they must be evenly spaced,
+    at ``rate_hz``), cut at ``duration_s``, as flown over the site and Earth given here.
+    ``parameters`` are the kind's (units in the keys). Returns the Dataset of
+    :func:`strapdown.truth.sample`, with attribute ``rate_hz``.
     """
     rate_hz = finite_scalar(rate_hz, "rate_hz")
     if not rate_hz > 0.0:
@@ -169,7 +162,15 @@ def sample_truth(
         if duration_s is not None:
             limit_s = finite_scalar(duration_s, "duration_s") + _TIME_TOLERANCE_S
             dataset = dataset.isel(time=dataset["t_s"].to_numpy() <= limit_s)
-        return dataset.assign_attrs(rate_hz=rate_hz)
+        # The file holds the motion only; the site and Earth it was flown over are the caller's.
+        return dataset.assign_attrs(
+            rate_hz=rate_hz,
+            launch_latitude_deg=finite_scalar(launch_latitude_deg, "launch_latitude_deg"),
+            launch_longitude_deg=finite_scalar(launch_longitude_deg, "launch_longitude_deg"),
+            ellipsoid=ellipsoid,
+            gravity_model=gravity_model,
+            earth_rate_rad_s=earth.EARTH_RATE_RAD_S if earth_rotation else 0.0,
+        )
     if duration_s is None:
         if isinstance(kind_or_trajectory, truth.Waypoints):
             duration_s = float(kind_or_trajectory.t_s[-1])
