@@ -85,20 +85,6 @@ def deflection_angles(
 def recover(
     t_s: _F, beta_rad: _F, phi_rad: _F, block: _SensorBlock, level: str
 ) -> tuple[_F, _F, _F, npt.NDArray[np.uint32]]: ...
-def truth_sample(
-    kind: str,
-    t_s: _F,
-    parameters: dict[str, float],
-    launch_latitude_rad: float,
-    launch_longitude_rad: float,
-    ellipsoid: _Ellipsoid,
-    gravity_model: str,
-    earth_rate_rad_s: float,
-    waypoint_t_s: _F | None = None,
-    waypoint_r_i_m: _F | None = None,
-    waypoint_euler_rad: _F | None = None,
-) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, npt.NDArray[np.uint32]]: ...
-def quaternion_from_euler(euler_rad: _F) -> _F: ...
 
 # Navigation (crates/strapdown-py/src/navigation.rs)
 _U32 = npt.NDArray[np.uint32]
@@ -128,3 +114,17 @@ def navigate_batch(
     runs: list[tuple[_F, _F, _F]],
     outputs: list[tuple[_F, _U32]],
 ) -> list[_RunOutcome]: ...
+def truth_sample(
+    kind: str,
+    t_s: _F,
+    parameters: dict[str, float],
+    launch_latitude_rad: float,
+    launch_longitude_rad: float,
+    ellipsoid: _Ellipsoid,
+    gravity_model: str,
+    earth_rate_rad_s: float,
+    waypoint_t_s: _F | None = None,
+    waypoint_r_i_m: _F | None = None,
+    waypoint_euler_rad: _F | None = None,
+) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, npt.NDArray[np.uint32]]: ...
+def quaternion_from_euler(euler_rad: _F) -> _F: ...

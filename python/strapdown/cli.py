@@ -196,6 +196,16 @@ class _Background:
             self._process.join()
 
 
+def _draw_run_figures(result: Any, folder: Path, *, with_errors: bool = False) -> None:
+    # Imported here, in the drawing process: matplotlib's half-second import then overlaps the
+    # data files instead of delaying them.
+    from strapdown import plots
+
+    plots.run_figures(result, folder)
+    if with_errors:
+        plots.error_figures(result, folder)
+
+
 @contextlib.contextmanager
 def _in_background(action: Callable[[], object]) -> Iterator[_Background]:
     background = _Background(action)
@@ -277,9 +287,13 @@ def run(
     force: ForceOption = False,
     quiet: QuietOption = False,
 ) -> None:
-    """Run a scenario and write trajectory.csv, trajectory.mat, trajectory.nc, summary.json and
-    the figures into one folder; a [truth] scenario also errors.csv and the error figures."""
-    from strapdown import outputs, plots
+    """Run a scenario and write its result files and figures.
+
+    Writes trajectory.csv, trajectory.mat, trajectory.nc, summary.json and six figures into one
+    folder, which appears only when complete; a [truth] scenario also errors.csv and figures of
+    the attitude, velocity and position errors against the truth.
+    """
+    from strapdown import outputs
     from strapdown.simulation import simulate
 
     started = time.perf_counter()
@@ -293,13 +307,11 @@ def run(
                 result = simulate(scenario)
             wanted = scenario.outputs
             is_truth = scenario.truth is not None
-
-            def draw() -> list[Path]:
-                if not wanted.figures:
-                    return []
-                drawn = plots.run_figures(result, staging)
-                return drawn + (plots.error_figures(result, staging) if is_truth else [])
-
+            draw: Callable[[], object] = (
+                (lambda: _draw_run_figures(result, staging, with_errors=is_truth))
+                if wanted.figures
+                else (lambda: None)
+            )
             with _in_background(draw) as figures:
                 with stages.stage("csv"):
                     if wanted.csv:
@@ -347,10 +359,13 @@ def compare(
     force: ForceOption = False,
     quiet: QuietOption = False,
 ) -> None:
-    """Run a scenario's angles through the naive, paper and full levels; write comparison.csv
-    and figures of each level's difference from full in ω, W, velocity and position. A [truth]
-    scenario writes instead the final and largest errors against the truth per level, the
-    ratios naive/paper and naive/full, and figures of the errors at each level."""
+    """Compare the naive, paper and full levels on a scenario's angles.
+
+    Writes comparison.csv and figures of each level's difference from full in ω, W, velocity and
+    position. A [truth] scenario writes instead the final and largest errors against the truth
+    per level with the ratios naive/paper and naive/full, and figures of the errors at each
+    level.
+    """
     from strapdown import outputs, plots, simulation
 
     with _progress(quiet) as progress:
