@@ -33,6 +33,22 @@ def test_full_with_exact_instruments_converges_at_second_order(kind: str) -> Non
     assert 1.8 < order < 2.2, f"observed order {order:.3f}, errors {final}"
 
 
+def test_earth_rotation_on_in_truth_and_navigation_changes_no_error() -> None:
+    """With the Earth turning, the truth starts with the ground's velocity and the navigation
+    starts from it and integrates in the same inertial frame: the errors are those of the
+    non-rotating run (the rates and forces the instruments feel differ by ω_e terms only)."""
+    final = {
+        rotation: float(
+            evaluation.evaluate(
+                "launch", level="full", rate_hz=100.0, duration_s=8.0, earth_rotation=rotation
+            )["position_error_norm_m"][-1]
+        )
+        for rotation in (False, True)
+    }
+    assert final[True] == pytest.approx(final[False], rel=1e-2)
+    assert final[True] < 1e-4
+
+
 def test_levels_rank_naive_paper_full_on_the_launch() -> None:
     comparison = evaluation.compare_levels("launch", rate_hz=100.0, duration_s=8.0)
     by_level = {row.level: row for row in comparison.levels}
