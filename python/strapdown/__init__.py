@@ -9,7 +9,7 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import compensation, earth, instruments, navigation, sensors, truth
+from strapdown import compensation, earth, evaluation, instruments, navigation, sensors, truth
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -45,6 +45,7 @@ __all__ = [
     "compare",
     "compensation",
     "earth",
+    "evaluation",
     "instruments",
     "load_scenario",
     "navigate",
