@@ -33,6 +33,9 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from strapdown._layout import AXES as _AXES
+from strapdown._layout import CSV_COLUMNS
+from strapdown._layout import CSV_GROUPS as _CSV_GROUPS
 from strapdown.errors import InvalidInputError
 
 __all__ = [
@@ -50,35 +53,6 @@ __all__ = [
     "write_table_csv",
 ]
 
-_AXES = ("x", "y", "z")
-_CSV_GROUPS: tuple[tuple[str, str, str], ...] = (
-    ("a_i_m_s2", "a", "m_s2"),
-    ("v_i_m_s", "v", "m_s"),
-    ("r_i_m", "r", "m"),
-    ("yaw_rad", "", ""),
-    ("pitch_rad", "", ""),
-    ("roll_rad", "", ""),
-    ("latitude_rad", "", ""),
-    ("longitude_rad", "", ""),
-    ("height_m", "", ""),
-    ("omega_b_rad_s", "omega", "rad_s"),
-    ("w_b_m_s2", "w", "m_s2"),
-)
-
-
-def _csv_columns() -> tuple[str, ...]:
-    columns = ["t_s"]
-    for variable, prefix, unit in _CSV_GROUPS:
-        if prefix:
-            columns.extend(f"{prefix}_{axis}_{unit}" for axis in _AXES)
-        else:
-            columns.append(variable)
-    columns.append("flags")
-    return tuple(columns)
-
-
-CSV_COLUMNS = _csv_columns()
-"""The columns of ``trajectory.csv``, in order."""
 
 FLAG_BITS = {
     "saturated": 0,

@@ -35,6 +35,7 @@ import numpy as np
 import xarray as xr
 
 from strapdown import _core, earth
+from strapdown._layout import CSV_COLUMNS
 from strapdown._validation import FloatArray, column, finite_scalar, rows3
 from strapdown.errors import InvalidInputError
 
@@ -84,32 +85,6 @@ DEFAULT_DURATION_S: dict[str, float] = {
 }
 """The span each built-in kind is meant for (s); ``launch`` is defined only on [0, 120] s."""
 
-CSV_COLUMNS: tuple[str, ...] = (
-    "t_s",
-    "a_x_m_s2",
-    "a_y_m_s2",
-    "a_z_m_s2",
-    "v_x_m_s",
-    "v_y_m_s",
-    "v_z_m_s",
-    "r_x_m",
-    "r_y_m",
-    "r_z_m",
-    "yaw_rad",
-    "pitch_rad",
-    "roll_rad",
-    "latitude_rad",
-    "longitude_rad",
-    "height_m",
-    "omega_x_rad_s",
-    "omega_y_rad_s",
-    "omega_z_rad_s",
-    "w_x_m_s2",
-    "w_y_m_s2",
-    "w_z_m_s2",
-    "flags",
-)
-"""The columns of ``trajectory.csv`` (issue 5), in order."""
 
 _VARIABLES: dict[str, tuple[str, str]] = {
     "a_i_m_s2": ("m/s^2", "I"),
