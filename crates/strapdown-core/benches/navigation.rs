@@ -2,13 +2,16 @@
 //! full chain (angles → `paper` compensation → attitude → navigation → gravity → coordinates,
 //! every sample written out), and independent runs on one and two threads.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use core::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use strapdown_core::compensation::{Level, StreamingCompensator};
 use strapdown_core::computer::{
     AnglesComputer, Decimator, NavigationComputer, NavigationConfig, OUTPUT_WIDTH,
 };
-use strapdown_core::sensors::{deflection_angles, AngleSlices, Motion, SensorBlock, Start};
+use strapdown_core::sensors::{Motion, SensorBlock};
 use strapdown_core::Vec3;
 
 const SAMPLES: usize = 10_000;
@@ -74,25 +77,7 @@ fn mechanization(c: &mut Criterion) {
 fn full_chain(c: &mut Criterion) {
     let block = SensorBlock::paper();
     let t: Vec<f64> = (0..SAMPLES).map(|k| k as f64 / RATE_HZ).collect();
-    let mut beta = vec![[0.0; 3]; SAMPLES];
-    let mut phi = vec![[0.0; 3]; SAMPLES];
-    let mut saturated = vec![[false; 6]; SAMPLES];
-    let mut sensor_flags = vec![0; SAMPLES];
-    deflection_angles(
-        &block,
-        Level::Paper,
-        &motion,
-        &t,
-        5e-5,
-        Start::SteadyState,
-        AngleSlices {
-            beta_rad: &mut beta,
-            phi_rad: &mut phi,
-            saturated: &mut saturated,
-            flags: &mut sensor_flags,
-        },
-    )
-    .expect("valid forward run");
+    let (beta, phi, _) = common::forward_angles(&block, Level::Paper, &motion, &t);
     let config = NavigationConfig::default();
     let mut rows = vec![[0.0; OUTPUT_WIDTH]; SAMPLES];
     let mut flags = vec![0; SAMPLES];

@@ -2,6 +2,8 @@
 //! the rotating Earth, a circular path under a constant body-frame specific force in a central
 //! field, the measured convergence order, divergence and chunked runs.
 
+mod common;
+
 use strapdown_core::attitude::AttitudeMethod;
 use strapdown_core::computer::{
     Decimator, NavigationComputer, NavigationConfig, OutputRow, OUTPUT_WIDTH,
@@ -252,36 +254,18 @@ fn angles_in_chain_follows_the_circle_like_rates_in() {
     // back through the `paper` compensation inside the chain: the same path to solver precision.
     use strapdown_core::compensation::Level;
     use strapdown_core::computer::AnglesComputer;
-    use strapdown_core::sensors::{deflection_angles, AngleSlices, Motion, SensorBlock, Start};
+    use strapdown_core::sensors::{Motion, SensorBlock};
     let path = CircularPath::new(300e3, 2e-3);
     let block = SensorBlock::paper();
     let rate_hz = 100.0;
     let n = 20_001;
     let t: Vec<f64> = (0..n).map(|k| k as f64 / rate_hz).collect();
-    let mut beta = vec![[0.0; 3]; n];
-    let mut phi = vec![[0.0; 3]; n];
-    let mut saturated = vec![[false; 6]; n];
-    let mut sensor_flags = vec![0; n];
     let motion = |_t: f64| Motion {
         omega_b_rad_s: path.omega_b_rad_s,
         omega_dot_b_rad_s2: Vec3::zeros(),
         w_b_m_s2: path.w_b_m_s2,
     };
-    deflection_angles(
-        &block,
-        Level::Paper,
-        &motion,
-        &t,
-        5e-5,
-        Start::SteadyState,
-        AngleSlices {
-            beta_rad: &mut beta,
-            phi_rad: &mut phi,
-            saturated: &mut saturated,
-            flags: &mut sensor_flags,
-        },
-    )
-    .unwrap();
+    let (beta, phi, _) = common::forward_angles(&block, Level::Paper, &motion, &t);
     let mut chain = AnglesComputer::new(&path.config, &block, Level::Paper, 1.0 / rate_hz).unwrap();
     let mut decimator = Decimator::new(1000);
     let mut rows = vec![[0.0; OUTPUT_WIDTH]; decimator.outputs_in(n)];

@@ -4,10 +4,12 @@
 //! the reference motions to the sensor branch's physics on motions with rolls, turns and the
 //! launch's growing specific force.
 
+mod common;
+
 use strapdown_core::compensation::{recover, Level, RecoveredSlices};
 use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite};
 use strapdown_core::flags;
-use strapdown_core::sensors::{deflection_angles, AngleSlices, Motion, SensorBlock, Start};
+use strapdown_core::sensors::{Motion, SensorBlock};
 use strapdown_core::truth::{
     Environment, Launch, Manoeuvre, ManoeuvreParameters, Trajectory, TruthSample,
 };
@@ -38,23 +40,7 @@ fn round_trip(trajectory: &Trajectory<'_>, start_s: f64, level: Level) -> (f64, 
     let n = 2001;
     let t_s: Vec<f64> = (0..n).map(|i| start_s + i as f64 * 1e-3).collect();
     let block = SensorBlock::paper();
-    let (mut beta, mut phi) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
-    let (mut saturated, mut sensor_flags) = (vec![[false; 6]; n], vec![0u32; n]);
-    deflection_angles(
-        &block,
-        Level::Full,
-        &motion,
-        &t_s,
-        5e-5,
-        Start::SteadyState,
-        AngleSlices {
-            beta_rad: &mut beta,
-            phi_rad: &mut phi,
-            saturated: &mut saturated,
-            flags: &mut sensor_flags,
-        },
-    )
-    .unwrap();
+    let (beta, phi, sensor_flags) = common::forward_angles(&block, Level::Full, &motion, &t_s);
     assert!(sensor_flags.iter().all(|&f| f == 0), "a sensor saturated");
     let (mut omega, mut omega_dot, mut w) =
         (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
