@@ -266,8 +266,9 @@ def test_several_problems_reported_together() -> None:
 
 def test_truth_section_is_checked_and_excludes_the_angle_laws() -> None:
     message = rejected(PAPER_TEXT + '\n[truth]\nmotion = "circle"\n')
-    assert "truth.motion: unknown key (value 'circle'); allowed keys here: kind, parameters" in (
-        message
+    assert (
+        "truth.motion: unknown key (value 'circle'); "
+        "allowed keys here: csv_path, kind, parameters, waypoints" in message
     )
     message = rejected(PAPER_TEXT + '\n[truth]\nkind = "coning"\n')
     assert "give exactly one of [angles] (sensor-angle laws) and [truth]" in message

@@ -33,8 +33,9 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args
+from typing import Annotated, Any, Literal, cast, get_args
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from strapdown import earth, truth
@@ -233,23 +234,73 @@ class Outputs(_Section):
     figures: bool = True
 
 
-class TruthMotion(_Section):
-    """A reference motion (:mod:`strapdown.truth`): ``kind`` and its ``parameters`` (units in
-    the keys; a key left out keeps the default of :data:`strapdown.truth.PARAMETERS`)."""
+class Waypoint(_Section):
+    """One knot of a ``waypoints`` truth: time ``t_s`` (s), position ``position_i_m`` (m, I axes:
+    north, up, east at launch) and attitude ``euler_deg`` (yaw, pitch, roll in degrees,
+    unwrapped between knots)."""
 
-    kind: truth.TrajectoryKind
+    t_s: float
+    position_i_m: Vector3
+    euler_deg: Vector3
+
+
+class TruthMotion(_Section):
+    """A reference motion (:mod:`strapdown.truth`): ``kind`` and what that kind needs.
+
+    - ``static``, ``coning``, ``launch``, ``manoeuvre``: ``parameters`` (units in the keys; a key
+      left out keeps the default of :data:`strapdown.truth.PARAMETERS`);
+    - ``waypoints``: ``[[truth.waypoints]]`` knots (at least 3, times strictly increasing),
+      splined C² (:class:`strapdown.truth.Waypoints`);
+    - ``replay``: ``csv_path``, a ``trajectory.csv`` of an earlier run (relative paths are taken
+      from the working directory; :meth:`strapdown.truth.Replay.from_csv`).
+    """
+
+    kind: truth.TrajectoryKind | Literal["waypoints", "replay"]
     parameters: dict[str, float] = Field(default_factory=dict)
+    waypoints: list[Waypoint] = Field(default_factory=list)
+    csv_path: str | None = None
 
     @model_validator(mode="after")
-    def _known_parameters(self) -> TruthMotion:
-        allowed = truth.PARAMETERS[self.kind]
-        unknown = sorted(set(self.parameters) - set(allowed))
-        if unknown:
+    def _what_the_kind_needs(self) -> TruthMotion:
+        analytic = self.kind in truth.PARAMETERS
+        if not analytic and self.parameters:
             raise ValueError(
-                f"truth.parameters.{unknown[0]}: not a parameter of kind {self.kind!r}; "
-                f"allowed: {', '.join(sorted(allowed))}"
+                f"truth.parameters: kind {self.kind!r} takes no parameters; "
+                f"allowed only for {', '.join(sorted(truth.PARAMETERS))}"
+            )
+        if analytic:
+            allowed = truth.PARAMETERS[self.kind]
+            unknown = sorted(set(self.parameters) - set(allowed))
+            if unknown:
+                raise ValueError(
+                    f"truth.parameters.{unknown[0]}: not a parameter of kind {self.kind!r}; "
+                    f"allowed: {', '.join(sorted(allowed))}"
+                )
+        if (self.kind == "waypoints") != bool(self.waypoints):
+            raise ValueError(
+                "truth.waypoints: required (at least 3 knots) for kind 'waypoints' and allowed "
+                f"only there; kind is {self.kind!r} with {len(self.waypoints)} knots"
+            )
+        if self.kind == "waypoints" and len(self.waypoints) < 3:
+            raise ValueError(f"truth.waypoints: at least 3 knots, got {len(self.waypoints)}")
+        if (self.kind == "replay") != (self.csv_path is not None):
+            raise ValueError(
+                "truth.csv_path: required for kind 'replay' and allowed only there; "
+                f"kind is {self.kind!r}"
             )
         return self
+
+    def trajectory(self) -> truth.TrajectoryKind | truth.Waypoints | truth.Replay:
+        """The motion to fly: the kind's name, or the spline or replay it describes."""
+        if self.kind == "waypoints":
+            return truth.Waypoints(
+                t_s=np.array([knot.t_s for knot in self.waypoints]),
+                r_i_m=np.array([knot.position_i_m for knot in self.waypoints]),
+                euler_rad=np.radians([knot.euler_deg for knot in self.waypoints]),
+            )
+        if self.kind == "replay" and self.csv_path is not None:
+            return truth.Replay.from_csv(self.csv_path)
+        return cast(truth.TrajectoryKind, self.kind)
 
 
 class InstrumentErrorSettings(_Section):

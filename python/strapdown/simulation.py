@@ -227,7 +227,7 @@ def truth_comparison(
         raise ScenarioError(f"scenario {scenario.name!r} has no [truth] section")
     sampling = scenario.sampling
     comparison = evaluation.compare_levels(
-        scenario.truth.kind,
+        scenario.truth.trajectory(),
         rate_hz=sampling.rate_hz,
         duration_s=sampling.duration_s,
         levels=levels,
