@@ -4,7 +4,7 @@
 
 mod common;
 
-use strapdown_core::compensation::{recover, Level, RecoveredSlices};
+use strapdown_core::compensation::Level;
 use strapdown_core::flags;
 use strapdown_core::sensors::{Motion, SensorBlock};
 use strapdown_core::Vec3;
@@ -49,40 +49,8 @@ fn forward(block: &SensorBlock, physics: Level, rate_hz: f64, duration_s: f64) -
     }
 }
 
-struct Recovered {
-    omega: Vec<[f64; 3]>,
-    omega_dot: Vec<[f64; 3]>,
-    w: Vec<[f64; 3]>,
-    flags: Vec<u32>,
-}
-
-fn invert(block: &SensorBlock, level: Level, run: &Run) -> Recovered {
-    let n = run.t_s.len();
-    let mut out = Recovered {
-        omega: vec![[0.0; 3]; n],
-        omega_dot: vec![[0.0; 3]; n],
-        w: vec![[0.0; 3]; n],
-        flags: vec![0; n],
-    };
-    recover(
-        block,
-        level,
-        &run.t_s,
-        &run.beta,
-        &run.phi,
-        RecoveredSlices {
-            omega_b_rad_s: &mut out.omega,
-            omega_dot_b_rad_s2: &mut out.omega_dot,
-            w_b_m_s2: &mut out.w,
-            flags: &mut out.flags,
-        },
-    )
-    .expect("valid inversion");
-    out
-}
-
 /// Largest errors (ω, ω̇, W) over the samples with centred stencils.
-fn max_errors(run: &Run, recovered: &Recovered) -> (f64, f64, f64) {
+fn max_errors(run: &Run, recovered: &common::Recovered) -> (f64, f64, f64) {
     let mut worst = (0.0_f64, 0.0_f64, 0.0_f64);
     for (index, &t) in run.t_s.iter().enumerate() {
         assert_eq!(run.flags[index], 0);
@@ -113,8 +81,10 @@ fn each_level_inverts_its_own_physics() {
         (Level::Full, 5e-10, 5e-9),
     ] {
         let run = forward(&block, level, 1000.0, 4.0);
-        let (omega_error, omega_dot_error, w_error) =
-            max_errors(&run, &invert(&block, level, &run));
+        let (omega_error, omega_dot_error, w_error) = max_errors(
+            &run,
+            &common::recovered(&block, level, &run.t_s, &run.beta, &run.phi),
+        );
         println!(
             "{}: max |ω error| {omega_error:.2e} rad/s, |ω̇ error| {omega_dot_error:.2e} rad/s², |W error| {w_error:.2e} m/s²",
             level.name()

@@ -5,8 +5,7 @@ mod common;
 
 use proptest::prelude::*;
 use strapdown_core::compensation::{
-    latency_samples, recover, recover_part, sample_interval, Level, RecoveredSlices,
-    StreamingCompensator,
+    latency_samples, recover_part, sample_interval, Level, RecoveredSlices, StreamingCompensator,
 };
 use strapdown_core::flags;
 use strapdown_core::sensors::{Motion, SensorBlock};
@@ -45,26 +44,12 @@ fn streaming_gives_the_batch_numbers_with_the_documented_latency() {
         let t_s: Vec<f64> = (0..n).map(|i| 2.0 + i as f64 / rate_hz).collect();
         let (beta, phi): (Vec<_>, Vec<_>) = t_s.iter().map(|&t| table2(t)).unzip();
         for level in Level::ALL {
-            let (mut omega, mut omega_dot, mut w, mut sample_flags) = (
-                vec![[0.0; 3]; n],
-                vec![[0.0; 3]; n],
-                vec![[0.0; 3]; n],
-                vec![0; n],
-            );
-            recover(
-                &block,
-                level,
-                &t_s,
-                &beta,
-                &phi,
-                RecoveredSlices {
-                    omega_b_rad_s: &mut omega,
-                    omega_dot_b_rad_s2: &mut omega_dot,
-                    w_b_m_s2: &mut w,
-                    flags: &mut sample_flags,
-                },
-            )
-            .expect("valid batch");
+            let common::Recovered {
+                omega,
+                omega_dot,
+                w,
+                flags: sample_flags,
+            } = common::recovered(&block, level, &t_s, &beta, &phi);
             // The batch call uses the mean interval of the stamps; so must the stream.
             let interval_s = sample_interval(&t_s).expect("even stamps");
             let mut compensator =

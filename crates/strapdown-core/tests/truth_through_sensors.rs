@@ -6,7 +6,7 @@
 
 mod common;
 
-use strapdown_core::compensation::{recover, Level, RecoveredSlices};
+use strapdown_core::compensation::Level;
 use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite};
 use strapdown_core::flags;
 use strapdown_core::sensors::{Motion, SensorBlock};
@@ -42,23 +42,12 @@ fn round_trip(trajectory: &Trajectory<'_>, start_s: f64, level: Level) -> (f64, 
     let block = SensorBlock::paper();
     let (beta, phi, sensor_flags) = common::forward_angles(&block, Level::Full, &motion, &t_s);
     assert!(sensor_flags.iter().all(|&f| f == 0), "a sensor saturated");
-    let (mut omega, mut omega_dot, mut w) =
-        (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
-    let mut recovered_flags = vec![0u32; n];
-    recover(
-        &block,
-        level,
-        &t_s,
-        &beta,
-        &phi,
-        RecoveredSlices {
-            omega_b_rad_s: &mut omega,
-            omega_dot_b_rad_s2: &mut omega_dot,
-            w_b_m_s2: &mut w,
-            flags: &mut recovered_flags,
-        },
-    )
-    .unwrap();
+    let common::Recovered {
+        omega,
+        w,
+        flags: recovered_flags,
+        ..
+    } = common::recovered(&block, level, &t_s, &beta, &phi);
     let mut worst = (0.0_f64, 0.0_f64);
     for (index, &t) in t_s.iter().enumerate() {
         if recovered_flags[index] & flags::EDGE_WINDOW != 0 {
