@@ -103,6 +103,8 @@ pub struct Differentiator<P, const N: usize> {
     first_weights: [[[f64; WIDTH]; HALF_WIDTH + 1]; HALF_WIDTH + 1],
     /// Same for the second derivative (per second squared).
     second_weights: [[[f64; WIDTH]; HALF_WIDTH + 1]; HALF_WIDTH + 1],
+    /// 1/(12 Δ) and 1/(12 Δ²) for the centred stencil, Δ the node spacing (s).
+    centred_scales: (f64, f64),
 }
 
 impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
@@ -134,6 +136,10 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
             emitted: 0,
             first_weights,
             second_weights,
+            centred_scales: (
+                1.0 / (12.0 * spacing_s),
+                1.0 / (12.0 * spacing_s * spacing_s),
+            ),
         }
     }
 
@@ -149,7 +155,7 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
     }
 
     /// Takes sample m; returns sample m − 2·stride with its derivatives once there is one.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, payload: P, value: [f64; N], flags: u32) -> Option<Derived<P, N>> {
         self.ring[self.pushed % RING] = Slot {
             payload,
@@ -182,9 +188,13 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
     }
 
     /// Emits the next sample from the nodes `behind` strides before it to `ahead` after it.
+    #[inline(always)]
     fn emit(&mut self, ahead: usize) -> Derived<P, N> {
         let target = self.emitted;
         let behind = (target / self.stride).min(HALF_WIDTH);
+        if behind == HALF_WIDTH && ahead == HALF_WIDTH {
+            return self.emit_centred();
+        }
         let first_weights = &self.first_weights[HALF_WIDTH - behind][ahead];
         let second_weights = &self.second_weights[HALF_WIDTH - behind][ahead];
         let mut first = [0.0; N];
@@ -214,6 +224,47 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
             second,
             flags: centre.flags | inherited | edge,
         }
+    }
+}
+
+impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
+    /// [`emit`](Self::emit) with the centred stencil, the case of every sample but the first and
+    /// last 2·stride: the classical weights (1, −8, 0, 8, −1)/12 and (−1, 16, −30, 16, −1)/12
+    /// applied by their symmetry, a third of the general loop's work.
+    #[inline(always)]
+    fn emit_centred(&mut self) -> Derived<P, N> {
+        let first_node = self.emitted - HALF_WIDTH * self.stride;
+        let node = |offset: usize| &self.ring[(first_node + offset * self.stride) % RING];
+        let nodes = [node(0), node(1), node(2), node(3), node(4)];
+        let mut inherited = 0;
+        for slot in nodes {
+            inherited |= slot.flags & (flags::INVALID_INPUT | flags::SINGULAR | flags::EDGE_WINDOW);
+        }
+        let [far_behind, near_behind, centre, near_ahead, far_ahead] = nodes;
+        let (first_scale, second_scale) = self.centred_scales;
+        let mut first = [0.0; N];
+        let mut second = [0.0; N];
+        for c in 0..N {
+            let (outer_difference, inner_difference) = (
+                far_ahead.value[c] - far_behind.value[c],
+                near_ahead.value[c] - near_behind.value[c],
+            );
+            let (outer_sum, inner_sum) = (
+                far_ahead.value[c] + far_behind.value[c],
+                near_ahead.value[c] + near_behind.value[c],
+            );
+            first[c] = (8.0 * inner_difference - outer_difference) * first_scale;
+            second[c] = (16.0 * inner_sum - outer_sum - 30.0 * centre.value[c]) * second_scale;
+        }
+        let derived = Derived {
+            payload: centre.payload,
+            value: centre.value,
+            first,
+            second,
+            flags: centre.flags | inherited,
+        };
+        self.emitted += 1;
+        derived
     }
 }
 
