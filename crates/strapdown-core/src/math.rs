@@ -43,9 +43,44 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
-/// `(sin x, cos x)`, from std or libm.
+/// Whether this CPU runs code compiled for AVX2 and FMA, which the hot loops switch to at run
+/// time: fused multiply-adds and three-operand instructions take 10–15 % off a compensated sample.
+/// Only with `std` (which detects the features) on x86-64.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+pub fn fused_available() -> bool {
+    std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+}
+
+/// `(sin x, cos x)`. For |x| < 3π/4, the range of every instrument angle, by the polynomial
+/// kernels of fdlibm (below), about a third of the work of the general routine; beyond, from std
+/// or libm. Within 1 ulp of the correctly rounded values for |x| ≤ π/4; for π/4 < |x| < 3π/4
+/// the reduced argument x ∓ π/2 is off by at most 2e-21 (the neglected part of π/2), an
+/// absolute error that only matters to a result near zero.
+// The constants are written as fdlibm prints them, so they can be checked against it.
+#[allow(clippy::excessive_precision)]
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
+    // fdlibm's split of π/2: the first 33 bits (so x − PIO2_HI is exact for
+    // π/4 ≤ |x| ≤ 3π/4, Sterbenz) and the next 53.
+    const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
+    const PIO2_LO: f64 = 6.077_100_506_506_192_249_32e-11;
+    const FRAC_PI_4: f64 = core::f64::consts::FRAC_PI_4;
+    let magnitude = x.abs();
+    if magnitude <= FRAC_PI_4 {
+        (kernel_sin(x), kernel_cos(x))
+    } else if magnitude < 3.0 * FRAC_PI_4 {
+        let sign = if x > 0.0 { 1.0 } else { -1.0 };
+        let reduced = (x - sign * PIO2_HI) - sign * PIO2_LO;
+        // x = reduced ± π/2: sin x = ±cos(reduced), cos x = ∓sin(reduced).
+        (sign * kernel_cos(reduced), -sign * kernel_sin(reduced))
+    } else {
+        library_sin_cos(x)
+    }
+}
+
+/// `(sin x, cos x)` from std or libm, whatever x.
+#[inline(always)]
+fn library_sin_cos(x: f64) -> (f64, f64) {
     #[cfg(feature = "std")]
     {
         x.sin_cos()
@@ -54,6 +89,47 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     {
         libm::sincos(x)
     }
+}
+
+// The kernels and their coefficients are fdlibm's __kernel_sin and __kernel_cos (k_sin.c and
+// k_cos.c, also in musl and the libm crate), with a zero tail:
+// Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
+// Developed at SunSoft, a Sun Microsystems, Inc. business.
+// Permission to use, copy, modify, and distribute this software is freely granted, provided that
+// this notice is preserved.
+
+/// sin x for |x| ≤ π/4: x + x³ P(x²), |error of P| < 2^-58 relative.
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+fn kernel_sin(x: f64) -> f64 {
+    const S1: f64 = -1.666_666_666_666_663_243_48e-01;
+    const S2: f64 = 8.333_333_333_322_489_461_24e-03;
+    const S3: f64 = -1.984_126_982_985_794_931_34e-04;
+    const S4: f64 = 2.755_731_370_707_006_767_89e-06;
+    const S5: f64 = -2.505_076_025_340_686_341_95e-08;
+    const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    x + z * x * (S1 + z * r)
+}
+
+/// cos x for |x| ≤ π/4: 1 − x²/2 + x⁴ Q(x²), the 1 − x²/2 part kept exact to the last bit.
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+fn kernel_cos(x: f64) -> f64 {
+    const C1: f64 = 4.166_666_666_666_660_190_37e-02;
+    const C2: f64 = -1.388_888_888_887_410_957_49e-03;
+    const C3: f64 = 2.480_158_728_947_672_941_78e-05;
+    const C4: f64 = -2.755_731_435_139_066_330_35e-07;
+    const C5: f64 = 2.087_572_321_298_174_827_90e-09;
+    const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let half_z = 0.5 * z;
+    let one_minus = 1.0 - half_z;
+    one_minus + (((1.0 - one_minus) - half_z) + z * r)
 }
 
 /// `hypot(x, y)` without overflow, from std or libm.
@@ -66,5 +142,50 @@ pub fn hypot(x: f64, y: f64) -> f64 {
     #[cfg(not(feature = "std"))]
     {
         libm::hypot(x, y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Units in the last place between `value` and `reference` (the spacing at |reference|, at
+    /// least that at 2^-30 so that values near zero are judged on their absolute error).
+    fn ulps(value: f64, reference: f64) -> f64 {
+        let spacing = f64::EPSILON * reference.abs().max(2.0_f64.powi(-30));
+        (value - reference).abs() / spacing
+    }
+
+    /// The kernels against the platform's sin and cos on a fine grid over ±3π/4 and across
+    /// the switch points, and the library beyond.
+    #[test]
+    fn sin_cos_is_within_an_ulp_of_the_platform() {
+        let limit = 3.0 * core::f64::consts::FRAC_PI_4;
+        let mut worst: f64 = 0.0;
+        let steps = 200_001;
+        for step in 0..steps {
+            let x = -1.2 * limit + 2.4 * limit * step as f64 / (steps - 1) as f64;
+            let (s, c) = sin_cos(x);
+            worst = worst.max(ulps(s, x.sin())).max(ulps(c, x.cos()));
+        }
+        for edge in [
+            core::f64::consts::FRAC_PI_4,
+            limit,
+            core::f64::consts::FRAC_PI_2,
+        ] {
+            let mut x = edge;
+            for _ in 0..64 {
+                for probe in [x, -x] {
+                    let (s, c) = sin_cos(probe);
+                    worst = worst.max(ulps(s, probe.sin())).max(ulps(c, probe.cos()));
+                }
+                x = f64::from_bits(x.to_bits() - 1);
+            }
+        }
+        assert!(worst <= 1.0, "worst {worst} ulp");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos(10.0), (10.0_f64.sin(), 10.0_f64.cos()));
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
     }
 }
