@@ -56,7 +56,7 @@ def test_round_trip_at_each_level(level: str, omega_tolerance: float, w_toleranc
     result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)  # type: ignore[arg-type]
     inside = centred(result.flags)
     edge = latency_samples(level, 1000.0)  # type: ignore[arg-type]
-    assert edge == {"naive": 2, "paper": 4, "full": 6}[level]
+    assert edge == {"naive": 2, "paper": 2, "full": 4}[level]
     assert not inside[:edge].any()
     assert not inside[-edge:].any()
     assert inside[edge:-edge].all()
@@ -64,6 +64,23 @@ def test_round_trip_at_each_level(level: str, omega_tolerance: float, w_toleranc
     assert np.abs(result.omega_b_rad_s - omega)[inside].max() < omega_tolerance
     assert np.abs(result.w_b_m_s2 - w)[inside].max() < w_tolerance
     assert np.abs(result.omega_dot_b_rad_s2 - omega_dot)[inside].max() < 1e-5
+
+
+@pytest.mark.parametrize(
+    ("level", "rate_hz", "expected"),
+    [("naive", 1e5, 20), ("paper", 1e5, 20), ("full", 1e5, 40), ("full", 2e4, 8)],
+)
+def test_latency_spreads_the_stencil_nodes_above_10_khz(
+    level: str, rate_hz: float, expected: int
+) -> None:
+    """Nodes 1e-4 s apart: a stride of 10 samples at 100 kHz, 2 at 20 kHz."""
+    assert latency_samples(level, rate_hz) == expected  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("rate_hz", [0.0, -1.0, float("nan"), float("inf"), True, "1000"])
+def test_latency_refuses_a_bad_rate(rate_hz: object) -> None:
+    with pytest.raises(InvalidInputError, match="rate_hz must be a positive finite number"):
+        latency_samples("paper", rate_hz)  # type: ignore[arg-type]
 
 
 def linear_gyro_matrix(beta: np.ndarray) -> np.ndarray:
@@ -228,12 +245,8 @@ def test_bad_samples_are_flagged_and_bad_time_stamps_refused() -> None:
     beta[20, 1] = np.nan
     result = recover(t, beta, phi, PAPER, "full")
     invalid = (result.flags & FLAGS["INVALID_INPUT"]) != 0
-    # The sample and every sample whose stencils (three stages of ±2) reach it.
-    assert invalid[20]
-    assert invalid[14]
-    assert invalid[26]
-    assert not invalid[:13].any()
-    assert not invalid[28:].any()
+    # The sample and every sample whose stencils (two stages of ±2) reach it, and no other.
+    np.testing.assert_array_equal(np.flatnonzero(invalid), np.arange(16, 25))
     assert np.isnan(result.omega_b_rad_s[20]).all()
     assert np.isfinite(result.omega_b_rad_s[~invalid]).all()
     with pytest.raises(InvalidInputError, match="t_s must increase strictly"):

@@ -85,6 +85,7 @@ def deflection_angles(
 def recover(
     t_s: _F, beta_rad: _F, phi_rad: _F, block: _SensorBlock, level: str
 ) -> tuple[_F, _F, _F, npt.NDArray[np.uint32]]: ...
+def latency_samples(level: str, sample_interval_s: float) -> int: ...
 
 # Navigation (crates/strapdown-py/src/navigation.rs)
 _U32 = npt.NDArray[np.uint32]

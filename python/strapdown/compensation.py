@@ -4,9 +4,10 @@ rate ω, its derivative ω̇ and the apparent acceleration W recovered from the 
 Levels (:data:`LEVELS`): ``naive`` (ω_i = C β/H, W_i = k_Y φ/(m L): what known schemes do),
 ``paper`` (the paper's steady-state eqs. 3 and 4 with B ω̇ and I ω̇) and ``full`` (every term of
 spec section 3: damping, the elements' own angular accelerations, the accelerometers' centrifugal
-D-term and dry friction). ω̇ comes from two passes of five-point derivatives of the recovered ω,
-stable at every sampling rate; angle derivatives from the same stencils, whose nodes are spread
-over several samples above 10 kHz. The first and last :func:`latency_samples` samples use
+D-term and dry friction). ω̇ comes from one pass of five-point derivatives of the ω recovered
+without the B ω̇ term, corrected for that term to first order (its derivative by the product
+rule), stable at every sampling rate; angle derivatives from the same stencils, whose nodes are
+spread over several samples above 10 kHz. The first and last :func:`latency_samples` samples use
 one-sided stencils and carry the ``EDGE_WINDOW`` flag.
 
 :func:`level_table` with :func:`paper_table2_angles` gives the comparison of the levels on the
@@ -15,6 +16,7 @@ paper's Table 2 (printed by ``pytest -s tests/test_compensation.py -k table``).
 
 from __future__ import annotations
 
+import math
 from typing import Any, Literal, NamedTuple, get_args
 
 import numpy as np
@@ -28,9 +30,6 @@ from strapdown.sensors import SensorBlock
 __all__ = [
     "FLAGS",
     "LEVELS",
-    "MAX_STRIDE",
-    "MIN_NODE_SPACING_S",
-    "STAGES",
     "LevelName",
     "LevelRow",
     "LevelTable",
@@ -45,21 +44,19 @@ LevelName = Literal["naive", "paper", "full"]
 """Compensation levels of spec section 4."""
 LEVELS: tuple[LevelName, ...] = get_args(LevelName)
 """The levels, from the simplest."""
-STAGES: dict[str, int] = {"naive": 1, "paper": 2, "full": 3}
-"""Differentiation stages of the compensator per level; each adds 2·stride samples of latency."""
-MIN_NODE_SPACING_S = 1e-4
-"""Smallest spacing of the derivative stencil nodes (s): above 10 kHz the nodes skip samples."""
-MAX_STRIDE = 16
-"""Largest number of samples between stencil nodes."""
 
 
 def latency_samples(level: LevelName, rate_hz: float) -> int:
     """Latency of the core's streaming compensator (samples) at ``level`` and sampling rate
-    ``rate_hz``: 2·stride per stage, stride = round(1e-4 s · rate_hz) within 1..16. Up to
-    10 kHz: 2 (naive), 4 (paper), 6 (full). The first and last that many samples of a batch
-    carry ``EDGE_WINDOW``."""
-    stride = min(max(int(MIN_NODE_SPACING_S * rate_hz + 0.5), 1), MAX_STRIDE)
-    return STAGES[_level(level)] * 2 * stride
+    ``rate_hz`` (Hz, > 0): 2·stride per differentiation stage (one stage at ``naive`` and
+    ``paper``, two at ``full``), where the stride is the number of samples between stencil nodes,
+    round(1e-4 s · rate_hz) within 1..16. Up to 10 kHz: 2 (naive), 2 (paper), 4 (full). The first
+    and last that many samples of a batch carry ``EDGE_WINDOW``."""
+    level = _level(level)
+    is_number = isinstance(rate_hz, (int, float)) and not isinstance(rate_hz, bool)
+    if not (is_number and math.isfinite(rate_hz) and rate_hz > 0):
+        raise InvalidInputError(f"rate_hz must be a positive finite number, got {rate_hz!r}")
+    return _core.latency_samples(level, 1.0 / rate_hz)
 
 
 FLAGS: dict[str, int] = {

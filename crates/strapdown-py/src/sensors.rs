@@ -246,11 +246,25 @@ fn recover<'py>(
     ))
 }
 
+/// Latency (samples) of the streaming compensator at `level` for samples `sample_interval_s`
+/// (s) apart: the first and last that many samples of a batch carry `EDGE_WINDOW`.
+#[pyfunction]
+fn latency_samples(level: &str, sample_interval_s: f64) -> PyResult<usize> {
+    let level = to_level(level, "level")?;
+    if !(sample_interval_s.is_finite() && sample_interval_s > 0.0) {
+        return Err(invalid(format!(
+            "sample_interval_s must be positive and finite, got {sample_interval_s} s"
+        )));
+    }
+    Ok(compensation::latency_samples(level, sample_interval_s))
+}
+
 /// Adds the sensor-block functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_sensor_block, m)?)?;
     m.add_function(wrap_pyfunction!(paper_sensor_block, m)?)?;
     m.add_function(wrap_pyfunction!(deflection_angles, m)?)?;
     m.add_function(wrap_pyfunction!(recover, m)?)?;
+    m.add_function(wrap_pyfunction!(latency_samples, m)?)?;
     Ok(())
 }

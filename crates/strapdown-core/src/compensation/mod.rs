@@ -10,15 +10,19 @@
 //! | `full` | adds b β̇ + B β̈ | adds k_D φ̇ + I φ̈ + Q_co sgn φ̇ − D[(ω_j² − ω_i²) sin φ cos φ + ω_i ω_j cos 2φ] |
 //!
 //! **Gyros.** The three gyro equations are solved together for ω by Newton's method from the
-//! solution of their linear part (determinant H_X H_Y H_Z (cX cY cZ + sX sY sZ)).
+//! solution of their linear part, which has the same closed form as the accelerometers' (below;
+//! determinant H_X H_Y H_Z (cX cY cZ + sX sY sZ)).
 //!
 //! **ω̇.** It enters only through the small term B ω̇_k (B/H ≈ 2e-4 s). Integrating the
-//! equations for ω̇ (the paper's eq. 5) is unstable; instead ω is computed in two passes: ω⁽⁰⁾
-//! without the B ω̇ term, ω̇⁽⁰⁾ its five-point derivative, ω⁽¹⁾ with B ω̇⁽⁰⁾ (one Newton step
-//! from ω⁽⁰⁾), ω̇ the five-point derivative of ω⁽¹⁾ and ω the solution with B ω̇. Each pass is a finite stencil (no feedback), so
-//! the estimate is stable at every sampling rate. With A ≈ B/H the error left in ω̇ is of order
-//! A² d³ω/dt³ and in ω of order A³ d³ω/dt³, far below the solver precision on smooth motion;
-//! both vanish for quadratic motion.
+//! equations for ω̇ (the paper's eq. 5) is unstable; instead ω⁽⁰⁾, the solution without the
+//! B ω̇ term, goes through one five-point stencil, which gives ω̇⁽⁰⁾ and ω̈⁽⁰⁾ (and β̇). With J
+//! the Jacobian of the gyro equations, the B ω̇ term moves ω by δ = J⁻¹ B ω̇⁽⁰⁾ to first order,
+//! and its derivative follows from J δ = B ω̇⁽⁰⁾ by the product rule:
+//! δ̇ = J⁻¹ (B ω̈⁽⁰⁾ − J̇ δ), with J̇ in closed form from β̇ and ω̇⁽⁰⁾. Then ω̇ = ω̇⁽⁰⁾ + δ̇ and
+//! ω is the solution with B ω̇. A stencil is a finite impulse response (no feedback), so the
+//! estimate is stable at every sampling rate. With A ≈ B/H the error left in ω̇ is of order
+//! A² d³ω/dt³ (plus (Q/H) A² ω̇ ω̈ from the nonlinearity) and in ω of order A³ d³ω/dt³, far
+//! below the solver precision on smooth motion; both vanish for quadratic motion.
 //!
 //! **Accelerometers.** With P_k the instrument's modelled torque over m L, the three equations are
 //! linear in W and solved in closed form (Δ = cX cY cZ + sX sY sZ of φ).
@@ -27,9 +31,10 @@
 //! ([`stencil`]), whose nodes are spread over several samples above 10 kHz so round-off in β̈
 //! stays small. The [`StreamingCompensator`] has a fixed latency of 2·stride samples per
 //! differentiation stage ([`latency_samples`]): up to 10 kHz 2 (`naive`, whose ω̇ is the
-//! derivative of its ω), 4 (`paper`) and 6 (`full`) samples. The first and last 2·stride samples
-//! of every stage use one-sided stencils (flag `EDGE_WINDOW`). The batch [`recover`] runs the streaming compensator, so both give the
-//! same numbers.
+//! derivative of its ω, and `paper`) and 4 (`full`, which first differentiates the angles)
+//! samples. The first and last 2·stride samples of every stage use one-sided stencils (flag
+//! `EDGE_WINDOW`). The batch [`recover`] runs the streaming compensator, so both give the same
+//! numbers.
 //!
 //! **Flags.** `SATURATED` (an angle at or beyond its stop), `SINGULAR` (gyro determinant or Δ
 //! below [`SINGULARITY_TOLERANCE`]; outputs NaN), `NOT_CONVERGED` (Newton), `INVALID_INPUT`
@@ -90,19 +95,19 @@ impl Level {
         Self::ALL.into_iter().find(|level| level.name() == name)
     }
 
-    /// Differentiation stages of the streaming compensator at this level: 1, 2 or 3.
+    /// Differentiation stages of the streaming compensator at this level: one for ω⁽⁰⁾ (at
+    /// `naive`, ω), and at `full` one before it for the angles.
     pub const fn stages(self) -> usize {
         match self {
-            Self::Naive => 1,
-            Self::Paper => 2,
-            Self::Full => 3,
+            Self::Naive | Self::Paper => 1,
+            Self::Full => 2,
         }
     }
 }
 
 /// Latency (samples) of a [`StreamingCompensator`] at `level` for samples `sample_interval_s`
 /// apart: 2·stride per differentiation stage, stride = [`stencil::stride_for`] (1 up to 10 kHz,
-/// so 2, 4 or 6 samples; at 100 kHz 20, 40 or 60 samples, i.e. 0.2–0.6 ms).
+/// so 2, 2 or 4 samples; at 100 kHz 20, 20 or 40 samples, i.e. 0.2–0.4 ms).
 pub fn latency_samples(level: Level, sample_interval_s: f64) -> usize {
     level.stages() * stencil::HALF_WIDTH * stride_for(sample_interval_s)
 }
@@ -194,6 +199,7 @@ struct AxisModel {
     gyro_inertia: f64,
     gyro_q: f64,
     gyro_h: f64,
+    inv_gyro_h: f64,
     gyro_spring: f64,
     gyro_damping: f64,
     gyro_stop: f64,
@@ -215,15 +221,43 @@ struct Pending {
     phi: Vec3,
     phi_dot: Vec3,
     phi_ddot: Vec3,
-    cos_beta: Vec3,
-    sin_beta: Vec3,
+    /// The gyro equations' coefficients at this sample's β, by output axis.
+    gyro_rows: [GyroRow; 3],
     /// The gyros' right-hand side without B ω̇_k: C β (+ b β̇ + B β̈ at `full`), N·m.
     gyro_torque: Vec3,
     /// ω⁽⁰⁾, the solution without B ω̇ (rad/s).
     omega: Vec3,
-    /// Inverse of the gyro system's linear part at this sample's β, then of its Jacobian at ω⁽⁰⁾
-    /// (s/(kg·m²)).
+    /// The linear solution, where the stored Jacobian is evaluated (rad/s).
+    gyro_anchor: Vec3,
+    /// Inverse of the gyro system's Jacobian at the linear solution, within (Q/H) 3e-4 |ω| of
+    /// that at ω⁽⁰⁾ (s/(kg·m²)).
     gyro_inverse: Mat3,
+    /// Its induced ∞-norm (largest row sum of |·|).
+    gyro_inverse_norm: f64,
+}
+
+/// The coefficients of one gyro equation at the sample's β (output axis k, input axis i, third
+/// axis j): G_k(ω) = h_cos ω_i + h_sin ω_j + q_sin_cos (ω_i² − ω_j²) − q_cos_2 ω_i ω_j, i.e.
+/// H cos β, H sin β, Q sin β cos β and Q cos 2β, computed once per sample for every solve.
+#[derive(Debug, Clone, Copy, Default)]
+struct GyroRow {
+    h_cos: f64,
+    h_sin: f64,
+    q_sin_cos: f64,
+    q_cos_2: f64,
+}
+
+impl GyroRow {
+    /// The row of the gyro of `axis` at sin β = `s`, cos β = `c`.
+    #[inline(always)]
+    fn new(axis: &AxisModel, s: f64, c: f64) -> Self {
+        Self {
+            h_cos: axis.gyro_h * c,
+            h_sin: axis.gyro_h * s,
+            q_sin_cos: axis.gyro_q * s * c,
+            q_cos_2: axis.gyro_q * (c * c - s * s),
+        }
+    }
 }
 
 /// The recovery of ω, ω̇ and W one sample at a time, with a fixed latency of
@@ -239,14 +273,17 @@ pub struct StreamingCompensator {
     samples: [Pending; SAMPLES_IN_FLIGHT],
     pushed: usize,
     angles: Differentiator<usize, 6>,
-    first_pass: Differentiator<usize, 3>,
-    second_pass: Differentiator<usize, 3>,
+    /// ω⁽⁰⁾ (at `naive`, ω) and β, for ω̇⁽⁰⁾, ω̈⁽⁰⁾ and β̇.
+    provisional: Differentiator<usize, 6>,
     previous_t_s: Option<f64>,
+    /// Whether to run the code compiled for AVX2 and FMA ([`crate::math::fused_available`]).
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    fused: bool,
 }
 
-/// Most samples inside a compensator at once: three stages of latency 2·[`stencil::MAX_STRIDE`]
+/// Most samples inside a compensator at once: two stages of latency 2·[`stencil::MAX_STRIDE`]
 /// plus the one being pushed.
-const SAMPLES_IN_FLIGHT: usize = 3 * stencil::HALF_WIDTH * stencil::MAX_STRIDE + 1;
+const SAMPLES_IN_FLIGHT: usize = 2 * stencil::HALF_WIDTH * stencil::MAX_STRIDE + 1;
 
 /// What the solves need to know of the instruments and the level.
 #[derive(Debug, Clone)]
@@ -254,6 +291,9 @@ struct Model {
     level: Level,
     sample_interval_s: f64,
     axes: [AxisModel; 3],
+    /// max_k |Q_k| of the gyros (kg·m²): |G''(a, b)_k| ≤ 4 |Q_k| |a|∞ |b|∞ for the second
+    /// derivative G'' of the gyro equations (constant: they are quadratic in ω).
+    largest_gyro_q: f64,
 }
 
 fn to_array(v: &Vec3) -> [f64; 3] {
@@ -280,6 +320,7 @@ impl StreamingCompensator {
                 gyro_inertia: g.inertia_kg_m2,
                 gyro_q: g.q_kg_m2,
                 gyro_h: g.angular_momentum_kg_m2_s,
+                inv_gyro_h: 1.0 / g.angular_momentum_kg_m2_s,
                 gyro_spring: g.spring_rate_n_m_rad,
                 gyro_damping: g.damping_n_m_s_rad,
                 gyro_stop: g.stop_rad,
@@ -298,13 +339,18 @@ impl StreamingCompensator {
                 level,
                 sample_interval_s,
                 axes,
+                largest_gyro_q: axes
+                    .iter()
+                    .map(|axis| axis.gyro_q.abs())
+                    .fold(0.0, f64::max),
             },
             samples: [Pending::default(); SAMPLES_IN_FLIGHT],
             pushed: 0,
             angles: Differentiator::new(sample_interval_s, stride),
-            first_pass: Differentiator::new(sample_interval_s, stride),
-            second_pass: Differentiator::new(sample_interval_s, stride),
+            provisional: Differentiator::new(sample_interval_s, stride),
             previous_t_s: None,
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            fused: crate::math::fused_available(),
         })
     }
 
@@ -328,6 +374,33 @@ impl StreamingCompensator {
     /// there is one. A NaN angle or a time stamp off the sampling grid flags `INVALID_INPUT`.
     #[inline]
     pub fn push(&mut self, t_s: f64, beta_rad: &Vec3, phi_rad: &Vec3) -> Option<CompensatedSample> {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self.fused {
+            // SAFETY: `fused` is set only where the CPU has AVX2 and FMA.
+            return unsafe { self.push_fused(t_s, beta_rad, phi_rad) };
+        }
+        self.push_sample(t_s, beta_rad, phi_rad)
+    }
+
+    /// [`push`](Self::push) compiled for AVX2 and FMA.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2,fma")]
+    fn push_fused(
+        &mut self,
+        t_s: f64,
+        beta_rad: &Vec3,
+        phi_rad: &Vec3,
+    ) -> Option<CompensatedSample> {
+        self.push_sample(t_s, beta_rad, phi_rad)
+    }
+
+    #[inline(always)]
+    fn push_sample(
+        &mut self,
+        t_s: f64,
+        beta_rad: &Vec3,
+        phi_rad: &Vec3,
+    ) -> Option<CompensatedSample> {
         let model = &self.model;
         let mut sample_flags = 0;
         let on_grid = match self.previous_t_s {
@@ -356,12 +429,9 @@ impl StreamingCompensator {
         }
         let number = self.pushed;
         self.pushed += 1;
-        self.samples[number % SAMPLES_IN_FLIGHT] = Pending {
-            t_s,
-            beta: *beta_rad,
-            phi: *phi_rad,
-            ..Pending::default()
-        };
+        // The other fields are all written by the stages before they are read.
+        let slot = &mut self.samples[number % SAMPLES_IN_FLIGHT];
+        (slot.t_s, slot.beta, slot.phi) = (t_s, *beta_rad, *phi_rad);
         if model.level == Level::Full {
             let value = [
                 beta_rad.x, beta_rad.y, beta_rad.z, phi_rad.x, phi_rad.y, phi_rad.z,
@@ -382,6 +452,23 @@ impl StreamingCompensator {
     /// After the last [`push`](Self::push): the samples still inside the compensator, one per
     /// call, then `None` (and the compensator is empty, ready for a new run).
     pub fn finish(&mut self) -> Option<CompensatedSample> {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if self.fused {
+            // SAFETY: `fused` is set only where the CPU has AVX2 and FMA.
+            return unsafe { self.finish_fused() };
+        }
+        self.finish_sample()
+    }
+
+    /// [`finish`](Self::finish) compiled for AVX2 and FMA.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2,fma")]
+    fn finish_fused(&mut self) -> Option<CompensatedSample> {
+        self.finish_sample()
+    }
+
+    #[inline(always)]
+    fn finish_sample(&mut self) -> Option<CompensatedSample> {
         loop {
             if let Some(derived) = self.angles.drain() {
                 if let Some(out) = self.after_angles(derived) {
@@ -389,14 +476,8 @@ impl StreamingCompensator {
                 }
                 continue;
             }
-            if let Some(derived) = self.first_pass.drain() {
-                if let Some(out) = self.after_first_pass(derived) {
-                    return Some(out);
-                }
-                continue;
-            }
-            if let Some(derived) = self.second_pass.drain() {
-                return Some(self.after_second_pass(derived));
+            if let Some(derived) = self.provisional.drain() {
+                return Some(self.after_provisional(derived));
             }
             self.previous_t_s = None;
             self.pushed = 0;
@@ -405,6 +486,7 @@ impl StreamingCompensator {
     }
 
     /// Stage 1: the angles and their derivatives are known; solve ω⁽⁰⁾ without B ω̇.
+    #[inline(always)]
     fn after_angles(&mut self, derived: Derived<usize, 6>) -> Option<CompensatedSample> {
         let model = &self.model;
         let pending = &mut self.samples[derived.payload % SAMPLES_IN_FLIGHT];
@@ -420,53 +502,71 @@ impl StreamingCompensator {
                 pending.omega[i] = axis.gyro_spring * pending.beta[k] / axis.gyro_h;
             }
         } else {
+            let (mut cos_beta, mut sin_beta, mut torque_over_h) =
+                (Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
             for k in 0..3 {
                 let axis = &model.axes[k];
                 let (s, c) = sin_cos(pending.beta[k]);
-                pending.sin_beta[k] = s;
-                pending.cos_beta[k] = c;
+                (sin_beta[k], cos_beta[k]) = (s, c);
+                pending.gyro_rows[k] = GyroRow::new(axis, s, c);
                 pending.gyro_torque[k] = axis.gyro_spring * pending.beta[k]
                     + axis.gyro_damping * beta_dot[k]
                     + axis.gyro_inertia * beta_ddot[k];
+                torque_over_h[k] = pending.gyro_torque[k] * axis.inv_gyro_h;
             }
-            let mut start = None;
-            match model.linear_gyro_inverse(pending) {
-                Some(inverse) => {
-                    // The linear solution is within Q|ω|/H ≈ 3e-4 of ω⁽⁰⁾; the Jacobian there
-                    // makes every later iteration (this pass's and the next ones', which move ω
-                    // by only B ω̇ / H) Newton-fast from the start.
-                    let linear = inverse * pending.gyro_torque;
-                    pending.gyro_inverse = model
-                        .gyro_jacobian(pending, &linear)
-                        .try_inverse()
-                        .unwrap_or(inverse);
-                    start = Some(linear);
+            let linear = cross_coupled_solve(&cos_beta, &sin_beta, &torque_over_h);
+            // The linear solution is within Q|ω|/H ≈ 3e-4 of ω⁽⁰⁾; the Jacobian there makes
+            // every later iteration (this solve's and the final one's, which moves ω by only
+            // B ω̇ / H) Newton-fast from the start.
+            let jacobian_inverse =
+                linear.and_then(|linear| Model::gyro_jacobian_inverse(pending, &linear));
+            match (linear, jacobian_inverse) {
+                (Some(linear), Some(inverse)) => {
+                    pending.gyro_anchor = linear;
+                    pending.gyro_inverse = inverse;
+                    pending.gyro_inverse_norm = (0..3)
+                        .map(|row| inverse.row(row).abs().sum())
+                        .fold(0.0, f64::max);
+                    let (omega, solve_flags) = model.solve_gyros(
+                        pending,
+                        &pending.gyro_torque,
+                        linear,
+                        PROVISIONAL_TOLERANCE,
+                        sample_flags,
+                    );
+                    pending.omega = omega;
+                    sample_flags |= solve_flags;
                 }
-                None if sample_flags & flags::INVALID_INPUT == 0 => {
-                    sample_flags |= flags::SINGULAR;
+                _ => {
+                    pending.omega = Vec3::repeat(f64::NAN);
+                    pending.gyro_inverse = Mat3::repeat(f64::NAN);
+                    if sample_flags & flags::INVALID_INPUT == 0 {
+                        sample_flags |= flags::SINGULAR;
+                    }
                 }
-                None => {}
             }
-            let (omega, solve_flags) = model.solve_gyros(
-                pending,
-                &pending.gyro_torque,
-                start,
-                PROVISIONAL_TOLERANCE,
-                sample_flags,
-            );
-            pending.omega = omega;
-            sample_flags |= solve_flags;
         }
-        let omega = to_array(&pending.omega);
-        let derived = self.first_pass.push(derived.payload, omega, sample_flags)?;
-        self.after_first_pass(derived)
+        let value = [
+            pending.omega.x,
+            pending.omega.y,
+            pending.omega.z,
+            pending.beta.x,
+            pending.beta.y,
+            pending.beta.z,
+        ];
+        let derived = self
+            .provisional
+            .push(derived.payload, value, sample_flags)?;
+        Some(self.after_provisional(derived))
     }
 
-    /// Stage 2: ω̇⁽⁰⁾ is known; solve ω⁽¹⁾ with B ω̇⁽⁰⁾ (or finish a `naive` sample).
-    fn after_first_pass(&mut self, derived: Derived<usize, 3>) -> Option<CompensatedSample> {
+    /// Stage 2: ω̇⁽⁰⁾, ω̈⁽⁰⁾ and β̇ are known; ω̇, then the final ω and W (or finish a `naive`
+    /// sample, whose ω̇ is ω̇⁽⁰⁾).
+    #[inline(always)]
+    fn after_provisional(&self, derived: Derived<usize, 6>) -> CompensatedSample {
         let model = &self.model;
-        let pending = &mut self.samples[derived.payload % SAMPLES_IN_FLIGHT];
-        let omega_dot = Vec3::from(derived.first);
+        let pending = &self.samples[derived.payload % SAMPLES_IN_FLIGHT];
+        let provisional_rate = Vec3::new(derived.first[0], derived.first[1], derived.first[2]);
         if model.level == Level::Naive {
             let mut w = Vec3::zeros();
             for k in 0..3 {
@@ -474,33 +574,28 @@ impl StreamingCompensator {
                 let axis = &model.axes[k];
                 w[i] = axis.acc_spring * pending.phi[k] * axis.inv_ml;
             }
-            return Some(CompensatedSample {
+            return CompensatedSample {
                 t_s: pending.t_s,
                 omega_b_rad_s: pending.omega,
-                omega_dot_b_rad_s2: omega_dot,
+                omega_dot_b_rad_s2: provisional_rate,
                 w_b_m_s2: w,
                 flags: derived.flags,
-            });
+            };
         }
-        // ω⁽¹⁾ = ω⁽⁰⁾ + J⁻¹ B ω̇⁽⁰⁾: one Newton step from ω⁽⁰⁾, whose error (about
-        // (Q/H)(B ω̇/H)² ≈ 1e-12 rad/s, smooth in time) does not reach ω̇ at any visible level.
-        let omega_first =
-            pending.omega + pending.gyro_inverse * model.gyro_inertia_times(&omega_dot);
-        let derived =
-            self.second_pass
-                .push(derived.payload, to_array(&omega_first), derived.flags)?;
-        Some(self.after_second_pass(derived))
-    }
-
-    /// Stage 3: ω̇ is known; the final ω and W.
-    fn after_second_pass(&self, derived: Derived<usize, 3>) -> CompensatedSample {
-        let model = &self.model;
-        let pending = &self.samples[derived.payload % SAMPLES_IN_FLIGHT];
-        let omega_dot = Vec3::from(derived.first);
-        let rhs = model.gyro_rhs(pending, &omega_dot);
-        let start = pending.omega + pending.gyro_inverse * model.gyro_inertia_times(&omega_dot);
+        let provisional_acceleration =
+            Vec3::new(derived.second[0], derived.second[1], derived.second[2]);
+        let beta_dot = Vec3::new(derived.first[3], derived.first[4], derived.first[5]);
+        let inverse = &pending.gyro_inverse;
+        let shift = inverse * model.gyro_inertia_times(&provisional_rate);
+        let jacobian_rate_times_shift =
+            Model::gyro_jacobian_rate_times(pending, &provisional_rate, &beta_dot, &shift);
+        let omega_dot = provisional_rate
+            + inverse
+                * (model.gyro_inertia_times(&provisional_acceleration) - jacobian_rate_times_shift);
+        let rhs = pending.gyro_torque + model.gyro_inertia_times(&omega_dot);
+        let start = pending.omega + inverse * model.gyro_inertia_times(&omega_dot);
         let (omega, solve_flags) =
-            model.solve_gyros(pending, &rhs, Some(start), FINAL_TOLERANCE, derived.flags);
+            model.solve_gyros(pending, &rhs, start, FINAL_TOLERANCE, derived.flags);
         let (w, accelerometer_flags) = model.solve_accelerometers(pending, &omega, &omega_dot);
         CompensatedSample {
             t_s: pending.t_s,
@@ -512,11 +607,26 @@ impl StreamingCompensator {
     }
 }
 
-impl Model {
-    fn gyro_rhs(&self, pending: &Pending, omega_dot: &Vec3) -> Vec3 {
-        pending.gyro_torque + self.gyro_inertia_times(omega_dot)
+/// The solution x of the three equations c_k x_i + s_k x_j = p_k (k = 0, 1, 2; (i, j) =
+/// [`input_and_third_axis`]`(k)`), the form both triads' equations take: with determinant
+/// Δ = c_0 c_1 c_2 + s_0 s_1 s_2, or `None` when Δ is not finite or |Δ| is below
+/// [`SINGULARITY_TOLERANCE`].
+#[inline(always)]
+fn cross_coupled_solve(c: &Vec3, s: &Vec3, p: &Vec3) -> Option<Vec3> {
+    let delta = c.x * c.y * c.z + s.x * s.y * s.z;
+    if !(delta.is_finite() && delta.abs() >= SINGULARITY_TOLERANCE) {
+        return None;
     }
+    Some(
+        Vec3::new(
+            c.x * c.y * p.z - s.z * c.y * p.x + s.x * s.z * p.y,
+            s.x * s.y * p.z + c.y * c.z * p.x - s.x * c.z * p.y,
+            -c.x * s.y * p.z + s.y * s.z * p.x + c.x * c.z * p.y,
+        ) / delta,
+    )
+}
 
+impl Model {
     /// (B_k ω̇_k) by output axis k (N·m).
     fn gyro_inertia_times(&self, omega_dot: &Vec3) -> Vec3 {
         Vec3::from_fn(|k, _| self.axes[k].gyro_inertia * omega_dot[k])
@@ -524,81 +634,124 @@ impl Model {
 
     /// Residual G(ω) − rhs of the gyro equations,
     /// G_k(ω) = H(ω_i cos β + ω_j sin β) + Q[(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β].
-    #[inline]
-    fn gyro_residual(&self, pending: &Pending, omega: &Vec3, rhs: &Vec3) -> Vec3 {
-        let (c, s) = (&pending.cos_beta, &pending.sin_beta);
+    #[inline(always)]
+    fn gyro_residual(pending: &Pending, omega: &Vec3, rhs: &Vec3) -> Vec3 {
         Vec3::from_fn(|k, _| {
             let (i, j) = input_and_third_axis(k);
-            let axis = &self.axes[k];
+            let row = &pending.gyro_rows[k];
             let (wi, wj) = (omega[i], omega[j]);
-            axis.gyro_h * (wi * c[k] + wj * s[k])
-                + axis.gyro_q
-                    * ((wi * wi - wj * wj) * s[k] * c[k] - wi * wj * (c[k] * c[k] - s[k] * s[k]))
+            row.h_cos * wi + row.h_sin * wj + row.q_sin_cos * (wi * wi - wj * wj)
+                - row.q_cos_2 * wi * wj
                 - rhs[k]
         })
     }
 
-    /// The Jacobian dG/dω of the gyro equations.
-    fn gyro_jacobian(&self, pending: &Pending, omega: &Vec3) -> Mat3 {
-        let (c, s) = (&pending.cos_beta, &pending.sin_beta);
-        let mut jacobian = Mat3::zeros();
-        for k in 0..3 {
+    /// The inverse of the Jacobian dG/dω of the gyro equations at `omega`, or `None` if it is
+    /// singular. Row k of the Jacobian has entries only in the columns of its input and third
+    /// axes, so its diagonal is zero and the adjugate has one product per entry and the
+    /// determinant two terms.
+    #[inline(always)]
+    fn gyro_jacobian_inverse(pending: &Pending, omega: &Vec3) -> Option<Mat3> {
+        // entry[k] = (J_ki, J_kj) with (i, j) = (k + 1, k + 2) mod 3.
+        let entry = |k: usize| {
             let (i, j) = input_and_third_axis(k);
-            let axis = &self.axes[k];
+            let row = &pending.gyro_rows[k];
             let (wi, wj) = (omega[i], omega[j]);
-            let (sc, cos_2) = (s[k] * c[k], c[k] * c[k] - s[k] * s[k]);
-            jacobian[(k, i)] = axis.gyro_h * c[k] + axis.gyro_q * (2.0 * wi * sc - wj * cos_2);
-            jacobian[(k, j)] = axis.gyro_h * s[k] + axis.gyro_q * (-2.0 * wj * sc - wi * cos_2);
-        }
-        jacobian
-    }
-
-    /// The inverse of the linear part of the gyro system (rows H_k cos β_k at column i and
-    /// H_k sin β_k at column j), or `None` when its determinant factor
-    /// |cX cY cZ + sX sY sZ| is below [`SINGULARITY_TOLERANCE`].
-    fn linear_gyro_inverse(&self, pending: &Pending) -> Option<Mat3> {
-        let (c, s) = (&pending.cos_beta, &pending.sin_beta);
-        if (c.x * c.y * c.z + s.x * s.y * s.z).abs() < SINGULARITY_TOLERANCE {
+            (
+                row.h_cos + 2.0 * row.q_sin_cos * wi - row.q_cos_2 * wj,
+                row.h_sin - 2.0 * row.q_sin_cos * wj - row.q_cos_2 * wi,
+            )
+        };
+        let ((a01, a02), (a12, a10), (a20, a21)) = (entry(0), entry(1), entry(2));
+        let determinant = a01 * a12 * a20 + a02 * a10 * a21;
+        if !(determinant.is_finite() && determinant != 0.0) {
             return None;
         }
-        let mut linear = Mat3::zeros();
-        for k in 0..3 {
-            let (i, j) = input_and_third_axis(k);
-            linear[(k, i)] = self.axes[k].gyro_h * c[k];
-            linear[(k, j)] = self.axes[k].gyro_h * s[k];
-        }
-        linear.try_inverse()
+        let scale = 1.0 / determinant;
+        #[rustfmt::skip]
+        let adjugate = Mat3::new(
+            -a12 * a21, a02 * a21, a01 * a12,
+            a12 * a20, -a02 * a20, a02 * a10,
+            a10 * a21, a01 * a20, -a01 * a10,
+        );
+        Some(adjugate * scale)
     }
 
-    /// Solves G(ω) = rhs from `start` (or the linear solution) by quasi-Newton iterations with
-    /// the sample's stored inverse (that of the linear part for ω⁽⁰⁾, then the Jacobian at ω⁽⁰⁾),
-    /// which contract by about Q|Δω|/H per step; Newton's method takes over if they stall. The
-    /// iteration stops when the error left after the step, estimated from the contraction ratio,
-    /// is below `relative_tolerance` (1 + |ω|) rad/s.
+    /// J̇ δ, the rate of change of the gyro Jacobian (see
+    /// [`gyro_jacobian_inverse`](Self::gyro_jacobian_inverse))
+    /// along the motion (β̇ = `beta_dot`, ω̇ = `omega_dot`, at the sample's ω⁽⁰⁾) applied to δ.
+    /// With ċ = −s β̇, ṡ = c β̇, (s c)˙ = cos 2β β̇ and (cos 2β)˙ = −4 s c β̇ by output axis k:
+    /// J̇_ki = −H s β̇ + Q(2 ω̇_i s c + 2 ω_i cos 2β β̇ − ω̇_j cos 2β + 4 ω_j s c β̇),
+    /// J̇_kj = H c β̇ + Q(−2 ω̇_j s c − 2 ω_j cos 2β β̇ − ω̇_i cos 2β + 4 ω_i s c β̇).
+    #[inline(always)]
+    fn gyro_jacobian_rate_times(
+        pending: &Pending,
+        omega_dot: &Vec3,
+        beta_dot: &Vec3,
+        delta: &Vec3,
+    ) -> Vec3 {
+        let omega = &pending.omega;
+        Vec3::from_fn(|k, _| {
+            let (i, j) = input_and_third_axis(k);
+            let row = &pending.gyro_rows[k];
+            let (wi, wj, wi_dot, wj_dot) = (omega[i], omega[j], omega_dot[i], omega_dot[j]);
+            let rate = beta_dot[k];
+            let along_input = -row.h_sin * rate
+                + row.q_sin_cos * (2.0 * wi_dot + 4.0 * wj * rate)
+                + row.q_cos_2 * (2.0 * wi * rate - wj_dot);
+            let along_third = row.h_cos * rate + row.q_sin_cos * (4.0 * wi * rate - 2.0 * wj_dot)
+                - row.q_cos_2 * (2.0 * wj * rate + wi_dot);
+            along_input * delta[i] + along_third * delta[j]
+        })
+    }
+
+    /// Solves G(ω) = rhs from `start` by quasi-Newton iterations with the sample's stored
+    /// inverse M⁻¹ of the Jacobian J(y) at the anchor y, near ω⁽⁰⁾; Newton's method takes over
+    /// if they stall. The iteration stops when the error left after a step is below
+    /// `relative_tolerance` (1 + |ω|) rad/s, by either of two bounds:
+    ///
+    /// - a priori: G is quadratic, so a step s from x leaves the residual
+    ///   G''(y − x, s) + ½ G''(s, s), at most 4 Q (|x − y| + |s|/2) |s|, and the error is the
+    ///   residual through the Jacobian at the midpoint of ω and the solution, whose inverse is
+    ///   within 2‖M⁻¹‖ while κ(|x − y| + |s|) ≤ 1/4, κ = 4 Q ‖M⁻¹‖: error ≤
+    ///   2κ (|x − y| + |s|/2) |s|. Both the provisional and the final solve usually stop after
+    ///   their first step on it;
+    /// - from the second step on, the contraction ratio of the steps.
+    #[inline(always)]
     fn solve_gyros(
         &self,
         pending: &Pending,
         rhs: &Vec3,
-        start: Option<Vec3>,
+        start: Vec3,
         relative_tolerance: f64,
         sample_flags: u32,
     ) -> (Vec3, u32) {
         if sample_flags & (flags::INVALID_INPUT | flags::SINGULAR) != 0 {
             return (Vec3::repeat(f64::NAN), 0);
         }
-        let tolerance = |omega: &Vec3| relative_tolerance * (1.0 + omega.amax());
+        // The start is within a few 1e-4 of ω, close enough to set the scale. Sizes are 1-norms,
+        // bounds on the ∞-norms that propagate NaN.
+        let tolerance = relative_tolerance * (1.0 + start.amax());
+        let size_of = |v: &Vec3| v.x.abs() + v.y.abs() + v.z.abs();
         let inverse = &pending.gyro_inverse;
-        let mut omega = start.unwrap_or_else(|| inverse * rhs);
+        let curvature = 4.0 * self.largest_gyro_q * pending.gyro_inverse_norm;
+        let mut omega = start;
         let mut previous_step = f64::INFINITY;
         for _ in 0..MAX_NEWTON_ITERATIONS {
-            let step = inverse * self.gyro_residual(pending, &omega, rhs);
+            let step = inverse * Self::gyro_residual(pending, &omega, rhs);
+            let from_anchor = size_of(&(omega - pending.gyro_anchor));
             omega -= step;
-            let size = step.amax();
+            let size = size_of(&step);
+            if curvature * (from_anchor + size) <= 0.25
+                && 2.0 * curvature * (from_anchor + 0.5 * size) * size <= tolerance
+            {
+                return (omega, 0);
+            }
             // From the second step on, the contraction ratio bounds what is left:
             // ratio·size/(1 − ratio).
             let ratio = size / previous_step;
             let settled = previous_step.is_finite() && ratio < 0.5;
-            if size <= tolerance(&omega) || (settled && 2.0 * ratio * size <= tolerance(&omega)) {
+            if size <= tolerance || (settled && 2.0 * ratio * size <= tolerance) {
                 return (omega, 0);
             }
             if ratio > 0.25 {
@@ -607,12 +760,12 @@ impl Model {
             previous_step = size;
         }
         for _ in 0..MAX_NEWTON_ITERATIONS {
-            let Some(jacobian_inverse) = self.gyro_jacobian(pending, &omega).try_inverse() else {
+            let Some(jacobian_inverse) = Self::gyro_jacobian_inverse(pending, &omega) else {
                 return (Vec3::repeat(f64::NAN), flags::SINGULAR);
             };
-            let step = jacobian_inverse * self.gyro_residual(pending, &omega, rhs);
+            let step = jacobian_inverse * Self::gyro_residual(pending, &omega, rhs);
             omega -= step;
-            if step.amax() <= tolerance(&omega) {
+            if size_of(&step) <= tolerance {
                 return (omega, 0);
             }
         }
@@ -620,6 +773,7 @@ impl Model {
     }
 
     /// W from the three accelerometer equations, linear in W, closed-form solution.
+    #[inline(always)]
     fn solve_accelerometers(
         &self,
         pending: &Pending,
@@ -655,22 +809,14 @@ impl Model {
             }
             torque[k] = p * axis.inv_ml;
         }
-        let (c, s, p) = (&cos_phi, &sin_phi, &torque);
-        let delta = c.x * c.y * c.z + s.x * s.y * s.z;
-        if !delta.is_finite() || delta.abs() < SINGULARITY_TOLERANCE {
-            let singular = if delta.is_finite() {
-                flags::SINGULAR
-            } else {
-                0
-            };
-            return (nan, sample_flags | singular);
+        match cross_coupled_solve(&cos_phi, &sin_phi, &torque) {
+            Some(w) => (w, sample_flags),
+            // Δ of finite angles is finite: a NaN one is already flagged `INVALID_INPUT`.
+            None if pending.phi.iter().all(|phi| phi.is_finite()) => {
+                (nan, sample_flags | flags::SINGULAR)
+            }
+            None => (nan, sample_flags),
         }
-        let w = Vec3::new(
-            c.x * c.y * p.z - s.z * c.y * p.x + s.x * s.z * p.y,
-            s.x * s.y * p.z + c.y * c.z * p.x - s.x * c.z * p.y,
-            -c.x * s.y * p.z + s.y * s.z * p.x + c.x * c.z * p.y,
-        ) / delta;
-        (w, sample_flags)
     }
 }
 
@@ -818,6 +964,75 @@ pub fn recover_part(
 mod tests {
     use super::*;
 
+    /// A sample of the paper's block at gyro angles `beta` and provisional rate `omega`, with
+    /// every Q made large so that the nonlinear terms are well above round-off.
+    fn sample_at(model: &Model, beta: &Vec3, omega: &Vec3) -> Pending {
+        let mut pending = Pending {
+            beta: *beta,
+            omega: *omega,
+            ..Pending::default()
+        };
+        for k in 0..3 {
+            let (s, c) = sin_cos(beta[k]);
+            pending.gyro_rows[k] = GyroRow::new(&model.axes[k], s, c);
+        }
+        pending
+    }
+
+    fn strongly_nonlinear_model() -> Model {
+        let mut block = SensorBlock::paper();
+        for (gyro, q) in block.gyros.iter_mut().zip([2e-3, -1.5e-3, 1e-3]) {
+            gyro.q_kg_m2 = q;
+        }
+        StreamingCompensator::new(&block, Level::Paper, 1e-3)
+            .unwrap()
+            .model
+    }
+
+    /// J δ by central differences of the residual, exact for the quadratic G.
+    fn jacobian_times(pending: &Pending, delta: &Vec3) -> Vec3 {
+        let epsilon = 1e-3;
+        let zero = Vec3::zeros();
+        let ahead = Model::gyro_residual(pending, &(pending.omega + epsilon * delta), &zero);
+        let behind = Model::gyro_residual(pending, &(pending.omega - epsilon * delta), &zero);
+        (ahead - behind) / (2.0 * epsilon)
+    }
+
+    #[test]
+    fn jacobian_inverse_inverts_the_residuals_derivative() {
+        let model = strongly_nonlinear_model();
+        let pending = sample_at(
+            &model,
+            &Vec3::new(0.3, -0.2, 0.45),
+            &Vec3::new(1.5, -2.0, 0.7),
+        );
+        let inverse = Model::gyro_jacobian_inverse(&pending, &pending.omega).unwrap();
+        for column in 0..3 {
+            let unit = Vec3::from_fn(|row, _| if row == column { 1.0 } else { 0.0 });
+            let recovered = inverse * jacobian_times(&pending, &unit);
+            assert!((recovered - unit).amax() < 1e-12, "{column}: {recovered}");
+        }
+    }
+
+    /// J̇ δ against the central difference in time of J(β(t), ω(t)) δ along a straight path.
+    #[test]
+    fn jacobian_rate_matches_the_jacobians_time_derivative() {
+        let model = strongly_nonlinear_model();
+        let (beta, beta_dot) = (Vec3::new(0.3, -0.2, 0.45), Vec3::new(0.8, 1.3, -0.6));
+        let (omega, omega_dot) = (Vec3::new(1.5, -2.0, 0.7), Vec3::new(-3.0, 0.9, 2.2));
+        // J̇ δ is linear in δ: a δ of order one keeps the differences' round-off small.
+        let delta = Vec3::new(2.0, -0.5, 1.0);
+        let h = 1e-4;
+        let at = |t: f64| sample_at(&model, &(beta + t * beta_dot), &(omega + t * omega_dot));
+        let expected =
+            (jacobian_times(&at(h), &delta) - jacobian_times(&at(-h), &delta)) / (2.0 * h);
+        let rate = Model::gyro_jacobian_rate_times(&at(0.0), &omega_dot, &beta_dot, &delta);
+        assert!(
+            (rate - expected).amax() < 1e-6 * expected.amax(),
+            "{rate} vs {expected}"
+        );
+    }
+
     /// A bad stamp flags its own sample and the samples whose stencils use it, not the rest of
     /// the run.
     #[test]
@@ -841,11 +1056,11 @@ mod tests {
             while let Some(sample) = compensator.finish() {
                 record(sample);
             }
-            // Two stages of ±2 samples around the bad one; a shifted stamp also spoils the
+            // One stencil of ±2 samples around the bad one; a shifted stamp also spoils the
             // interval to the next sample.
-            let last = if bad_stamp.is_nan() { 24 } else { 25 };
+            let last = if bad_stamp.is_nan() { 22 } else { 23 };
             for (n, &flagged) in invalid.iter().enumerate() {
-                assert_eq!(flagged, (16..=last).contains(&n), "{bad_stamp} {n}");
+                assert_eq!(flagged, (18..=last).contains(&n), "{bad_stamp} {n}");
             }
         }
     }
