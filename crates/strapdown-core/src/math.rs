@@ -43,23 +43,39 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
-/// Whether this CPU runs code compiled for AVX2 and FMA, which the hot loops switch to at run
-/// time: fused multiply-adds and three-operand instructions take 10–15 % off a compensated sample.
-/// Only with `std` (which detects the features) on x86-64.
+/// Whether this CPU runs code compiled for AVX2 and FMA, which the compensation switches to at
+/// run time: the three-operand instructions take ~15 % off a compensated sample (Rust does not
+/// contract a·b + c into an FMA, so the numbers are the same on either path). Only with `std`
+/// (which detects the features) on x86-64.
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 pub fn fused_available() -> bool {
     std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
 }
 
-/// `(sin x, cos x)`. For |x| < 3π/4, the range of every instrument angle, by the polynomial
-/// kernels of fdlibm (below), about a third of the work of the general routine; beyond, from std
-/// or libm. Within 1 ulp of the correctly rounded values for |x| ≤ π/4; for π/4 < |x| < 3π/4
-/// the reduced argument x ∓ π/2 is off by at most 2e-21 (the neglected part of π/2), an
-/// absolute error that only matters to a result near zero.
+/// `(sin x, cos x)`, from std or libm.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    #[cfg(feature = "std")]
+    {
+        x.sin_cos()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::sincos(x)
+    }
+}
+
+/// `(sin x, cos x)` for the compensation's hot loop, inlined into it: for |x| < 3π/4, the range
+/// of every instrument angle, by the polynomial kernels of fdlibm (below), half the
+/// instructions of the general routine; beyond, [`sin_cos`]. Within 1 ulp of the correctly
+/// rounded values for |x| ≤ π/4; for π/4 < |x| < 3π/4 the reduced argument x ∓ π/2 is off by at
+/// most 2e-21 (the neglected part of π/2), an absolute error that only matters to a result near
+/// zero. Not for general use: inlined into the cold branches of other callers, the kernels made
+/// the mechanization benchmark 30 % slower.
 // The constants are written as fdlibm prints them, so they can be checked against it.
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-pub fn sin_cos(x: f64) -> (f64, f64) {
+pub fn fast_sin_cos(x: f64) -> (f64, f64) {
     // fdlibm's split of π/2: the first 33 bits (so x − PIO2_HI is exact for
     // π/4 ≤ |x| ≤ 3π/4, Sterbenz) and the next 53.
     const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
@@ -74,20 +90,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
         // x = reduced ± π/2: sin x = ±cos(reduced), cos x = ∓sin(reduced).
         (sign * kernel_cos(reduced), -sign * kernel_sin(reduced))
     } else {
-        library_sin_cos(x)
-    }
-}
-
-/// `(sin x, cos x)` from std or libm, whatever x.
-#[inline(always)]
-fn library_sin_cos(x: f64) -> (f64, f64) {
-    #[cfg(feature = "std")]
-    {
-        x.sin_cos()
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::sincos(x)
+        sin_cos(x)
     }
 }
 
@@ -159,13 +162,13 @@ mod tests {
     /// The kernels against the platform's sin and cos on a fine grid over ±3π/4 and across
     /// the switch points, and the library beyond.
     #[test]
-    fn sin_cos_is_within_an_ulp_of_the_platform() {
+    fn fast_sin_cos_is_within_an_ulp_of_the_platform() {
         let limit = 3.0 * core::f64::consts::FRAC_PI_4;
         let mut worst: f64 = 0.0;
         let steps = 200_001;
         for step in 0..steps {
             let x = -1.2 * limit + 2.4 * limit * step as f64 / (steps - 1) as f64;
-            let (s, c) = sin_cos(x);
+            let (s, c) = fast_sin_cos(x);
             worst = worst.max(ulps(s, x.sin())).max(ulps(c, x.cos()));
         }
         for edge in [
@@ -176,16 +179,16 @@ mod tests {
             let mut x = edge;
             for _ in 0..64 {
                 for probe in [x, -x] {
-                    let (s, c) = sin_cos(probe);
+                    let (s, c) = fast_sin_cos(probe);
                     worst = worst.max(ulps(s, probe.sin())).max(ulps(c, probe.cos()));
                 }
                 x = f64::from_bits(x.to_bits() - 1);
             }
         }
         assert!(worst <= 1.0, "worst {worst} ulp");
-        assert_eq!(sin_cos(0.0), (0.0, 1.0));
-        assert_eq!(sin_cos(10.0), (10.0_f64.sin(), 10.0_f64.cos()));
-        let (s, c) = sin_cos(f64::NAN);
+        assert_eq!(fast_sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(fast_sin_cos(10.0), (10.0_f64.sin(), 10.0_f64.cos()));
+        let (s, c) = fast_sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
     }
 }

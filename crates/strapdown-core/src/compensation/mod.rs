@@ -45,7 +45,7 @@
 pub mod stencil;
 
 use crate::flags;
-use crate::math::sin_cos;
+use crate::math::fast_sin_cos;
 use crate::sensors::{input_and_third_axis, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
 use crate::{Mat3, Vec3};
 use stencil::{stride_for, Derived, Differentiator};
@@ -502,11 +502,11 @@ impl StreamingCompensator {
                 pending.omega[i] = axis.gyro_spring * pending.beta[k] / axis.gyro_h;
             }
         } else {
-            let (mut cos_beta, mut sin_beta, mut torque_over_h) =
+            let (mut sin_beta, mut cos_beta, mut torque_over_h) =
                 (Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
             for k in 0..3 {
                 let axis = &model.axes[k];
-                let (s, c) = sin_cos(pending.beta[k]);
+                let (s, c) = fast_sin_cos(pending.beta[k]);
                 (sin_beta[k], cos_beta[k]) = (s, c);
                 pending.gyro_rows[k] = GyroRow::new(axis, s, c);
                 pending.gyro_torque[k] = axis.gyro_spring * pending.beta[k]
@@ -622,7 +622,7 @@ fn cross_coupled_solve(c: &Vec3, s: &Vec3, p: &Vec3) -> Option<Vec3> {
             c.x * c.y * p.z - s.z * c.y * p.x + s.x * s.z * p.y,
             s.x * s.y * p.z + c.y * c.z * p.x - s.x * c.z * p.y,
             -c.x * s.y * p.z + s.y * s.z * p.x + c.x * c.z * p.y,
-        ) / delta,
+        ) * (1.0 / delta),
     )
 }
 
@@ -782,15 +782,13 @@ impl Model {
     ) -> (Vec3, u32) {
         let nan = Vec3::repeat(f64::NAN);
         let mut torque = Vec3::zeros();
-        let mut sin_phi = Vec3::zeros();
-        let mut cos_phi = Vec3::zeros();
+        let (mut sin_phi, mut cos_phi) = (Vec3::zeros(), Vec3::zeros());
         let mut sample_flags = 0;
         for k in 0..3 {
             let axis = &self.axes[k];
             let phi = pending.phi[k];
-            let (s, c) = sin_cos(phi);
-            sin_phi[k] = s;
-            cos_phi[k] = c;
+            let (s, c) = fast_sin_cos(phi);
+            (sin_phi[k], cos_phi[k]) = (s, c);
             let mut p = axis.acc_spring * phi + axis.acc_inertia * omega_dot[k];
             if self.level == Level::Full {
                 let (i, j) = input_and_third_axis(k);
@@ -963,6 +961,7 @@ pub fn recover_part(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::sin_cos;
 
     /// A sample of the paper's block at gyro angles `beta` and provisional rate `omega`, with
     /// every Q made large so that the nonlinear terms are well above round-off.

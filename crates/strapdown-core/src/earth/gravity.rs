@@ -172,8 +172,10 @@ impl GravityField {
         let (x_f, y_f) = self.figure_xy(r_p_m);
         let z = r_p_m.z;
         let r2 = r_p_m.norm_squared();
+        // The division and the square root both start from r², so they overlap instead of
+        // queueing: 1/r = r · (1/r²).
         let inv_r2 = 1.0 / r2;
-        let inv_r = sqrt(inv_r2);
+        let inv_r = sqrt(r2) * inv_r2;
         let inv_r3 = inv_r * inv_r2;
         let inv_r5 = inv_r3 * inv_r2;
         // A product with the folded constant instead of a division on the hot path.
