@@ -1,6 +1,8 @@
 //! Criterion benchmarks of the navigation computer: the mechanization step alone (rates in), the
-//! full chain (angles → `paper` compensation → attitude → navigation → gravity → coordinates,
-//! every sample written out), and independent runs on one and two threads.
+//! full chain (angles → `paper` compensation → attitude → navigation → gravity → coordinates)
+//! with the planetocentric coordinates of every sample, with every output column of every sample
+//! written out and with all of them written at 100 Hz, and independent runs on one and two
+//! threads.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -97,20 +99,44 @@ fn full_chain(c: &mut Criterion) {
             black_box(last)
         })
     });
-    group.bench_function("full_chain_paper", |b| {
+    // The chain: every sample through every block, its coordinates included.
+    group.bench_function("full_chain_paper_coordinates", |b| {
         b.iter(|| {
             let mut chain = AnglesComputer::new(&config, &block, Level::Paper, 1.0 / RATE_HZ)
                 .expect("valid chain");
-            let mut decimator = Decimator::new(1);
-            let written = chain
-                .run_angles(&mut decimator, &t, &beta, &phi, &mut rows, &mut flags)
-                .expect("a valid run");
-            written
-                + chain
-                    .finish(&mut decimator, &mut rows[written..], &mut flags[written..])
-                    .expect("a valid tail")
+            let mut height_sum_m = 0.0;
+            for ((&t, beta), phi) in t.iter().zip(&beta).zip(&phi) {
+                let stepped = chain
+                    .step_angles(t, &Vec3::from(*beta), &Vec3::from(*phi))
+                    .expect("a valid sample");
+                if stepped.is_some() {
+                    let coordinates = chain.computer().planetocentric().expect("above ground");
+                    height_sum_m += coordinates.height_m + coordinates.latitude_rad;
+                }
+            }
+            black_box(height_sum_m)
         })
     });
+    // All 31 output columns (Euler angles, a_I, v_rel, geodetic, …), every sample or at 100 Hz.
+    for (name, decimation) in [
+        ("full_chain_paper", 1),
+        ("full_chain_paper_outputs_100hz", 10),
+    ] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut chain = AnglesComputer::new(&config, &block, Level::Paper, 1.0 / RATE_HZ)
+                    .expect("valid chain");
+                let mut decimator = Decimator::new(decimation);
+                let written = chain
+                    .run_angles(&mut decimator, &t, &beta, &phi, &mut rows, &mut flags)
+                    .expect("a valid run");
+                written
+                    + chain
+                        .finish(&mut decimator, &mut rows[written..], &mut flags[written..])
+                        .expect("a valid tail")
+            })
+        });
+    }
     group.finish();
 }
 

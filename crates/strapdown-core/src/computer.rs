@@ -344,13 +344,31 @@ impl NavigationComputer {
         Ok(&self.state)
     }
 
+    /// The Earth turn since the first sample and the planetocentric position (m) of the current
+    /// state.
+    #[inline]
+    fn turn_and_r_p_m(&self) -> (Mat3, Vec3) {
+        let turn = self.earth.earth_turn(self.state.t_s - self.start_t_s);
+        let r_p_m = turn * self.earth.site.launch_to_planetocentric(&self.state.r_i_m);
+        (turn, r_p_m)
+    }
+
+    /// The planetocentric latitude, longitude and height of the current state alone (section
+    /// 8): what a run that needs only the position pays per sample, against all of
+    /// [`Self::output`].
+    #[inline]
+    pub fn planetocentric(&self) -> Result<crate::earth::Planetocentric, NavigationError> {
+        Ok(self
+            .earth
+            .ellipsoid
+            .planetocentric(&self.turn_and_r_p_m().1)?)
+    }
+
     /// The derived outputs of the current state.
     pub fn output(&self) -> Result<NavOutput, NavigationError> {
         let state = &self.state;
-        let t_s = state.t_s - self.start_t_s;
         let euler = euler_from_c_ib(&state.c_ib);
-        let turn = self.earth.earth_turn(t_s);
-        let r_p_m = turn * self.earth.site.launch_to_planetocentric(&state.r_i_m);
+        let (turn, r_p_m) = self.turn_and_r_p_m();
         let a_i_m_s2 =
             state.c_ib.tr_mul(&state.w_b_m_s2) + self.earth.gravitation_i_unchecked(&r_p_m, &turn);
         let planetocentric = self.earth.ellipsoid.planetocentric(&r_p_m)?;
@@ -663,6 +681,7 @@ mod tests {
         assert_eq!(row[column("q_ib") + 3], out.q_ib.k);
         assert_eq!(row[column("roll_rad")], out.euler.roll_rad);
         assert_eq!(row[column("height_m")], out.planetocentric.height_m);
+        assert_eq!(computer.planetocentric().unwrap(), out.planetocentric);
         let geodetic = out.geodetic.unwrap();
         assert_eq!(row[column("geodetic_height_m")], geodetic.height_m);
         assert_eq!(row[column("geodetic_latitude_rad")], geodetic.latitude_rad);
