@@ -223,9 +223,12 @@ def test_chunked_feeding_gives_the_same_result(cuts: list[int], decimation: int)
 def test_memory_follows_the_decimated_output_not_the_input() -> None:
     # 2e6 samples (96 MB of ω and W) fed in chunks of 2e4: the memory held at the peak is the
     # chunk's input and its output, far below the input total; what is kept is the output.
+    # At 1 kHz the run lasts 2000 s: the unaided vertical channel is unstable with a time
+    # constant of about √(R/2g) ≈ 570 s, and over 100 Hz's 20000 s the round-off of W + g
+    # grew by e^35 into a divergence that depended on the last bit of gravity.
     chunk = 20_000
     frame = earth.launch_frame(LAT, LON)
-    t0 = np.arange(chunk) * 1e-2
+    t0 = np.arange(chunk) * 1e-3
     omega0 = np.zeros((chunk, 3))
     # At rest on the non-rotating Earth: W = −g in L axes.
     w0 = np.tile(-frame.m_lp.T @ earth.gravity(frame.r_o_p_m), (chunk, 1))
@@ -233,7 +236,7 @@ def test_memory_follows_the_decimated_output_not_the_input() -> None:
     tracemalloc.start()
     try:
         for k in range(100):
-            navigator.feed(t0 + k * chunk * 1e-2, omega0.copy(), w0.copy())
+            navigator.feed(t0 + k * chunk * 1e-3, omega0.copy(), w0.copy())
         _, peak = tracemalloc.get_traced_memory()
         ds = navigator.result()
     finally:
