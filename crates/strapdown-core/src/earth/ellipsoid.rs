@@ -157,12 +157,19 @@ impl Ellipsoid {
     /// planetocentric axes (its length does not matter).
     #[inline]
     pub fn surface_radius_along_m(&self, v_p: &Vec3) -> f64 {
+        self.surface_radius_per_length(v_p) * v_p.norm()
+    }
+
+    /// r_s / |v| for the direction of `v_p` (1/m · m): abc / √(b²c² f_x² + a²c² f_y² + a²b² f_z²)
+    /// with f = `v_p` in figure axes, the surface point along v being r_s v/|v|.
+    #[inline]
+    fn surface_radius_per_length(&self, v_p: &Vec3) -> f64 {
         let f = self.to_figure_axes(v_p);
         let (a, b, c) = (self.a_m, self.b_m, self.c_m);
         let q = (b * c * f.x) * (b * c * f.x)
             + (a * c * f.y) * (a * c * f.y)
             + (a * b * f.z) * (a * b * f.z);
-        a * b * c * f.norm() / sqrt(q)
+        a * b * c / sqrt(q)
     }
 
     /// Ellipsoid radius r_s(φ, λ) (m) at geocentric latitude φ and east longitude λ.
@@ -174,7 +181,9 @@ impl Ellipsoid {
     /// Planetocentric latitude, longitude and height of the point `r_p_m` (m, planetocentric axes).
     pub fn planetocentric(&self, r_p_m: &Vec3) -> Result<Planetocentric, EarthError> {
         check_finite_vec("r_p_m", r_p_m)?;
-        let r_m = r_p_m.norm();
+        // Plain squares, as in the norm: hypot's care for overflow buys nothing below 1e150 m.
+        let horizontal2_m2 = r_p_m.x * r_p_m.x + r_p_m.y * r_p_m.y;
+        let r_m = sqrt(horizontal2_m2 + r_p_m.z * r_p_m.z);
         if r_m < MIN_RADIUS_M {
             return Err(EarthError::AtCentre {
                 argument: "r_p_m",
@@ -182,9 +191,9 @@ impl Ellipsoid {
             });
         }
         Ok(Planetocentric {
-            latitude_rad: atan2(r_p_m.z, hypot(r_p_m.x, r_p_m.y)),
+            latitude_rad: atan2(r_p_m.z, sqrt(horizontal2_m2)),
             longitude_rad: atan2(r_p_m.y, r_p_m.x),
-            height_m: r_m - self.surface_radius_along_m(r_p_m),
+            height_m: r_m * (1.0 - self.surface_radius_per_length(r_p_m)),
         })
     }
 
