@@ -293,6 +293,30 @@ def test_dry_friction_band_is_reported_at_full_level() -> None:
     assert not np.any(recover(t, beta, phi, block, "paper").flags & FLAGS["FRICTION_BAND"])
 
 
+def test_stick_slip_round_trip_flags_every_sample_it_cannot_resolve() -> None:
+    """Simulated dry friction at ``full`` physics: where the compensation flags a pendulum stuck
+    (or one within its stencils' reach) W is off by at most the friction band Q_co/(m L), spread
+    a little by the coupling of the three equations; everywhere else it is exact to the forward
+    model's precision."""
+    friction = 1e-5
+    block = SensorBlock.paper(friction_n_m=friction)
+    band = friction / (30e-3 * 12e-3)
+    t = np.arange(20001) / 1000.0
+    omega, omega_dot, w = smooth_motion(t)
+    angles = deflection_angles(t, omega, omega_dot, w, block, physics="full")
+    assert np.count_nonzero(angles.flags & FLAGS["FRICTION_BAND"]) > 1000
+    result = recover(t, angles.beta_rad, angles.phi_rad, block, "full")
+    inside = centred(result.flags)
+    stuck = (result.flags & FLAGS["FRICTION_BAND"]) != 0
+    error = np.abs(result.w_b_m_s2 - w).max(axis=1)
+    assert 1000 < np.count_nonzero(stuck & inside) < np.count_nonzero(~stuck & inside)
+    assert error[~stuck & inside].max() < 1e-7
+    assert error[stuck & inside].max() < 1.1 * band
+    # The band is real: some stuck samples are off by most of it.
+    assert error[stuck & inside].max() > 0.5 * band
+    assert np.abs(result.omega_b_rad_s - omega)[inside].max() < 1e-9
+
+
 def test_level_table_on_table_2(capsys: pytest.CaptureFixture[str]) -> None:
     t = np.arange(60001) / 1000.0
     beta, phi = paper_table2_angles(t)

@@ -9,7 +9,8 @@ pub const SINGULAR: u32 = 1 << 1;
 pub const NOT_CONVERGED: u32 = 1 << 2;
 /// An input sample was NaN or infinite; the sample's outputs are not valid.
 pub const INVALID_INPUT: u32 = 1 << 3;
-/// A pendulum was stuck by dry friction: W along its axis is known only within ±Q_co/(m L).
+/// A pendulum was stuck by dry friction, or one was within the compensation's stencils' reach:
+/// W along its input axis is known only to about ±Q_co/(m L).
 pub const FRICTION_BAND: u32 = 1 << 4;
 /// The derivative estimate used a one-sided window (the first or last samples of a batch).
 pub const EDGE_WINDOW: u32 = 1 << 5;

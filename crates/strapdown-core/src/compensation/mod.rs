@@ -38,9 +38,12 @@
 //!
 //! **Flags.** `SATURATED` (an angle at or beyond its stop), `SINGULAR` (gyro determinant or Δ
 //! below [`SINGULARITY_TOLERANCE`]; outputs NaN), `NOT_CONVERGED` (Newton), `INVALID_INPUT`
-//! (a NaN angle or a bad time stamp in the stencil; outputs NaN), `FRICTION_BAND` (a pendulum at
-//! rest with Q_co > 0: W along its input axis is known only within ±Q_co/(m L), the value given
-//! is the band's centre), `EDGE_WINDOW`.
+//! (a NaN angle or a bad time stamp in the stencil; outputs NaN), `FRICTION_BAND` (at `full`, a
+//! pendulum with Q_co > 0 stuck, |φ̇| below the node spacing times Q_co/I, or a stuck one within
+//! the stencils' reach, where they straddle the jump of φ̈ by Q_co/I when friction grips: the
+//! friction torque is anywhere in ±Q_co, so W along its input axis is known only to about
+//! ±Q_co/(m L), spread a little by the coupling of the three equations (at most 1.04 Q_co/(m L)
+//! on simulated stick-slip in the tests); the value given is the band's centre), `EDGE_WINDOW`.
 
 pub mod stencil;
 
@@ -61,8 +64,6 @@ pub const FINAL_TOLERANCE: f64 = 1e-14;
 pub const PROVISIONAL_TOLERANCE: f64 = 1e-12;
 /// Newton iterations allowed before a sample is flagged `NOT_CONVERGED`.
 pub const MAX_NEWTON_ITERATIONS: usize = 12;
-/// |φ̇| (rad/s) below which a pendulum with dry friction counts as stuck.
-pub const STUCK_RATE_RAD_S: f64 = 1e-9;
 /// Relative tolerance on the sampling interval before a time stamp counts as uneven.
 pub const INTERVAL_TOLERANCE: f64 = 1e-6;
 
@@ -210,6 +211,10 @@ struct AxisModel {
     acc_spring: f64,
     acc_damping: f64,
     acc_friction: f64,
+    /// |φ̇| (rad/s) below which the pendulum counts as stuck (`FRICTION_BAND`): the node spacing
+    /// times Q_co/I, the jump of φ̈ when friction grips, about the error that jump puts into
+    /// the stencil's φ̇ next to it; 0 without friction.
+    acc_stuck_rate: f64,
     acc_stop: f64,
 }
 
@@ -221,6 +226,8 @@ struct Pending {
     phi: Vec3,
     phi_dot: Vec3,
     phi_ddot: Vec3,
+    /// Which pendulums (by output axis) are stuck by dry friction at this sample.
+    stuck: [bool; 3],
     /// The gyro equations' coefficients at this sample's β, by output axis.
     gyro_rows: [GyroRow; 3],
     /// The gyros' right-hand side without B ω̇_k: C β (+ b β̇ + B β̈ at `full`), N·m.
@@ -330,6 +337,10 @@ impl StreamingCompensator {
                 acc_spring: a.spring_rate_n_m_rad,
                 acc_damping: a.damping_n_m_s_rad,
                 acc_friction: a.friction_n_m,
+                acc_stuck_rate: stride_for(sample_interval_s) as f64
+                    * sample_interval_s
+                    * a.friction_n_m
+                    / a.inertia_kg_m2,
                 acc_stop: a.stop_rad,
             }
         });
@@ -495,6 +506,14 @@ impl StreamingCompensator {
         let beta_ddot = Vec3::new(derived.second[0], derived.second[1], derived.second[2]);
         pending.phi_dot = Vec3::new(derived.first[3], derived.first[4], derived.first[5]);
         pending.phi_ddot = Vec3::new(derived.second[3], derived.second[4], derived.second[5]);
+        for k in 0..3 {
+            // Zero rate thresholds (no friction, or a level that does not model it) never hold.
+            pending.stuck[k] = pending.phi_dot[k].abs() < model.axes[k].acc_stuck_rate
+                && model.level == Level::Full;
+            if pending.stuck[k] {
+                sample_flags |= flags::FRICTION_BAND;
+            }
+        }
         if model.level == Level::Naive {
             for k in 0..3 {
                 let (i, _) = input_and_third_axis(k);
@@ -783,7 +802,6 @@ impl Model {
         let nan = Vec3::repeat(f64::NAN);
         let mut torque = Vec3::zeros();
         let (mut sin_phi, mut cos_phi) = (Vec3::zeros(), Vec3::zeros());
-        let mut sample_flags = 0;
         for k in 0..3 {
             let axis = &self.axes[k];
             let phi = pending.phi[k];
@@ -797,23 +815,19 @@ impl Model {
                 let rate = pending.phi_dot[k];
                 p += axis.acc_inertia * pending.phi_ddot[k] + axis.acc_damping * rate
                     - axis.acc_d * centrifugal;
-                if axis.acc_friction > 0.0 {
-                    if rate.abs() < STUCK_RATE_RAD_S {
-                        sample_flags |= flags::FRICTION_BAND;
-                    } else {
-                        p += axis.acc_friction * rate.signum();
-                    }
+                // A stuck pendulum's friction torque is anywhere in ±Q_co: its W is given at the
+                // band's centre.
+                if axis.acc_friction > 0.0 && !pending.stuck[k] {
+                    p += axis.acc_friction * rate.signum();
                 }
             }
             torque[k] = p * axis.inv_ml;
         }
         match cross_coupled_solve(&cos_phi, &sin_phi, &torque) {
-            Some(w) => (w, sample_flags),
+            Some(w) => (w, 0),
             // Δ of finite angles is finite: a NaN one is already flagged `INVALID_INPUT`.
-            None if pending.phi.iter().all(|phi| phi.is_finite()) => {
-                (nan, sample_flags | flags::SINGULAR)
-            }
-            None => (nan, sample_flags),
+            None if pending.phi.iter().all(|phi| phi.is_finite()) => (nan, flags::SINGULAR),
+            None => (nan, 0),
         }
     }
 }

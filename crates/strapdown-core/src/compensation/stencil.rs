@@ -66,9 +66,16 @@ fn lagrange_derivative_weights(lo: i32, hi: i32) -> ([f64; WIDTH], [f64; WIDTH])
     (first, second)
 }
 
+/// The marks a sample takes from every node of its stencil: its derivative rests on their values
+/// (`INVALID_INPUT`, `SINGULAR`, `EDGE_WINDOW`), or it lies within a stencil's reach of a
+/// pendulum stuck by friction, where the angle stencils straddle the jump in φ̈
+/// (`FRICTION_BAND`).
+const INHERITED: u32 =
+    flags::INVALID_INPUT | flags::SINGULAR | flags::EDGE_WINDOW | flags::FRICTION_BAND;
+
 /// A sample leaving a [`Differentiator`]: the payload and value pushed with it, the derivatives of
-/// the value, and its flags (with `INVALID_INPUT`, `SINGULAR` and `EDGE_WINDOW` of any stencil
-/// node, and `EDGE_WINDOW` when the stencil was one-sided).
+/// the value, and its flags (with the [`INHERITED`] marks of any stencil node, and `EDGE_WINDOW`
+/// when the stencil was one-sided).
 #[derive(Debug, Clone, Copy)]
 pub struct Derived<P, const N: usize> {
     /// What was pushed with the sample.
@@ -199,12 +206,10 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
         let second_weights = &self.second_weights[HALF_WIDTH - behind][ahead];
         let mut first = [0.0; N];
         let mut second = [0.0; N];
-        // A sample inherits the invalid-input, singular and edge marks of every node it is
-        // computed from: its derivative rests on their values.
         let mut inherited = 0;
         for node in 0..=(behind + ahead) {
             let slot = &self.ring[(target + node * self.stride - behind * self.stride) % RING];
-            inherited |= slot.flags & (flags::INVALID_INPUT | flags::SINGULAR | flags::EDGE_WINDOW);
+            inherited |= slot.flags & INHERITED;
             for c in 0..N {
                 first[c] += first_weights[node] * slot.value[c];
                 second[c] += second_weights[node] * slot.value[c];
@@ -238,7 +243,7 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
         let nodes = [node(0), node(1), node(2), node(3), node(4)];
         let mut inherited = 0;
         for slot in nodes {
-            inherited |= slot.flags & (flags::INVALID_INPUT | flags::SINGULAR | flags::EDGE_WINDOW);
+            inherited |= slot.flags & INHERITED;
         }
         let [far_behind, near_behind, centre, near_ahead, far_ahead] = nodes;
         let (first_scale, second_scale) = self.centred_scales;
