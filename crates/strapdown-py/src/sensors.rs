@@ -252,9 +252,10 @@ fn recover<'py>(
 fn latency_samples(level: &str, sample_interval_s: f64) -> PyResult<usize> {
     let level = to_level(level, "level")?;
     if !(sample_interval_s.is_finite() && sample_interval_s > 0.0) {
-        return Err(invalid(format!(
-            "sample_interval_s must be positive and finite, got {sample_interval_s} s"
-        )));
+        let error = compensation::CompensationError::BadSampleInterval {
+            value_s: sample_interval_s,
+        };
+        return Err(invalid(error.to_string()));
     }
     Ok(compensation::latency_samples(level, sample_interval_s))
 }

@@ -506,12 +506,13 @@ impl StreamingCompensator {
         let beta_ddot = Vec3::new(derived.second[0], derived.second[1], derived.second[2]);
         pending.phi_dot = Vec3::new(derived.first[3], derived.first[4], derived.first[5]);
         pending.phi_ddot = Vec3::new(derived.second[3], derived.second[4], derived.second[5]);
-        for k in 0..3 {
-            // Zero rate thresholds (no friction, or a level that does not model it) never hold.
-            pending.stuck[k] = pending.phi_dot[k].abs() < model.axes[k].acc_stuck_rate
-                && model.level == Level::Full;
-            if pending.stuck[k] {
-                sample_flags |= flags::FRICTION_BAND;
+        if model.level == Level::Full {
+            for k in 0..3 {
+                // A zero threshold (no friction) never holds.
+                pending.stuck[k] = pending.phi_dot[k].abs() < model.axes[k].acc_stuck_rate;
+                if pending.stuck[k] {
+                    sample_flags |= flags::FRICTION_BAND;
+                }
             }
         }
         if model.level == Level::Naive {
