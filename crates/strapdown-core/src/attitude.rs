@@ -22,7 +22,7 @@
 //! are not separable; there roll is reported as 0, yaw carries their sum (or difference) and the
 //! sample is flagged [`crate::flags::GIMBAL_LOCK`].
 
-use crate::math::{atan2, hypot, sin_cos, sqrt};
+use crate::math::{fast_atan2, sin_cos, sqrt};
 use crate::{Mat3, Vec3};
 use nalgebra::{Quaternion, UnitQuaternion};
 
@@ -97,21 +97,23 @@ pub fn c_ib_from_euler(yaw_rad: f64, pitch_rad: f64, roll_rad: f64) -> Mat3 {
 
 /// The Euler angles of section 1 of an orthonormal `c_ib` (I to body).
 pub fn euler_from_c_ib(c_ib: &Mat3) -> EulerAngles {
-    let cos_pitch = hypot(c_ib[(0, 0)], c_ib[(0, 2)]);
-    let pitch_rad = atan2(c_ib[(0, 1)], cos_pitch);
+    // Plain squares: the entries of an orthonormal matrix are at most 1, and at the gimbal-lock
+    // margin their squares are still 1e-12, far from underflow.
+    let cos_pitch = sqrt(c_ib[(0, 0)] * c_ib[(0, 0)] + c_ib[(0, 2)] * c_ib[(0, 2)]);
+    let pitch_rad = fast_atan2(c_ib[(0, 1)], cos_pitch);
     if cos_pitch > GIMBAL_LOCK_MARGIN_RAD {
         return EulerAngles {
-            yaw_rad: atan2(-c_ib[(0, 2)], c_ib[(0, 0)]),
+            yaw_rad: fast_atan2(-c_ib[(0, 2)], c_ib[(0, 0)]),
             pitch_rad,
-            roll_rad: atan2(-c_ib[(2, 1)], c_ib[(1, 1)]),
+            roll_rad: fast_atan2(-c_ib[(2, 1)], c_ib[(1, 1)]),
             gimbal_lock: false,
         };
     }
     // With cos ϑ = 0 the second row is (∓cos(ψ ± γ), 0, sin(ψ ± γ)); roll is set to 0.
     let yaw_rad = if pitch_rad > 0.0 {
-        atan2(c_ib[(1, 2)], -c_ib[(1, 0)])
+        fast_atan2(c_ib[(1, 2)], -c_ib[(1, 0)])
     } else {
-        atan2(-c_ib[(1, 2)], c_ib[(1, 0)])
+        fast_atan2(-c_ib[(1, 2)], c_ib[(1, 0)])
     };
     EulerAngles {
         yaw_rad,
@@ -243,6 +245,7 @@ impl AttitudeIntegrator {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::atan2;
     use proptest::prelude::*;
 
     fn angle_between(a: &Mat3, b: &Mat3) -> f64 {

@@ -7,7 +7,7 @@
 //! planetocentric height is `H = |r| − r_s(φ, λ)`, measured along the geocentric radius.
 
 use super::{check_finite, check_finite_vec, check_latitude, EarthError, MIN_RADIUS_M};
-use crate::math::{atan2, cbrt, hypot, sin_cos, sqrt};
+use crate::math::{atan2, cbrt, fast_atan2, hypot, sin_cos, sqrt};
 use crate::Vec3;
 
 /// An ellipsoid with semi-axes a, b in the equator and c along the polar axis. The a-axis lies at
@@ -191,8 +191,8 @@ impl Ellipsoid {
             });
         }
         Ok(Planetocentric {
-            latitude_rad: atan2(r_p_m.z, sqrt(horizontal2_m2)),
-            longitude_rad: atan2(r_p_m.y, r_p_m.x),
+            latitude_rad: fast_atan2(r_p_m.z, sqrt(horizontal2_m2)),
+            longitude_rad: fast_atan2(r_p_m.y, r_p_m.x),
             height_m: r_m * (1.0 - self.surface_radius_per_length(r_p_m)),
         })
     }
