@@ -221,12 +221,11 @@ pub fn specific_force_increment_b(
     w1_b_m_s2: &Vec3,
     h_s: f64,
 ) -> Vec3 {
-    let d_omega = omega1_b_rad_s - omega0_b_rad_s;
-    let d_w = w1_b_m_s2 - w0_b_m_s2;
-    let rotation_and_sculling = omega0_b_rad_s.cross(w0_b_m_s2) * 0.5
-        + omega0_b_rad_s.cross(&d_w) * (1.0 / 3.0)
-        + d_omega.cross(w0_b_m_s2) * (1.0 / 6.0)
-        + d_omega.cross(&d_w) * 0.125;
+    // The bracket expanded over ω₀, ω₁, W₀, W₁ and gathered by ω, two cross products for four:
+    // ω₀ × (W₀/8 + 5W₁/24) + ω₁ × (W₀/24 + W₁/8).
+    let rotation_and_sculling = omega0_b_rad_s
+        .cross(&(w0_b_m_s2 * 0.125 + w1_b_m_s2 * (5.0 / 24.0)))
+        + omega1_b_rad_s.cross(&(w0_b_m_s2 * (1.0 / 24.0) + w1_b_m_s2 * 0.125));
     (w0_b_m_s2 + w1_b_m_s2) * (0.5 * h_s) + rotation_and_sculling * (h_s * h_s)
 }
 
