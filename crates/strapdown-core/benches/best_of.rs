@@ -1,13 +1,17 @@
 //! Best-of-N timing of the navigation benchmarks' runs (the same functions criterion times in
 //! `navigation`), for a host whose load comes in bursts: criterion's estimate is a mean, which a
 //! burst pulls up, while the fastest of many runs is what the code costs when it has the core to
-//! itself. Prints, per case, the fastest and the median run in ns per sample.
+//! itself. Prints, per case, the fastest and the median run in ns per sample; then how 8
+//! independent mechanization runs scale from one thread to two, beside the same for a plain
+//! arithmetic loop, the most any work can scale on the host (two vCPUs that share a physical
+//! core's ports scale far below 2 on throughput-bound work).
 //!
 //! `cargo bench -p strapdown-core --bench best_of [-- RUNS]` (default 300 runs of 10^4 samples).
 
 mod chain;
 
 use chain::{ChainData, SAMPLES};
+use std::hint::black_box;
 use std::time::Instant;
 
 fn per_sample_ns(runs: usize, mut run: impl FnMut()) -> (f64, f64) {
@@ -21,6 +25,34 @@ fn per_sample_ns(runs: usize, mut run: impl FnMut()) -> (f64, f64) {
         .collect();
     times.sort_by(f64::total_cmp);
     (times[0], times[runs / 2])
+}
+
+/// The fastest of `runs` timings (s) of `work` on `threads` threads, each doing 8/threads runs.
+fn fastest_on_threads(runs: usize, threads: usize, work: &(dyn Fn() + Sync)) -> f64 {
+    (0..runs)
+        .map(|_| {
+            let start = Instant::now();
+            std::thread::scope(|scope| {
+                for _ in 0..threads {
+                    scope.spawn(|| (0..8 / threads).for_each(|_| work()));
+                }
+            });
+            start.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Sixteen independent multiply-add chains, ~2 ms: arithmetic that keeps a core's ports busy
+/// and touches no memory.
+fn arithmetic_loop() {
+    let mut lanes = [1.0_f64; 16];
+    for step in 0..200_000_u32 {
+        let increment = f64::from(step) * 1e-12;
+        for lane in &mut lanes {
+            *lane = *lane * 0.999_999_9 + increment;
+        }
+    }
+    black_box(lanes);
 }
 
 fn main() {
@@ -46,5 +78,20 @@ fn main() {
     for (name, run) in cases {
         let (fastest, median) = per_sample_ns(runs, run);
         println!("  {name:<32} {fastest:7.1} {median:7.1}");
+    }
+    println!(
+        "8 independent runs, 2 threads against 1 (fastest of {} each):",
+        runs / 10
+    );
+    let scaling: [(&str, &(dyn Fn() + Sync)); 2] = [
+        ("mechanization runs", &|| {
+            data.mechanization();
+        }),
+        ("arithmetic loop (host ceiling)", &arithmetic_loop),
+    ];
+    for (name, work) in scaling {
+        let one = fastest_on_threads(runs / 10, 1, work);
+        let two = fastest_on_threads(runs / 10, 2, work);
+        println!("  {name:<32} {:5.2}x", one / two);
     }
 }
