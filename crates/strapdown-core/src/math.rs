@@ -58,10 +58,10 @@ pub fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// Whether this CPU runs code compiled for AVX2 and FMA, which the compensation switches to at
 /// run time: the three-operand instructions took ~15 % off a compensated sample, and the fused
-/// products of its kernels ([`mul_add`]) 8 % more. The fused products round once where the plain
-/// path rounds twice, so the two paths' numbers differ in the last bits (within 1e-15 rad/s in
-/// ω at `paper`); on one machine every run takes the same path. Only with `std` (which detects
-/// the features) on x86-64.
+/// products of its kernels ([`mul_add`]) 8–11 % more. The fused products round once where the
+/// plain path rounds twice, so the two paths' numbers differ in the last bits (ω at `paper` by
+/// under 2e-15 rad/s in the compensation's test); on one machine every run takes the same path.
+/// Only with `std` (which detects the features) on x86-64.
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 pub fn fused_available() -> bool {
     std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")

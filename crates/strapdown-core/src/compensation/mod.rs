@@ -647,16 +647,16 @@ impl StreamingCompensator {
 /// [`SINGULARITY_TOLERANCE`].
 #[inline(always)]
 fn cross_coupled_solve<const FUSED: bool>(c: &Vec3, s: &Vec3, p: &Vec3) -> Option<Vec3> {
-    let mul_add = mul_add::<FUSED>;
-    let delta = mul_add(c.x * c.y, c.z, s.x * s.y * s.z);
+    let fma = mul_add::<FUSED>;
+    let delta = fma(c.x * c.y, c.z, s.x * s.y * s.z);
     if !(delta.is_finite() && delta.abs() >= SINGULARITY_TOLERANCE) {
         return None;
     }
     Some(
         Vec3::new(
-            mul_add(c.x * c.y, p.z, mul_add(-s.z * c.y, p.x, s.x * s.z * p.y)),
-            mul_add(s.x * s.y, p.z, mul_add(c.y * c.z, p.x, -s.x * c.z * p.y)),
-            mul_add(-c.x * s.y, p.z, mul_add(s.y * s.z, p.x, c.x * c.z * p.y)),
+            fma(c.x * c.y, p.z, fma(-s.z * c.y, p.x, s.x * s.z * p.y)),
+            fma(s.x * s.y, p.z, fma(c.y * c.z, p.x, -s.x * c.z * p.y)),
+            fma(-c.x * s.y, p.z, fma(s.y * s.z, p.x, c.x * c.z * p.y)),
         ) * (1.0 / delta),
     )
 }
@@ -671,16 +671,16 @@ impl Model {
     /// G_k(ω) = H(ω_i cos β + ω_j sin β) + Q[(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β].
     #[inline(always)]
     fn gyro_residual<const FUSED: bool>(pending: &Pending, omega: &Vec3, rhs: &Vec3) -> Vec3 {
-        let mul_add = mul_add::<FUSED>;
+        let fma = mul_add::<FUSED>;
         Vec3::from_fn(|k, _| {
             let (i, j) = input_and_third_axis(k);
             let row = &pending.gyro_rows[k];
             let (wi, wj) = (omega[i], omega[j]);
-            let linear = mul_add(row.h_cos, wi, mul_add(row.h_sin, wj, -rhs[k]));
-            mul_add(
+            let linear = fma(row.h_cos, wi, fma(row.h_sin, wj, -rhs[k]));
+            fma(
                 row.q_sin_cos,
-                mul_add(wi, wi, -wj * wj),
-                mul_add(-row.q_cos_2 * wi, wj, linear),
+                fma(wi, wi, -wj * wj),
+                fma(-row.q_cos_2 * wi, wj, linear),
             )
         })
     }
@@ -691,7 +691,7 @@ impl Model {
     /// determinant two terms.
     #[inline(always)]
     fn gyro_jacobian_inverse<const FUSED: bool>(pending: &Pending, omega: &Vec3) -> Option<Mat3> {
-        let mul_add = mul_add::<FUSED>;
+        let fma = mul_add::<FUSED>;
         // entry[k] = (J_ki, J_kj) with (i, j) = (k + 1, k + 2) mod 3.
         let entry = |k: usize| {
             let (i, j) = input_and_third_axis(k);
@@ -699,8 +699,8 @@ impl Model {
             let (wi, wj) = (omega[i], omega[j]);
             let twice_q_sin_cos = 2.0 * row.q_sin_cos;
             (
-                mul_add(twice_q_sin_cos, wi, mul_add(-row.q_cos_2, wj, row.h_cos)),
-                mul_add(-twice_q_sin_cos, wj, mul_add(-row.q_cos_2, wi, row.h_sin)),
+                fma(twice_q_sin_cos, wi, fma(-row.q_cos_2, wj, row.h_cos)),
+                fma(-twice_q_sin_cos, wj, fma(-row.q_cos_2, wi, row.h_sin)),
             )
         };
         let ((a01, a02), (a12, a10), (a20, a21)) = (entry(0), entry(1), entry(2));
@@ -731,32 +731,24 @@ impl Model {
         beta_dot: &Vec3,
         delta: &Vec3,
     ) -> Vec3 {
-        let mul_add = mul_add::<FUSED>;
+        let fma = mul_add::<FUSED>;
         let omega = &pending.omega;
         Vec3::from_fn(|k, _| {
             let (i, j) = input_and_third_axis(k);
             let row = &pending.gyro_rows[k];
             let (wi, wj, wi_dot, wj_dot) = (omega[i], omega[j], omega_dot[i], omega_dot[j]);
             let rate = beta_dot[k];
-            let along_input = mul_add(
+            let along_input = fma(
                 row.q_sin_cos,
-                mul_add(4.0 * wj, rate, 2.0 * wi_dot),
-                mul_add(
-                    row.q_cos_2,
-                    mul_add(2.0 * wi, rate, -wj_dot),
-                    -row.h_sin * rate,
-                ),
+                fma(4.0 * wj, rate, 2.0 * wi_dot),
+                fma(row.q_cos_2, fma(2.0 * wi, rate, -wj_dot), -row.h_sin * rate),
             );
-            let along_third = mul_add(
+            let along_third = fma(
                 row.q_sin_cos,
-                mul_add(4.0 * wi, rate, -2.0 * wj_dot),
-                mul_add(
-                    -row.q_cos_2,
-                    mul_add(2.0 * wj, rate, wi_dot),
-                    row.h_cos * rate,
-                ),
+                fma(4.0 * wi, rate, -2.0 * wj_dot),
+                fma(-row.q_cos_2, fma(2.0 * wj, rate, wi_dot), row.h_cos * rate),
             );
-            mul_add(along_input, delta[i], along_third * delta[j])
+            fma(along_input, delta[i], along_third * delta[j])
         })
     }
 
