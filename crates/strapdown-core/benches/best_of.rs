@@ -3,8 +3,8 @@
 //! burst pulls up, while the fastest of many runs is what the code costs when it has the core to
 //! itself. Prints, per case, the fastest and the median run in ns per sample; then how 8
 //! independent mechanization runs scale from one thread to two, beside the same for a plain
-//! arithmetic loop, the most any work can scale on the host (two vCPUs that share a physical
-//! core's ports scale far below 2 on throughput-bound work).
+//! arithmetic loop, the most any work can scale on the host (far below 2 for throughput-bound
+//! work where the two vCPUs share a physical core, or while the host keeps one of them busy).
 //!
 //! `cargo bench -p strapdown-core --bench best_of [-- RUNS]` (default 300 runs of 10^4 samples).
 
@@ -79,10 +79,8 @@ fn main() {
         let (fastest, median) = per_sample_ns(runs, run);
         println!("  {name:<32} {fastest:7.1} {median:7.1}");
     }
-    println!(
-        "8 independent runs, 2 threads against 1 (fastest of {} each):",
-        runs / 10
-    );
+    let scaling_runs = (runs / 10).max(1);
+    println!("8 independent runs, 2 threads against 1 (fastest of {scaling_runs} each):");
     let scaling: [(&str, &(dyn Fn() + Sync)); 2] = [
         ("mechanization runs", &|| {
             data.mechanization();
@@ -90,8 +88,8 @@ fn main() {
         ("arithmetic loop (host ceiling)", &arithmetic_loop),
     ];
     for (name, work) in scaling {
-        let one = fastest_on_threads(runs / 10, 1, work);
-        let two = fastest_on_threads(runs / 10, 2, work);
+        let one = fastest_on_threads(scaling_runs, 1, work);
+        let two = fastest_on_threads(scaling_runs, 2, work);
         println!("  {name:<32} {:5.2}x", one / two);
     }
 }
