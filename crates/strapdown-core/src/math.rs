@@ -43,30 +43,6 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
-/// `a·b + c`, rounded once when `FUSED` and twice otherwise. The compensation's kernels are
-/// instantiated both ways: `FUSED` in the copy compiled for AVX2 and FMA, where it is one
-/// instruction ([`fused_available`]), plain elsewhere, where a fused product would be a library
-/// call. Without `std` it always rounds twice (the fused copy needs `std` to detect the CPU).
-#[inline(always)]
-pub fn mul_add<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
-    #[cfg(feature = "std")]
-    if FUSED {
-        return a.mul_add(b, c);
-    }
-    a * b + c
-}
-
-/// Whether this CPU runs code compiled for AVX2 and FMA, which the compensation switches to at
-/// run time: the three-operand instructions took ~15 % off a compensated sample, and the fused
-/// products of its kernels ([`mul_add`]) 8–11 % more. The fused products round once where the
-/// plain path rounds twice, so the two paths' numbers differ in the last bits (ω at `paper` by
-/// under 2e-15 rad/s in the compensation's test); on one machine every run takes the same path.
-/// Only with `std` (which detects the features) on x86-64.
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
-pub fn fused_available() -> bool {
-    std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
-}
-
 /// `(sin x, cos x)`, from std or libm.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
@@ -85,13 +61,14 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// instructions of the general routine; beyond, [`sin_cos`]. Within 1 ulp of the correctly
 /// rounded values for |x| ≤ π/4; for π/4 < |x| < 3π/4 the reduced argument x ∓ π/2 is off by at
 /// most 2e-21 (the neglected part of π/2), an absolute error that only matters to a result near
-/// zero. The kernels' products are fused when `FUSED` ([`mul_add`]), within 1 ulp either way.
+/// zero. The kernels round every product and sum (no fused multiply-add), so they give the same bits
+/// on every CPU.
 /// Not for general use: inlined into the cold branches of other callers, the kernels made the
 /// mechanization benchmark 30 % slower.
 // The constants are written as fdlibm prints them, so they can be checked against it.
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-pub fn fast_sin_cos<const FUSED: bool>(x: f64) -> (f64, f64) {
+pub fn fast_sin_cos(x: f64) -> (f64, f64) {
     // fdlibm's split of π/2: the first 33 bits (so x − PIO2_HI is exact for
     // π/4 ≤ |x| ≤ 3π/4, Sterbenz) and the next 53.
     const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
@@ -99,15 +76,12 @@ pub fn fast_sin_cos<const FUSED: bool>(x: f64) -> (f64, f64) {
     const FRAC_PI_4: f64 = core::f64::consts::FRAC_PI_4;
     let magnitude = x.abs();
     if magnitude <= FRAC_PI_4 {
-        (kernel_sin::<FUSED>(x), kernel_cos::<FUSED>(x))
+        (kernel_sin(x), kernel_cos(x))
     } else if magnitude < 3.0 * FRAC_PI_4 {
         let sign = if x > 0.0 { 1.0 } else { -1.0 };
         let reduced = (x - sign * PIO2_HI) - sign * PIO2_LO;
         // x = reduced ± π/2: sin x = ±cos(reduced), cos x = ∓sin(reduced).
-        (
-            sign * kernel_cos::<FUSED>(reduced),
-            -sign * kernel_sin::<FUSED>(reduced),
-        )
+        (sign * kernel_cos(reduced), -sign * kernel_sin(reduced))
     } else {
         sin_cos(x)
     }
@@ -123,7 +97,7 @@ pub fn fast_sin_cos<const FUSED: bool>(x: f64) -> (f64, f64) {
 /// sin x for |x| ≤ π/4: x + x³ P(x²), |error of P| < 2^-58 relative.
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-fn kernel_sin<const FUSED: bool>(x: f64) -> f64 {
+fn kernel_sin(x: f64) -> f64 {
     const S1: f64 = -1.666_666_666_666_663_243_48e-01;
     const S2: f64 = 8.333_333_333_322_489_461_24e-03;
     const S3: f64 = -1.984_126_982_985_794_931_34e-04;
@@ -132,15 +106,14 @@ fn kernel_sin<const FUSED: bool>(x: f64) -> f64 {
     const S6: f64 = 1.589_690_995_211_550_102_21e-10;
     let z = x * x;
     let w = z * z;
-    let fma = mul_add::<FUSED>;
-    let r = fma(z * w, fma(z, S6, S5), fma(z, fma(z, S4, S3), S2));
-    fma(z * x, fma(z, r, S1), x)
+    let r = z * w * (z * S6 + S5) + (z * (z * S4 + S3) + S2);
+    z * x * (z * r + S1) + x
 }
 
 /// cos x for |x| ≤ π/4: 1 − x²/2 + x⁴ Q(x²), the 1 − x²/2 part kept exact to the last bit.
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-fn kernel_cos<const FUSED: bool>(x: f64) -> f64 {
+fn kernel_cos(x: f64) -> f64 {
     const C1: f64 = 4.166_666_666_666_660_190_37e-02;
     const C2: f64 = -1.388_888_888_887_410_957_49e-03;
     const C3: f64 = 2.480_158_728_947_672_941_78e-05;
@@ -149,15 +122,10 @@ fn kernel_cos<const FUSED: bool>(x: f64) -> f64 {
     const C6: f64 = -1.135_964_755_778_819_482_65e-11;
     let z = x * x;
     let w = z * z;
-    let fma = mul_add::<FUSED>;
-    let r = fma(
-        w * w,
-        fma(z, fma(z, C6, C5), C4),
-        z * fma(z, fma(z, C3, C2), C1),
-    );
+    let r = w * w * (z * (z * C6 + C5) + C4) + z * (z * (z * C3 + C2) + C1);
     let half_z = 0.5 * z;
     let one_minus = 1.0 - half_z;
-    one_minus + fma(z, r, (1.0 - one_minus) - half_z)
+    one_minus + (z * r + ((1.0 - one_minus) - half_z))
 }
 
 /// `atan2(y, x)` for the coordinates and Euler angles of every output sample, inlined into
@@ -259,15 +227,10 @@ mod tests {
         (value - reference).abs() / spacing
     }
 
-    /// The kernels, with fused and with plain products, against the platform's sin and cos on
-    /// a fine grid over ±3π/4 and across the switch points, and the library beyond.
+    /// The kernels against the platform's sin and cos on a fine grid over ±3π/4 and across the
+    /// switch points, and the library beyond.
     #[test]
     fn fast_sin_cos_is_within_an_ulp_of_the_platform() {
-        within_an_ulp(fast_sin_cos::<false>);
-        within_an_ulp(fast_sin_cos::<true>);
-    }
-
-    fn within_an_ulp(fast_sin_cos: fn(f64) -> (f64, f64)) {
         let limit = 3.0 * core::f64::consts::FRAC_PI_4;
         let mut worst: f64 = 0.0;
         let steps = 200_001;

@@ -48,7 +48,7 @@
 pub mod stencil;
 
 use crate::flags;
-use crate::math::{fast_sin_cos, mul_add};
+use crate::math::fast_sin_cos;
 use crate::sensors::{input_and_third_axis, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
 use crate::{Mat3, Vec3};
 use stencil::{stride_for, Derived, Differentiator};
@@ -283,10 +283,10 @@ pub struct StreamingCompensator {
     /// ω⁽⁰⁾ (at `naive`, ω) and β, for ω̇⁽⁰⁾, ω̈⁽⁰⁾ and β̇.
     provisional: Differentiator<usize, 6>,
     previous_t_s: Option<f64>,
-    /// Whether to run the copy compiled for AVX2 and FMA, whose kernels round a·b + c once
-    /// ([`crate::math::fused_available`], [`crate::math::mul_add`]).
+    /// Whether to run the copy compiled for AVX2 ([`avx2_available`]): the same operations in
+    /// three-operand instructions, so the same numbers.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    fused: bool,
+    avx2: bool,
 }
 
 /// Most samples inside a compensator at once: two stages of latency 2·[`stencil::MAX_STRIDE`]
@@ -302,6 +302,15 @@ struct Model {
     /// max_k |Q_k| of the gyros (kg·m²): |G''(a, b)_k| ≤ 4 |Q_k| |a|∞ |b|∞ for the second
     /// derivative G'' of the gyro equations (constant: they are quadratic in ω).
     largest_gyro_q: f64,
+}
+
+/// Whether this CPU runs code compiled for AVX2, which the compensator switches to at run time:
+/// its three-operand instructions take ~15 % of the instructions off a compensated sample. Rust
+/// never fuses a·b + c on its own, so both copies do the same roundings and give the same bits
+/// (a test compares them). Only with `std` (which detects the feature) on x86-64.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+fn avx2_available() -> bool {
+    std::is_x86_feature_detected!("avx2")
 }
 
 fn to_array(v: &Vec3) -> [f64; 3] {
@@ -362,7 +371,7 @@ impl StreamingCompensator {
             provisional: Differentiator::new(sample_interval_s, stride),
             previous_t_s: None,
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
-            fused: crate::math::fused_available(),
+            avx2: avx2_available(),
         })
     }
 
@@ -387,27 +396,27 @@ impl StreamingCompensator {
     #[inline]
     pub fn push(&mut self, t_s: f64, beta_rad: &Vec3, phi_rad: &Vec3) -> Option<CompensatedSample> {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if self.fused {
-            // SAFETY: `fused` is set only where the CPU has AVX2 and FMA.
-            return unsafe { self.push_fused(t_s, beta_rad, phi_rad) };
+        if self.avx2 {
+            // SAFETY: `avx2` is set only where the CPU has AVX2.
+            return unsafe { self.push_avx2(t_s, beta_rad, phi_rad) };
         }
-        self.push_sample::<false>(t_s, beta_rad, phi_rad)
+        self.push_sample(t_s, beta_rad, phi_rad)
     }
 
-    /// [`push`](Self::push) compiled for AVX2 and FMA, with fused products.
+    /// [`push`](Self::push) compiled for AVX2.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2,fma")]
-    fn push_fused(
+    #[target_feature(enable = "avx2")]
+    fn push_avx2(
         &mut self,
         t_s: f64,
         beta_rad: &Vec3,
         phi_rad: &Vec3,
     ) -> Option<CompensatedSample> {
-        self.push_sample::<true>(t_s, beta_rad, phi_rad)
+        self.push_sample(t_s, beta_rad, phi_rad)
     }
 
     #[inline(always)]
-    fn push_sample<const FUSED: bool>(
+    fn push_sample(
         &mut self,
         t_s: f64,
         beta_rad: &Vec3,
@@ -448,10 +457,10 @@ impl StreamingCompensator {
             let value = [
                 beta_rad.x, beta_rad.y, beta_rad.z, phi_rad.x, phi_rad.y, phi_rad.z,
             ];
-            let derived = self.angles.push::<FUSED>(number, value, sample_flags)?;
-            self.after_angles::<FUSED>(derived)
+            let derived = self.angles.push(number, value, sample_flags)?;
+            self.after_angles(derived)
         } else {
-            self.after_angles::<FUSED>(Derived {
+            self.after_angles(Derived {
                 payload: number,
                 value: [0.0; 6],
                 first: [0.0; 6],
@@ -465,31 +474,31 @@ impl StreamingCompensator {
     /// call, then `None` (and the compensator is empty, ready for a new run).
     pub fn finish(&mut self) -> Option<CompensatedSample> {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if self.fused {
-            // SAFETY: `fused` is set only where the CPU has AVX2 and FMA.
-            return unsafe { self.finish_fused() };
+        if self.avx2 {
+            // SAFETY: `avx2` is set only where the CPU has AVX2.
+            return unsafe { self.finish_avx2() };
         }
-        self.finish_sample::<false>()
+        self.finish_sample()
     }
 
-    /// [`finish`](Self::finish) compiled for AVX2 and FMA, with fused products.
+    /// [`finish`](Self::finish) compiled for AVX2.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2,fma")]
-    fn finish_fused(&mut self) -> Option<CompensatedSample> {
-        self.finish_sample::<true>()
+    #[target_feature(enable = "avx2")]
+    fn finish_avx2(&mut self) -> Option<CompensatedSample> {
+        self.finish_sample()
     }
 
     #[inline(always)]
-    fn finish_sample<const FUSED: bool>(&mut self) -> Option<CompensatedSample> {
+    fn finish_sample(&mut self) -> Option<CompensatedSample> {
         loop {
-            if let Some(derived) = self.angles.drain::<FUSED>() {
-                if let Some(out) = self.after_angles::<FUSED>(derived) {
+            if let Some(derived) = self.angles.drain() {
+                if let Some(out) = self.after_angles(derived) {
                     return Some(out);
                 }
                 continue;
             }
-            if let Some(derived) = self.provisional.drain::<FUSED>() {
-                return Some(self.after_provisional::<FUSED>(derived));
+            if let Some(derived) = self.provisional.drain() {
+                return Some(self.after_provisional(derived));
             }
             self.previous_t_s = None;
             self.pushed = 0;
@@ -499,10 +508,7 @@ impl StreamingCompensator {
 
     /// Stage 1: the angles and their derivatives are known; solve ω⁽⁰⁾ without B ω̇.
     #[inline(always)]
-    fn after_angles<const FUSED: bool>(
-        &mut self,
-        derived: Derived<usize, 6>,
-    ) -> Option<CompensatedSample> {
+    fn after_angles(&mut self, derived: Derived<usize, 6>) -> Option<CompensatedSample> {
         let model = &self.model;
         let pending = &mut self.samples[derived.payload % SAMPLES_IN_FLIGHT];
         let mut sample_flags = derived.flags;
@@ -530,26 +536,19 @@ impl StreamingCompensator {
                 (Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
             for k in 0..3 {
                 let axis = &model.axes[k];
-                let (s, c) = fast_sin_cos::<FUSED>(pending.beta[k]);
+                let (s, c) = fast_sin_cos(pending.beta[k]);
                 (sin_beta[k], cos_beta[k]) = (s, c);
                 pending.gyro_rows[k] = GyroRow::new(axis, s, c);
-                pending.gyro_torque[k] = mul_add::<FUSED>(
-                    axis.gyro_spring,
-                    pending.beta[k],
-                    mul_add::<FUSED>(
-                        axis.gyro_damping,
-                        beta_dot[k],
-                        axis.gyro_inertia * beta_ddot[k],
-                    ),
-                );
+                pending.gyro_torque[k] = axis.gyro_spring * pending.beta[k]
+                    + (axis.gyro_damping * beta_dot[k] + axis.gyro_inertia * beta_ddot[k]);
                 torque_over_h[k] = pending.gyro_torque[k] * axis.inv_gyro_h;
             }
-            let linear = cross_coupled_solve::<FUSED>(&cos_beta, &sin_beta, &torque_over_h);
+            let linear = cross_coupled_solve(&cos_beta, &sin_beta, &torque_over_h);
             // The linear solution is within Q|ω|/H ≈ 3e-4 of ω⁽⁰⁾; the Jacobian there makes
             // every later iteration (this solve's and the final one's, which moves ω by only
             // B ω̇ / H) Newton-fast from the start.
             let jacobian_inverse =
-                linear.and_then(|linear| Model::gyro_jacobian_inverse::<FUSED>(pending, &linear));
+                linear.and_then(|linear| Model::gyro_jacobian_inverse(pending, &linear));
             match (linear, jacobian_inverse) {
                 (Some(linear), Some(inverse)) => {
                     pending.gyro_anchor = linear;
@@ -557,7 +556,7 @@ impl StreamingCompensator {
                     pending.gyro_inverse_norm = (0..3)
                         .map(|row| inverse.row(row).abs().sum())
                         .fold(0.0, f64::max);
-                    let (omega, solve_flags) = model.solve_gyros::<FUSED>(
+                    let (omega, solve_flags) = model.solve_gyros(
                         pending,
                         &pending.gyro_torque,
                         linear,
@@ -586,17 +585,14 @@ impl StreamingCompensator {
         ];
         let derived = self
             .provisional
-            .push::<FUSED>(derived.payload, value, sample_flags)?;
-        Some(self.after_provisional::<FUSED>(derived))
+            .push(derived.payload, value, sample_flags)?;
+        Some(self.after_provisional(derived))
     }
 
     /// Stage 2: ω̇⁽⁰⁾, ω̈⁽⁰⁾ and β̇ are known; ω̇, then the final ω and W (or finish a `naive`
     /// sample, whose ω̇ is ω̇⁽⁰⁾).
     #[inline(always)]
-    fn after_provisional<const FUSED: bool>(
-        &self,
-        derived: Derived<usize, 6>,
-    ) -> CompensatedSample {
+    fn after_provisional(&self, derived: Derived<usize, 6>) -> CompensatedSample {
         let model = &self.model;
         let pending = &self.samples[derived.payload % SAMPLES_IN_FLIGHT];
         let provisional_rate = Vec3::new(derived.first[0], derived.first[1], derived.first[2]);
@@ -621,16 +617,15 @@ impl StreamingCompensator {
         let inverse = &pending.gyro_inverse;
         let shift = inverse * model.gyro_inertia_times(&provisional_rate);
         let jacobian_rate_times_shift =
-            Model::gyro_jacobian_rate_times::<FUSED>(pending, &provisional_rate, &beta_dot, &shift);
+            Model::gyro_jacobian_rate_times(pending, &provisional_rate, &beta_dot, &shift);
         let omega_dot = provisional_rate
             + inverse
                 * (model.gyro_inertia_times(&provisional_acceleration) - jacobian_rate_times_shift);
         let rhs = pending.gyro_torque + model.gyro_inertia_times(&omega_dot);
         let start = pending.omega + inverse * model.gyro_inertia_times(&omega_dot);
         let (omega, solve_flags) =
-            model.solve_gyros::<FUSED>(pending, &rhs, start, FINAL_TOLERANCE, derived.flags);
-        let (w, accelerometer_flags) =
-            model.solve_accelerometers::<FUSED>(pending, &omega, &omega_dot);
+            model.solve_gyros(pending, &rhs, start, FINAL_TOLERANCE, derived.flags);
+        let (w, accelerometer_flags) = model.solve_accelerometers(pending, &omega, &omega_dot);
         CompensatedSample {
             t_s: pending.t_s,
             omega_b_rad_s: omega,
@@ -646,17 +641,16 @@ impl StreamingCompensator {
 /// Δ = c_0 c_1 c_2 + s_0 s_1 s_2, or `None` when Δ is not finite or |Δ| is below
 /// [`SINGULARITY_TOLERANCE`].
 #[inline(always)]
-fn cross_coupled_solve<const FUSED: bool>(c: &Vec3, s: &Vec3, p: &Vec3) -> Option<Vec3> {
-    let fma = mul_add::<FUSED>;
-    let delta = fma(c.x * c.y, c.z, s.x * s.y * s.z);
+fn cross_coupled_solve(c: &Vec3, s: &Vec3, p: &Vec3) -> Option<Vec3> {
+    let delta = c.x * c.y * c.z + s.x * s.y * s.z;
     if !(delta.is_finite() && delta.abs() >= SINGULARITY_TOLERANCE) {
         return None;
     }
     Some(
         Vec3::new(
-            fma(c.x * c.y, p.z, fma(-s.z * c.y, p.x, s.x * s.z * p.y)),
-            fma(s.x * s.y, p.z, fma(c.y * c.z, p.x, -s.x * c.z * p.y)),
-            fma(-c.x * s.y, p.z, fma(s.y * s.z, p.x, c.x * c.z * p.y)),
+            c.x * c.y * p.z + (s.x * s.z * p.y - s.z * c.y * p.x),
+            s.x * s.y * p.z + (c.y * c.z * p.x - s.x * c.z * p.y),
+            (s.y * s.z * p.x + c.x * c.z * p.y) - c.x * s.y * p.z,
         ) * (1.0 / delta),
     )
 }
@@ -670,18 +664,13 @@ impl Model {
     /// Residual G(ω) − rhs of the gyro equations,
     /// G_k(ω) = H(ω_i cos β + ω_j sin β) + Q[(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β].
     #[inline(always)]
-    fn gyro_residual<const FUSED: bool>(pending: &Pending, omega: &Vec3, rhs: &Vec3) -> Vec3 {
-        let fma = mul_add::<FUSED>;
+    fn gyro_residual(pending: &Pending, omega: &Vec3, rhs: &Vec3) -> Vec3 {
         Vec3::from_fn(|k, _| {
             let (i, j) = input_and_third_axis(k);
             let row = &pending.gyro_rows[k];
             let (wi, wj) = (omega[i], omega[j]);
-            let linear = fma(row.h_cos, wi, fma(row.h_sin, wj, -rhs[k]));
-            fma(
-                row.q_sin_cos,
-                fma(wi, wi, -wj * wj),
-                fma(-row.q_cos_2 * wi, wj, linear),
-            )
+            let linear = row.h_cos * wi + (row.h_sin * wj - rhs[k]);
+            row.q_sin_cos * (wi * wi - wj * wj) + (linear - row.q_cos_2 * wi * wj)
         })
     }
 
@@ -690,8 +679,7 @@ impl Model {
     /// axes, so its diagonal is zero and the adjugate has one product per entry and the
     /// determinant two terms.
     #[inline(always)]
-    fn gyro_jacobian_inverse<const FUSED: bool>(pending: &Pending, omega: &Vec3) -> Option<Mat3> {
-        let fma = mul_add::<FUSED>;
+    fn gyro_jacobian_inverse(pending: &Pending, omega: &Vec3) -> Option<Mat3> {
         // entry[k] = (J_ki, J_kj) with (i, j) = (k + 1, k + 2) mod 3.
         let entry = |k: usize| {
             let (i, j) = input_and_third_axis(k);
@@ -699,8 +687,8 @@ impl Model {
             let (wi, wj) = (omega[i], omega[j]);
             let twice_q_sin_cos = 2.0 * row.q_sin_cos;
             (
-                fma(twice_q_sin_cos, wi, fma(-row.q_cos_2, wj, row.h_cos)),
-                fma(-twice_q_sin_cos, wj, fma(-row.q_cos_2, wi, row.h_sin)),
+                twice_q_sin_cos * wi + (row.h_cos - row.q_cos_2 * wj),
+                (row.h_sin - row.q_cos_2 * wi) - twice_q_sin_cos * wj,
             )
         };
         let ((a01, a02), (a12, a10), (a20, a21)) = (entry(0), entry(1), entry(2));
@@ -725,30 +713,23 @@ impl Model {
     /// J̇_ki = −H s β̇ + Q(2 ω̇_i s c + 2 ω_i cos 2β β̇ − ω̇_j cos 2β + 4 ω_j s c β̇),
     /// J̇_kj = H c β̇ + Q(−2 ω̇_j s c − 2 ω_j cos 2β β̇ − ω̇_i cos 2β + 4 ω_i s c β̇).
     #[inline(always)]
-    fn gyro_jacobian_rate_times<const FUSED: bool>(
+    fn gyro_jacobian_rate_times(
         pending: &Pending,
         omega_dot: &Vec3,
         beta_dot: &Vec3,
         delta: &Vec3,
     ) -> Vec3 {
-        let fma = mul_add::<FUSED>;
         let omega = &pending.omega;
         Vec3::from_fn(|k, _| {
             let (i, j) = input_and_third_axis(k);
             let row = &pending.gyro_rows[k];
             let (wi, wj, wi_dot, wj_dot) = (omega[i], omega[j], omega_dot[i], omega_dot[j]);
             let rate = beta_dot[k];
-            let along_input = fma(
-                row.q_sin_cos,
-                fma(4.0 * wj, rate, 2.0 * wi_dot),
-                fma(row.q_cos_2, fma(2.0 * wi, rate, -wj_dot), -row.h_sin * rate),
-            );
-            let along_third = fma(
-                row.q_sin_cos,
-                fma(4.0 * wi, rate, -2.0 * wj_dot),
-                fma(-row.q_cos_2, fma(2.0 * wj, rate, wi_dot), row.h_cos * rate),
-            );
-            fma(along_input, delta[i], along_third * delta[j])
+            let along_input = row.q_sin_cos * (4.0 * wj * rate + 2.0 * wi_dot)
+                + (row.q_cos_2 * (2.0 * wi * rate - wj_dot) - row.h_sin * rate);
+            let along_third = row.q_sin_cos * (4.0 * wi * rate - 2.0 * wj_dot)
+                + (row.h_cos * rate - row.q_cos_2 * (2.0 * wj * rate + wi_dot));
+            along_input * delta[i] + along_third * delta[j]
         })
     }
 
@@ -765,7 +746,7 @@ impl Model {
     ///   their first step on it;
     /// - from the second step on, the contraction ratio of the steps.
     #[inline(always)]
-    fn solve_gyros<const FUSED: bool>(
+    fn solve_gyros(
         &self,
         pending: &Pending,
         rhs: &Vec3,
@@ -785,7 +766,7 @@ impl Model {
         let mut omega = start;
         let mut previous_step = f64::INFINITY;
         for _ in 0..MAX_NEWTON_ITERATIONS {
-            let step = inverse * Self::gyro_residual::<FUSED>(pending, &omega, rhs);
+            let step = inverse * Self::gyro_residual(pending, &omega, rhs);
             let from_anchor = size_of(&(omega - pending.gyro_anchor));
             omega -= step;
             let size = size_of(&step);
@@ -807,11 +788,10 @@ impl Model {
             previous_step = size;
         }
         for _ in 0..MAX_NEWTON_ITERATIONS {
-            let Some(jacobian_inverse) = Self::gyro_jacobian_inverse::<FUSED>(pending, &omega)
-            else {
+            let Some(jacobian_inverse) = Self::gyro_jacobian_inverse(pending, &omega) else {
                 return (Vec3::repeat(f64::NAN), flags::SINGULAR);
             };
-            let step = jacobian_inverse * Self::gyro_residual::<FUSED>(pending, &omega, rhs);
+            let step = jacobian_inverse * Self::gyro_residual(pending, &omega, rhs);
             omega -= step;
             if size_of(&step) <= tolerance {
                 return (omega, 0);
@@ -822,7 +802,7 @@ impl Model {
 
     /// W from the three accelerometer equations, linear in W, closed-form solution.
     #[inline(always)]
-    fn solve_accelerometers<const FUSED: bool>(
+    fn solve_accelerometers(
         &self,
         pending: &Pending,
         omega: &Vec3,
@@ -834,9 +814,9 @@ impl Model {
         for k in 0..3 {
             let axis = &self.axes[k];
             let phi = pending.phi[k];
-            let (s, c) = fast_sin_cos::<FUSED>(phi);
+            let (s, c) = fast_sin_cos(phi);
             (sin_phi[k], cos_phi[k]) = (s, c);
-            let mut p = mul_add::<FUSED>(axis.acc_spring, phi, axis.acc_inertia * omega_dot[k]);
+            let mut p = axis.acc_spring * phi + axis.acc_inertia * omega_dot[k];
             if self.level == Level::Full {
                 let (i, j) = input_and_third_axis(k);
                 let (wi, wj) = (omega[i], omega[j]);
@@ -852,7 +832,7 @@ impl Model {
             }
             torque[k] = p * axis.inv_ml;
         }
-        match cross_coupled_solve::<FUSED>(&cos_phi, &sin_phi, &torque) {
+        match cross_coupled_solve(&cos_phi, &sin_phi, &torque) {
             Some(w) => (w, 0),
             // Δ of finite angles is finite: a NaN one is already flagged `INVALID_INPUT`.
             None if pending.phi.iter().all(|phi| phi.is_finite()) => (nan, flags::SINGULAR),
@@ -1031,62 +1011,67 @@ mod tests {
             .model
     }
 
-    /// The copy compiled for FMA, whose kernels round a·b + c once, against the plain copy on the
-    /// same angles: the same flags, and numbers apart by round-off as the stencils amplify it
-    /// (ω̇ by 1/h, W through B ω̇).
+    /// The copy compiled for AVX2 against the plain copy on the same angles, bit for bit, at
+    /// every level: Table 2-sized angles, φ_Z out to 2.5 rad (past the stop and past 3π/4,
+    /// where sin/cos leave the inlined kernels), friction stick-slip at `full`, a NaN angle and
+    /// the one-sided stencils of both ends. Skipped where the CPU has no AVX2.
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     #[test]
-    fn fused_and_plain_paths_agree_to_round_off() {
-        if !crate::math::fused_available() {
+    fn avx2_and_plain_copies_give_the_same_bits() {
+        if !avx2_available() {
             return;
         }
-        let block = SensorBlock::paper();
-        // Angles of Table 2's size, each axis at its own frequency.
+        let mut block = SensorBlock::paper();
+        for accelerometer in &mut block.accelerometers {
+            accelerometer.friction_n_m = 1e-7;
+        }
         let angles = |t: f64| {
             let wave = |amplitude: f64, rate: f64| amplitude * (rate * t).sin();
             (
                 Vec3::new(wave(0.12, 1.3), wave(0.05, 0.7), wave(0.09, 2.1)),
-                Vec3::new(wave(0.3, 0.9), wave(0.2, 1.7), wave(0.6, 0.4)),
+                Vec3::new(wave(0.3, 0.9), wave(0.2, 1.7), wave(2.5, 0.4)),
             )
         };
-        // Bounds on |Δω|, |Δω̇|, |ΔW| (rad/s, rad/s², m/s²): 5–10 times the differences seen,
-        // and a hundred times below each level's own error against the truth
-        // (`sensor_round_trip`: ω 2.4e-12 and 2.6e-10, W 1.4e-10 and 1.1e-9).
-        for (level, bounds) in [
-            (Level::Paper, [2e-15, 5e-12, 5e-13]),
-            (Level::Full, [1e-13, 1e-10, 5e-11]),
-        ] {
-            let mut fused = StreamingCompensator::new(&block, level, 1e-3).unwrap();
-            let mut plain = fused.clone();
-            plain.fused = false;
-            let (mut worst_omega, mut worst_omega_dot, mut worst_w) = (0.0_f64, 0.0_f64, 0.0_f64);
-            let mut differing_bits = 0;
-            for k in 0..2000 {
+        let bits = |sample: &CompensatedSample| {
+            let vectors = [
+                sample.omega_b_rad_s,
+                sample.omega_dot_b_rad_s2,
+                sample.w_b_m_s2,
+            ];
+            vectors.map(|v| v.map(f64::to_bits))
+        };
+        for level in Level::ALL {
+            let mut avx2 = StreamingCompensator::new(&block, level, 1e-3).unwrap();
+            assert!(avx2.avx2);
+            let mut plain = avx2.clone();
+            plain.avx2 = false;
+            let mut compared = 0;
+            let mut compare = |a: CompensatedSample, b: CompensatedSample| {
+                assert_eq!(a.flags, b.flags, "{level:?} at {} s", a.t_s);
+                assert_eq!(bits(&a), bits(&b), "{level:?} at {} s: {a:?} {b:?}", a.t_s);
+                compared += 1;
+            };
+            for k in 0..4000 {
                 let t = k as f64 * 1e-3;
-                let (beta, phi) = angles(t);
-                let outputs = (fused.push(t, &beta, &phi), plain.push(t, &beta, &phi));
-                let (Some(a), Some(b)) = outputs else {
-                    assert!(outputs.0.is_none() && outputs.1.is_none());
-                    continue;
-                };
-                assert_eq!(a.flags, b.flags, "sample {k}");
-                if a.omega_b_rad_s != b.omega_b_rad_s {
-                    differing_bits += 1;
+                let (mut beta, phi) = angles(t);
+                if k == 1234 {
+                    beta.y = f64::NAN;
                 }
-                worst_omega = worst_omega.max((a.omega_b_rad_s - b.omega_b_rad_s).amax());
-                worst_omega_dot =
-                    worst_omega_dot.max((a.omega_dot_b_rad_s2 - b.omega_dot_b_rad_s2).amax());
-                worst_w = worst_w.max((a.w_b_m_s2 - b.w_b_m_s2).amax());
+                let outputs = (avx2.push(t, &beta, &phi), plain.push(t, &beta, &phi));
+                match outputs {
+                    (Some(a), Some(b)) => compare(a, b),
+                    (None, None) => {}
+                    _ => panic!("{level:?}: one copy returned a sample, the other none"),
+                }
             }
-            // The paths do differ (else this tests nothing), by round-off only.
-            assert!(
-                differing_bits > 0,
-                "{level:?}: the paths gave the same bits"
-            );
-            let worst = [worst_omega, worst_omega_dot, worst_w];
-            for ((name, worst), bound) in ["ω", "ω̇", "W"].iter().zip(worst).zip(bounds) {
-                assert!(worst < bound, "{level:?}: {name} apart by {worst:e}");
+            loop {
+                match (avx2.finish(), plain.finish()) {
+                    (Some(a), Some(b)) => compare(a, b),
+                    (None, None) => break,
+                    _ => panic!("{level:?}: the copies' tails differ in length"),
+                }
             }
+            assert_eq!(compared, 4000);
         }
     }
 
@@ -1094,10 +1079,8 @@ mod tests {
     fn jacobian_times(pending: &Pending, delta: &Vec3) -> Vec3 {
         let epsilon = 1e-3;
         let zero = Vec3::zeros();
-        let ahead =
-            Model::gyro_residual::<false>(pending, &(pending.omega + epsilon * delta), &zero);
-        let behind =
-            Model::gyro_residual::<false>(pending, &(pending.omega - epsilon * delta), &zero);
+        let ahead = Model::gyro_residual(pending, &(pending.omega + epsilon * delta), &zero);
+        let behind = Model::gyro_residual(pending, &(pending.omega - epsilon * delta), &zero);
         (ahead - behind) / (2.0 * epsilon)
     }
 
@@ -1109,7 +1092,7 @@ mod tests {
             &Vec3::new(0.3, -0.2, 0.45),
             &Vec3::new(1.5, -2.0, 0.7),
         );
-        let inverse = Model::gyro_jacobian_inverse::<false>(&pending, &pending.omega).unwrap();
+        let inverse = Model::gyro_jacobian_inverse(&pending, &pending.omega).unwrap();
         for column in 0..3 {
             let unit = Vec3::from_fn(|row, _| if row == column { 1.0 } else { 0.0 });
             let recovered = inverse * jacobian_times(&pending, &unit);
@@ -1129,8 +1112,7 @@ mod tests {
         let at = |t: f64| sample_at(&model, &(beta + t * beta_dot), &(omega + t * omega_dot));
         let expected =
             (jacobian_times(&at(h), &delta) - jacobian_times(&at(-h), &delta)) / (2.0 * h);
-        let rate =
-            Model::gyro_jacobian_rate_times::<false>(&at(0.0), &omega_dot, &beta_dot, &delta);
+        let rate = Model::gyro_jacobian_rate_times(&at(0.0), &omega_dot, &beta_dot, &delta);
         assert!(
             (rate - expected).amax() < 1e-6 * expected.amax(),
             "{rate} vs {expected}"

@@ -13,7 +13,6 @@
 //! stencils.
 
 use crate::flags;
-use crate::math::mul_add;
 
 /// Half-width of the centred stencil in nodes.
 pub const HALF_WIDTH: usize = 2;
@@ -164,12 +163,7 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
 
     /// Takes sample m; returns sample m − 2·stride with its derivatives once there is one.
     #[inline(always)]
-    pub fn push<const FUSED: bool>(
-        &mut self,
-        payload: P,
-        value: [f64; N],
-        flags: u32,
-    ) -> Option<Derived<P, N>> {
+    pub fn push(&mut self, payload: P, value: [f64; N], flags: u32) -> Option<Derived<P, N>> {
         self.ring[self.pushed % RING] = Slot {
             payload,
             value,
@@ -177,7 +171,7 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
         };
         self.pushed += 1;
         if self.pushed > self.latency_samples() {
-            Some(self.emit::<FUSED>(HALF_WIDTH))
+            Some(self.emit(HALF_WIDTH))
         } else {
             None
         }
@@ -185,10 +179,10 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
 
     /// After the last push: returns the samples not yet returned, one per call, then `None` (and
     /// the differentiator is empty, ready for a new run).
-    pub fn drain<const FUSED: bool>(&mut self) -> Option<Derived<P, N>> {
+    pub fn drain(&mut self) -> Option<Derived<P, N>> {
         if self.emitted < self.pushed {
             let ahead = ((self.pushed - 1 - self.emitted) / self.stride).min(HALF_WIDTH);
-            Some(self.emit::<FUSED>(ahead))
+            Some(self.emit(ahead))
         } else {
             self.reset();
             None
@@ -202,11 +196,11 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
 
     /// Emits the next sample from the nodes `behind` strides before it to `ahead` after it.
     #[inline(always)]
-    fn emit<const FUSED: bool>(&mut self, ahead: usize) -> Derived<P, N> {
+    fn emit(&mut self, ahead: usize) -> Derived<P, N> {
         let target = self.emitted;
         let behind = (target / self.stride).min(HALF_WIDTH);
         if behind == HALF_WIDTH && ahead == HALF_WIDTH {
-            return self.emit_centred::<FUSED>();
+            return self.emit_centred();
         }
         let first_weights = &self.first_weights[HALF_WIDTH - behind][ahead];
         let second_weights = &self.second_weights[HALF_WIDTH - behind][ahead];
@@ -243,7 +237,7 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
     /// last 2·stride: the classical weights (1, −8, 0, 8, −1)/12 and (−1, 16, −30, 16, −1)/12
     /// applied by their symmetry, a third of the general loop's work.
     #[inline(always)]
-    fn emit_centred<const FUSED: bool>(&mut self) -> Derived<P, N> {
+    fn emit_centred(&mut self) -> Derived<P, N> {
         let first_node = self.emitted - HALF_WIDTH * self.stride;
         let node = |offset: usize| &self.ring[(first_node + offset * self.stride) % RING];
         let nodes = [node(0), node(1), node(2), node(3), node(4)];
@@ -264,10 +258,8 @@ impl<P: Copy + Default, const N: usize> Differentiator<P, N> {
                 far_ahead.value[c] + far_behind.value[c],
                 near_ahead.value[c] + near_behind.value[c],
             );
-            let fma = mul_add::<FUSED>;
-            first[c] = fma(8.0, inner_difference, -outer_difference) * first_scale;
-            second[c] =
-                fma(16.0, inner_sum, fma(-30.0, centre.value[c], -outer_sum)) * second_scale;
+            first[c] = (8.0 * inner_difference - outer_difference) * first_scale;
+            second[c] = (16.0 * inner_sum + (-30.0 * centre.value[c] - outer_sum)) * second_scale;
         }
         let derived = Derived {
             payload: centre.payload,
@@ -320,11 +312,11 @@ mod tests {
             seen += 1;
         };
         for n in 0..10 {
-            if let Some(out) = d.push::<false>(n, [f(n as f64 * h)], 0) {
+            if let Some(out) = d.push(n, [f(n as f64 * h)], 0) {
                 check(out);
             }
         }
-        while let Some(out) = d.drain::<false>() {
+        while let Some(out) = d.drain() {
             check(out);
         }
         assert_eq!(seen, 10);
@@ -336,11 +328,11 @@ mod tests {
         let mut marked = [false; 12];
         for n in 0..12 {
             let flags = if n == 6 { flags::INVALID_INPUT } else { 0 };
-            if let Some(out) = d.push::<false>(n, [n as f64], flags) {
+            if let Some(out) = d.push(n, [n as f64], flags) {
                 marked[out.payload] = out.flags & flags::INVALID_INPUT != 0;
             }
         }
-        while let Some(out) = d.drain::<false>() {
+        while let Some(out) = d.drain() {
             marked[out.payload] = out.flags & flags::INVALID_INPUT != 0;
         }
         let expected: [bool; 12] = core::array::from_fn(|n| (4..=8).contains(&n));
@@ -361,7 +353,7 @@ mod tests {
         assert_eq!(d.latency_samples(), 20);
         let mut outputs = 0;
         for n in 0..200 {
-            if let Some(out) = d.push::<false>(n, [f(n as f64 * h)], 0) {
+            if let Some(out) = d.push(n, [f(n as f64 * h)], 0) {
                 assert_eq!(out.payload + 20, n);
                 outputs += 1;
                 if out.flags & flags::EDGE_WINDOW == 0 {
@@ -373,7 +365,7 @@ mod tests {
                 }
             }
         }
-        while d.drain::<false>().is_some() {
+        while d.drain().is_some() {
             outputs += 1;
         }
         assert_eq!(outputs, 200);
