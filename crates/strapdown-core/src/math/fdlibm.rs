@@ -1,69 +1,18 @@
-//! Scalar math that works the same with and without `std`, and the vector types of the crate.
-//!
-//! With `std` the platform's libm is used (it is what `f64::sin` calls); without it the pure-Rust
-//! `libm` crate. Every numerical module calls these instead of the inherent `f64` methods so the
-//! crate builds as `no_std`.
+//! fdlibm's polynomial kernels, inlined into the hot loops where the platform's routines would
+//! be a call: sin and cos of the instrument angles in the compensation (blocks 1 and 2, spec
+//! section 4), atan2 of the planetocentric coordinates and Euler angles (blocks 5 and 6). Plain
+//! products and sums, one rounding each, so they give the same bits on every CPU; each is within
+//! 1 ulp of the platform's routine (tests below). Arguments outside their ranges go to
+//! [`super::sin_cos`] and [`super::atan2`].
 
-/// A 3-vector of `f64`; its frame and unit are carried by the name of the variable.
-pub type Vec3 = nalgebra::Vector3<f64>;
-/// A 3×3 matrix of `f64`; a frame matrix's name says which frames it maps between (`m_lp`: L to P).
-pub type Mat3 = nalgebra::Matrix3<f64>;
-
-macro_rules! unary {
-    ($($name:ident),* $(,)?) => {
-        $(
-            #[doc = concat!("`", stringify!($name), "` of an `f64`, from std or libm.")]
-            #[inline(always)]
-            pub fn $name(x: f64) -> f64 {
-                #[cfg(feature = "std")]
-                {
-                    x.$name()
-                }
-                #[cfg(not(feature = "std"))]
-                {
-                    libm::$name(x)
-                }
-            }
-        )*
-    };
-}
-
-unary!(sin, cos, tan, asin, acos, atan, sqrt, cbrt);
-
-/// `atan2(y, x)`, from std or libm.
-#[inline(always)]
-pub fn atan2(y: f64, x: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        y.atan2(x)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::atan2(y, x)
-    }
-}
-
-/// `(sin x, cos x)`, from std or libm.
-#[inline(always)]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    #[cfg(feature = "std")]
-    {
-        x.sin_cos()
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::sincos(x)
-    }
-}
+use super::{atan2, sin_cos};
 
 /// `(sin x, cos x)` for the compensation's hot loop, inlined into it: for |x| < 3π/4, the range
 /// of every instrument angle, by the polynomial kernels of fdlibm (below), half the
 /// instructions of the general routine; beyond, [`sin_cos`]. Within 1 ulp of the correctly
 /// rounded values for |x| ≤ π/4; for π/4 < |x| < 3π/4 the reduced argument x ∓ π/2 is off by at
 /// most 2e-21 (the neglected part of π/2), an absolute error that only matters to a result near
-/// zero. The kernels round every product and sum (no fused multiply-add), so they give the same bits
-/// on every CPU.
-/// Not for general use: inlined into the cold branches of other callers, the kernels made the
+/// zero. Not for general use: inlined into the cold branches of other callers, the kernels made the
 /// mechanization benchmark 30 % slower.
 // The constants are written as fdlibm prints them, so they can be checked against it.
 #[allow(clippy::excessive_precision)]
@@ -201,19 +150,6 @@ fn kernel_atan(t: f64) -> f64 {
     let even = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
     let odd = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
     even + odd
-}
-
-/// `hypot(x, y)` without overflow, from std or libm.
-#[inline(always)]
-pub fn hypot(x: f64, y: f64) -> f64 {
-    #[cfg(feature = "std")]
-    {
-        x.hypot(y)
-    }
-    #[cfg(not(feature = "std"))]
-    {
-        libm::hypot(x, y)
-    }
 }
 
 #[cfg(test)]
