@@ -56,7 +56,9 @@ fn streaming_gives_the_batch_numbers_with_the_documented_latency() {
                 StreamingCompensator::new(&block, level, interval_s).expect("valid block");
             let latency = compensator.latency_samples();
             assert_eq!(latency, latency_samples(level, 1.0 / rate_hz));
-            let expected_latency = level.stages() * 2 * if rate_hz > 1e4 { 10 } else { 1 };
+            // One stencil stage for ω⁽⁰⁾, and at `full` one before it for the angles.
+            let stages = if level == Level::Full { 2 } else { 1 };
+            let expected_latency = stages * 2 * if rate_hz > 1e4 { 10 } else { 1 };
             assert_eq!(latency, expected_latency);
             let mut out = Vec::new();
             for index in 0..n {

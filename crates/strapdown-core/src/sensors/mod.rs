@@ -29,6 +29,37 @@ pub const fn input_and_third_axis(k: usize) -> (usize, usize) {
     ((k + 1) % 3, (k + 2) % 3)
 }
 
+/// Which instrument model (spec sections 3 and 4): the physics the forward model simulates and
+/// the model the compensation inverts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Level {
+    /// ω_i = C β/H and W_i = k_Y φ/(m L): what known schemes do.
+    Naive,
+    /// The paper's steady-state equations (its eqs. 3 and 4).
+    Paper,
+    /// Every term of spec section 3.
+    Full,
+}
+
+impl Level {
+    /// All levels, from the simplest.
+    pub const ALL: [Level; 3] = [Level::Naive, Level::Paper, Level::Full];
+
+    /// `"naive"`, `"paper"` or `"full"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Naive => "naive",
+            Self::Paper => "paper",
+            Self::Full => "full",
+        }
+    }
+
+    /// The level of that name, if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|level| level.name() == name)
+    }
+}
+
 /// Damping ratio ζ the project assumes for every instrument (spec section 9).
 pub const PAPER_DAMPING_RATIO: f64 = 0.7;
 /// Angle stop of the paper's gyros (rad, assumption): ±0.5 rad, i.e. |ω| up to about
