@@ -78,7 +78,11 @@ impl Accelerometers {
     /// Whether some angle of `phi_rad` (by body axis) is at or beyond its pendulum's stop.
     #[inline(always)]
     pub(super) fn saturated(&self, phi_rad: &Vec3) -> bool {
-        (0..3).any(|k| phi_rad[k].abs() >= self.axes[k].stop)
+        let mut saturated = false;
+        for k in 0..3 {
+            saturated |= phi_rad[k].abs() >= self.axes[k].stop;
+        }
+        saturated
     }
 
     /// Marks the pendulums stuck by friction at this sample's φ̇ (`full`); returns

@@ -109,7 +109,11 @@ impl Gyros {
     /// Whether some angle of `beta_rad` (by body axis) is at or beyond its gyro's stop.
     #[inline(always)]
     pub(super) fn saturated(&self, beta_rad: &Vec3) -> bool {
-        (0..3).any(|k| beta_rad[k].abs() >= self.axes[k].stop)
+        let mut saturated = false;
+        for k in 0..3 {
+            saturated |= beta_rad[k].abs() >= self.axes[k].stop;
+        }
+        saturated
     }
 
     /// `naive`: ω_i = C β / H, written into `state.omega`.
@@ -198,6 +202,7 @@ impl Gyros {
     }
 
     /// (B_k ω̇_k) by output axis k (N·m).
+    #[inline(always)]
     fn inertia_times(&self, omega_dot: &Vec3) -> Vec3 {
         Vec3::from_fn(|k, _| self.axes[k].inertia * omega_dot[k])
     }
