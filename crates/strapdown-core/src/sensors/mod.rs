@@ -98,44 +98,125 @@ pub enum SensorError {
     },
 }
 
-/// One single-axis spring-restrained rate gyro (spec section 3):
-/// `B (β̈ + ω̇_k) + b β̇ + C β = H (ω_i cos β + ω_j sin β) + Q [(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gyro {
-    /// B, inertia of gimbal and rotor about the output axis (kg·m²), > 0.
-    pub inertia_kg_m2: f64,
-    /// Q = J_spin − J_in (kg·m²), any sign.
-    pub q_kg_m2: f64,
-    /// H, rotor angular momentum (kg·m²/s), > 0.
-    pub angular_momentum_kg_m2_s: f64,
-    /// C, spring rate (N·m/rad), > 0.
-    pub spring_rate_n_m_rad: f64,
-    /// b, viscous damping (N·m·s/rad), ≥ 0.
-    pub damping_n_m_s_rad: f64,
-    /// The gimbal stops at ±stop_rad (rad), in (0, π/2].
-    pub stop_rad: f64,
+/// What an instrument parameter must satisfy (every value must also be finite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// > 0.
+    Positive,
+    /// ≥ 0.
+    NonNegative,
+    /// Any finite value.
+    Finite,
+    /// An angle stop in (0, π/2].
+    Stop,
 }
 
-/// One single-axis pendulous accelerometer (spec section 3):
-/// `I (φ̈ + ω̇_k) + k_D φ̇ + k_Y φ + Q_co sgn φ̇ = m L (W_i cos φ + W_j sin φ) + D [(ω_j² − ω_i²) sin φ cos φ + ω_i ω_j cos 2φ]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Accelerometer {
-    /// I, pendulum inertia about the hinge (kg·m²), > 0.
-    pub inertia_kg_m2: f64,
-    /// D = I_⊥ − I_arm (kg·m²), any sign; m L² for a point mass.
-    pub d_kg_m2: f64,
-    /// k_D, viscous damping (N·m·s/rad), ≥ 0.
-    pub damping_n_m_s_rad: f64,
-    /// k_Y, spring rate (N·m/rad), > 0.
-    pub spring_rate_n_m_rad: f64,
-    /// m, pendulum mass (kg), > 0.
-    pub mass_kg: f64,
-    /// L, pendulum arm (m), > 0.
-    pub arm_m: f64,
-    /// Q_co, dry-friction torque in the hinge (N·m), ≥ 0.
-    pub friction_n_m: f64,
-    /// The pendulum stops at ±stop_rad (rad), in (0, π/2].
-    pub stop_rad: f64,
+impl Rule {
+    /// The rule as the error messages state it, e.g. `> 0`.
+    pub const fn requirement(self) -> &'static str {
+        match self {
+            Rule::Positive => "> 0",
+            Rule::NonNegative => ">= 0",
+            Rule::Finite => "finite",
+            Rule::Stop => "in (0, pi/2]",
+        }
+    }
+
+    /// Whether `value` satisfies the rule (NaN never does; infinities are refused by the caller).
+    pub fn allows(self, value: f64) -> bool {
+        match self {
+            Rule::Positive => value > 0.0,
+            Rule::NonNegative => value >= 0.0,
+            Rule::Finite => true,
+            Rule::Stop => value > 0.0 && value <= core::f64::consts::FRAC_PI_2,
+        }
+    }
+}
+
+/// One instrument parameter: the field name (which carries the unit), the unit as printed, the
+/// allowed range and the symbol and meaning of spec section 3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Parameter {
+    /// Field name, e.g. `angular_momentum_kg_m2_s`.
+    pub name: &'static str,
+    /// Unit as printed in messages and docs, e.g. `kg·m²/s`.
+    pub unit: &'static str,
+    /// Allowed values.
+    pub rule: Rule,
+    /// Symbol and meaning, e.g. `H, rotor angular momentum`.
+    pub description: &'static str,
+}
+
+/// Defines an instrument struct of `f64` fields together with its [`Parameter`] table, so that
+/// the field list is written once: the table is what validation, the Python binding, the stub,
+/// the scenario schema and the docs are generated from or checked against.
+macro_rules! instrument {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident [$count:literal] {
+            $( $field:ident : $unit:literal, $rule:ident, $description:literal; )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct $name {
+            $(
+                #[doc = concat!($description, " (", $unit, "), ", stringify!($rule), ".")]
+                pub $field: f64,
+            )*
+        }
+
+        impl $name {
+            /// The parameters in field order.
+            pub const PARAMETERS: [Parameter; $count] = [
+                $( Parameter {
+                    name: stringify!($field),
+                    unit: $unit,
+                    rule: Rule::$rule,
+                    description: $description,
+                }, )*
+            ];
+
+            /// The field values in the order of [`Self::PARAMETERS`].
+            pub const fn values(&self) -> [f64; $count] {
+                [ $( self.$field, )* ]
+            }
+
+            /// The instrument with the values in the order of [`Self::PARAMETERS`].
+            pub const fn from_values(values: [f64; $count]) -> Self {
+                let [ $( $field, )* ] = values;
+                Self { $( $field, )* }
+            }
+        }
+    };
+}
+
+instrument! {
+    /// One single-axis spring-restrained rate gyro (spec section 3):
+    /// `B (β̈ + ω̇_k) + b β̇ + C β = H (ω_i cos β + ω_j sin β) + Q [(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β]`.
+    pub struct Gyro [6] {
+        inertia_kg_m2: "kg·m²", Positive, "B, inertia of gimbal and rotor about the output axis";
+        q_kg_m2: "kg·m²", Finite, "Q = J_spin − J_in";
+        angular_momentum_kg_m2_s: "kg·m²/s", Positive, "H, rotor angular momentum";
+        spring_rate_n_m_rad: "N·m/rad", Positive, "C, spring rate";
+        damping_n_m_s_rad: "N·m·s/rad", NonNegative, "b, viscous damping";
+        stop_rad: "rad", Stop, "the gimbal stops at ±stop_rad";
+    }
+}
+
+instrument! {
+    /// One single-axis pendulous accelerometer (spec section 3):
+    /// `I (φ̈ + ω̇_k) + k_D φ̇ + k_Y φ + Q_co sgn φ̇ = m L (W_i cos φ + W_j sin φ) + D [(ω_j² − ω_i²) sin φ cos φ + ω_i ω_j cos 2φ]`.
+    pub struct Accelerometer [8] {
+        inertia_kg_m2: "kg·m²", Positive, "I, pendulum inertia about the hinge";
+        d_kg_m2: "kg·m²", Finite, "D = I_⊥ − I_arm (m L² for a point mass)";
+        damping_n_m_s_rad: "N·m·s/rad", NonNegative, "k_D, viscous damping";
+        spring_rate_n_m_rad: "N·m/rad", Positive, "k_Y, spring rate";
+        mass_kg: "kg", Positive, "m, pendulum mass";
+        arm_m: "m", Positive, "L, pendulum arm";
+        friction_n_m: "N·m", NonNegative, "Q_co, dry-friction torque in the hinge";
+        stop_rad: "rad", Stop, "the pendulum stops at ±stop_rad";
+    }
 }
 
 /// The sensor block: gyros G1, G2, G3 and accelerometers A1, A2, A3 in the paper's order (output
@@ -203,95 +284,37 @@ impl SensorBlock {
     /// stops in (0, π/2]. The error names the instrument and the field.
     pub fn validate(&self) -> Result<(), SensorError> {
         for (gyro, instrument) in self.gyros.iter().zip(GYRO_NAMES) {
-            let check =
-                |parameter, value, unit, rule| check(instrument, parameter, value, unit, rule);
-            check("inertia_kg_m2", gyro.inertia_kg_m2, "kg·m²", Rule::Positive)?;
-            check("q_kg_m2", gyro.q_kg_m2, "kg·m²", Rule::Finite)?;
-            check(
-                "angular_momentum_kg_m2_s",
-                gyro.angular_momentum_kg_m2_s,
-                "kg·m²/s",
-                Rule::Positive,
-            )?;
-            check(
-                "spring_rate_n_m_rad",
-                gyro.spring_rate_n_m_rad,
-                "N·m/rad",
-                Rule::Positive,
-            )?;
-            check(
-                "damping_n_m_s_rad",
-                gyro.damping_n_m_s_rad,
-                "N·m·s/rad",
-                Rule::NonNegative,
-            )?;
-            check("stop_rad", gyro.stop_rad, "rad", Rule::Stop)?;
+            check(instrument, &Gyro::PARAMETERS, &gyro.values())?;
         }
         for (a, instrument) in self.accelerometers.iter().zip(ACCELEROMETER_NAMES) {
-            let check =
-                |parameter, value, unit, rule| check(instrument, parameter, value, unit, rule);
-            check("inertia_kg_m2", a.inertia_kg_m2, "kg·m²", Rule::Positive)?;
-            check("d_kg_m2", a.d_kg_m2, "kg·m²", Rule::Finite)?;
-            check(
-                "damping_n_m_s_rad",
-                a.damping_n_m_s_rad,
-                "N·m·s/rad",
-                Rule::NonNegative,
-            )?;
-            check(
-                "spring_rate_n_m_rad",
-                a.spring_rate_n_m_rad,
-                "N·m/rad",
-                Rule::Positive,
-            )?;
-            check("mass_kg", a.mass_kg, "kg", Rule::Positive)?;
-            check("arm_m", a.arm_m, "m", Rule::Positive)?;
-            check("friction_n_m", a.friction_n_m, "N·m", Rule::NonNegative)?;
-            check("stop_rad", a.stop_rad, "rad", Rule::Stop)?;
+            check(instrument, &Accelerometer::PARAMETERS, &a.values())?;
         }
         Ok(())
     }
 }
 
-#[derive(Clone, Copy)]
-enum Rule {
-    Positive,
-    NonNegative,
-    Finite,
-    Stop,
-}
-
+/// The first parameter of `instrument` whose value breaks its rule.
 fn check(
     instrument: &'static str,
-    parameter: &'static str,
-    value: f64,
-    unit: &'static str,
-    rule: Rule,
+    parameters: &[Parameter],
+    values: &[f64],
 ) -> Result<(), SensorError> {
-    let (ok, requirement) = match rule {
-        Rule::Positive => (value > 0.0, "> 0"),
-        Rule::NonNegative => (value >= 0.0, ">= 0"),
-        Rule::Finite => (true, "finite"),
-        Rule::Stop => (
-            value > 0.0 && value <= core::f64::consts::FRAC_PI_2,
-            "in (0, pi/2]",
-        ),
-    };
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(SensorError::BadParameter {
-            instrument,
-            parameter,
-            requirement: if value.is_finite() {
-                requirement
-            } else {
-                "finite"
-            },
-            value,
-            unit,
-        })
+    for (parameter, &value) in parameters.iter().zip(values) {
+        if !(value.is_finite() && parameter.rule.allows(value)) {
+            return Err(SensorError::BadParameter {
+                instrument,
+                parameter: parameter.name,
+                requirement: if value.is_finite() {
+                    parameter.rule.requirement()
+                } else {
+                    "finite"
+                },
+                value,
+                unit: parameter.unit,
+            });
+        }
     }
+    Ok(())
 }
 
 #[cfg(test)]
