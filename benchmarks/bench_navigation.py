@@ -21,13 +21,12 @@ from bench_python import best_of
 import strapdown as sd
 from strapdown import earth
 
-LAT = np.radians(50.0)
-LON = np.radians(36.25)
+SITE = earth.LaunchSite.from_degrees(50.0, 36.25)
 
 
 def still_run(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """n samples at 1 kHz of a vehicle at rest on the non-rotating Earth, with a small wobble."""
-    frame = earth.launch_frame(LAT, LON)
+    frame = earth.launch_frame(SITE)
     t = np.arange(n) * 1e-3
     omega = np.stack([1e-3 * np.sin(t), 2e-3 * np.cos(t), 1e-3 * np.sin(0.5 * t)], axis=1)
     w = np.tile(-frame.m_lp.T @ earth.gravity(frame.r_o_p_m), (n, 1))
@@ -36,7 +35,7 @@ def still_run(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def batch_seconds() -> float:
     runs = [still_run(200_000) for _ in range(8)]
-    return best_of(lambda: sd.navigate_batch(runs, decimation=1000), repeats=3)
+    return best_of(lambda: sd.navigate_batch(runs, sd.NavigationConfig(decimation=1000)), repeats=3)
 
 
 def main() -> None:
@@ -48,10 +47,10 @@ def main() -> None:
     print(f"# {platform.processor() or platform.machine()}, Python {platform.python_version()}")
     cases: dict[str, Callable[[], object]] = {
         "navigate, 1 h at 1 kHz, decimation 1000": lambda: sd.navigate(
-            t, omega, w, decimation=1000
+            t, omega, w, sd.NavigationConfig(decimation=1000)
         ),
         "navigate, 1 h at 1 kHz, Earth rotation, decimation 1000": lambda: sd.navigate(
-            t, omega, w, decimation=1000, earth_rotation=True
+            t, omega, w, sd.NavigationConfig(decimation=1000, earth_rotation=True)
         ),
         "navigate, 1 h at 1 kHz, every sample out": lambda: sd.navigate(t, omega, w),
     }

@@ -192,7 +192,7 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
     with (folder / "trajectory.csv").open(encoding="ascii") as stream:
         header = stream.readline().strip().split(",")
         assert sum(1 for _ in stream) == 60_001
-    assert header[:4] == ["t_s", "a_x_m_s2", "a_y_m_s2", "a_z_m_s2"]
+    assert header[:4] == ["t_s", "a_i_x_m_s2", "a_i_y_m_s2", "a_i_z_m_s2"]
     assert header[-1] == "flags"
     assert len(header) == 23
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))

@@ -13,7 +13,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from strapdown.compensation import (
-    FLAGS,
     LEVELS,
     latency_samples,
     level_table,
@@ -21,6 +20,7 @@ from strapdown.compensation import (
     recover,
 )
 from strapdown.errors import InvalidInputError
+from strapdown.flags import Flag
 from strapdown.sensors import SensorBlock, deflection_angles
 
 PAPER = SensorBlock.paper()
@@ -42,7 +42,7 @@ def smooth_motion(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def centred(flags: np.ndarray) -> np.ndarray:
-    return (flags & FLAGS["EDGE_WINDOW"]) == 0
+    return (flags & Flag.EDGE_WINDOW) == 0
 
 
 @pytest.mark.parametrize(
@@ -244,7 +244,7 @@ def test_bad_samples_are_flagged_and_bad_time_stamps_refused() -> None:
     beta, phi = paper_table2_angles(t + 1.0)
     beta[20, 1] = np.nan
     result = recover(t, beta, phi, PAPER, "full")
-    invalid = (result.flags & FLAGS["INVALID_INPUT"]) != 0
+    invalid = (result.flags & Flag.INVALID_INPUT) != 0
     # The sample and every sample whose stencils (two stages of ±2) reach it, and no other.
     np.testing.assert_array_equal(np.flatnonzero(invalid), np.arange(16, 25))
     assert np.isnan(result.omega_b_rad_s[20]).all()
@@ -276,11 +276,11 @@ def test_singular_accelerometer_geometry_and_stops_are_flagged() -> None:
     phi = np.zeros((10, 3))
     phi[:, 0] = math.pi / 2
     result = recover(t, beta, phi, block, "paper")
-    assert np.all(result.flags & FLAGS["SINGULAR"])
+    assert np.all(result.flags & Flag.SINGULAR)
     assert np.isnan(result.w_b_m_s2).all()
     assert np.isfinite(result.omega_b_rad_s).all()
     saturated = recover(t, beta + 0.6, np.zeros((10, 3)), PAPER, "paper")
-    assert np.all(saturated.flags & FLAGS["SATURATED"])
+    assert np.all(saturated.flags & Flag.SATURATED)
 
 
 def test_dry_friction_band_is_reported_at_full_level() -> None:
@@ -289,8 +289,8 @@ def test_dry_friction_band_is_reported_at_full_level() -> None:
     beta = np.zeros((30, 3))
     phi = np.full((30, 3), 0.01)
     result = recover(t, beta, phi, block, "full")
-    assert np.all(result.flags & FLAGS["FRICTION_BAND"])
-    assert not np.any(recover(t, beta, phi, block, "paper").flags & FLAGS["FRICTION_BAND"])
+    assert np.all(result.flags & Flag.FRICTION_BAND)
+    assert not np.any(recover(t, beta, phi, block, "paper").flags & Flag.FRICTION_BAND)
 
 
 def test_stick_slip_round_trip_flags_every_sample_it_cannot_resolve() -> None:
@@ -304,10 +304,10 @@ def test_stick_slip_round_trip_flags_every_sample_it_cannot_resolve() -> None:
     t = np.arange(20001) / 1000.0
     omega, omega_dot, w = smooth_motion(t)
     angles = deflection_angles(t, omega, omega_dot, w, block, physics="full")
-    assert np.count_nonzero(angles.flags & FLAGS["FRICTION_BAND"]) > 1000
+    assert np.count_nonzero(angles.flags & Flag.FRICTION_BAND) > 1000
     result = recover(t, angles.beta_rad, angles.phi_rad, block, "full")
     inside = centred(result.flags)
-    stuck = (result.flags & FLAGS["FRICTION_BAND"]) != 0
+    stuck = (result.flags & Flag.FRICTION_BAND) != 0
     error = np.abs(result.w_b_m_s2 - w).max(axis=1)
     assert 1000 < np.count_nonzero(stuck & inside) < np.count_nonzero(~stuck & inside)
     assert error[~stuck & inside].max() < 1e-7
@@ -325,18 +325,11 @@ def test_level_table_on_table_2(capsys: pytest.CaptureFixture[str]) -> None:
         print("\nTable 2 angle laws, 60 s at 1 kHz, SensorBlock.paper():")
         print(table.format())
     rows = {row.quantity: row for row in table.rows}
-    assert list(rows) == [
-        "omega_x_rad_s",
-        "omega_y_rad_s",
-        "omega_z_rad_s",
-        "w_x_m_s2",
-        "w_y_m_s2",
-        "w_z_m_s2",
-    ]
+    assert list(rows) == [f"omega_b_{a}_rad_s" for a in "xyz"] + [f"w_b_{a}_m_s2" for a in "xyz"]
     # Naive W_X amplitude is k_Y · 1 rad / (m L) (φ_Z = sin 0.6t), computed here.
-    assert rows["w_x_m_s2"].naive == pytest.approx(15.6e-3 / (30e-3 * 12e-3), rel=1e-6)
+    assert rows["w_b_x_m_s2"].naive == pytest.approx(15.6e-3 / (30e-3 * 12e-3), rel=1e-6)
     # ω_X naive amplitude: C · 0.13 / H.
-    assert rows["omega_x_rad_s"].naive == pytest.approx(2.8 * 0.13 / 0.237, rel=1e-6)
+    assert rows["omega_b_x_rad_s"].naive == pytest.approx(2.8 * 0.13 / 0.237, rel=1e-6)
     for row in table.rows:
         assert row.paper_minus_naive > row.full_minus_paper > 0
 

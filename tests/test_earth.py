@@ -19,6 +19,7 @@ from strapdown import earth
 
 KHARKIV_LAT_RAD = math.radians(50.0)
 KHARKIV_LON_RAD = math.radians(36.25)
+SITE = earth.LaunchSite(KHARKIV_LAT_RAD, KHARKIV_LON_RAD)
 
 latitudes = st.floats(-math.pi / 2 + 1e-9, math.pi / 2 - 1e-9)
 longitudes = st.floats(-math.pi + 1e-9, math.pi - 1e-9)
@@ -113,7 +114,7 @@ def test_surface_radius_closed_forms() -> None:
 
 
 def test_launch_frame_is_orthonormal_right_handed_north_up_east() -> None:
-    frame = earth.launch_frame(KHARKIV_LAT_RAD, KHARKIV_LON_RAD)
+    frame = earth.launch_frame(SITE)
     m = frame.m_lp
     np.testing.assert_allclose(m.T @ m, np.eye(3), atol=1e-15)
     assert np.linalg.det(m) == pytest.approx(1.0, abs=1e-15)
@@ -125,10 +126,14 @@ def test_launch_frame_is_orthonormal_right_handed_north_up_east() -> None:
 @given(st.floats(-1.5, 1.5), longitudes, st.floats(0.0, 86400.0))
 def test_launch_and_inertial_round_trips(lat: float, lon: float, t_s: float) -> None:
     x_l = np.array([[1.0e3, 2.0e4, -3.0e3], [0.0, 0.0, 0.0], [-5.0e5, 1.0e5, 7.0e5]])
-    r = earth.launch_to_planetocentric(x_l, lat, lon)
-    np.testing.assert_allclose(earth.planetocentric_to_launch(r, lat, lon), x_l, atol=1e-7)
-    r_t = earth.inertial_to_planetocentric(x_l, t_s, lat, lon)
-    np.testing.assert_allclose(earth.planetocentric_to_inertial(r_t, t_s, lat, lon), x_l, atol=1e-7)
+    r = earth.launch_to_planetocentric(x_l, earth.LaunchSite(lat, lon))
+    np.testing.assert_allclose(
+        earth.planetocentric_to_launch(r, earth.LaunchSite(lat, lon)), x_l, atol=1e-7
+    )
+    r_t = earth.inertial_to_planetocentric(x_l, t_s, earth.LaunchSite(lat, lon))
+    np.testing.assert_allclose(
+        earth.planetocentric_to_inertial(r_t, t_s, earth.LaunchSite(lat, lon)), x_l, atol=1e-7
+    )
     # Rotation about Z_P keeps the distance to the axis and the polar coordinate.
     np.testing.assert_allclose(r_t[:, 2], r[:, 2], atol=1e-8)
     np.testing.assert_allclose(
@@ -137,19 +142,21 @@ def test_launch_and_inertial_round_trips(lat: float, lon: float, t_s: float) -> 
 
 
 def test_ground_velocity_leaves_the_point_at_rest_on_the_earth() -> None:
-    v = earth.ground_velocity([0.0, 0.0, 0.0], KHARKIV_LAT_RAD, KHARKIV_LON_RAD)
-    frame = earth.launch_frame(KHARKIV_LAT_RAD, KHARKIV_LON_RAD)
+    v = earth.ground_velocity([0.0, 0.0, 0.0], SITE)
+    frame = earth.launch_frame(SITE)
     # Eastward at ω_e times the distance to the polar axis.
     speed = earth.EARTH_RATE_RAD_S * np.hypot(*frame.r_o_p_m[:2])
     np.testing.assert_allclose(v, [0.0, 0.0, speed], atol=1e-12)
-    rel = earth.earth_relative_velocity(np.zeros(3), v, 0.0, KHARKIV_LAT_RAD, KHARKIV_LON_RAD)
+    rel = earth.earth_relative_velocity(np.zeros(3), v, 0.0, SITE)
     np.testing.assert_allclose(rel, 0.0, atol=1e-9)
 
 
 def test_rotation_off_makes_inertial_and_launch_frames_coincide() -> None:
     x = np.array([[1.0, 2.0, 3.0]])
-    r = earth.inertial_to_planetocentric(x, 5000.0, 0.5, 0.5, earth_rate_rad_s=0.0)
-    np.testing.assert_allclose(r, earth.launch_to_planetocentric(x, 0.5, 0.5))
+    r = earth.inertial_to_planetocentric(
+        x, 5000.0, earth.LaunchSite(0.5, 0.5), earth_rate_rad_s=0.0
+    )
+    np.testing.assert_allclose(r, earth.launch_to_planetocentric(x, earth.LaunchSite(0.5, 0.5)))
 
 
 @pytest.mark.parametrize(
@@ -170,8 +177,14 @@ def test_rotation_off_makes_inertial_and_launch_frames_coincide() -> None:
         (lambda: earth.from_planetocentric(2.0, 0.0, 0.0), "latitude_rad must be within"),
         (lambda: earth.from_planetocentric(0.0, 0.0, -7e6), "below the Earth's centre"),
         (lambda: earth.from_planetocentric([0.1, 0.2], [0.1], [0.0, 0.0]), "same length"),
-        (lambda: earth.launch_frame(math.nan, 0.0), "launch_lat_rad must be finite"),
-        (lambda: earth.launch_to_planetocentric([0, 0, 0], 0.1, math.inf), "launch_lon_rad"),
+        (
+            lambda: earth.launch_frame(earth.LaunchSite(math.nan, 0.0)),
+            "launch_site.latitude_rad must be finite",
+        ),
+        (
+            lambda: earth.launch_to_planetocentric([0, 0, 0], earth.LaunchSite(0.1, math.inf)),
+            "launch_site.longitude_rad",
+        ),
         (lambda: earth.gravity("abc"), "r_p_m must be an array of numbers"),
     ],
 )
@@ -183,7 +196,13 @@ def test_bad_input_names_the_argument(call: object, match: str) -> None:
 
 
 def test_presets_have_the_spec_axes() -> None:
-    assert earth.KRASOVSKY_TRIAXIAL.core_tuple == (6378351.3, 6378137.7, 6356863.0, 0.0)
+    shape = earth.KRASOVSKY_TRIAXIAL
+    assert (shape.a_m, shape.b_m, shape.c_m, shape.a_axis_longitude_rad) == (
+        6378351.3,
+        6378137.7,
+        6356863.0,
+        0.0,
+    )
     assert earth.KRASOVSKY_1940.c_m == pytest.approx(6378245.0 * (1 - 1 / 298.3))
     assert earth.WGS84.c_m == pytest.approx(6356752.314245, abs=1e-6)
     assert not earth.KRASOVSKY_TRIAXIAL.is_biaxial

@@ -317,7 +317,7 @@ def test_run_on_a_truth_scenario_writes_errors_against_an_independent_truth(
     t_s = trajectory[:, 0]
     np.testing.assert_array_equal(errors[:, 0], t_s)
     reference = truth.sample("launch", t_s)["r_i_m"].to_numpy()
-    navigated = trajectory[:, [columns.index(f"r_{axis}_m") for axis in "xyz"]]
+    navigated = trajectory[:, [columns.index(f"r_i_{axis}_m") for axis in "xyz"]]
     position = [header.index(f"position_error_{axis}_m") for axis in "xyz"]
     np.testing.assert_allclose(errors[:, position], navigated - reference, atol=1e-9)
     assert np.max(np.abs(errors[:, position])) < 1e-5

@@ -28,7 +28,7 @@ def _navigate() -> Callable[[], object]:
     t_s = np.arange(N) * 1e-3
     w = np.tile([0.0, 9.82, 0.0], (N, 1))  # about hovering: the run stays near the surface
     omega = np.zeros((N, 3))
-    return lambda: strapdown.navigate(t_s, omega, w, decimation=1000)
+    return lambda: strapdown.navigate(t_s, omega, w, strapdown.NavigationConfig(decimation=1000))
 
 
 def _recover() -> Callable[[], object]:

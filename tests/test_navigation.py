@@ -17,14 +17,13 @@ import strapdown as sd
 from strapdown import earth
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
 
-LAT = math.radians(50.0)
-LON = math.radians(36.25)
+SITE = earth.LaunchSite.from_degrees(50.0, 36.25)
 
 
 def rest_inputs() -> tuple[np.ndarray, np.ndarray]:
     """Exact ω_B and W_B of a body at rest on the rotating Earth, aligned with L, from the Earth
     model alone: ω_B = M_LPᵀ ω_e, W_B = M_LPᵀ (ω_e × (ω_e × r_O) − g_P(r_O))."""
-    frame = earth.launch_frame(LAT, LON)
+    frame = earth.launch_frame(SITE)
     omega_p = np.array([0.0, 0.0, earth.EARTH_RATE_RAD_S])
     a_p = np.cross(omega_p, np.cross(omega_p, frame.r_o_p_m))
     g_p = earth.gravity(frame.r_o_p_m)
@@ -33,22 +32,22 @@ def rest_inputs() -> tuple[np.ndarray, np.ndarray]:
 
 def test_vehicle_at_rest_on_the_rotating_earth_drifts_under_1_mm_in_1_h_at_1_khz() -> None:
     omega_b, w_b = rest_inputs()
-    navigator = sd.Navigator(earth_rotation=True, decimation=600_000)
+    navigator = sd.Navigator(sd.NavigationConfig(earth_rotation=True, decimation=600_000))
     chunk = 100_000
     for start in range(0, 3_600_001, chunk):
         t = np.arange(start, min(start + chunk, 3_600_001)) * 1e-3
         navigator.feed(t, np.tile(omega_b, (t.size, 1)), np.tile(w_b, (t.size, 1)))
     ds = navigator.result()
     assert ds.t_s.values[-1] == pytest.approx(3600.0)
-    r_p = earth.inertial_to_planetocentric(ds.r_i_m.values, ds.t_s.values, LAT, LON)
-    frame = earth.launch_frame(LAT, LON)
+    r_p = earth.inertial_to_planetocentric(ds.r_i_m.values, ds.t_s.values, SITE)
+    frame = earth.launch_frame(SITE)
     drift_m = np.linalg.norm(r_p - frame.r_o_p_m, axis=1)
     print(f"rest on the rotating Earth, 1 h at 1 kHz: drift {drift_m[-1]:.3e} m")
     assert drift_m[-1] < 1e-3
     assert np.abs(ds.v_rel_p_m_s.values).max() < 1e-6
     assert np.abs(ds.height_m.values).max() < 1e-3
     # The initial inertial velocity is that of the ground: M_LPᵀ (ω_e × r_O).
-    ground = earth.ground_velocity([0.0, 0.0, 0.0], LAT, LON)
+    ground = earth.ground_velocity([0.0, 0.0, 0.0], SITE)
     np.testing.assert_allclose(ds.v_i_m_s.values[0], ground, rtol=0, atol=1e-12)
 
 
@@ -56,7 +55,7 @@ def circle(height_m: float, rate_rad_s: float, duration_s: float, rate_hz: float
     """A circular path about the Earth's centre in the up–north plane of the launch point, the
     body turning with it: constant ω_B and W_B = (K_g/R² − n²R) up, central gravity (f M of
     the paper). Returns (t, ω, W, exact position in I)."""
-    frame = earth.launch_frame(LAT, LON)
+    frame = earth.launch_frame(SITE)
     centre_i = -frame.m_lp.T @ frame.r_o_p_m
     start = np.array([0.0, height_m, 0.0])
     radius = np.linalg.norm(start - centre_i)
@@ -80,7 +79,7 @@ def circle(height_m: float, rate_rad_s: float, duration_s: float, rate_hz: float
 @pytest.mark.parametrize("method", ["rotation-vector", "poisson"])
 def test_constant_specific_force_in_a_central_field_follows_the_circle(method: str) -> None:
     t, omega, w, exact, config = circle(300e3, 2e-3, 600.0, 100.0)
-    ds = sd.navigate(t, omega, w, attitude_method=method, **config)
+    ds = sd.navigate(t, omega, w, sd.NavigationConfig(attitude_method=method, **config))
     error_m = np.linalg.norm(ds.r_i_m.values - exact, axis=1).max()
     assert error_m < 1e-3, error_m
 
@@ -89,7 +88,7 @@ def test_position_error_converges_at_second_order() -> None:
     errors = []
     for rate_hz in (5.0, 10.0, 20.0):
         t, omega, w, exact, config = circle(300e3, 2e-2, 200.0, rate_hz)
-        ds = sd.navigate(t, omega, w, **config)
+        ds = sd.navigate(t, omega, w, sd.NavigationConfig(**config))
         errors.append(np.linalg.norm(ds.r_i_m.values[-1] - exact[-1]))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     np.testing.assert_allclose(orders, 2.0, atol=0.1)
@@ -98,7 +97,10 @@ def test_position_error_converges_at_second_order() -> None:
 def test_dataset_layout_follows_the_architecture() -> None:
     t = np.arange(11) * 0.1
     ds = sd.navigate(
-        t, np.zeros((11, 3)), np.tile([0.0, 9.8, 0.0], (11, 1)), ellipsoid="wgs84", decimation=5
+        t,
+        np.zeros((11, 3)),
+        np.tile([0.0, 9.8, 0.0], (11, 1)),
+        sd.NavigationConfig(ellipsoid="wgs84", decimation=5),
     )
     assert ds.sizes == {"time": 3, "axis": 3, "quaternion": 4}
     np.testing.assert_array_equal(ds.t_s.values, [0.0, 0.5, 1.0])
@@ -121,7 +123,12 @@ def test_dataset_layout_follows_the_architecture() -> None:
 
 def test_initial_euler_angles_come_back_out() -> None:
     t = np.arange(3) * 0.01
-    ds = sd.navigate(t, np.zeros((3, 3)), np.zeros((3, 3)), initial_euler_rad=(0.4, -0.3, 1.2))
+    ds = sd.navigate(
+        t,
+        np.zeros((3, 3)),
+        np.zeros((3, 3)),
+        sd.NavigationConfig(initial_euler_rad=(0.4, -0.3, 1.2)),
+    )
     assert ds.yaw_rad.values[0] == pytest.approx(0.4, abs=1e-14)
     assert ds.pitch_rad.values[0] == pytest.approx(-0.3, abs=1e-14)
     assert ds.roll_rad.values[0] == pytest.approx(1.2, abs=1e-14)
@@ -130,7 +137,10 @@ def test_initial_euler_angles_come_back_out() -> None:
 def test_gimbal_lock_is_flagged() -> None:
     t = np.arange(3) * 0.01
     ds = sd.navigate(
-        t, np.zeros((3, 3)), np.zeros((3, 3)), initial_euler_rad=(0.0, math.pi / 2, 0.0)
+        t,
+        np.zeros((3, 3)),
+        np.zeros((3, 3)),
+        sd.NavigationConfig(initial_euler_rad=(0.0, math.pi / 2, 0.0)),
     )
     assert np.all(ds.flags.values & (1 << 8))
 
@@ -139,12 +149,16 @@ def test_free_fall_into_the_earth_stops_and_keeps_the_samples() -> None:
     n = 200_000
     t = np.arange(n) * 1e-3
     with pytest.raises(RunStoppedError, match="diverged") as caught:
-        sd.navigate(t, np.zeros((n, 3)), np.zeros((n, 3)), decimation=100)
+        sd.navigate(t, np.zeros((n, 3)), np.zeros((n, 3)), sd.NavigationConfig(decimation=100))
     partial = caught.value.partial
     # Falling with W = 0 from the surface to 100 km below the polar semi-axis: ~143 s.
     assert 130.0 < partial.t_s.values[-1] < 160.0
     assert partial.height_m.values[-1] < -20e3
     assert isinstance(caught.value, sd.NumericalError)
+    # The structured reason: the sample that went below the limit, after the last row kept.
+    assert caught.value.kind == "diverged"
+    assert caught.value.time_s == t[caught.value.sample]
+    assert partial.t_s.values[-1] < caught.value.time_s < partial.t_s.values[-1] + 0.1
 
 
 @pytest.mark.parametrize(
@@ -154,13 +168,14 @@ def test_free_fall_into_the_earth_stops_and_keeps_the_samples() -> None:
         ({"omega": "shape"}, r"omega_b_rad_s must have shape \(N, 3\)"),
         ({"t": "repeat"}, r"t_s must increase strictly: t_s\[3\]"),
         ({"t": "short"}, r"omega_b_rad_s has 9 samples but t_s has 10"),
-        ({"config": {"launch_lat": 1.0}}, "unknown navigation keyword"),
+        ({"raw_config": {"launch_lat": 1.0}}, "config must be a strapdown.navigation.Navigation"),
         ({"config": {"decimation": 0}}, "decimation must be an integer >= 1"),
         ({"config": {"gravity_model": "flat"}}, "gravity_model must be one of"),
         ({"config": {"attitude_method": "euler"}}, "attitude_method must be one of"),
         ({"config": {"initial_euler_rad": (0.0, math.nan, 0.0)}}, r"initial_euler_rad\[1\]"),
         ({"config": {"initial_position_l_m": (0.0, -2e6, 0.0)}}, "initial_position_l_m"),
-        ({"config": {"launch_lat_rad": 2.0}}, "launch_lat_rad"),
+        ({"config": {"launch_site": (2.0, 0.0)}}, "launch_site must be a strapdown.earth.Launch"),
+        ({"site": (2.0, 0.0)}, r"launch_site.latitude_rad must be within \[-pi/2, pi/2\]"),
     ],
 )
 def test_bad_input_names_the_argument(change: dict[str, object], match: str) -> None:
@@ -179,13 +194,27 @@ def test_bad_input_names_the_argument(change: dict[str, object], match: str) -> 
         omega = omega[:9]
     if isinstance(change.get("config"), dict):
         config = change["config"]  # type: ignore[assignment]
+
+    def run() -> None:
+        if "raw_config" in change:
+            sd.navigate(t, omega, w, change["raw_config"])  # type: ignore[arg-type]
+        elif "site" in change:
+            sd.navigate(t, omega, w, sd.NavigationConfig(earth.LaunchSite(2.0, 0.0)))
+        else:
+            sd.navigate(t, omega, w, sd.NavigationConfig(**config))  # type: ignore[arg-type]
+
     with pytest.raises(InvalidInputError, match=match):
-        sd.navigate(t, omega, w, **config)
+        run()
 
 
 def test_paper_printed_gravity_warns() -> None:
     with pytest.warns(PaperMisprintWarning):
-        sd.navigate([0.0, 0.1], np.zeros((2, 3)), np.zeros((2, 3)), gravity_model="paper-printed")
+        sd.navigate(
+            [0.0, 0.1],
+            np.zeros((2, 3)),
+            np.zeros((2, 3)),
+            sd.NavigationConfig(gravity_model="paper-printed"),
+        )
 
 
 def test_time_must_continue_across_chunks() -> None:
@@ -209,8 +238,8 @@ def smooth_inputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 )
 def test_chunked_feeding_gives_the_same_result(cuts: list[int], decimation: int) -> None:
     t, omega, w = smooth_inputs(500)
-    whole = sd.navigate(t, omega, w, decimation=decimation)
-    navigator = sd.Navigator(decimation=decimation)
+    whole = sd.navigate(t, omega, w, sd.NavigationConfig(decimation=decimation))
+    navigator = sd.Navigator(sd.NavigationConfig(decimation=decimation))
     bounds = [0, *sorted(cuts), 500]
     for a, b in itertools.pairwise(bounds):
         navigator.feed(t[a:b], omega[a:b], w[a:b])
@@ -227,12 +256,12 @@ def test_memory_follows_the_decimated_output_not_the_input() -> None:
     # constant of about √(R/2g) ≈ 570 s, and over 100 Hz's 20000 s the round-off of W + g
     # grew by e^35 into a divergence that depended on the last bit of gravity.
     chunk = 20_000
-    frame = earth.launch_frame(LAT, LON)
+    frame = earth.launch_frame(SITE)
     t0 = np.arange(chunk) * 1e-3
     omega0 = np.zeros((chunk, 3))
     # At rest on the non-rotating Earth: W = −g in L axes.
     w0 = np.tile(-frame.m_lp.T @ earth.gravity(frame.r_o_p_m), (chunk, 1))
-    navigator = sd.Navigator(decimation=1000)
+    navigator = sd.Navigator(sd.NavigationConfig(decimation=1000))
     tracemalloc.start()
     try:
         for k in range(100):
@@ -254,9 +283,9 @@ def test_batch_equals_one_run_at_a_time() -> None:
     for k in range(6):
         t, omega, w = smooth_inputs(300 + 50 * k)
         runs.append((t, omega * (1 + 0.1 * k), w))
-    batch = sd.navigate_batch(runs, decimation=7, earth_rotation=True)
+    batch = sd.navigate_batch(runs, sd.NavigationConfig(decimation=7, earth_rotation=True))
     for (t, omega, w), ds in zip(runs, batch, strict=True):
-        single = sd.navigate(t, omega, w, decimation=7, earth_rotation=True)
+        single = sd.navigate(t, omega, w, sd.NavigationConfig(decimation=7, earth_rotation=True))
         for name in single.data_vars:
             np.testing.assert_array_equal(ds[name].values, single[name].values)
 
@@ -267,10 +296,12 @@ def test_batch_reports_the_run_that_diverged() -> None:
     rest = np.tile([0.0, 9.8, 0.0], (n, 1))
     runs = [(t, np.zeros((n, 3)), rest), (t, np.zeros((n, 3)), np.zeros((n, 3)))]
     with pytest.raises(RunStoppedError, match=r"runs\[1\]") as caught:
-        sd.navigate_batch(runs, decimation=1000)
+        sd.navigate_batch(runs, sd.NavigationConfig(decimation=1000))
     first, second = caught.value.partial  # type: ignore[misc]
     assert first.sizes["time"] == 200
     assert second.sizes["time"] < 200
+    assert caught.value.kind == "diverged"
+    assert caught.value.time_s == t[caught.value.sample]
 
 
 # The paper's block (spec section 9): H = 0.237 kg·m²/s, C = 2.8 N·m/rad for every gyro;
@@ -288,8 +319,10 @@ def naive_angles(omega: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarr
 def test_process_angles_at_naive_level_matches_navigate_on_the_same_motion() -> None:
     t, omega, w = smooth_inputs(2001)
     beta, phi = naive_angles(omega, w)
-    from_angles = sd.process_angles(t, beta, phi, level="naive", decimation=10)
-    from_rates = sd.navigate(t, omega, w, decimation=10)
+    from_angles = sd.process_angles(
+        t, beta, phi, level="naive", config=sd.NavigationConfig(decimation=10)
+    )
+    from_rates = sd.navigate(t, omega, w, sd.NavigationConfig(decimation=10))
     assert from_angles.sizes["time"] == from_rates.sizes["time"]
     np.testing.assert_allclose(from_angles.omega_b_rad_s, from_rates.omega_b_rad_s, atol=1e-12)
     np.testing.assert_allclose(from_angles.w_b_m_s2, from_rates.w_b_m_s2, atol=1e-12)
@@ -314,7 +347,7 @@ def test_process_angles_at_paper_level_keeps_a_vehicle_at_rest() -> None:
     # solved here by bisection; its nonlinear geometry matters at φ ≈ 0.2 rad.
     from scipy.optimize import brentq
 
-    frame = earth.launch_frame(LAT, LON)
+    frame = earth.launch_frame(SITE)
     w_b = -frame.m_lp.T @ earth.gravity(frame.r_o_p_m)
     phi_k = []
     for i, j in ((1, 2), (2, 0), (0, 1)):  # output axis X, Y, Z
@@ -330,7 +363,9 @@ def test_process_angles_at_paper_level_keeps_a_vehicle_at_rest() -> None:
         )
     n = 60_001
     t = np.arange(n) * 1e-3
-    ds = sd.process_angles(t, np.zeros((n, 3)), np.tile(phi_k, (n, 1)), decimation=1000)
+    ds = sd.process_angles(
+        t, np.zeros((n, 3)), np.tile(phi_k, (n, 1)), config=sd.NavigationConfig(decimation=1000)
+    )
     np.testing.assert_allclose(ds.w_b_m_s2.values, np.tile(w_b, (61, 1)), rtol=0, atol=1e-12)
     assert np.abs(ds.r_i_m.values).max() < 1e-6
     assert ds.t_s.values[-1] == pytest.approx(60.0)
@@ -345,7 +380,9 @@ def test_full_chain_follows_the_circle_from_simulated_angles(level: str) -> None
     t, omega, w, exact, config = circle(300e3, 2e-3, 200.0, 100.0)
     block = SensorBlock.paper()
     angles = deflection_angles(t, omega, np.zeros_like(omega), w, block, physics=level)
-    ds = sd.process_angles(t, angles.beta_rad, angles.phi_rad, block, level=level, **config)
+    ds = sd.process_angles(
+        t, angles.beta_rad, angles.phi_rad, block, level=level, config=sd.NavigationConfig(**config)
+    )
     assert ds.sizes["time"] == t.size
     error_m = np.linalg.norm(ds.r_i_m.values - exact, axis=1).max()
     assert error_m < 1e-3, error_m
@@ -360,7 +397,10 @@ def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
     t = np.arange(n) * 1e-3
     omega = np.stack([0.3 * np.sin(2 * t), 0.2 + 0.1 * np.cos(3 * t), -0.25 * np.cos(t)], axis=1)
     ds = sd.navigate(
-        t, omega, np.zeros((n, 3)), initial_euler_rad=(0.2, 0.3, -0.4), attitude_method=method
+        t,
+        omega,
+        np.zeros((n, 3)),
+        sd.NavigationConfig(initial_euler_rad=(0.2, 0.3, -0.4), attitude_method=method),
     )
     yaw, pitch, roll = (ds[k].values for k in ("yaw_rad", "pitch_rad", "roll_rad"))
     wx, wy, wz = omega.T
@@ -379,8 +419,8 @@ def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
 def test_angles_fed_in_chunks_give_the_whole_run(level: str) -> None:
     t, omega, w = smooth_inputs(1000)
     beta, phi = naive_angles(omega, w)
-    whole = sd.process_angles(t, beta, phi, level=level, decimation=3)
-    navigator = sd.AngleNavigator(1e-2, level=level, decimation=3)
+    whole = sd.process_angles(t, beta, phi, level=level, config=sd.NavigationConfig(decimation=3))
+    navigator = sd.AngleNavigator(1e-2, level=level, config=sd.NavigationConfig(decimation=3))
     for a, b in ((0, 1), (1, 5), (5, 377), (377, 1000)):
         navigator.feed(t[a:b], beta[a:b], phi[a:b])
     chunked = navigator.result()
@@ -399,3 +439,8 @@ def test_a_sample_that_cannot_be_compensated_stops_the_run_and_keeps_the_samples
         sd.process_angles(t, np.zeros((n, 3)), phi)
     partial = caught.value.partial
     np.testing.assert_array_equal(partial.t_s.values, t[:50])
+    assert (caught.value.kind, caught.value.sample, caught.value.time_s) == (
+        "unrecoverable",
+        50,
+        t[50],
+    )

@@ -21,27 +21,27 @@ from strapdown import InvalidInputError, outputs
 
 ISSUE_5_COLUMNS = [
     "t_s",
-    "a_x_m_s2",
-    "a_y_m_s2",
-    "a_z_m_s2",
-    "v_x_m_s",
-    "v_y_m_s",
-    "v_z_m_s",
-    "r_x_m",
-    "r_y_m",
-    "r_z_m",
+    "a_i_x_m_s2",
+    "a_i_y_m_s2",
+    "a_i_z_m_s2",
+    "v_i_x_m_s",
+    "v_i_y_m_s",
+    "v_i_z_m_s",
+    "r_i_x_m",
+    "r_i_y_m",
+    "r_i_z_m",
     "yaw_rad",
     "pitch_rad",
     "roll_rad",
     "latitude_rad",
     "longitude_rad",
     "height_m",
-    "omega_x_rad_s",
-    "omega_y_rad_s",
-    "omega_z_rad_s",
-    "w_x_m_s2",
-    "w_y_m_s2",
-    "w_z_m_s2",
+    "omega_b_x_rad_s",
+    "omega_b_y_rad_s",
+    "omega_b_z_rad_s",
+    "w_b_x_m_s2",
+    "w_b_y_m_s2",
+    "w_b_z_m_s2",
     "flags",
 ]
 
@@ -71,11 +71,11 @@ def test_csv_columns_hold_their_variables(tmp_path: Path, result: xr.Dataset) ->
     header, table = read_csv(tmp_path / "trajectory.csv")
     column = {name: table[:, index] for index, name in enumerate(header)}
     np.testing.assert_array_equal(column["t_s"], result["t_s"].values)
-    np.testing.assert_array_equal(column["r_y_m"], result["r_i_m"].sel(axis="y").values)
-    np.testing.assert_array_equal(column["a_z_m_s2"], result["a_i_m_s2"].sel(axis="z").values)
-    np.testing.assert_array_equal(column["v_x_m_s"], result["v_i_m_s"].sel(axis="x").values)
-    np.testing.assert_array_equal(column["omega_z_rad_s"], result["omega_b_rad_s"][:, 2].values)
-    np.testing.assert_array_equal(column["w_y_m_s2"], result["w_b_m_s2"][:, 1].values)
+    np.testing.assert_array_equal(column["r_i_y_m"], result["r_i_m"].sel(axis="y").values)
+    np.testing.assert_array_equal(column["a_i_z_m_s2"], result["a_i_m_s2"].sel(axis="z").values)
+    np.testing.assert_array_equal(column["v_i_x_m_s"], result["v_i_m_s"].sel(axis="x").values)
+    np.testing.assert_array_equal(column["omega_b_z_rad_s"], result["omega_b_rad_s"][:, 2].values)
+    np.testing.assert_array_equal(column["w_b_y_m_s2"], result["w_b_m_s2"][:, 1].values)
     np.testing.assert_array_equal(column["pitch_rad"], result["pitch_rad"].values)
     np.testing.assert_array_equal(column["height_m"], result["height_m"].values)
     np.testing.assert_array_equal(column["flags"], [0, 0, 0, 1, 0, 258, *[0] * 194, 512])

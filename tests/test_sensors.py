@@ -11,8 +11,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from strapdown.compensation import FLAGS
 from strapdown.errors import InvalidInputError, NumericalError
+from strapdown.flags import Flag
 from strapdown.sensors import Accelerometer, Gyro, SensorBlock, deflection_angles
 
 PAPER = SensorBlock.paper()
@@ -173,7 +173,7 @@ def test_dry_friction_holds_the_pendulum_while_the_torque_is_inside_the_band() -
         angles = deflection_angles(t, omega, omega_dot, w, block)
         phi_z = angles.phi_rad[:, 2]
         # A2 and A3 feel no force at all, so some pendulum is always stuck.
-        assert np.all(angles.flags & FLAGS["FRICTION_BAND"])
+        assert np.all(angles.flags & Flag.FRICTION_BAND)
         if not moves:
             assert np.all(phi_z == phi_z[0])
             continue
@@ -199,7 +199,7 @@ def test_stops_clamp_and_flag() -> None:
     assert angles.phi_rad[-1, 2] == a.stop_rad
     assert angles.saturated[-1, 5]
     assert not angles.saturated[0, 5]
-    assert angles.flags[-1] & FLAGS["SATURATED"]
+    assert angles.flags[-1] & Flag.SATURATED
     steady = deflection_angles(t, np.zeros_like(w), np.zeros_like(w), w, PAPER, physics="paper")
     assert steady.phi_rad[-1, 2] == a.stop_rad
     assert steady.saturated[-1, 5]

@@ -17,7 +17,7 @@ from strapdown import earth, truth
 from strapdown.errors import InvalidInputError
 
 G0_M_S2 = 9.80665
-LAT_RAD, LON_RAD = math.radians(50.0), math.radians(36.25)
+SITE = earth.LaunchSite.from_degrees(50.0, 36.25)
 
 
 def c_ib_of(dataset: truth.xr.Dataset) -> np.ndarray:
@@ -81,9 +81,9 @@ def test_specific_force_is_acceleration_minus_gravity_in_body_axes(kind: str) ->
     ds = truth.sample(kind, times_s, earth_rotation=True, gravity_model="j2")
     rate = earth.EARTH_RATE_RAD_S
     r_i = ds["r_i_m"].to_numpy()
-    r_p = earth.inertial_to_planetocentric(r_i, times_s, LAT_RAD, LON_RAD, earth_rate_rad_s=rate)
+    r_p = earth.inertial_to_planetocentric(r_i, times_s, SITE, earth_rate_rad_s=rate)
     g_p = earth.gravity(r_p, "j2")
-    _, m_lp = earth.launch_frame(LAT_RAD, LON_RAD)
+    _, m_lp = earth.launch_frame(SITE)
     g_i = np.empty_like(g_p)
     for n, t in enumerate(times_s):
         c, s = math.cos(rate * t), math.sin(rate * t)
@@ -100,7 +100,7 @@ def test_static_truth_stays_fixed_in_the_planetocentric_frame() -> None:
     for name in ("latitude_rad", "longitude_rad", "height_m"):
         values = ds[name].to_numpy()
         assert np.ptp(values) < (1e-8 if name == "height_m" else 1e-14), name
-    start = earth.planetocentric(earth.launch_to_planetocentric([5.0, 2.0, 0.0], LAT_RAD, LON_RAD))
+    start = earth.planetocentric(earth.launch_to_planetocentric([5.0, 2.0, 0.0], SITE))
     assert abs(ds["height_m"].to_numpy()[0] - start.height_m) < 1e-8
     # The inertial position goes round a circle of latitude in one sidereal day.
     r_i = ds["r_i_m"].to_numpy()
@@ -186,7 +186,7 @@ def test_replay_reads_back_a_trajectory_csv(tmp_path: Path) -> None:
     np.testing.assert_array_equal(picked["t_s"].to_numpy(), times_s[[10, 20]])
     with pytest.raises(InvalidInputError, match="not a time of the replayed file"):
         truth.sample(replay, [0.005])
-    path.write_text("t_s,r_x_m\n0,1\n")
+    path.write_text("t_s,r_i_x_m\n0,1\n")
     with pytest.raises(InvalidInputError, match="lacks the columns"):
         truth.Replay.from_csv(path)
 
@@ -201,7 +201,10 @@ def test_replay_reads_back_a_trajectory_csv(tmp_path: Path) -> None:
         (lambda: truth.sample("static"), "t_s is required"),
         (lambda: truth.sample("static", [0.0, float("inf")]), r"t_s\[1\]"),
         (lambda: truth.sample("static", [0.0], gravity_model="flat"), "gravity_model"),
-        (lambda: truth.sample("static", [0.0], launch_latitude_deg=95.0), "launch_lat_rad"),
+        (
+            lambda: truth.sample("static", [0.0], launch_site=earth.LaunchSite(1.7, 0.0)),
+            "launch_site.latitude_rad",
+        ),
         (
             lambda: truth.sample(truth.Waypoints([0, 1], [[0, 0, 0]] * 2, [[0, 0, 0]] * 2), [0.0]),
             "at least 3",

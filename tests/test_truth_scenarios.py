@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import strapdown
-from strapdown import outputs, truth
+from strapdown import earth, outputs, truth
 from strapdown.errors import ScenarioError
 from strapdown.scenario import parse_scenario
 
@@ -54,7 +54,7 @@ def test_a_replay_scenario_reads_a_trajectory_csv(tmp_path: Path) -> None:
     assert spline is not None
     motion = spline.trajectory()
     assert isinstance(motion, truth.Waypoints)
-    sampled = truth.sample(motion, np.arange(0.0, 10.0 + 1e-9, 0.01), launch_latitude_deg=50.0)
+    sampled = truth.sample(motion, np.arange(0.0, 10.0 + 1e-9, 0.01), launch_site=earth.KHARKIV)
     csv = tmp_path / "trajectory.csv"
     outputs.write_csv(sampled, csv)
     replay_text = HEADER + f'[truth]\nkind = "replay"\ncsv_path = "{csv}"\n'

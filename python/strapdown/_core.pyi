@@ -1,14 +1,67 @@
-"""Type stub of the compiled core, ``strapdown._core`` (crates/strapdown-py)."""
+"""Type stub of the compiled core, ``strapdown._core`` (crates/strapdown-py).
 
-from typing import final
+Parameter sets cross as objects read by attribute name (no positional tuples): the protocols
+below say which attributes. The instruments' fields are not listed here: the binding reads them
+through the core's tables ``GYRO_PARAMETERS`` and ``ACCELEROMETER_PARAMETERS``.
+"""
+
+from collections.abc import Sequence
+from typing import Protocol, final
 
 import numpy as np
 import numpy.typing as npt
 
 _F = npt.NDArray[np.float64]
-_Ellipsoid = tuple[float, float, float, float]
+_U32 = npt.NDArray[np.uint32]
+
+class _Ellipsoid(Protocol):
+    @property
+    def a_m(self) -> float: ...
+    @property
+    def b_m(self) -> float: ...
+    @property
+    def c_m(self) -> float: ...
+    @property
+    def a_axis_longitude_rad(self) -> float: ...
+
+class _LaunchSite(Protocol):
+    @property
+    def latitude_rad(self) -> float: ...
+    @property
+    def longitude_rad(self) -> float: ...
+    @property
+    def latitude_kind(self) -> str: ...
+
+class _SensorBlock(Protocol):
+    @property
+    def gyros(self) -> Sequence[object]: ...
+    @property
+    def accelerometers(self) -> Sequence[object]: ...
+
+class _NavigationConfig(Protocol):
+    @property
+    def launch_site(self) -> _LaunchSite: ...
+    @property
+    def ellipsoid(self) -> object: ...
+    @property
+    def gravity_model(self) -> str: ...
+    @property
+    def earth_rotation(self) -> bool: ...
+    @property
+    def initial_euler_rad(self) -> tuple[float, float, float]: ...
+    @property
+    def initial_position_l_m(self) -> tuple[float, float, float]: ...
+    @property
+    def initial_velocity_i_m_s(self) -> tuple[float, float, float] | None: ...
+    @property
+    def attitude_method(self) -> str: ...
+    @property
+    def min_radius_m(self) -> float | None: ...
 
 __version__: str
+
+# Earth (crates/strapdown-py/src/earth.rs)
+EARTH_RATE_RAD_S: float
 
 def check_ellipsoid(ellipsoid: _Ellipsoid) -> None: ...
 def gravity(r_p_m: _F, model: str, a_axis_longitude_rad: float) -> _F: ...
@@ -21,57 +74,41 @@ def from_geodetic(
     latitude_rad: _F, longitude_rad: _F, height_m: _F, ellipsoid: _Ellipsoid
 ) -> _F: ...
 def surface_radius(latitude_rad: _F, longitude_rad: _F, ellipsoid: _Ellipsoid) -> _F: ...
-def launch_site(
-    launch_latitude_rad: float, launch_longitude_rad: float, ellipsoid: _Ellipsoid
-) -> tuple[_F, _F]: ...
-def launch_to_planetocentric(
-    x_l_m: _F, launch_latitude_rad: float, launch_longitude_rad: float, ellipsoid: _Ellipsoid
-) -> _F: ...
-def planetocentric_to_launch(
-    r_p_m: _F, launch_latitude_rad: float, launch_longitude_rad: float, ellipsoid: _Ellipsoid
-) -> _F: ...
+def launch_site(site: _LaunchSite, ellipsoid: _Ellipsoid) -> tuple[_F, _F]: ...
+def launch_to_planetocentric(r_l_m: _F, site: _LaunchSite, ellipsoid: _Ellipsoid) -> _F: ...
+def planetocentric_to_launch(r_p_m: _F, site: _LaunchSite, ellipsoid: _Ellipsoid) -> _F: ...
 def inertial_to_planetocentric(
-    x_i_m: _F,
-    t_s: _F,
-    launch_latitude_rad: float,
-    launch_longitude_rad: float,
-    ellipsoid: _Ellipsoid,
-    earth_rate_rad_s: float,
+    r_i_m: _F, t_s: _F, site: _LaunchSite, ellipsoid: _Ellipsoid, earth_rate_rad_s: float
 ) -> _F: ...
 def planetocentric_to_inertial(
-    r_p_m: _F,
-    t_s: _F,
-    launch_latitude_rad: float,
-    launch_longitude_rad: float,
-    ellipsoid: _Ellipsoid,
-    earth_rate_rad_s: float,
+    r_p_m: _F, t_s: _F, site: _LaunchSite, ellipsoid: _Ellipsoid, earth_rate_rad_s: float
 ) -> _F: ...
 def earth_relative_velocity(
-    x_i_m: _F,
+    r_i_m: _F,
     v_i_m_s: _F,
     t_s: _F,
-    launch_latitude_rad: float,
-    launch_longitude_rad: float,
+    site: _LaunchSite,
     ellipsoid: _Ellipsoid,
     earth_rate_rad_s: float,
 ) -> _F: ...
 def ground_velocity(
-    x_l_m: tuple[float, ...],
-    launch_latitude_rad: float,
-    launch_longitude_rad: float,
-    ellipsoid: _Ellipsoid,
-    earth_rate_rad_s: float,
+    r_l_m: tuple[float, ...], site: _LaunchSite, ellipsoid: _Ellipsoid, earth_rate_rad_s: float
 ) -> _F: ...
 
-_GyroTuple = tuple[float, float, float, float, float, float]
-_AccelerometerTuple = tuple[float, float, float, float, float, float, float, float]
-_SensorBlock = tuple[
-    tuple[_GyroTuple, _GyroTuple, _GyroTuple],
-    tuple[_AccelerometerTuple, _AccelerometerTuple, _AccelerometerTuple],
-]
+# Sensors and compensation (crates/strapdown-py/src/sensors.rs)
+GYRO_PARAMETERS: list[tuple[str, str, str, str]]
+ACCELEROMETER_PARAMETERS: list[tuple[str, str, str, str]]
+PAPER_DAMPING_RATIO: float
+PAPER_GYRO_STOP_RAD: float
+PAPER_ACCELEROMETER_STOP_RAD: float
+DEFAULT_MAX_STEP_S: float
+INTERVAL_TOLERANCE: float
+LEVELS: list[str]
 
 def check_sensor_block(block: _SensorBlock) -> None: ...
-def paper_sensor_block(damping_ratio: float) -> _SensorBlock: ...
+def paper_sensor_block(
+    damping_ratio: float,
+) -> tuple[list[dict[str, float]], list[dict[str, float]]]: ...
 def deflection_angles(
     t_s: _F,
     omega_b_rad_s: _F,
@@ -81,27 +118,30 @@ def deflection_angles(
     physics: str,
     max_step_s: float,
     start_at_rest: bool,
-) -> tuple[_F, _F, npt.NDArray[np.bool_], npt.NDArray[np.uint32]]: ...
+) -> tuple[_F, _F, npt.NDArray[np.bool_], _U32]: ...
 def recover(
     t_s: _F, beta_rad: _F, phi_rad: _F, block: _SensorBlock, level: str
-) -> tuple[_F, _F, _F, npt.NDArray[np.uint32]]: ...
+) -> tuple[_F, _F, _F, _U32]: ...
 def latency_samples(level: str, sample_interval_s: float) -> int: ...
+def sample_interval(t_s: _F) -> float: ...
 
 # Navigation (crates/strapdown-py/src/navigation.rs)
-_U32 = npt.NDArray[np.uint32]
-_RunOutcome = tuple[int, tuple[str, str] | None]
+_RunOutcome = tuple[int, BaseException | None]
 
 OUTPUT_WIDTH: int
+FLAGS: list[tuple[str, int]]
+DEFAULT_LAUNCH_LATITUDE_RAD: float
+DEFAULT_LAUNCH_LONGITUDE_RAD: float
 
-def output_fields() -> list[tuple[str, int]]: ...
+def output_fields() -> list[tuple[str, int, str, str, str]]: ...
 
 @final
 class Navigator:
     def __new__(
         cls,
-        config: tuple[object, ...],
+        config: _NavigationConfig,
         decimation: int,
-        angles: tuple[object, str, float] | None = None,
+        angles: tuple[_SensorBlock | None, str, float] | None = None,
     ) -> Navigator: ...
     @property
     def latency_samples(self) -> int: ...
@@ -110,22 +150,23 @@ class Navigator:
     def finish(self, rows: _F, flags: _U32) -> _RunOutcome: ...
 
 def navigate_batch(
-    config: tuple[object, ...],
+    config: _NavigationConfig,
     decimation: int,
     runs: list[tuple[_F, _F, _F]],
     outputs: list[tuple[_F, _U32]],
 ) -> list[_RunOutcome]: ...
+
+# Truth (crates/strapdown-py/src/truth.rs)
 def truth_sample(
     kind: str,
     t_s: _F,
     parameters: dict[str, float],
-    launch_latitude_rad: float,
-    launch_longitude_rad: float,
+    site: _LaunchSite,
     ellipsoid: _Ellipsoid,
     gravity_model: str,
     earth_rate_rad_s: float,
     waypoint_t_s: _F | None = None,
     waypoint_r_i_m: _F | None = None,
     waypoint_euler_rad: _F | None = None,
-) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, npt.NDArray[np.uint32]]: ...
+) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, _U32]: ...
 def quaternion_from_euler(euler_rad: _F) -> _F: ...

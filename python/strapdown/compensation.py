@@ -17,20 +17,21 @@ paper's Table 2 (printed by ``pytest -s tests/test_compensation.py -k table``).
 from __future__ import annotations
 
 import math
-from typing import Any, Literal, NamedTuple, get_args
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from strapdown import _core
+from strapdown._layout import AXES, component_column
 from strapdown._validation import FloatArray, column, rows3_only
 from strapdown.errors import InvalidInputError
-from strapdown.sensors import SensorBlock
+from strapdown.flags import Flag
+from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 __all__ = [
-    "FLAGS",
     "LEVELS",
-    "LevelName",
+    "CompensationLevel",
     "LevelRow",
     "LevelTable",
     "Recovered",
@@ -40,13 +41,8 @@ __all__ = [
     "recover",
 ]
 
-LevelName = Literal["naive", "paper", "full"]
-"""Compensation levels of spec section 4."""
-LEVELS: tuple[LevelName, ...] = get_args(LevelName)
-"""The levels, from the simplest."""
 
-
-def latency_samples(level: LevelName, rate_hz: float) -> int:
+def latency_samples(level: CompensationLevel, rate_hz: float) -> int:
     """Latency of the core's streaming compensator (samples) at ``level`` and sampling rate
     ``rate_hz`` (Hz, > 0): 2·stride per differentiation stage (one stage at ``naive`` and
     ``paper``, two at ``full``), where the stride is the number of samples between stencil nodes,
@@ -59,22 +55,10 @@ def latency_samples(level: LevelName, rate_hz: float) -> int:
     return _core.latency_samples(level, 1.0 / rate_hz)
 
 
-FLAGS: dict[str, int] = {
-    "SATURATED": 1 << 0,
-    "SINGULAR": 1 << 1,
-    "NOT_CONVERGED": 1 << 2,
-    "INVALID_INPUT": 1 << 3,
-    "FRICTION_BAND": 1 << 4,
-    "EDGE_WINDOW": 1 << 5,
-}
-"""The per-sample flag bits the sensor block and the compensation set
-(``strapdown_core::flags``)."""
-
-
 class Recovered(NamedTuple):
     """Output of :func:`recover`: ``omega_b_rad_s`` ω (rad/s), ``omega_dot_b_rad_s2`` ω̇
     (rad/s²) and ``w_b_m_s2`` W (m/s²), each (N, 3) in body axes, and ``flags`` (N,) uint32
-    (:data:`FLAGS`). Samples flagged ``SINGULAR`` or ``INVALID_INPUT`` hold NaN."""
+    (:class:`strapdown.flags.Flag`). Samples flagged ``SINGULAR`` or ``INVALID_INPUT`` hold NaN."""
 
     omega_b_rad_s: FloatArray
     omega_dot_b_rad_s2: FloatArray
@@ -82,7 +66,7 @@ class Recovered(NamedTuple):
     flags: npt.NDArray[np.uint32]
 
 
-def _level(level: Any) -> LevelName:
+def _level(level: Any) -> CompensationLevel:
     if level not in LEVELS:
         raise InvalidInputError(f"level must be one of {list(LEVELS)}, got {level!r}")
     return level  # type: ignore[no-any-return]
@@ -93,15 +77,16 @@ def recover(
     beta_rad: Any,
     phi_rad: Any,
     block: SensorBlock,
-    level: LevelName = "paper",
+    level: CompensationLevel = "paper",
 ) -> Recovered:
     """ω, ω̇ and W from the deflection angles.
 
     Parameters
     ----------
     t_s
-        Sample times, shape (N,), s: finite, strictly increasing and evenly spaced (relative
-        tolerance 1e-6), else :class:`~strapdown.errors.InvalidInputError`.
+        Sample times, shape (N,), s: finite, strictly increasing and evenly spaced (the core's
+        relative tolerance ``INTERVAL_TOLERANCE``, 1e-6), else
+        :class:`~strapdown.errors.InvalidInputError`.
     beta_rad, phi_rad
         Gyro angles (β_X, β_Y, β_Z) and accelerometer angles (φ_X, φ_Y, φ_Z), shape (N, 3), rad,
         by output (body) axis. A NaN sample is flagged ``INVALID_INPUT`` (with the samples whose
@@ -124,7 +109,7 @@ def recover(
         times,
         rows3_only(beta_rad, "beta_rad"),
         rows3_only(phi_rad, "phi_rad"),
-        block.core_tuple,
+        block,
         level,
     )
     return Recovered(omega, omega_dot, w, flags)
@@ -144,8 +129,8 @@ def paper_table2_angles(t_s: Any) -> tuple[FloatArray, FloatArray]:
 
 class LevelRow(NamedTuple):
     """One component of :class:`LevelTable`: the largest absolute value of ``quantity``
-    (``omega_x_rad_s`` … ``w_z_m_s2``) at each level over the centred samples, and the largest
-    absolute differences between the levels (same unit)."""
+    (``omega_b_x_rad_s`` … ``w_b_z_m_s2``, the CSV column names) at each level over the centred
+    samples, and the largest absolute differences between the levels (same unit)."""
 
     quantity: str
     naive: float
@@ -186,12 +171,12 @@ def level_table(
     results = {level: recover(t_s, beta_rad, phi_rad, block, level) for level in LEVELS}
     centred = np.ones(len(results["full"].flags), dtype=bool)
     for result in results.values():
-        centred &= (result.flags & FLAGS["EDGE_WINDOW"]) == 0
+        centred &= (result.flags & Flag.EDGE_WINDOW) == 0
     rows = []
-    for field, unit in (("omega_b_rad_s", "rad_s"), ("w_b_m_s2", "m_s2")):
+    for field in ("omega_b_rad_s", "w_b_m_s2"):
         values = {level: getattr(result, field)[centred] for level, result in results.items()}
-        for axis, name in enumerate("xyz"):
-            quantity = f"{field.split('_')[0]}_{name}_{unit}"
+        for axis, name in enumerate(AXES):
+            quantity = component_column(field, name)
 
             def amplitude(array: FloatArray, axis: int = axis) -> float:
                 return float(np.max(np.abs(array[:, axis]))) if len(array) else float("nan")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, NamedTuple, get_args
 
@@ -24,13 +25,16 @@ from strapdown.errors import InvalidInputError, PaperMisprintWarning
 __all__ = [
     "EARTH_RATE_RAD_S",
     "ELLIPSOIDS",
+    "KHARKIV",
     "KRASOVSKY_1940",
     "KRASOVSKY_TRIAXIAL",
     "WGS84",
     "Coordinates",
     "Ellipsoid",
     "GravityModelName",
+    "LatitudeKind",
     "LaunchFrame",
+    "LaunchSite",
     "earth_relative_velocity",
     "ellipsoid_named",
     "from_geodetic",
@@ -47,8 +51,8 @@ __all__ = [
     "surface_radius",
 ]
 
-EARTH_RATE_RAD_S = 7.292115e-5
-"""The Earth's rotation rate ω_e (rad/s) about Z_P."""
+EARTH_RATE_RAD_S: float = _core.EARTH_RATE_RAD_S
+"""The Earth's rotation rate ω_e (rad/s) about Z_P (the core's constant)."""
 
 GravityModelName = Literal["maccullagh", "paper-printed", "j2", "central"]
 """Gravity models of spec section 7."""
@@ -72,7 +76,7 @@ class Ellipsoid:
     def __post_init__(self) -> None:
         for key in ("a_m", "b_m", "c_m", "a_axis_longitude_deg"):
             object.__setattr__(self, key, finite_scalar(getattr(self, key), key))
-        _core.check_ellipsoid(self.core_tuple)
+        _core.check_ellipsoid(self)
 
     @classmethod
     def biaxial(cls, a_m: float, inverse_flattening: float, name: str = "custom") -> Ellipsoid:
@@ -95,11 +99,6 @@ class Ellipsoid:
         """λ_a in radians."""
         return math.radians(self.a_axis_longitude_deg)
 
-    @property
-    def core_tuple(self) -> tuple[float, float, float, float]:
-        """(a_m, b_m, c_m, a_axis_longitude_rad), the form the compiled core takes."""
-        return (self.a_m, self.b_m, self.c_m, self.a_axis_longitude_rad)
-
 
 KRASOVSKY_TRIAXIAL = Ellipsoid(6378351.3, 6378137.7, 6356863.0, 0.0, "krasovsky_triaxial")
 """Krasovsky's triaxial ellipsoid, the paper's figure of the Earth (λ_a = 0 is an assumption)."""
@@ -120,6 +119,93 @@ def ellipsoid_named(name: str) -> Ellipsoid:
         raise InvalidInputError(
             f"ellipsoid must be one of {sorted(ELLIPSOIDS)}, got {name!r}"
         ) from None
+
+
+LatitudeKind = Literal["planetocentric"]
+"""How a launch site's latitude is measured: planetocentric (geocentric) today."""
+
+
+@dataclass(frozen=True)
+class LaunchSite:
+    """The launch point O: ``latitude_rad`` and east ``longitude_rad`` (rad) on the ellipsoid's
+    surface, the latitude of kind ``latitude_kind`` (``"planetocentric"``, the only kind today).
+
+    A frozen value handed to every function that needs the launch point. Build one from degrees
+    with :meth:`from_degrees`; :data:`KHARKIV` is the paper's (spec section 9). A non-finite value
+    or a latitude outside [−π/2, π/2] raises :class:`~strapdown.errors.InvalidInputError`.
+    """
+
+    latitude_rad: float
+    longitude_rad: float
+    latitude_kind: LatitudeKind = "planetocentric"
+
+    def __post_init__(self) -> None:
+        latitude_rad = finite_scalar(self.latitude_rad, "launch_site.latitude_rad")
+        if abs(latitude_rad) > math.pi / 2:
+            raise InvalidInputError(
+                f"launch_site.latitude_rad must be within [-pi/2, pi/2] rad, got {latitude_rad}"
+            )
+        object.__setattr__(self, "latitude_rad", latitude_rad)
+        object.__setattr__(
+            self, "longitude_rad", finite_scalar(self.longitude_rad, "launch_site.longitude_rad")
+        )
+        if self.latitude_kind not in get_args(LatitudeKind):
+            raise InvalidInputError(
+                f"launch_site.latitude_kind must be one of {list(get_args(LatitudeKind))}, "
+                f"got {self.latitude_kind!r}"
+            )
+
+    @classmethod
+    def from_degrees(
+        cls,
+        latitude_deg: float,
+        longitude_deg: float,
+        latitude_kind: LatitudeKind = "planetocentric",
+    ) -> LaunchSite:
+        """The site at ``latitude_deg`` and east ``longitude_deg`` (degrees)."""
+        return cls(
+            math.radians(finite_scalar(latitude_deg, "launch_site.latitude_deg")),
+            math.radians(finite_scalar(longitude_deg, "launch_site.longitude_deg")),
+            latitude_kind,
+        )
+
+    def attributes(self) -> dict[str, float | str]:
+        """The site as Dataset attributes: ``launch_latitude_rad``, ``launch_longitude_rad``,
+        ``launch_latitude_kind``."""
+        return {
+            "launch_latitude_rad": self.latitude_rad,
+            "launch_longitude_rad": self.longitude_rad,
+            "launch_latitude_kind": self.latitude_kind,
+        }
+
+    @classmethod
+    def from_attributes(cls, attrs: Mapping[str, Any]) -> LaunchSite:
+        """The site of Dataset attributes written by :meth:`attributes`."""
+        return cls(
+            float(attrs["launch_latitude_rad"]),
+            float(attrs["launch_longitude_rad"]),
+            attrs.get("launch_latitude_kind", "planetocentric"),
+        )
+
+    @property
+    def latitude_deg(self) -> float:
+        """The latitude in degrees."""
+        return math.degrees(self.latitude_rad)
+
+    @property
+    def longitude_deg(self) -> float:
+        """The east longitude in degrees."""
+        return math.degrees(self.longitude_rad)
+
+
+KHARKIV = LaunchSite(_core.DEFAULT_LAUNCH_LATITUDE_RAD, _core.DEFAULT_LAUNCH_LONGITUDE_RAD)
+"""The paper's launch point, Kharkiv (50.0° N, 36.25° E, planetocentric; the core's default)."""
+
+
+def _launch_site(value: LaunchSite) -> LaunchSite:
+    if not isinstance(value, LaunchSite):
+        raise InvalidInputError(f"site must be a strapdown.earth.LaunchSite, got {value!r}")
+    return value
 
 
 class Coordinates(NamedTuple):
@@ -145,17 +231,6 @@ def _ellipsoid(value: Ellipsoid | str) -> Ellipsoid:
         return ellipsoid_named(value)
     raise InvalidInputError(
         f"ellipsoid must be an Ellipsoid or one of {sorted(ELLIPSOIDS)}, got {value!r}"
-    )
-
-
-def _site(
-    launch_lat_rad: float, launch_lon_rad: float, ellipsoid: Ellipsoid | str
-) -> tuple[float, float, tuple[float, float, float, float]]:
-    """The launch site as the compiled core takes it, each part checked and named."""
-    return (
-        finite_scalar(launch_lat_rad, "launch_lat_rad"),
-        finite_scalar(launch_lon_rad, "launch_lon_rad"),
-        _ellipsoid(ellipsoid).core_tuple,
     )
 
 
@@ -215,7 +290,7 @@ def surface_radius(
     shape (N,) or a float."""
     latitudes, single = column(latitude_rad, "latitude_rad")
     longitudes, _ = column(longitude_rad, "longitude_rad")
-    radii = _core.surface_radius(latitudes, longitudes, _ellipsoid(ellipsoid).core_tuple)
+    radii = _core.surface_radius(latitudes, longitudes, _ellipsoid(ellipsoid))
     return float(radii[0]) if single else radii
 
 
@@ -227,7 +302,7 @@ def planetocentric(r_p_m: Any, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL) 
     section 8). Positions within 1 mm of the centre are refused.
     """
     rows, single = rows3(r_p_m, "r_p_m")
-    return _coordinates(_core.planetocentric(rows, _ellipsoid(ellipsoid).core_tuple), single)
+    return _coordinates(_core.planetocentric(rows, _ellipsoid(ellipsoid)), single)
 
 
 def from_planetocentric(
@@ -242,9 +317,7 @@ def from_planetocentric(
     latitudes, single = column(latitude_rad, "latitude_rad")
     longitudes, _ = column(longitude_rad, "longitude_rad")
     heights, _ = column(height_m, "height_m")
-    rows = _core.from_planetocentric(
-        latitudes, longitudes, heights, _ellipsoid(ellipsoid).core_tuple
-    )
+    rows = _core.from_planetocentric(latitudes, longitudes, heights, _ellipsoid(ellipsoid))
     return _single(rows, single)
 
 
@@ -253,7 +326,7 @@ def geodetic(r_p_m: Any, ellipsoid: Ellipsoid | str = WGS84) -> Coordinates:
     ``r_p_m`` (N, 3) or (3,) in metres, planetocentric axes. Biaxial ellipsoids only; the default
     is WGS-84."""
     rows, single = rows3(r_p_m, "r_p_m")
-    return _coordinates(_core.geodetic(rows, _ellipsoid(ellipsoid).core_tuple), single)
+    return _coordinates(_core.geodetic(rows, _ellipsoid(ellipsoid)), single)
 
 
 def from_geodetic(
@@ -264,41 +337,36 @@ def from_geodetic(
     latitudes, single = column(latitude_rad, "latitude_rad")
     longitudes, _ = column(longitude_rad, "longitude_rad")
     heights, _ = column(height_m, "height_m")
-    rows = _core.from_geodetic(latitudes, longitudes, heights, _ellipsoid(ellipsoid).core_tuple)
+    rows = _core.from_geodetic(latitudes, longitudes, heights, _ellipsoid(ellipsoid))
     return _single(rows, single)
 
 
-def launch_frame(
-    launch_lat_rad: float, launch_lon_rad: float, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL
-) -> LaunchFrame:
-    """The launch point and launch-frame axes for a launch at geocentric latitude
-    ``launch_lat_rad`` and east longitude ``launch_lon_rad`` on the ellipsoid's surface."""
-    r_o, m_lp = _core.launch_site(
-        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
-    )
+def launch_frame(site: LaunchSite, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL) -> LaunchFrame:
+    """The launch point and launch-frame axes for a launch at ``site`` on the ellipsoid's
+    surface."""
+    r_o, m_lp = _core.launch_site(_launch_site(site), _ellipsoid(ellipsoid))
     return LaunchFrame(r_o[0], m_lp)
 
 
 def launch_to_planetocentric(
-    x_l_m: Any,
-    launch_lat_rad: float,
-    launch_lon_rad: float,
+    r_l_m: Any,
+    site: LaunchSite,
     ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
 ) -> FloatArray:
-    """Planetocentric positions (N, 3) or (3,), metres, of launch-frame coordinates ``x_l_m``
+    """Planetocentric positions (N, 3) or (3,), metres, of launch-frame coordinates ``r_l_m``
     (north, up, east at the launch point; metres): r_P = r_O + M_LP x_L (the paper's eq. 16)."""
-    rows, single = rows3(x_l_m, "x_l_m")
+    rows, single = rows3(r_l_m, "r_l_m")
     result = _core.launch_to_planetocentric(
         rows,
-        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
+        _launch_site(site),
+        _ellipsoid(ellipsoid),
     )
     return _single(result, single)
 
 
 def planetocentric_to_launch(
     r_p_m: Any,
-    launch_lat_rad: float,
-    launch_lon_rad: float,
+    site: LaunchSite,
     ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
 ) -> FloatArray:
     """Launch-frame coordinates (N, 3) or (3,), metres, of planetocentric positions ``r_p_m``;
@@ -306,7 +374,8 @@ def planetocentric_to_launch(
     rows, single = rows3(r_p_m, "r_p_m")
     result = _core.planetocentric_to_launch(
         rows,
-        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
+        _launch_site(site),
+        _ellipsoid(ellipsoid),
     )
     return _single(result, single)
 
@@ -317,21 +386,21 @@ def _times(t_s: Any, n: int) -> FloatArray:
 
 
 def inertial_to_planetocentric(
-    x_i_m: Any,
+    r_i_m: Any,
     t_s: Any,
-    launch_lat_rad: float,
-    launch_lon_rad: float,
+    site: LaunchSite,
     ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
     """Planetocentric positions (N, 3) or (3,), metres, at times ``t_s`` (N,) or scalar, seconds,
-    of points with launch-centred inertial coordinates ``x_i_m`` (metres):
+    of points with launch-centred inertial coordinates ``r_i_m`` (metres):
     r_P(t) = R3(ω_e t) (r_O + M_LP x_I). ``earth_rate_rad_s=0`` switches rotation off."""
-    rows, single = rows3(x_i_m, "x_i_m")
+    rows, single = rows3(r_i_m, "r_i_m")
     result = _core.inertial_to_planetocentric(
         rows,
         _times(t_s, rows.shape[0]),
-        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
+        _launch_site(site),
+        _ellipsoid(ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
@@ -340,8 +409,7 @@ def inertial_to_planetocentric(
 def planetocentric_to_inertial(
     r_p_m: Any,
     t_s: Any,
-    launch_lat_rad: float,
-    launch_lon_rad: float,
+    site: LaunchSite,
     ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
@@ -351,51 +419,52 @@ def planetocentric_to_inertial(
     result = _core.planetocentric_to_inertial(
         rows,
         _times(t_s, rows.shape[0]),
-        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
+        _launch_site(site),
+        _ellipsoid(ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
 
 
 def earth_relative_velocity(
-    x_i_m: Any,
+    r_i_m: Any,
     v_i_m_s: Any,
     t_s: Any,
-    launch_lat_rad: float,
-    launch_lon_rad: float,
+    site: LaunchSite,
     ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
     """Earth-relative velocity in P (N, 3) or (3,), m/s, of points with inertial position
-    ``x_i_m`` (m) and inertial velocity ``v_i_m_s`` (m/s) at times ``t_s`` (s):
+    ``r_i_m`` (m) and inertial velocity ``v_i_m_s`` (m/s) at times ``t_s`` (s):
     v_rel = R3(ω_e t) M_LP v_I − ω_e × r_P."""
-    positions, single = rows3(x_i_m, "x_i_m")
+    positions, single = rows3(r_i_m, "r_i_m")
     velocities, _ = rows3(v_i_m_s, "v_i_m_s")
     result = _core.earth_relative_velocity(
         positions,
         velocities,
         _times(t_s, positions.shape[0]),
-        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
+        _launch_site(site),
+        _ellipsoid(ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
 
 
 def ground_velocity(
-    x_l_m: Any,
-    launch_lat_rad: float,
-    launch_lon_rad: float,
+    r_l_m: Any,
+    site: LaunchSite,
     ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
     """Inertial velocity (3,), m/s, I axes, of a point at rest on the rotating Earth at
-    launch-frame position ``x_l_m`` (3,) at t = 0: M_LPᵀ (ω_e × r_P)."""
-    rows, single = rows3(x_l_m, "x_l_m")
+    launch-frame position ``r_l_m`` (3,) at t = 0: M_LPᵀ (ω_e × r_P)."""
+    rows, single = rows3(r_l_m, "r_l_m")
     if not single:
-        raise InvalidInputError(f"x_l_m must be one 3-vector, got shape {rows.shape}")
+        raise InvalidInputError(f"r_l_m must be one 3-vector, got shape {rows.shape}")
     result = _core.ground_velocity(
         tuple(rows[0]),
-        *_site(launch_lat_rad, launch_lon_rad, ellipsoid),
+        _launch_site(site),
+        _ellipsoid(ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     velocity: FloatArray = result[0]

@@ -7,6 +7,8 @@ also a :class:`ValueError`. The compiled core raises these same classes.
 
 from __future__ import annotations
 
+import math
+
 __all__ = [
     "InternalError",
     "InvalidInputError",
@@ -46,10 +48,23 @@ class PaperMisprintWarning(UserWarning):
 
 
 class RunStoppedError(NumericalError):
-    """A navigation run that could not go on (it diverged below the radius limit, or a sample
-    could not be compensated). ``partial`` holds what was computed before: an
-    ``xarray.Dataset`` of the samples so far (a list of them for a batch)."""
+    """A navigation run that could not go on. ``kind`` says why (``"diverged"``: the position
+    went below the radius limit; ``"unrecoverable"``: a sample could not be compensated),
+    ``sample`` is the index of the input sample where it stopped and ``time_s`` its time (s).
+    ``partial`` holds what was computed before: an ``xarray.Dataset`` of the samples so far (a
+    list of them for a batch). The compiled core raises it with ``partial`` still ``None``; the
+    Python layer attaches the Dataset before it reaches the caller."""
 
-    def __init__(self, message: str, partial: object) -> None:
+    def __init__(
+        self,
+        message: str,
+        partial: object = None,
+        kind: str = "",
+        sample: int = -1,
+        time_s: float = math.nan,
+    ) -> None:
         super().__init__(message)
         self.partial = partial
+        self.kind = kind
+        self.sample = sample
+        self.time_s = time_s

@@ -39,8 +39,8 @@ from strapdown import earth, instruments, sensors, truth
 from strapdown._validation import FloatArray, finite_scalar
 from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError
-from strapdown.navigation import AttitudeMethod, CompensationLevel, process_angles
-from strapdown.sensors import SensorBlock
+from strapdown.navigation import AttitudeMethod, NavigationConfig, process_angles
+from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 __all__ = [
     "ERROR_VARIABLES",
@@ -57,8 +57,6 @@ __all__ = [
     "sensor_readings",
 ]
 
-LEVELS: tuple[CompensationLevel, ...] = ("naive", "paper", "full")
-"""The compensation levels, from the simplest."""
 
 ERROR_VARIABLES: dict[str, tuple[str, str, str]] = {
     "attitude_error_rad": ("rad", "B", "rotation vector of C_true C_nav^T"),
@@ -132,8 +130,7 @@ def sample_truth(
     *,
     rate_hz: float,
     duration_s: float | None = None,
-    launch_latitude_deg: float = 50.0,
-    launch_longitude_deg: float = 36.25,
+    launch_site: earth.LaunchSite = earth.KHARKIV,
     ellipsoid: str = "krasovsky_triaxial",  # a preset name: the navigation reads it back
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,
@@ -151,8 +148,7 @@ def sample_truth(
     if not rate_hz > 0.0:
         raise InvalidInputError(f"rate_hz must be > 0 Hz, got {rate_hz} Hz")
     site: dict[str, Any] = {
-        "launch_latitude_deg": launch_latitude_deg,
-        "launch_longitude_deg": launch_longitude_deg,
+        "launch_site": launch_site,
         "ellipsoid": ellipsoid,
         "gravity_model": gravity_model,
         "earth_rotation": earth_rotation,
@@ -165,8 +161,7 @@ def sample_truth(
         # The file holds the motion only; the site and Earth it was flown over are the caller's.
         return dataset.assign_attrs(
             rate_hz=rate_hz,
-            launch_latitude_deg=finite_scalar(launch_latitude_deg, "launch_latitude_deg"),
-            launch_longitude_deg=finite_scalar(launch_longitude_deg, "launch_longitude_deg"),
+            **earth._launch_site(launch_site).attributes(),
             ellipsoid=ellipsoid,
             gravity_model=gravity_model,
             earth_rate_rad_s=earth.EARTH_RATE_RAD_S if earth_rotation else 0.0,
@@ -202,7 +197,7 @@ def sensor_readings(
     *,
     true_block: SensorBlock | None = None,
     errors: InstrumentErrors = NO_ERRORS,
-    physics: sensors.PhysicsName = "full",
+    physics: CompensationLevel = "full",
     max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
 ) -> Readings:
     """The angles the instruments ``true_block`` (default: the paper's) read along the truth:
@@ -250,24 +245,28 @@ def navigate_readings(
     ellipsoid, gravity model, Earth rotation, from ``truth_dataset``'s attributes)."""
     first = truth_dataset.isel(time=0)
     attrs = truth_dataset.attrs
+    config = NavigationConfig(
+        launch_site=earth.LaunchSite.from_attributes(attrs),
+        ellipsoid=attrs["ellipsoid"],
+        gravity_model=attrs["gravity_model"],
+        earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
+        initial_euler_rad=(
+            float(first["yaw_rad"]),
+            float(first["pitch_rad"]),
+            float(first["roll_rad"]),
+        ),
+        initial_position_l_m=tuple(first["r_i_m"].to_numpy().tolist()),
+        initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
+        decimation=decimation,
+        attitude_method=attitude_method,
+    )
     return process_angles(
         truth_dataset["t_s"].to_numpy(),
         readings.beta_rad,
         readings.phi_rad,
         block,
         level=level,
-        launch_lat_rad=math.radians(attrs["launch_latitude_deg"]),
-        launch_lon_rad=math.radians(attrs["launch_longitude_deg"]),
-        ellipsoid=attrs["ellipsoid"],
-        gravity_model=attrs["gravity_model"],
-        earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
-        initial_euler_rad=tuple(
-            float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")
-        ),
-        initial_position_l_m=tuple(first["r_i_m"].to_numpy().tolist()),
-        initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
-        decimation=decimation,
-        attitude_method=attitude_method,
+        config=config,
     )
 
 

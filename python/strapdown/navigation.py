@@ -13,8 +13,8 @@ Every run releases the GIL. Results are ``xarray.Dataset`` objects with dims ``t
 (coordinate ``t_s``), ``axis`` (x, y, z) and ``quaternion`` (w, x, y, z); every variable has
 ``units`` and ``frame`` attributes (see ``docs/architecture.md``, "Results as xarray").
 
-Configuration, by keyword (all optional): ``launch_lat_rad``, ``launch_lon_rad`` (geocentric
-latitude and east longitude of the launch point; default Kharkiv, 50.0° N 36.25° E),
+A run is configured by one :class:`NavigationConfig` (every field optional): ``launch_site`` (a
+:class:`~strapdown.earth.LaunchSite`; default :data:`~strapdown.earth.KHARKIV`, 50.0° N 36.25° E),
 ``ellipsoid`` (an :class:`~strapdown.earth.Ellipsoid` or a preset name, default
 ``"krasovsky_triaxial"``), ``gravity_model`` (default ``"maccullagh"``), ``earth_rotation``
 (default False, as in the paper), ``initial_euler_rad`` ((yaw, pitch, roll), default zeros),
@@ -26,21 +26,21 @@ comes closer than this to the Earth's centre stops; default 100 km below the pol
 
 from __future__ import annotations
 
-import math
 import warnings
-from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
 import numpy as np
 import numpy.typing as npt
 import xarray as xr
+from numpy.typing import ArrayLike
 
 from strapdown import _core
 from strapdown._validation import FloatArray, column, finite_scalar, rows3
-from strapdown.earth import Ellipsoid, GravityModelName, ellipsoid_named
+from strapdown.earth import KHARKIV, Ellipsoid, GravityModelName, LaunchSite, ellipsoid_named
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
-from strapdown.sensors import SensorBlock
+from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 __all__ = [
     "AngleNavigator",
@@ -55,31 +55,12 @@ __all__ = [
 
 AttitudeMethod = Literal["rotation-vector", "poisson"]
 """Integrators of Poisson's equation (spec section 5)."""
-CompensationLevel = Literal["naive", "paper", "full"]
-"""Instrument models inverted by the compensation (spec section 4)."""
 
 _FlagArray = npt.NDArray[np.uint32]
 
-# name: (units, frame, long name)
-_VARIABLES: dict[str, tuple[str, str, str]] = {
-    "a_i_m_s2": ("m s-2", "I", "total acceleration C_IB^T W + g_I (the paper's Fig. 3)"),
-    "v_i_m_s": ("m s-1", "I", "velocity (the paper's Fig. 4)"),
-    "r_i_m": ("m", "I", "position (the paper's Fig. 5)"),
-    "q_ib": ("1", "I to B", "quaternion of C_IB (maps I components to body), scalar first"),
-    "yaw_rad": ("rad", "I to B", "yaw psi about the launch-frame up axis (spec section 1)"),
-    "pitch_rad": ("rad", "I to B", "pitch theta about the new z axis (spec section 1)"),
-    "roll_rad": ("rad", "I to B", "roll gamma about x_B (spec section 1)"),
-    "latitude_rad": ("rad", "P", "planetocentric (geocentric) latitude"),
-    "longitude_rad": ("rad", "P", "east longitude"),
-    "height_m": ("m", "P", "planetocentric height |r| - r_s along the geocentric radius"),
-    "geodetic_latitude_rad": ("rad", "P", "geodetic latitude (biaxial ellipsoids only)"),
-    "geodetic_height_m": ("m", "P", "height along the ellipsoid normal (biaxial only)"),
-    "v_rel_p_m_s": ("m s-1", "P", "Earth-relative velocity R3(w_e t) M_LP V_I - w_e x r_P"),
-    "omega_b_rad_s": ("rad s-1", "B", "body rate the navigation used"),
-    "w_b_m_s2": ("m s-2", "B", "specific force the navigation used"),
-}
 _GEODETIC = ("geodetic_latitude_rad", "geodetic_height_m")
-_FIELDS: list[tuple[str, int]] = _core.output_fields()
+_FIELDS: list[tuple[str, int, str, str, str]] = _core.output_fields()
+"""The core's output columns: (name, width, units, frame, meaning), in row order."""
 _WIDTH: int = _core.OUTPUT_WIDTH
 
 
@@ -87,8 +68,7 @@ _WIDTH: int = _core.OUTPUT_WIDTH
 class NavigationConfig:
     """Everything a navigation run is configured by (see the module note for each key)."""
 
-    launch_lat_rad: float = math.radians(50.0)
-    launch_lon_rad: float = math.radians(36.25)
+    launch_site: LaunchSite = KHARKIV
     ellipsoid: Ellipsoid | str = "krasovsky_triaxial"
     gravity_model: GravityModelName = "maccullagh"
     earth_rotation: bool = False
@@ -101,8 +81,10 @@ class NavigationConfig:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "launch_lat_rad", finite_scalar(self.launch_lat_rad, "launch_lat_rad"))
-        set_(self, "launch_lon_rad", finite_scalar(self.launch_lon_rad, "launch_lon_rad"))
+        if not isinstance(self.launch_site, LaunchSite):
+            raise InvalidInputError(
+                f"launch_site must be a strapdown.earth.LaunchSite, got {self.launch_site!r}"
+            )
         if isinstance(self.ellipsoid, str):
             set_(self, "ellipsoid", ellipsoid_named(self.ellipsoid))
         elif not isinstance(self.ellipsoid, Ellipsoid):
@@ -146,44 +128,16 @@ class NavigationConfig:
         if self.min_radius_m is not None:
             set_(self, "min_radius_m", finite_scalar(self.min_radius_m, "min_radius_m"))
 
-    @classmethod
-    def from_keywords(cls, **config: Any) -> NavigationConfig:
-        """The configuration of these keywords; an unknown keyword raises
-        :class:`~strapdown.errors.InvalidInputError` naming it."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(config) - known)
-        if unknown:
-            raise InvalidInputError(
-                f"unknown navigation keyword(s) {unknown}; allowed: {sorted(known)}"
-            )
-        return cls(**config)
-
     @property
     def shape(self) -> Ellipsoid:
         """The ellipsoid (a preset name resolved)."""
         assert isinstance(self.ellipsoid, Ellipsoid)
         return self.ellipsoid
 
-    def core_tuple(self) -> tuple[Any, ...]:
-        """The form the compiled core takes."""
-        return (
-            self.launch_lat_rad,
-            self.launch_lon_rad,
-            self.shape.core_tuple,
-            self.gravity_model,
-            self.earth_rotation,
-            self.initial_euler_rad,
-            self.initial_position_l_m,
-            self.initial_velocity_i_m_s,
-            self.attitude_method,
-            self.min_radius_m,
-        )
-
     def attributes(self) -> dict[str, Any]:
         """The configuration as Dataset attributes (netCDF-compatible values)."""
         attrs: dict[str, Any] = {
-            "launch_lat_rad": self.launch_lat_rad,
-            "launch_lon_rad": self.launch_lon_rad,
+            **self.launch_site.attributes(),
             "ellipsoid": self.shape.name,
             "gravity_model": self.gravity_model,
             "earth_rotation": int(self.earth_rotation),
@@ -241,34 +195,34 @@ def _finite_rows(value: Any, name: str) -> FloatArray:
 class Navigator:
     """A rates-in run fed in chunks: :meth:`feed` samples, then :meth:`result`.
 
-    Keywords are those of :class:`NavigationConfig`. Memory grows with the decimated output only;
-    each chunk's input can be dropped once fed.
+    ``config`` is a :class:`NavigationConfig` (None for the defaults). Memory grows with the
+    decimated output only; each chunk's input can be dropped once fed.
     """
 
     _first_name = "omega_b_rad_s"
     _second_name = "w_b_m_s2"
 
-    def __init__(self, **config: Any) -> None:
-        self.config = NavigationConfig.from_keywords(**config)
+    def __init__(self, config: NavigationConfig | None = None) -> None:
+        self.config = _config(config)
         _warn_if_misprint(self.config)
         self._core = self._make_core()
         self._rows: list[FloatArray] = []
         self._flags: list[_FlagArray] = []
         self._stopped: str | None = None
 
-    def _make_core(self) -> Any:
-        return _core.Navigator(self.config.core_tuple(), self.config.decimation)
+    def _make_core(self) -> _core.Navigator:
+        return _core.Navigator(self.config, self.config.decimation)
 
     def _attributes(self) -> dict[str, Any]:
         return {"input": "rates", **self.config.attributes()}
 
-    def feed(self, t_s: Any, omega_b_rad_s: Any, w_b_m_s2: Any) -> int:
+    def feed(self, t_s: ArrayLike, omega_b_rad_s: ArrayLike, w_b_m_s2: ArrayLike) -> int:
         """Feeds the samples at times ``t_s`` (N,), s, strictly increasing (and after the
         previous chunk): body rate ``omega_b_rad_s`` (N, 3), rad/s, and specific force
         ``w_b_m_s2`` (N, 3), m/s², body axes. Returns the number of output rows added."""
         return self._feed(t_s, omega_b_rad_s, w_b_m_s2)
 
-    def _feed(self, t_s: Any, first: Any, second: Any) -> int:
+    def _feed(self, t_s: ArrayLike, first: ArrayLike, second: ArrayLike) -> int:
         if self._stopped is not None:
             raise InvalidInputError(f"this run has stopped ({self._stopped}); start a new one")
         times = _increasing_times(t_s)
@@ -283,18 +237,22 @@ class Navigator:
     def _buffers(capacity: int) -> tuple[FloatArray, _FlagArray]:
         return np.empty((capacity, _WIDTH)), np.zeros(capacity, dtype=np.uint32)
 
-    def _collect(self, rows: FloatArray, flags: _FlagArray, run: Any) -> int:
+    def _collect(
+        self,
+        rows: FloatArray,
+        flags: _FlagArray,
+        run: Callable[[FloatArray, _FlagArray], tuple[int, BaseException | None]],
+    ) -> int:
         written, error = run(rows, flags)
         if written < rows.shape[0]:
             rows, flags = rows[:written].copy(), flags[:written].copy()
         self._rows.append(rows)
         self._flags.append(flags)
         if error is not None:
-            kind, message = error
-            self._stopped = message
-            if kind == "invalid":
-                raise InvalidInputError(message)
-            raise RunStoppedError(message, self._dataset())
+            self._stopped = str(error)
+            if isinstance(error, RunStoppedError):
+                error.partial = self._dataset()
+            raise error
         return int(written)
 
     def result(self) -> xr.Dataset:
@@ -321,26 +279,24 @@ class AngleNavigator(Navigator):
         block: SensorBlock | str | None = None,
         *,
         level: CompensationLevel = "paper",
-        **config: Any,
+        config: NavigationConfig | None = None,
     ) -> None:
-        if level not in get_args(CompensationLevel):
-            raise InvalidInputError(
-                f"level must be one of {list(get_args(CompensationLevel))}, got {level!r}"
-            )
+        if level not in LEVELS:
+            raise InvalidInputError(f"level must be one of {list(LEVELS)}, got {level!r}")
         self.level = level
         self.sample_interval_s = finite_scalar(sample_interval_s, "sample_interval_s")
-        self.block_tuple = _block_tuple(block)
+        self.block = _block(block)
         self._finished = False
-        super().__init__(**config)
+        super().__init__(config)
 
-    def _make_core(self) -> Any:
-        angles = (self.block_tuple, self.level, self.sample_interval_s)
-        return _core.Navigator(self.config.core_tuple(), self.config.decimation, angles)
+    def _make_core(self) -> _core.Navigator:
+        angles = (self.block, self.level, self.sample_interval_s)
+        return _core.Navigator(self.config, self.config.decimation, angles)
 
     def _attributes(self) -> dict[str, Any]:
         return {"input": "angles", "level": self.level, **self.config.attributes()}
 
-    def feed(self, t_s: Any, beta_rad: Any, phi_rad: Any) -> int:
+    def feed(self, t_s: ArrayLike, beta_rad: ArrayLike, phi_rad: ArrayLike) -> int:
         """Feeds angle samples at ``t_s`` (N,), s, ``sample_interval_s`` apart:
         ``beta_rad`` = (β_X, β_Y, β_Z) (N, 3) and ``phi_rad`` = (φ_X, φ_Y, φ_Z) (N, 3), rad.
         Returns the number of output rows added."""
@@ -357,11 +313,21 @@ class AngleNavigator(Navigator):
         return self._dataset()
 
 
-def _block_tuple(block: SensorBlock | str | None) -> Any:
+def _config(config: NavigationConfig | None) -> NavigationConfig:
+    if config is None:
+        return NavigationConfig()
+    if not isinstance(config, NavigationConfig):
+        raise InvalidInputError(
+            f"config must be a strapdown.navigation.NavigationConfig or None, got {config!r}"
+        )
+    return config
+
+
+def _block(block: SensorBlock | str | None) -> SensorBlock | None:
     if block is None or block == "paper":
         return None
     if isinstance(block, SensorBlock):
-        return block.core_tuple
+        return block
     raise InvalidInputError(
         f"block must be a strapdown.sensors.SensorBlock, or None or 'paper' for the paper's "
         f"block, got {block!r}"
@@ -374,12 +340,11 @@ def _to_dataset(
     data: dict[str, Any] = {}
     offset = 0
     t_s = rows[:, 0]
-    for name, width in _FIELDS:
+    for name, width, units, frame, long_name in _FIELDS:
         block = rows[:, offset : offset + width]
         offset += width
         if name == "t_s" or (name in _GEODETIC and not biaxial):
             continue
-        units, frame, long_name = _VARIABLES[name]
         dims: tuple[str, ...]
         if width == 1:
             dims, values = ("time",), block[:, 0]
@@ -402,7 +367,12 @@ def _to_dataset(
     )
 
 
-def navigate(t_s: Any, omega_b_rad_s: Any, w_b_m_s2: Any, **config: Any) -> xr.Dataset:
+def navigate(
+    t_s: ArrayLike,
+    omega_b_rad_s: ArrayLike,
+    w_b_m_s2: ArrayLike,
+    config: NavigationConfig | None = None,
+) -> xr.Dataset:
     """Navigates from body rate and specific force samples.
 
     Parameters
@@ -414,8 +384,8 @@ def navigate(t_s: Any, omega_b_rad_s: Any, w_b_m_s2: Any, **config: Any) -> xr.D
         Body rate ω (N, 3), rad/s, body axes.
     w_b_m_s2
         Specific force W (N, 3), m/s², body axes.
-    **config
-        Keywords of :class:`NavigationConfig` (see the module note).
+    config
+        The run's :class:`NavigationConfig` (see the module note); None for the defaults.
 
     Returns
     -------
@@ -430,19 +400,19 @@ def navigate(t_s: Any, omega_b_rad_s: Any, w_b_m_s2: Any, **config: Any) -> xr.D
         The run diverged (position below ``min_radius_m``); ``.partial`` holds the samples
         before.
     """
-    navigator = Navigator(**config)
+    navigator = Navigator(config)
     navigator.feed(t_s, omega_b_rad_s, w_b_m_s2)
     return navigator.result()
 
 
 def process_angles(
-    t_s: Any,
-    beta_rad: Any,
-    phi_rad: Any,
+    t_s: ArrayLike,
+    beta_rad: ArrayLike,
+    phi_rad: ArrayLike,
     block: SensorBlock | str | None = None,
     *,
     level: CompensationLevel = "paper",
-    **config: Any,
+    config: NavigationConfig | None = None,
 ) -> xr.Dataset:
     """Navigates from the sensor block's deflection angles: compensation at ``level``
     (``"naive"``, ``"paper"``, ``"full"``), then attitude, navigation and coordinates.
@@ -452,31 +422,26 @@ def process_angles(
     :class:`strapdown.sensors.SensorBlock`, or None (or ``"paper"``) for
     ``SensorBlock.paper()``. The Dataset also holds the
     recovered ``omega_b_rad_s`` and ``w_b_m_s2``; ``flags`` carries the compensation's flags.
-    Other keywords as :func:`navigate`.
+    ``config`` as for :func:`navigate`.
     """
     times = _increasing_times(t_s)
-    n = times.shape[0]
-    interval_s = (times[-1] - times[0]) / (n - 1) if n > 1 else 1.0
-    uneven = np.flatnonzero(np.abs(np.diff(times) - interval_s) > 1e-6 * interval_s)
-    if uneven.size:
-        i = int(uneven[0]) + 1
-        raise InvalidInputError(
-            f"t_s must be evenly spaced: t_s[{i}] - t_s[{i - 1}] = "
-            f"{times[i] - times[i - 1]} s, the mean interval is {interval_s} s"
-        )
-    navigator = AngleNavigator(interval_s, block, level=level, **config)
+    interval_s = _core.sample_interval(times)
+    navigator = AngleNavigator(interval_s, block, level=level, config=config)
     navigator.feed(times, beta_rad, phi_rad)
     return navigator.result()
 
 
-def navigate_batch(runs: Sequence[tuple[Any, Any, Any]], **config: Any) -> list[xr.Dataset]:
+def navigate_batch(
+    runs: Sequence[tuple[ArrayLike, ArrayLike, ArrayLike]],
+    config: NavigationConfig | None = None,
+) -> list[xr.Dataset]:
     """Independent rates-in runs with one configuration, in parallel threads.
 
     ``runs`` is a sequence of ``(t_s, omega_b_rad_s, w_b_m_s2)`` as for :func:`navigate`.
     Returns one Dataset per run. If a run stops, :class:`RunStoppedError` names it and its
     ``.partial`` is the list of every run's Dataset (the stopped ones cut at the failure).
     """
-    settings = NavigationConfig.from_keywords(**config)
+    settings = _config(config)
     _warn_if_misprint(settings)
     inputs = []
     outputs = []
@@ -496,7 +461,7 @@ def navigate_batch(runs: Sequence[tuple[Any, Any, Any]], **config: Any) -> list[
         )
         capacity = -(-times.shape[0] // settings.decimation)
         outputs.append(Navigator._buffers(capacity))
-    outcomes = _core.navigate_batch(settings.core_tuple(), settings.decimation, inputs, outputs)
+    outcomes = _core.navigate_batch(settings, settings.decimation, inputs, outputs)
     attrs = {"input": "rates", **settings.attributes()}
     datasets = []
     failures = []
@@ -507,9 +472,9 @@ def navigate_batch(runs: Sequence[tuple[Any, Any, Any]], **config: Any) -> list[
         if error is not None:
             failures.append((index, error))
     if failures:
-        index, (kind, message) = failures[0]
-        text = f"runs[{index}]: {message}"
-        if kind == "invalid":
-            raise InvalidInputError(text)
-        raise RunStoppedError(text, datasets)
+        index, error = failures[0]
+        text = f"runs[{index}]: {error}"
+        if isinstance(error, RunStoppedError):
+            raise RunStoppedError(text, datasets, error.kind, error.sample, error.time_s)
+        raise type(error)(text)
     return datasets

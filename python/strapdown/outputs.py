@@ -2,11 +2,12 @@
 (NetCDF-4) and ``summary.json``, written atomically into an output folder.
 
 The input is a result :class:`xarray.Dataset` laid out as in ``docs/architecture.md`` ("Results as
-xarray"). The CSV columns are, in order: ``t_s``, the total acceleration ``a_{x,y,z}_m_s2``, the
-velocity ``v_{x,y,z}_m_s`` and position ``r_{x,y,z}_m`` in the launch-centred inertial frame I
-(x north, y up, z east at launch; spec section 1), ``yaw_rad pitch_rad roll_rad``,
-``latitude_rad longitude_rad height_m`` (planetocentric), the body rate ``omega_{x,y,z}_rad_s``
-and apparent acceleration ``w_{x,y,z}_m_s2`` in body axes, and ``flags``. Floats are written with
+xarray"). The CSV columns (:data:`strapdown._layout.CSV_COLUMNS`, each naming its frame) are, in
+order: ``t_s``, the total acceleration ``a_i_{x,y,z}_m_s2``, the velocity ``v_i_{x,y,z}_m_s`` and
+position ``r_i_{x,y,z}_m`` in the launch-centred inertial frame I (x north, y up, z east at
+launch; spec section 1), ``yaw_rad pitch_rad roll_rad``, ``latitude_rad longitude_rad height_m``
+(planetocentric), the body rate ``omega_b_{x,y,z}_rad_s`` and apparent acceleration
+``w_b_{x,y,z}_m_s2`` in body axes B, and ``flags``. Floats are written with
 17 significant digits, so the CSV, MAT and NetCDF files hold the same float64 numbers.
 
 Every file is written to a temporary name and moved into place with :func:`os.replace`; a whole
@@ -37,6 +38,7 @@ from strapdown._layout import AXES as _AXES
 from strapdown._layout import CSV_COLUMNS
 from strapdown._layout import CSV_GROUPS as _CSV_GROUPS
 from strapdown.errors import InvalidInputError
+from strapdown.flags import Flag
 
 __all__ = [
     "CSV_COLUMNS",
@@ -54,17 +56,9 @@ __all__ = [
 ]
 
 
-FLAG_BITS = {
-    "saturated": 0,
-    "singular": 1,
-    "not_converged": 2,
-    "invalid_input": 3,
-    "friction_band": 4,
-    "edge_window": 5,
-    "gimbal_lock": 8,
-    "diverged": 9,
-}
-"""The per-sample flag bits of ``docs/architecture.md`` ("Per-sample flags") by name."""
+FLAG_BITS = {str(flag.name).lower(): flag.value.bit_length() - 1 for flag in Flag}
+"""The per-sample flag bits of ``docs/architecture.md`` ("Per-sample flags") by name, from
+:class:`strapdown.flags.Flag`."""
 
 
 def _umask() -> int:

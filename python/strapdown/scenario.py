@@ -33,14 +33,23 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal, cast, get_args
+from typing import TYPE_CHECKING, Annotated, Any, Literal, cast, get_args
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    create_model,
+    field_validator,
+    model_validator,
+)
 
-from strapdown import earth, truth
+from strapdown import _core, earth, truth
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.navigation import AttitudeMethod
+from strapdown.sensors import CompensationLevel
 
 __all__ = [
     "AccelerometerParameters",
@@ -53,7 +62,7 @@ __all__ = [
     "InstrumentErrorSettings",
     "InstrumentErrorsSection",
     "Instruments",
-    "LaunchSite",
+    "LaunchSection",
     "Level",
     "Navigation",
     "Outputs",
@@ -66,8 +75,8 @@ __all__ = [
     "parse_scenario",
 ]
 
-Level = Literal["naive", "paper", "full"]
-"""Compensation levels of spec section 4."""
+Level = CompensationLevel
+"""Compensation levels of spec section 4 (:data:`strapdown.sensors.CompensationLevel`)."""
 
 MAX_SAMPLES = 20_000_000
 """Largest number of sensor samples a scenario may ask for (about 4 GB of results)."""
@@ -85,30 +94,46 @@ class _Section(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
 
 
-class GyroParameters(_Section):
-    """Overrides of one rate gyro's parameters (spec sections 2–3); a key left out keeps the
-    value of :meth:`SensorBlock.paper`."""
-
-    inertia_kg_m2: PositiveFloat | None = None
-    q_kg_m2: float | None = None
-    angular_momentum_kg_m2_s: PositiveFloat | None = None
-    spring_rate_n_m_rad: PositiveFloat | None = None
-    damping_n_m_s_rad: NonNegativeFloat | None = None
-    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi / 2)] | None = None
+# The range of a key, by the core's rule for the field (``strapdown_core::sensors::Rule``).
+# (gt, ge, le); None where the rule sets no such bound.
+_RANGES: dict[str, tuple[float | None, float | None, float | None]] = {
+    "> 0": (0.0, None, None),
+    ">= 0": (None, 0.0, None),
+    "finite": (None, None, None),
+    "in (0, pi/2]": (0.0, None, math.pi / 2),
+}
 
 
-class AccelerometerParameters(_Section):
-    """Overrides of one pendulous accelerometer's parameters (spec sections 2–3); a key left out
-    keeps the value of :meth:`SensorBlock.paper`."""
+def _overrides(name: str, parameters: list[tuple[str, str, str, str]], doc: str) -> type[_Section]:
+    """A section of optional overrides with one key per parameter of the core's table, each
+    limited to the core's range for it: the schema restates no field."""
+    fields: dict[str, Any] = {}
+    for key, unit, rule, description in parameters:
+        gt, ge, le = _RANGES[rule]
+        bounds = Field(description=f"{description} ({unit})", gt=gt, ge=ge, le=le)
+        fields[key] = (Annotated[float, bounds] | None, None)
+    model: type[_Section] = create_model(name, __base__=_Section, __doc__=doc, **fields)
+    return model
 
-    inertia_kg_m2: PositiveFloat | None = None
-    d_kg_m2: float | None = None
-    damping_n_m_s_rad: NonNegativeFloat | None = None
-    spring_rate_n_m_rad: PositiveFloat | None = None
-    mass_kg: PositiveFloat | None = None
-    arm_m: PositiveFloat | None = None
-    friction_n_m: NonNegativeFloat | None = None
-    stop_rad: Annotated[float, Field(gt=0.0, le=math.pi / 2)] | None = None
+
+if TYPE_CHECKING:
+    GyroParameters = _Section
+    AccelerometerParameters = _Section
+else:
+    GyroParameters = _overrides(
+        "GyroParameters",
+        _core.GYRO_PARAMETERS,
+        "Overrides of one rate gyro's parameters (spec sections 2–3; the keys of "
+        ":data:`strapdown.sensors.GYRO_PARAMETERS`); a key left out keeps the value of "
+        ":meth:`SensorBlock.paper`.",
+    )
+    AccelerometerParameters = _overrides(
+        "AccelerometerParameters",
+        _core.ACCELEROMETER_PARAMETERS,
+        "Overrides of one pendulous accelerometer's parameters (spec sections 2–3; the keys of "
+        ":data:`strapdown.sensors.ACCELEROMETER_PARAMETERS`); a key left out keeps the value "
+        "of :meth:`SensorBlock.paper`.",
+    )
 
 
 class Instruments(_Section):
@@ -162,12 +187,17 @@ class InitialState(_Section):
     velocity_l_m_s: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
-class LaunchSite(_Section):
-    """The launch point O on the ellipsoid: planetocentric (geocentric) latitude and east
-    longitude, degrees."""
+class LaunchSection(_Section):
+    """The ``[launch]`` table, the launch point O on the ellipsoid: planetocentric (geocentric)
+    latitude and east longitude, degrees (:meth:`site` gives the
+    :class:`~strapdown.earth.LaunchSite`)."""
 
     latitude_deg: Annotated[float, Field(ge=-90.0, le=90.0)]
     longitude_deg: Annotated[float, Field(ge=-180.0, le=360.0)]
+
+    def site(self) -> earth.LaunchSite:
+        """The launch site as the value object the computations take."""
+        return earth.LaunchSite.from_degrees(self.latitude_deg, self.longitude_deg)
 
 
 class EarthModel(_Section):
@@ -358,7 +388,7 @@ class Scenario(_Section):
     assumptions: list[str] = Field(default_factory=list)
     sampling: Sampling
     compensation: Compensation = Field(default_factory=Compensation)
-    launch: LaunchSite
+    launch: LaunchSection
     earth: EarthModel = Field(default_factory=EarthModel)
     initial: InitialState = Field(default_factory=InitialState)
     instruments: Instruments = Field(default_factory=Instruments)

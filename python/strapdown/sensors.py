@@ -22,12 +22,16 @@ from strapdown._validation import FloatArray, column, finite_scalar, rows3_only
 from strapdown.errors import InvalidInputError
 
 __all__ = [
+    "ACCELEROMETER_PARAMETERS",
     "DEFAULT_MAX_STEP_S",
+    "GYRO_PARAMETERS",
+    "LEVELS",
     "OUTPUT_AXIS",
     "Accelerometer",
+    "CompensationLevel",
     "DeflectionAngles",
     "Gyro",
-    "PhysicsName",
+    "Parameter",
     "SensorBlock",
     "StartName",
     "deflection_angles",
@@ -36,16 +40,39 @@ __all__ = [
 OUTPUT_AXIS: tuple[int, int, int] = (2, 0, 1)
 """Body axis (0 = X, 1 = Y, 2 = Z) of the output axis of G1, G2, G3 (and of A1, A2, A3)."""
 
-DEFAULT_MAX_STEP_S = 5e-5
-"""Largest integration sub-step of the ``full`` forward model (s)."""
+DEFAULT_MAX_STEP_S: float = _core.DEFAULT_MAX_STEP_S
+"""Largest integration sub-step of the ``full`` forward model (s), the core's default."""
 
-PAPER_GYRO_STOP_RAD = 0.5
+PAPER_DAMPING_RATIO: float = _core.PAPER_DAMPING_RATIO
+"""Damping ratio ζ assumed for every instrument (spec section 9)."""
+PAPER_GYRO_STOP_RAD: float = _core.PAPER_GYRO_STOP_RAD
 """Assumed gyro stop (rad): |ω| up to about C·0.5/H ≈ 5.9 rad/s; Table 2 reaches 0.13 rad."""
-PAPER_ACCELEROMETER_STOP_RAD = 1.2
+PAPER_ACCELEROMETER_STOP_RAD: float = _core.PAPER_ACCELEROMETER_STOP_RAD
 """Assumed accelerometer stop (rad): above the 1 rad φ_Z reaches in Table 2, below π/2."""
 
-PhysicsName = Literal["naive", "paper", "full"]
-"""Instrument models (spec section 4): the same names as the compensation levels."""
+CompensationLevel = Literal["naive", "paper", "full"]
+"""The instrument models of spec section 4, from the simplest: the compensation levels and the
+forward-model physics share them (a test checks them against the core's ``Level``)."""
+LEVELS: tuple[CompensationLevel, ...] = get_args(CompensationLevel)
+"""The levels, from the simplest."""
+
+
+class Parameter(NamedTuple):
+    """One instrument parameter of the core's table (``strapdown_core::sensors``): the field
+    name (with its unit), the unit as printed, the allowed values and the symbol and meaning."""
+
+    name: str
+    unit: str
+    requirement: str
+    description: str
+
+
+GYRO_PARAMETERS: tuple[Parameter, ...] = tuple(Parameter(*p) for p in _core.GYRO_PARAMETERS)
+"""The gyro's parameters in field order, from the core: the one definition of the field list."""
+ACCELEROMETER_PARAMETERS: tuple[Parameter, ...] = tuple(
+    Parameter(*p) for p in _core.ACCELEROMETER_PARAMETERS
+)
+"""The accelerometer's parameters in field order, from the core."""
 StartName = Literal["steady-state", "rest"]
 """How the ``full`` forward model starts: on the slow manifold of the initial motion, or at rest."""
 
@@ -80,18 +107,6 @@ class Gyro:
         for field in dataclasses.fields(self):
             object.__setattr__(self, field.name, _as_float(getattr(self, field.name), field.name))
 
-    @property
-    def core_tuple(self) -> tuple[float, float, float, float, float, float]:
-        """The fields in declaration order, the form the compiled core takes."""
-        return (
-            self.inertia_kg_m2,
-            self.q_kg_m2,
-            self.angular_momentum_kg_m2_s,
-            self.spring_rate_n_m_rad,
-            self.damping_n_m_s_rad,
-            self.stop_rad,
-        )
-
 
 @dataclass(frozen=True)
 class Accelerometer:
@@ -116,34 +131,6 @@ class Accelerometer:
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
             object.__setattr__(self, field.name, _as_float(getattr(self, field.name), field.name))
-
-    @property
-    def core_tuple(self) -> tuple[float, float, float, float, float, float, float, float]:
-        """The fields in declaration order, the form the compiled core takes."""
-        return (
-            self.inertia_kg_m2,
-            self.d_kg_m2,
-            self.damping_n_m_s_rad,
-            self.spring_rate_n_m_rad,
-            self.mass_kg,
-            self.arm_m,
-            self.friction_n_m,
-            self.stop_rad,
-        )
-
-
-_CoreBlock = tuple[
-    tuple[
-        tuple[float, float, float, float, float, float],
-        tuple[float, float, float, float, float, float],
-        tuple[float, float, float, float, float, float],
-    ],
-    tuple[
-        tuple[float, float, float, float, float, float, float, float],
-        tuple[float, float, float, float, float, float, float, float],
-        tuple[float, float, float, float, float, float, float, float],
-    ],
-]
 
 
 @dataclass(frozen=True)
@@ -178,12 +165,12 @@ class SensorBlock:
         object.__setattr__(self, "gyros", tuple(self.gyros))
         object.__setattr__(self, "accelerometers", tuple(self.accelerometers))
         object.__setattr__(self, "assumptions", tuple(str(a) for a in self.assumptions))
-        _core.check_sensor_block(self.core_tuple)
+        _core.check_sensor_block(self)
 
     @classmethod
     def paper(
         cls,
-        damping_ratio: float = 0.7,
+        damping_ratio: float = PAPER_DAMPING_RATIO,
         gyro_stop_rad: float = PAPER_GYRO_STOP_RAD,
         accelerometer_stop_rad: float = PAPER_ACCELEROMETER_STOP_RAD,
         friction_n_m: float = 0.0,
@@ -196,17 +183,13 @@ class SensorBlock:
         gyro_stop_rad = finite_scalar(gyro_stop_rad, "gyro_stop_rad")
         accelerometer_stop_rad = finite_scalar(accelerometer_stop_rad, "accelerometer_stop_rad")
         friction_n_m = finite_scalar(friction_n_m, "friction_n_m")
-        gyro_tuples, accelerometer_tuples = _core.paper_sensor_block(damping_ratio)
-        gyros = tuple(
-            dataclasses.replace(Gyro(*values), stop_rad=gyro_stop_rad) for values in gyro_tuples
-        )
-        accelerometers = tuple(
-            dataclasses.replace(
-                Accelerometer(*values),
-                friction_n_m=friction_n_m,
-                stop_rad=accelerometer_stop_rad,
+        gyro_values, accelerometer_values = _core.paper_sensor_block(damping_ratio)
+        g1, g2, g3 = (Gyro(**{**values, "stop_rad": gyro_stop_rad}) for values in gyro_values)
+        a1, a2, a3 = (
+            Accelerometer(
+                **{**values, "friction_n_m": friction_n_m, "stop_rad": accelerometer_stop_rad}
             )
-            for values in accelerometer_tuples
+            for values in accelerometer_values
         )
         assumptions = (
             "gyro inertia B_i = Q_i (Table 1 gives only Q)",
@@ -217,17 +200,7 @@ class SensorBlock:
             f"gyro stops +/-{gyro_stop_rad:g} rad, accelerometer stops "
             f"+/-{accelerometer_stop_rad:g} rad",
         )
-        return cls(gyros, accelerometers, assumptions)  # type: ignore[arg-type]
-
-    @property
-    def core_tuple(self) -> _CoreBlock:
-        """(gyro tuples, accelerometer tuples), the form the compiled core takes."""
-        g1, g2, g3 = self.gyros
-        a1, a2, a3 = self.accelerometers
-        return (
-            (g1.core_tuple, g2.core_tuple, g3.core_tuple),
-            (a1.core_tuple, a2.core_tuple, a3.core_tuple),
-        )
+        return cls((g1, g2, g3), (a1, a2, a3), assumptions)
 
 
 class DeflectionAngles(NamedTuple):
@@ -253,7 +226,7 @@ def deflection_angles(
     omega_dot_b_rad_s2: Any,
     w_b_m_s2: Any,
     block: SensorBlock,
-    physics: PhysicsName = "full",
+    physics: CompensationLevel = "full",
     max_step_s: float = DEFAULT_MAX_STEP_S,
     start: StartName = "steady-state",
 ) -> DeflectionAngles:
@@ -291,10 +264,8 @@ def deflection_angles(
     NumericalError
         The motion overflows the instrument equations (a non-finite angle).
     """
-    if physics not in get_args(PhysicsName):
-        raise InvalidInputError(
-            f"physics must be one of {list(get_args(PhysicsName))}, got {physics!r}"
-        )
+    if physics not in LEVELS:
+        raise InvalidInputError(f"physics must be one of {list(LEVELS)}, got {physics!r}")
     if start not in get_args(StartName):
         raise InvalidInputError(f"start must be one of {list(get_args(StartName))}, got {start!r}")
     max_step_s = finite_scalar(max_step_s, "max_step_s")
@@ -308,7 +279,7 @@ def deflection_angles(
         rows3_only(omega_b_rad_s, "omega_b_rad_s"),
         rows3_only(omega_dot_b_rad_s2, "omega_dot_b_rad_s2"),
         rows3_only(w_b_m_s2, "w_b_m_s2"),
-        block.core_tuple,
+        block,
         physics,
         max_step_s,
         start == "rest",

@@ -28,7 +28,7 @@ from strapdown import __version__, earth, evaluation
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.instruments import PickoffErrors
-from strapdown.navigation import process_angles
+from strapdown.navigation import NavigationConfig, process_angles
 from strapdown.scenario import Level, Scenario
 from strapdown.sensors import Accelerometer, Gyro, SensorBlock
 
@@ -113,8 +113,7 @@ def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:
         return velocity
     return velocity + earth.ground_velocity(
         np.asarray(initial.position_l_m, dtype=np.float64),
-        math.radians(scenario.launch.latitude_deg),
-        math.radians(scenario.launch.longitude_deg),
+        scenario.launch.site(),
         scenario.earth.ellipsoid,
     )
 
@@ -136,24 +135,32 @@ def simulate(scenario: Scenario) -> xr.Dataset:
         ]
     t_s, beta_rad, phi_rad = sensor_angles(scenario)
     initial = scenario.initial
+    config = NavigationConfig(
+        launch_site=scenario.launch.site(),
+        ellipsoid=scenario.earth.ellipsoid,
+        gravity_model=scenario.earth.gravity_model,
+        earth_rotation=scenario.earth.rotation,
+        initial_euler_rad=(
+            math.radians(initial.yaw_deg),
+            math.radians(initial.pitch_deg),
+            math.radians(initial.roll_deg),
+        ),
+        initial_position_l_m=(
+            initial.position_l_m[0],
+            initial.position_l_m[1],
+            initial.position_l_m[2],
+        ),
+        initial_velocity_i_m_s=tuple(_initial_velocity_i_m_s(scenario)),
+        decimation=scenario.outputs.decimation,
+        attitude_method=scenario.navigation.attitude_method,
+    )
     result = process_angles(
         t_s,
         beta_rad,
         phi_rad,
         sensor_block(scenario),
         level=scenario.compensation.level,
-        launch_lat_rad=math.radians(scenario.launch.latitude_deg),
-        launch_lon_rad=math.radians(scenario.launch.longitude_deg),
-        ellipsoid=scenario.earth.ellipsoid,
-        gravity_model=scenario.earth.gravity_model,
-        earth_rotation=scenario.earth.rotation,
-        initial_euler_rad=tuple(
-            math.radians(angle) for angle in (initial.yaw_deg, initial.pitch_deg, initial.roll_deg)
-        ),
-        initial_position_l_m=tuple(initial.position_l_m),
-        initial_velocity_i_m_s=tuple(_initial_velocity_i_m_s(scenario)),
-        decimation=scenario.outputs.decimation,
-        attitude_method=scenario.navigation.attitude_method,
+        config=config,
     )
     return _with_angles_and_provenance(result, scenario)
 
@@ -235,8 +242,7 @@ def truth_comparison(
         errors=instrument_errors(scenario) if errors is None else errors,
         decimation=scenario.outputs.decimation,
         attitude_method=scenario.navigation.attitude_method,
-        launch_latitude_deg=scenario.launch.latitude_deg,
-        launch_longitude_deg=scenario.launch.longitude_deg,
+        launch_site=scenario.launch.site(),
         ellipsoid=scenario.earth.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
         earth_rotation=scenario.earth.rotation,

@@ -26,7 +26,6 @@ xarray"), plus ``omega_dot_b_rad_s2``.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, get_args
@@ -35,7 +34,7 @@ import numpy as np
 import xarray as xr
 
 from strapdown import _core, earth
-from strapdown._layout import CSV_COLUMNS
+from strapdown._layout import AXES, CSV_COLUMNS, component_column
 from strapdown._validation import FloatArray, column, finite_scalar, rows3
 from strapdown.errors import InvalidInputError
 
@@ -173,20 +172,20 @@ def _replay_dataset(columns: dict[str, FloatArray], source: str) -> xr.Dataset:
     if bad:
         raise InvalidInputError(f"{source}: columns {bad} hold NaN or infinite values")
 
-    def vector(prefix: str, suffix: str) -> FloatArray:
-        return np.column_stack([columns[f"{prefix}_{axis}_{suffix}"] for axis in "xyz"])
+    def vector(variable: str) -> FloatArray:
+        return np.column_stack([columns[component_column(variable, axis)] for axis in AXES])
 
     euler = np.column_stack([columns[name] for name in ("yaw_rad", "pitch_rad", "roll_rad")])
-    omega = vector("omega", "rad_s")
+    omega = vector("omega_b_rad_s")
     variables = {
         "q_ib": _core.quaternion_from_euler(np.ascontiguousarray(euler)),
         "euler": euler,
         "omega_b_rad_s": omega,
         "omega_dot_b_rad_s2": np.gradient(omega, t_s, axis=0, edge_order=2),
-        "r_i_m": vector("r", "m"),
-        "v_i_m_s": vector("v", "m_s"),
-        "a_i_m_s2": vector("a", "m_s2"),
-        "w_b_m_s2": vector("w", "m_s2"),
+        "r_i_m": vector("r_i_m"),
+        "v_i_m_s": vector("v_i_m_s"),
+        "a_i_m_s2": vector("a_i_m_s2"),
+        "w_b_m_s2": vector("w_b_m_s2"),
         "flags": columns["flags"].astype(np.uint32),
     }
     position = {name: columns[name] for name in ("latitude_rad", "longitude_rad", "height_m")}
@@ -237,8 +236,7 @@ def sample(
     kind_or_trajectory: TrajectoryKind | Waypoints | Replay,
     t_s: Any = None,
     *,
-    launch_latitude_deg: float = 50.0,
-    launch_longitude_deg: float = 36.25,
+    launch_site: earth.LaunchSite = earth.KHARKIV,
     ellipsoid: earth.Ellipsoid | str = earth.KRASOVSKY_TRIAXIAL,
     gravity_model: earth.GravityModelName = "maccullagh",
     earth_rotation: bool = False,
@@ -254,9 +252,9 @@ def sample(
     t_s
         Sample times, shape (N,), seconds. Required, except for a :class:`Replay`, where ``None``
         means the file's own times and explicit times must be among them.
-    launch_latitude_deg, launch_longitude_deg
-        Geocentric latitude and east longitude of the launch point O (degrees); defaults are the
-        paper's Kharkiv (spec section 9).
+    launch_site
+        The launch point O (:class:`~strapdown.earth.LaunchSite`); default the paper's Kharkiv
+        (spec section 9).
     ellipsoid
         The figure of the Earth (an :class:`~strapdown.earth.Ellipsoid` or a preset's name).
     gravity_model
@@ -291,8 +289,7 @@ def sample(
             f"gravity_model must be one of {list(get_args(earth.GravityModelName))}, "
             f"got {gravity_model!r}"
         )
-    latitude_rad = math.radians(finite_scalar(launch_latitude_deg, "launch_latitude_deg"))
-    longitude_rad = math.radians(finite_scalar(launch_longitude_deg, "launch_longitude_deg"))
+    site = earth._launch_site(launch_site)
     earth_rate_rad_s = earth.EARTH_RATE_RAD_S if earth_rotation else 0.0
     knots: tuple[FloatArray | None, ...] = (None, None, None)
     if isinstance(kind_or_trajectory, Waypoints):
@@ -315,16 +312,13 @@ def sample(
         kind,
         times,
         values,
-        latitude_rad,
-        longitude_rad,
-        shape.core_tuple,
+        site,
+        shape,
         gravity_model,
         earth_rate_rad_s,
         *knots,
     )
-    r_p_m = earth.inertial_to_planetocentric(
-        r_i, times, latitude_rad, longitude_rad, shape, earth_rate_rad_s
-    )
+    r_p_m = earth.inertial_to_planetocentric(r_i, times, site, shape, earth_rate_rad_s)
     planetocentric = earth.planetocentric(r_p_m, shape)
     position = {
         "latitude_rad": planetocentric.latitude_rad,
@@ -349,8 +343,7 @@ def sample(
     attrs = {
         "trajectory": kind,
         "parameters": json.dumps(values),
-        "launch_latitude_deg": float(launch_latitude_deg),
-        "launch_longitude_deg": float(launch_longitude_deg),
+        **site.attributes(),
         "ellipsoid": shape.name,
         "gravity_model": gravity_model,
         "earth_rate_rad_s": earth_rate_rad_s,

@@ -113,29 +113,110 @@ pub struct NavOutput {
     pub v_rel_p_m_s: Vec3,
 }
 
-/// The columns of one output row: (name, width). Vectors are (x, y, z), the quaternion
-/// (w, x, y, z); geodetic columns are NaN on a triaxial ellipsoid.
-pub const OUTPUT_FIELDS: [(&str, usize); 16] = [
-    ("t_s", 1),
-    ("a_i_m_s2", 3),
-    ("v_i_m_s", 3),
-    ("r_i_m", 3),
-    ("q_ib", 4),
-    ("yaw_rad", 1),
-    ("pitch_rad", 1),
-    ("roll_rad", 1),
-    ("latitude_rad", 1),
-    ("longitude_rad", 1),
-    ("height_m", 1),
-    ("geodetic_latitude_rad", 1),
-    ("geodetic_height_m", 1),
-    ("v_rel_p_m_s", 3),
-    ("omega_b_rad_s", 3),
-    ("w_b_m_s2", 3),
+/// The columns of one output row: (name, width, units, frame, meaning), units in the UDUNITS
+/// spelling of the result files. Vectors are (x, y, z), the quaternion (w, x, y, z); geodetic
+/// columns are NaN on a triaxial ellipsoid.
+pub const OUTPUT_FIELDS: [(&str, usize, &str, &str, &str); 16] = [
+    ("t_s", 1, "s", "", "sample time"),
+    (
+        "a_i_m_s2",
+        3,
+        "m s-2",
+        "I",
+        "total acceleration C_IB^T W + g_I (the paper's Fig. 3)",
+    ),
+    ("v_i_m_s", 3, "m s-1", "I", "velocity (the paper's Fig. 4)"),
+    ("r_i_m", 3, "m", "I", "position (the paper's Fig. 5)"),
+    (
+        "q_ib",
+        4,
+        "1",
+        "I to B",
+        "quaternion of C_IB (maps I components to body), scalar first",
+    ),
+    (
+        "yaw_rad",
+        1,
+        "rad",
+        "I to B",
+        "yaw psi about the launch-frame up axis (spec section 1)",
+    ),
+    (
+        "pitch_rad",
+        1,
+        "rad",
+        "I to B",
+        "pitch theta about the new z axis (spec section 1)",
+    ),
+    (
+        "roll_rad",
+        1,
+        "rad",
+        "I to B",
+        "roll gamma about x_B (spec section 1)",
+    ),
+    (
+        "latitude_rad",
+        1,
+        "rad",
+        "P",
+        "planetocentric (geocentric) latitude",
+    ),
+    ("longitude_rad", 1, "rad", "P", "east longitude"),
+    (
+        "height_m",
+        1,
+        "m",
+        "P",
+        "planetocentric height |r| - r_s along the geocentric radius",
+    ),
+    (
+        "geodetic_latitude_rad",
+        1,
+        "rad",
+        "P",
+        "geodetic latitude (biaxial ellipsoids only)",
+    ),
+    (
+        "geodetic_height_m",
+        1,
+        "m",
+        "P",
+        "height along the ellipsoid normal (biaxial only)",
+    ),
+    (
+        "v_rel_p_m_s",
+        3,
+        "m s-1",
+        "P",
+        "Earth-relative velocity R3(w_e t) M_LP V_I - w_e x r_P",
+    ),
+    (
+        "omega_b_rad_s",
+        3,
+        "rad s-1",
+        "B",
+        "body rate the navigation used",
+    ),
+    (
+        "w_b_m_s2",
+        3,
+        "m s-2",
+        "B",
+        "specific force the navigation used",
+    ),
 ];
 
-/// The number of `f64` in one output row.
-pub const OUTPUT_WIDTH: usize = 31;
+/// The number of `f64` in one output row: the widths of [`OUTPUT_FIELDS`] summed.
+pub const OUTPUT_WIDTH: usize = {
+    let mut width = 0;
+    let mut index = 0;
+    while index < OUTPUT_FIELDS.len() {
+        width += OUTPUT_FIELDS[index].1;
+        index += 1;
+    }
+    width
+};
 
 /// One output row.
 pub type OutputRow = [f64; OUTPUT_WIDTH];
@@ -633,7 +714,7 @@ mod tests {
 
     fn column(name: &str) -> usize {
         let mut offset = 0;
-        for (field, width) in OUTPUT_FIELDS {
+        for (field, width, ..) in OUTPUT_FIELDS {
             if field == name {
                 return offset;
             }
@@ -644,10 +725,7 @@ mod tests {
 
     #[test]
     fn output_rows_hold_each_field_at_its_offset() {
-        assert_eq!(
-            OUTPUT_FIELDS.iter().map(|(_, w)| w).sum::<usize>(),
-            OUTPUT_WIDTH
-        );
+        assert_eq!(OUTPUT_WIDTH, 31);
         let config = NavigationConfig {
             ellipsoid: Ellipsoid::wgs84(),
             initial_euler_rad: [0.3, -0.2, 0.1],

@@ -1,20 +1,20 @@
 //! Bindings of the Earth model (blocks 5–7): gravity, planetocentric and geodetic coordinates,
 //! launch-frame and Earth-rotation transforms, each vectorised over rows.
 //!
-//! An ellipsoid crosses the boundary as the tuple (a_m, b_m, c_m, a_axis_longitude_rad).
+//! An ellipsoid and a launch site cross the boundary as objects read by attribute
+//! ([`crate::boundary::Shape`], [`crate::boundary::SiteArg`]).
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use strapdown_core::earth::{
-    EarthError, EarthRotation, Ellipsoid, Geodetic, GravityField, GravityModel, LaunchSite,
-    Planetocentric,
+    EarthError, EarthRotation, Geodetic, GravityField, LaunchSite, Planetocentric,
 };
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, column_to_numpy, rows3, rows3_to_numpy, same_length};
-use crate::errors::{detached, invalid};
+use crate::boundary::{gravity_model_named, Shape, SiteArg};
+use crate::errors::{detached, invalid, CoreError};
 
-pub(crate) type EllipsoidTuple = (f64, f64, f64, f64);
 type LaunchSiteArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 type Columns3<'py> = (
     Bound<'py, PyArray1<f64>>,
@@ -22,40 +22,8 @@ type Columns3<'py> = (
     Bound<'py, PyArray1<f64>>,
 );
 
-fn earth_error(error: EarthError) -> PyErr {
-    invalid(error.to_string())
-}
-
 fn row_error((row, error): (usize, EarthError)) -> PyErr {
-    invalid(format!("row {row}: {error}"))
-}
-
-pub(crate) fn to_ellipsoid(
-    (a_m, b_m, c_m, a_axis_longitude_rad): EllipsoidTuple,
-) -> PyResult<Ellipsoid> {
-    Ellipsoid::triaxial(a_m, b_m, c_m, a_axis_longitude_rad).map_err(earth_error)
-}
-
-pub(crate) fn to_site(
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
-) -> PyResult<LaunchSite> {
-    LaunchSite::new(
-        launch_latitude_rad,
-        launch_longitude_rad,
-        &to_ellipsoid(ellipsoid)?,
-    )
-    .map_err(earth_error)
-}
-
-/// The gravity model called `name`; `argument` names the parameter in the error.
-pub(crate) fn gravity_model_named(argument: &str, name: &str) -> PyResult<GravityModel> {
-    GravityModel::from_name(name).ok_or_else(|| {
-        invalid(format!(
-            "{argument} must be one of 'maccullagh', 'paper-printed', 'j2', 'central'; got {name:?}"
-        ))
-    })
+    CoreError::at(format!("row {row}"), error).into()
 }
 
 /// Applies a fallible per-row computation to every row, stopping at the first failure.
@@ -109,10 +77,10 @@ fn zip3(names: [&str; 3], arrays: [&PyReadonlyArray1<'_, f64>; 3]) -> PyResult<V
         .collect())
 }
 
-/// Validates an ellipsoid tuple; raises InvalidInputError naming the bad axis.
+/// Validates an ellipsoid (read by attribute); raises InvalidInputError naming the bad axis.
 #[pyfunction]
-fn check_ellipsoid(ellipsoid: EllipsoidTuple) -> PyResult<()> {
-    to_ellipsoid(ellipsoid).map(|_| ())
+fn check_ellipsoid(ellipsoid: Shape) {
+    let _ = ellipsoid;
 }
 
 /// Gravitation (N, 3) in m/s², planetocentric axes, at positions `r_p_m` (N, 3) in metres.
@@ -182,9 +150,9 @@ where
 fn planetocentric<'py>(
     py: Python<'py>,
     r_p_m: PyReadonlyArray2<'py, f64>,
-    ellipsoid: EllipsoidTuple,
+    ellipsoid: Shape,
 ) -> PyResult<Columns3<'py>> {
-    let ellipsoid = to_ellipsoid(ellipsoid)?;
+    let ellipsoid = ellipsoid.0;
     coordinates_of_rows(py, &r_p_m, |r| {
         ellipsoid
             .planetocentric(r)
@@ -200,9 +168,9 @@ fn from_planetocentric<'py>(
     latitude_rad: PyReadonlyArray1<'py, f64>,
     longitude_rad: PyReadonlyArray1<'py, f64>,
     height_m: PyReadonlyArray1<'py, f64>,
-    ellipsoid: EllipsoidTuple,
+    ellipsoid: Shape,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let ellipsoid = to_ellipsoid(ellipsoid)?;
+    let ellipsoid = ellipsoid.0;
     positions_of_coordinates(
         py,
         &latitude_rad,
@@ -224,9 +192,9 @@ fn from_planetocentric<'py>(
 fn geodetic<'py>(
     py: Python<'py>,
     r_p_m: PyReadonlyArray2<'py, f64>,
-    ellipsoid: EllipsoidTuple,
+    ellipsoid: Shape,
 ) -> PyResult<Columns3<'py>> {
-    let ellipsoid = to_ellipsoid(ellipsoid)?;
+    let ellipsoid = ellipsoid.0;
     coordinates_of_rows(py, &r_p_m, |r| {
         ellipsoid
             .geodetic(r)
@@ -242,9 +210,9 @@ fn from_geodetic<'py>(
     latitude_rad: PyReadonlyArray1<'py, f64>,
     longitude_rad: PyReadonlyArray1<'py, f64>,
     height_m: PyReadonlyArray1<'py, f64>,
-    ellipsoid: EllipsoidTuple,
+    ellipsoid: Shape,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let ellipsoid = to_ellipsoid(ellipsoid)?;
+    let ellipsoid = ellipsoid.0;
     positions_of_coordinates(
         py,
         &latitude_rad,
@@ -266,9 +234,9 @@ fn surface_radius<'py>(
     py: Python<'py>,
     latitude_rad: PyReadonlyArray1<'py, f64>,
     longitude_rad: PyReadonlyArray1<'py, f64>,
-    ellipsoid: EllipsoidTuple,
+    ellipsoid: Shape,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let ellipsoid = to_ellipsoid(ellipsoid)?;
+    let ellipsoid = ellipsoid.0;
     let latitudes = column(&latitude_rad, "latitude_rad")?;
     let longitudes = column(&longitude_rad, "longitude_rad")?;
     same_length(&[
@@ -290,11 +258,10 @@ fn surface_radius<'py>(
 #[pyfunction]
 fn launch_site<'py>(
     py: Python<'py>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
 ) -> PyResult<LaunchSiteArrays<'py>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let site = site.0.on(&ellipsoid.0)?;
     let r_o = site.r_o_p_m;
     let m = site.m_lp;
     let rows = (0..3).map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]).collect();
@@ -321,21 +288,20 @@ fn transform_with_site<'py>(
     Ok(rows3_to_numpy(py, out))
 }
 
-/// Planetocentric positions (N, 3) in metres of launch-frame coordinates `x_l_m` (N, 3) in
+/// Planetocentric positions (N, 3) in metres of launch-frame coordinates `r_l_m` (N, 3) in
 /// metres (north, up, east at the launch point).
 #[pyfunction]
 fn launch_to_planetocentric<'py>(
     py: Python<'py>,
-    x_l_m: PyReadonlyArray2<'py, f64>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    r_l_m: PyReadonlyArray2<'py, f64>,
+    site: SiteArg,
+    ellipsoid: Shape,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let site = site.0.on(&ellipsoid.0)?;
     transform_with_site(
         py,
-        "x_l_m",
-        x_l_m,
+        "r_l_m",
+        r_l_m,
         site,
         LaunchSite::launch_to_planetocentric,
     )
@@ -346,11 +312,10 @@ fn launch_to_planetocentric<'py>(
 fn planetocentric_to_launch<'py>(
     py: Python<'py>,
     r_p_m: PyReadonlyArray2<'py, f64>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let site = site.0.on(&ellipsoid.0)?;
     transform_with_site(
         py,
         "r_p_m",
@@ -380,13 +345,12 @@ fn transform_with_rotation<'py>(
     name: &str,
     rows: PyReadonlyArray2<'py, f64>,
     t_s: PyReadonlyArray1<'py, f64>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
     earth_rate_rad_s: f64,
     transform: fn(&EarthRotation, &LaunchSite, &Vec3, f64) -> Vec3,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let site = site.0.on(&ellipsoid.0)?;
     let rotation = earth_rotation(earth_rate_rad_s)?;
     let rows = rows3(&rows, name)?;
     let times = column(&t_s, "t_s")?;
@@ -401,24 +365,22 @@ fn transform_with_rotation<'py>(
 }
 
 /// Planetocentric positions (N, 3) in metres at times `t_s` (N,) of points with launch-centred
-/// inertial coordinates `x_i_m` (N, 3) in metres, the Earth turning at `earth_rate_rad_s`.
+/// inertial coordinates `r_i_m` (N, 3) in metres, the Earth turning at `earth_rate_rad_s`.
 #[pyfunction]
 fn inertial_to_planetocentric<'py>(
     py: Python<'py>,
-    x_i_m: PyReadonlyArray2<'py, f64>,
+    r_i_m: PyReadonlyArray2<'py, f64>,
     t_s: PyReadonlyArray1<'py, f64>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
     earth_rate_rad_s: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     transform_with_rotation(
         py,
-        "x_i_m",
-        x_i_m,
+        "r_i_m",
+        r_i_m,
         t_s,
-        launch_latitude_rad,
-        launch_longitude_rad,
+        site,
         ellipsoid,
         earth_rate_rad_s,
         EarthRotation::inertial_to_planetocentric,
@@ -432,9 +394,8 @@ fn planetocentric_to_inertial<'py>(
     py: Python<'py>,
     r_p_m: PyReadonlyArray2<'py, f64>,
     t_s: PyReadonlyArray1<'py, f64>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
     earth_rate_rad_s: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     transform_with_rotation(
@@ -442,8 +403,7 @@ fn planetocentric_to_inertial<'py>(
         "r_p_m",
         r_p_m,
         t_s,
-        launch_latitude_rad,
-        launch_longitude_rad,
+        site,
         ellipsoid,
         earth_rate_rad_s,
         EarthRotation::planetocentric_to_inertial,
@@ -451,26 +411,25 @@ fn planetocentric_to_inertial<'py>(
 }
 
 /// Earth-relative velocities (N, 3) in m/s, planetocentric axes, at times `t_s` (N,) of points
-/// with inertial positions `x_i_m` (N, 3, m) and inertial velocities `v_i_m_s` (N, 3, m/s).
+/// with inertial positions `r_i_m` (N, 3, m) and inertial velocities `v_i_m_s` (N, 3, m/s).
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn earth_relative_velocity<'py>(
     py: Python<'py>,
-    x_i_m: PyReadonlyArray2<'py, f64>,
+    r_i_m: PyReadonlyArray2<'py, f64>,
     v_i_m_s: PyReadonlyArray2<'py, f64>,
     t_s: PyReadonlyArray1<'py, f64>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
     earth_rate_rad_s: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let site = site.0.on(&ellipsoid.0)?;
     let rotation = earth_rotation(earth_rate_rad_s)?;
-    let positions = rows3(&x_i_m, "x_i_m")?;
+    let positions = rows3(&r_i_m, "r_i_m")?;
     let velocities = rows3(&v_i_m_s, "v_i_m_s")?;
     let times = column(&t_s, "t_s")?;
     same_length(&[
-        ("x_i_m", positions.len()),
+        ("r_i_m", positions.len()),
         ("v_i_m_s", velocities.len()),
         ("t_s", times.len()),
     ])?;
@@ -490,22 +449,21 @@ fn earth_relative_velocity<'py>(
 }
 
 /// Inertial velocity (3,) in m/s of a point at rest on the ground at launch-frame position
-/// `x_l_m` (3,) at t = 0.
+/// `r_l_m` (3,) at t = 0.
 #[pyfunction]
 fn ground_velocity<'py>(
     py: Python<'py>,
-    x_l_m: [f64; 3],
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    r_l_m: [f64; 3],
+    site: SiteArg,
+    ellipsoid: Shape,
     earth_rate_rad_s: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let site = site.0.on(&ellipsoid.0)?;
     let rotation = earth_rotation(earth_rate_rad_s)?;
-    if let Some(bad) = x_l_m.iter().find(|x| !x.is_finite()) {
-        return Err(invalid(format!("x_l_m must be finite, got {bad}")));
+    if let Some(bad) = r_l_m.iter().find(|x| !x.is_finite()) {
+        return Err(invalid(format!("r_l_m must be finite, got {bad}")));
     }
-    let v = rotation.ground_velocity_i_m_s(&site, &Vec3::from(x_l_m));
+    let v = rotation.ground_velocity_i_m_s(&site, &Vec3::from(r_l_m));
     Ok(rows3_to_numpy(py, vec![v.into()]))
 }
 
@@ -524,5 +482,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planetocentric_to_inertial, m)?)?;
     m.add_function(wrap_pyfunction!(earth_relative_velocity, m)?)?;
     m.add_function(wrap_pyfunction!(ground_velocity, m)?)?;
+    m.add("EARTH_RATE_RAD_S", strapdown_core::earth::EARTH_RATE_RAD_S)?;
     Ok(())
 }

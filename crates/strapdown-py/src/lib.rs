@@ -6,6 +6,7 @@
 //! `strapdown.errors.InternalError`, never as a Rust panic.
 
 mod arrays;
+mod boundary;
 mod earth;
 mod errors;
 mod navigation;

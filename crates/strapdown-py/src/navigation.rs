@@ -8,102 +8,45 @@
 //! the error's kind and message, so that the caller keeps the rows before it.
 
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2};
+use pyo3::exceptions::PyBaseException;
 use pyo3::prelude::*;
 use rayon::prelude::*;
-use strapdown_core::attitude::AttitudeMethod;
 use strapdown_core::compensation::Level;
 use strapdown_core::computer::{
-    AnglesComputer, ChainError, Decimator, NavigationComputer, NavigationConfig, OutputRow,
-    RunError, OUTPUT_FIELDS, OUTPUT_WIDTH,
+    AnglesComputer, Decimator, NavigationComputer, NavigationConfig, OutputRow, RunError,
+    OUTPUT_FIELDS, OUTPUT_WIDTH,
 };
-use strapdown_core::earth::EarthRotation;
-use strapdown_core::navigation::NavigationError;
+use strapdown_core::flags;
 use strapdown_core::sensors::SensorBlock;
-use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3, same_length};
-use crate::earth::{gravity_model_named, to_ellipsoid, EllipsoidTuple};
-use crate::errors::{detached, invalid};
-use crate::sensors::{to_block, BlockTuple};
+use crate::boundary::{Block, Config};
+use crate::errors::{detached, invalid, run_stopped, CoreError};
 
-/// (launch_lat_rad, launch_lon_rad, ellipsoid, gravity_model, earth_rotation, initial_euler_rad,
-/// initial_position_l_m, initial_velocity_i_m_s, attitude_method, min_radius_m).
-type ConfigTuple = (
-    f64,
-    f64,
-    EllipsoidTuple,
-    String,
-    bool,
-    [f64; 3],
-    [f64; 3],
-    Option<[f64; 3]>,
-    String,
-    Option<f64>,
-);
-/// (rows written, error kind "invalid" or "numerical", message).
-type RunOutcome = (usize, Option<(&'static str, String)>);
+/// (rows written, the exception the run stopped with, if it stopped).
+type RunOutcome = (usize, Option<Py<PyBaseException>>);
 
-fn to_config(
-    (
-        launch_lat_rad,
-        launch_lon_rad,
-        ellipsoid,
-        gravity_model,
-        earth_rotation,
-        initial_euler_rad,
-        initial_position_l_m,
-        initial_velocity_i_m_s,
-        attitude_method,
-        min_radius_m,
-    ): ConfigTuple,
-) -> PyResult<NavigationConfig> {
-    let ellipsoid = to_ellipsoid(ellipsoid)?;
-    let gravity_model = gravity_model_named("gravity_model", &gravity_model)?;
-    let attitude_method = AttitudeMethod::from_name(&attitude_method).ok_or_else(|| {
-        invalid(format!(
-            "attitude_method must be 'rotation-vector' or 'poisson'; got {attitude_method:?}"
-        ))
-    })?;
-    Ok(NavigationConfig {
-        launch_lat_rad,
-        launch_lon_rad,
-        ellipsoid,
-        gravity_model,
-        earth_rotation: if earth_rotation {
-            EarthRotation::ON
-        } else {
-            EarthRotation::OFF
-        },
-        initial_euler_rad,
-        initial_position_l_m: Vec3::from(initial_position_l_m),
-        initial_velocity_i_m_s: initial_velocity_i_m_s.map(Vec3::from),
-        attitude_method,
-        min_radius_m,
-    })
-}
-
-fn navigation_error(error: NavigationError) -> PyErr {
-    invalid(error.to_string())
-}
-
-/// The kind and message of a run that stopped at input sample `offset + error.sample`.
-fn outcome(result: Result<usize, RunError>, offset: usize) -> RunOutcome {
+/// The outcome of a run that stopped, if it did, at input sample `offset + error.sample` of the
+/// run. `times` are the time stamps of the run's samples from `chunk_start` on (the chunk just
+/// fed), which give the stopping sample's time when it is among them.
+fn outcome(
+    py: Python<'_>,
+    result: Result<usize, RunError>,
+    offset: usize,
+    chunk_start: usize,
+    times: &[f64],
+) -> RunOutcome {
     match result {
         Ok(written) => (written, None),
-        Err(RunError {
-            written,
-            sample,
-            error,
-        }) => {
-            let kind = match error {
-                NavigationError::Diverged { .. } | NavigationError::Unrecoverable { .. } => {
-                    "numerical"
-                }
-                _ => "invalid",
-            };
+        Err(error) => {
+            let sample = offset + error.sample;
+            let time_s = sample
+                .checked_sub(chunk_start)
+                .and_then(|index| times.get(index))
+                .copied();
             (
-                written,
-                Some((kind, format!("sample {}: {error}", offset + sample))),
+                error.written,
+                Some(run_stopped(py, &error.error, sample, time_s)),
             )
         }
     }
@@ -153,17 +96,17 @@ impl Navigator {
     #[new]
     #[pyo3(signature = (config, decimation, angles=None))]
     fn new(
-        config: ConfigTuple,
+        config: Config,
         decimation: usize,
-        angles: Option<(Option<BlockTuple>, String, f64)>,
+        angles: Option<(Option<Block>, String, f64)>,
     ) -> PyResult<Self> {
         if decimation == 0 {
             return Err(invalid("decimation must be an integer ≥ 1, got 0"));
         }
-        let config = to_config(config)?;
+        let config = config.0;
         let chain = match angles {
             None => Chain::Rates(Box::new(
-                NavigationComputer::new(&config).map_err(navigation_error)?,
+                NavigationComputer::new(&config).map_err(CoreError::from)?,
             )),
             Some((block, level, sample_interval_s)) => {
                 let level = Level::from_name(&level).ok_or_else(|| {
@@ -171,12 +114,9 @@ impl Navigator {
                         "level must be 'naive', 'paper' or 'full'; got {level:?}"
                     ))
                 })?;
-                let block = block.map_or_else(|| Ok(SensorBlock::paper()), to_block)?;
+                let block = block.map_or_else(SensorBlock::paper, |b| b.0);
                 let chain = AnglesComputer::new(&config, &block, level, sample_interval_s)
-                    .map_err(|error| match error {
-                        ChainError::Compensation(e) => invalid(e.to_string()),
-                        ChainError::Navigation(e) => navigation_error(e),
-                    })?;
+                    .map_err(CoreError::from)?;
                 Chain::Angles(Box::new(chain))
             }
         };
@@ -227,8 +167,9 @@ impl Navigator {
         let (out_rows, out_flags) =
             output_slices(&mut rows, &mut flags, self.decimator.outputs_in(n))?;
         // Rates-in errors count samples within the chunk, angles-in errors from the run's start.
+        let chunk_start = self.fed;
         let offset = match self.chain {
-            Chain::Rates(_) => self.fed,
+            Chain::Rates(_) => chunk_start,
             Chain::Angles(_) => 0,
         };
         self.fed += n;
@@ -239,7 +180,7 @@ impl Navigator {
             }
             Chain::Angles(chain) => chain.run_angles(decimator, times, a, b, out_rows, out_flags),
         })?;
-        Ok(outcome(result, offset))
+        Ok(outcome(py, result, offset, chunk_start, times))
     }
 
     /// After the last chunk: the samples still inside the compensator (angles in), written into
@@ -258,13 +199,22 @@ impl Navigator {
             Chain::Rates(_) => Ok(0),
             Chain::Angles(chain) => chain.finish(decimator, out_rows, out_flags),
         })?;
-        Ok(outcome(result, 0))
+        Ok(outcome(py, result, 0, self.fed, &[]))
     }
 }
 
-/// The output columns: (name, width) in row order.
+/// One output column: (name, width, units, frame, meaning).
+type OutputField = (
+    &'static str,
+    usize,
+    &'static str,
+    &'static str,
+    &'static str,
+);
+
+/// The output columns in row order: (name, width, units, frame, meaning).
 #[pyfunction]
-fn output_fields() -> Vec<(&'static str, usize)> {
+fn output_fields() -> Vec<OutputField> {
     OUTPUT_FIELDS.to_vec()
 }
 
@@ -274,7 +224,7 @@ fn output_fields() -> Vec<(&'static str, usize)> {
 #[pyfunction]
 fn navigate_batch(
     py: Python<'_>,
-    config: ConfigTuple,
+    config: Config,
     decimation: usize,
     runs: Vec<(
         PyReadonlyArray1<'_, f64>,
@@ -293,8 +243,8 @@ fn navigate_batch(
             outputs.len()
         )));
     }
-    let config = to_config(config)?;
-    let computer = NavigationComputer::new(&config).map_err(navigation_error)?;
+    let config: NavigationConfig = config.0;
+    let computer = NavigationComputer::new(&config).map_err(CoreError::from)?;
     let mut outputs = outputs;
     let mut jobs = Vec::with_capacity(runs.len());
     for ((index, (t_s, omega, w)), (rows, flags)) in runs.iter().enumerate().zip(outputs.iter_mut())
@@ -311,24 +261,43 @@ fn navigate_batch(
             output_slices(rows, flags, Decimator::new(decimation).outputs_in(n))?;
         jobs.push((times, omega, w, out_rows, out_flags));
     }
-    detached(py, move || {
+    let times: Vec<&[f64]> = jobs.iter().map(|job| job.0).collect();
+    let results: Vec<Result<usize, RunError>> = detached(py, move || {
         jobs.into_par_iter()
             .map(|(times, omega, w, out_rows, out_flags)| {
                 let mut computer = computer;
                 let mut decimator = Decimator::new(decimation);
-                outcome(
-                    computer.run_rates(&mut decimator, times, omega, w, out_rows, out_flags),
-                    0,
-                )
+                computer.run_rates(&mut decimator, times, omega, w, out_rows, out_flags)
             })
             .collect()
-    })
+    })?;
+    Ok(results
+        .into_iter()
+        .zip(times)
+        .map(|(result, times)| outcome(py, result, 0, 0, times))
+        .collect())
 }
+
+/// The per-sample flag bits of `strapdown_core::flags`, by name.
+const FLAGS: [(&str, u32); 8] = [
+    ("SATURATED", flags::SATURATED),
+    ("SINGULAR", flags::SINGULAR),
+    ("NOT_CONVERGED", flags::NOT_CONVERGED),
+    ("INVALID_INPUT", flags::INVALID_INPUT),
+    ("FRICTION_BAND", flags::FRICTION_BAND),
+    ("EDGE_WINDOW", flags::EDGE_WINDOW),
+    ("GIMBAL_LOCK", flags::GIMBAL_LOCK),
+    ("DIVERGED", flags::DIVERGED),
+];
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Navigator>()?;
     m.add_function(wrap_pyfunction!(output_fields, m)?)?;
     m.add_function(wrap_pyfunction!(navigate_batch, m)?)?;
     m.add("OUTPUT_WIDTH", OUTPUT_WIDTH)?;
+    m.add("FLAGS", FLAGS.to_vec())?;
+    let defaults = NavigationConfig::default();
+    m.add("DEFAULT_LAUNCH_LATITUDE_RAD", defaults.launch_lat_rad)?;
+    m.add("DEFAULT_LAUNCH_LONGITUDE_RAD", defaults.launch_lon_rad)?;
     Ok(())
 }

@@ -1,26 +1,27 @@
 //! Bindings of the sensor block (blocks 1 and 2): parameter validation, the forward model and the
 //! batch compensation, each over whole arrays with the GIL released.
 //!
-//! A sensor block crosses the boundary as `(gyros, accelerometers)`: three gyro tuples
-//! `(inertia_kg_m2, q_kg_m2, angular_momentum_kg_m2_s, spring_rate_n_m_rad, damping_n_m_s_rad,
-//! stop_rad)` (G1, G2, G3) and three accelerometer tuples `(inertia_kg_m2, d_kg_m2,
-//! damping_n_m_s_rad, spring_rate_n_m_rad, mass_kg, arm_m, friction_n_m, stop_rad)` (A1, A2, A3).
+//! A sensor block crosses the boundary as an object read by attribute ([`crate::boundary::Block`]);
+//! the instruments' parameter tables and the core's defaults are exported, so that the Python
+//! side restates none of them.
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use rayon::prelude::*;
 use strapdown_core::compensation::{self, Level, RecoveredSlices};
 use strapdown_core::sensors::{
-    self, Accelerometer, AngleSlices, Gyro, SampledMotion, SensorBlock, SensorError, Start,
+    self, Accelerometer, AngleSlices, Gyro, Parameter, SampledMotion, SensorBlock, Start,
+    DEFAULT_MAX_STEP_S, PAPER_ACCELEROMETER_STOP_RAD, PAPER_DAMPING_RATIO, PAPER_GYRO_STOP_RAD,
 };
 
 use crate::arrays::{column, rows3, rows3_allowing_nan, rows3_to_numpy, same_length};
-use crate::errors::{detached, invalid, NumericalError};
+use crate::boundary::{instrument_dict, Block};
+use crate::errors::{detached, invalid, CoreError};
 
-type GyroTuple = (f64, f64, f64, f64, f64, f64);
-type AccelerometerTuple = (f64, f64, f64, f64, f64, f64, f64, f64);
-pub(crate) type BlockTuple = ([GyroTuple; 3], [AccelerometerTuple; 3]);
+type PaperBlock<'py> = (Vec<Bound<'py, PyDict>>, Vec<Bound<'py, PyDict>>);
+
 type Rows<'py> = Bound<'py, PyArray2<f64>>;
 type AnglesResult<'py> = (
     Rows<'py>,
@@ -33,31 +34,6 @@ const PART_SAMPLES: usize = 50_000;
 
 type RecoverResult<'py> = (Rows<'py>, Rows<'py>, Rows<'py>, Bound<'py, PyArray1<u32>>);
 
-pub(crate) fn to_block((gyros, accelerometers): BlockTuple) -> PyResult<SensorBlock> {
-    let block = SensorBlock {
-        gyros: gyros.map(|(b, q, h, c, damping, stop)| Gyro {
-            inertia_kg_m2: b,
-            q_kg_m2: q,
-            angular_momentum_kg_m2_s: h,
-            spring_rate_n_m_rad: c,
-            damping_n_m_s_rad: damping,
-            stop_rad: stop,
-        }),
-        accelerometers: accelerometers.map(|(i, d, k_d, k_y, m, l, q_co, stop)| Accelerometer {
-            inertia_kg_m2: i,
-            d_kg_m2: d,
-            damping_n_m_s_rad: k_d,
-            spring_rate_n_m_rad: k_y,
-            mass_kg: m,
-            arm_m: l,
-            friction_n_m: q_co,
-            stop_rad: stop,
-        }),
-    };
-    block.validate().map_err(|e| invalid(e.to_string()))?;
-    Ok(block)
-}
-
 fn to_level(name: &str, argument: &str) -> PyResult<Level> {
     Level::from_name(name).ok_or_else(|| {
         invalid(format!(
@@ -66,51 +42,44 @@ fn to_level(name: &str, argument: &str) -> PyResult<Level> {
     })
 }
 
-fn to_tuple(block: &SensorBlock) -> BlockTuple {
-    (
-        block.gyros.map(|g| {
-            (
-                g.inertia_kg_m2,
-                g.q_kg_m2,
-                g.angular_momentum_kg_m2_s,
-                g.spring_rate_n_m_rad,
-                g.damping_n_m_s_rad,
-                g.stop_rad,
-            )
-        }),
-        block.accelerometers.map(|a| {
-            (
-                a.inertia_kg_m2,
-                a.d_kg_m2,
-                a.damping_n_m_s_rad,
-                a.spring_rate_n_m_rad,
-                a.mass_kg,
-                a.arm_m,
-                a.friction_n_m,
-                a.stop_rad,
-            )
-        }),
-    )
+/// A parameter table as (name, unit, requirement, description) rows.
+type TableRow = (&'static str, &'static str, &'static str, &'static str);
+
+fn table(parameters: &[Parameter]) -> Vec<TableRow> {
+    parameters
+        .iter()
+        .map(|p| (p.name, p.unit, p.rule.requirement(), p.description))
+        .collect()
 }
 
 /// The paper's sensor block (Table 1 and the assumptions of spec section 9) with damping ratio
-/// `damping_ratio`, as a block tuple.
+/// `damping_ratio`: (gyros, accelerometers), each instrument a dict of its parameters by name.
 #[pyfunction]
-fn paper_sensor_block(damping_ratio: f64) -> PyResult<BlockTuple> {
+fn paper_sensor_block(py: Python<'_>, damping_ratio: f64) -> PyResult<PaperBlock<'_>> {
     if !(damping_ratio.is_finite() && damping_ratio >= 0.0) {
         return Err(invalid(format!(
             "damping_ratio must be finite and >= 0, got {damping_ratio}"
         )));
     }
-    Ok(to_tuple(&SensorBlock::paper_with_damping_ratio(
-        damping_ratio,
-    )))
+    let block = SensorBlock::paper_with_damping_ratio(damping_ratio);
+    let gyros = block
+        .gyros
+        .iter()
+        .map(|g| instrument_dict(py, &Gyro::PARAMETERS, &g.values()))
+        .collect::<PyResult<_>>()?;
+    let accelerometers = block
+        .accelerometers
+        .iter()
+        .map(|a| instrument_dict(py, &Accelerometer::PARAMETERS, &a.values()))
+        .collect::<PyResult<_>>()?;
+    Ok((gyros, accelerometers))
 }
 
-/// Validates a sensor-block tuple; raises InvalidInputError naming the instrument and field.
+/// Validates a sensor block (read by attribute); raises InvalidInputError naming the instrument
+/// and field.
 #[pyfunction]
-fn check_sensor_block(block: BlockTuple) -> PyResult<()> {
-    to_block(block).map(|_| ())
+fn check_sensor_block(block: Block) {
+    let _ = block;
 }
 
 /// The deflection angles at `t_s` (N,) of the motion sampled there: `omega_b_rad_s`,
@@ -124,12 +93,12 @@ fn deflection_angles<'py>(
     omega_b_rad_s: PyReadonlyArray2<'py, f64>,
     omega_dot_b_rad_s2: PyReadonlyArray2<'py, f64>,
     w_b_m_s2: PyReadonlyArray2<'py, f64>,
-    block: BlockTuple,
+    block: Block,
     physics: &str,
     max_step_s: f64,
     start_at_rest: bool,
 ) -> PyResult<AnglesResult<'py>> {
-    let block = to_block(block)?;
+    let block = block.0;
     let physics = to_level(physics, "physics")?;
     let t = column(&t_s, "t_s")?;
     let omega = rows3(&omega_b_rad_s, "omega_b_rad_s")?;
@@ -167,10 +136,7 @@ fn deflection_angles<'py>(
             },
         )
     })?
-    .map_err(|e| match e {
-        SensorError::NonFiniteAngle { .. } => NumericalError::new_err(e.to_string()),
-        _ => invalid(e.to_string()),
-    })?;
+    .map_err(CoreError::from)?;
     let saturated = Array2::from_shape_vec((n, 6), saturated.into_flattened())
         .expect("n rows of 6 fill an (n, 6) array")
         .into_pyarray(py);
@@ -190,10 +156,10 @@ fn recover<'py>(
     t_s: PyReadonlyArray1<'py, f64>,
     beta_rad: PyReadonlyArray2<'py, f64>,
     phi_rad: PyReadonlyArray2<'py, f64>,
-    block: BlockTuple,
+    block: Block,
     level: &str,
 ) -> PyResult<RecoverResult<'py>> {
-    let block = to_block(block)?;
+    let block = block.0;
     let level = to_level(level, "level")?;
     let t = column(&t_s, "t_s")?;
     let beta = rows3_allowing_nan(&beta_rad, "beta_rad")?;
@@ -237,7 +203,7 @@ fn recover<'py>(
                 )
             })
     })?
-    .map_err(|e| invalid(e.to_string()))?;
+    .map_err(CoreError::from)?;
     Ok((
         rows3_to_numpy(py, omega),
         rows3_to_numpy(py, omega_dot),
@@ -255,9 +221,17 @@ fn latency_samples(level: &str, sample_interval_s: f64) -> PyResult<usize> {
         let error = compensation::CompensationError::BadSampleInterval {
             value_s: sample_interval_s,
         };
-        return Err(invalid(error.to_string()));
+        return Err(CoreError::from(error).into());
     }
     Ok(compensation::latency_samples(level, sample_interval_s))
+}
+
+/// The sampling interval (s) of evenly spaced, strictly increasing times `t_s` (N,): the one
+/// even-spacing check (relative tolerance `INTERVAL_TOLERANCE`); 1 s for fewer than 2 samples.
+#[pyfunction]
+fn sample_interval(t_s: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+    let t = column(&t_s, "t_s")?;
+    Ok(compensation::sample_interval(t).map_err(CoreError::from)?)
 }
 
 /// Adds the sensor-block functions to the module.
@@ -267,5 +241,17 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(deflection_angles, m)?)?;
     m.add_function(wrap_pyfunction!(recover, m)?)?;
     m.add_function(wrap_pyfunction!(latency_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(sample_interval, m)?)?;
+    m.add("INTERVAL_TOLERANCE", compensation::INTERVAL_TOLERANCE)?;
+    m.add("GYRO_PARAMETERS", table(&Gyro::PARAMETERS))?;
+    m.add(
+        "ACCELEROMETER_PARAMETERS",
+        table(&Accelerometer::PARAMETERS),
+    )?;
+    m.add("PAPER_DAMPING_RATIO", PAPER_DAMPING_RATIO)?;
+    m.add("PAPER_GYRO_STOP_RAD", PAPER_GYRO_STOP_RAD)?;
+    m.add("PAPER_ACCELEROMETER_STOP_RAD", PAPER_ACCELEROMETER_STOP_RAD)?;
+    m.add("DEFAULT_MAX_STEP_S", DEFAULT_MAX_STEP_S)?;
+    m.add("LEVELS", Level::ALL.map(Level::name).to_vec())?;
     Ok(())
 }

@@ -19,8 +19,9 @@ use strapdown_core::truth::{
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3};
-use crate::earth::{earth_rotation, gravity_model_named, to_site, EllipsoidTuple};
-use crate::errors::{detached, invalid};
+use crate::boundary::{gravity_model_named, Shape, SiteArg};
+use crate::earth::earth_rotation;
+use crate::errors::{detached, invalid, CoreError};
 
 type Rows<'py> = Bound<'py, PyArray2<f64>>;
 type TruthArrays<'py> = (
@@ -36,7 +37,7 @@ type TruthArrays<'py> = (
 );
 
 fn truth_error(error: TruthError) -> PyErr {
-    invalid(error.to_string())
+    CoreError::from(error).into()
 }
 
 /// The kind's parameters by name, each read once; what is left over at the end is unknown.
@@ -69,18 +70,17 @@ impl Parameters {
 }
 
 fn environment(
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
     gravity_model: &str,
     earth_rate_rad_s: f64,
 ) -> PyResult<Environment> {
-    let site = to_site(launch_latitude_rad, launch_longitude_rad, ellipsoid)?;
+    let site = site.0.on(&ellipsoid.0)?;
     let model = gravity_model_named("gravity_model", gravity_model)?;
     Ok(Environment {
         site,
         rotation: earth_rotation(earth_rate_rad_s)?,
-        gravity: GravityField::new(model, ellipsoid.3),
+        gravity: GravityField::new(model, ellipsoid.0.a_axis_longitude_rad()),
     })
 }
 
@@ -145,29 +145,22 @@ fn to_numpy<const W: usize>(py: Python<'_>, rows: Vec<[f64; W]>) -> Rows<'_> {
 /// `waypoint_euler_rad` (K, 3). Returns (q_ib (N, 4), euler_rad (N, 3), omega_b_rad_s,
 /// omega_dot_b_rad_s2, r_i_m, v_i_m_s, a_i_m_s2, w_b_m_s2 (each (N, 3)), flags (N,)).
 #[pyfunction]
-#[pyo3(signature = (kind, t_s, parameters, launch_latitude_rad, launch_longitude_rad, ellipsoid, gravity_model, earth_rate_rad_s, waypoint_t_s=None, waypoint_r_i_m=None, waypoint_euler_rad=None))]
+#[pyo3(signature = (kind, t_s, parameters, site, ellipsoid, gravity_model, earth_rate_rad_s, waypoint_t_s=None, waypoint_r_i_m=None, waypoint_euler_rad=None))]
 #[allow(clippy::too_many_arguments)]
 fn truth_sample<'py>(
     py: Python<'py>,
     kind: &str,
     t_s: PyReadonlyArray1<'py, f64>,
     parameters: HashMap<String, f64>,
-    launch_latitude_rad: f64,
-    launch_longitude_rad: f64,
-    ellipsoid: EllipsoidTuple,
+    site: SiteArg,
+    ellipsoid: Shape,
     gravity_model: &str,
     earth_rate_rad_s: f64,
     waypoint_t_s: Option<PyReadonlyArray1<'py, f64>>,
     waypoint_r_i_m: Option<PyReadonlyArray2<'py, f64>>,
     waypoint_euler_rad: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<TruthArrays<'py>> {
-    let environment = environment(
-        launch_latitude_rad,
-        launch_longitude_rad,
-        ellipsoid,
-        gravity_model,
-        earth_rate_rad_s,
-    )?;
+    let environment = environment(site, ellipsoid, gravity_model, earth_rate_rad_s)?;
     let times = column(&t_s, "t_s")?;
     let parameters = Parameters {
         kind: kind.to_string(),
@@ -217,7 +210,7 @@ fn truth_sample<'py>(
             ),
         )
     })?;
-    result.map_err(|(index, error)| invalid(format!("t_s[{index}]: {error}")))?;
+    result.map_err(|(index, error)| CoreError::at(format!("t_s[{index}]"), error))?;
     let [euler, omega, omega_dot, r, v, a, w] = rows;
     Ok((
         to_numpy(py, q_ib),
