@@ -21,7 +21,7 @@ from strapdown.compensation import (
 )
 from strapdown.errors import InvalidInputError
 from strapdown.flags import Flag
-from strapdown.sensors import SensorBlock, deflection_angles
+from strapdown.sensors import CompensationLevel, SensorBlock, deflection_angles
 
 PAPER = SensorBlock.paper()
 OUTPUT_AXIS = (2, 0, 1)
@@ -42,20 +42,23 @@ def smooth_motion(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def centred(flags: np.ndarray) -> np.ndarray:
-    return (flags & Flag.EDGE_WINDOW) == 0
+    mask: np.ndarray = (flags & Flag.EDGE_WINDOW) == 0
+    return mask
 
 
 @pytest.mark.parametrize(
     ("level", "omega_tolerance", "w_tolerance"),
     [("naive", 1e-13, 1e-12), ("paper", 1e-11, 1e-9), ("full", 1e-9, 1e-7)],
 )
-def test_round_trip_at_each_level(level: str, omega_tolerance: float, w_tolerance: float) -> None:
+def test_round_trip_at_each_level(
+    level: CompensationLevel, omega_tolerance: float, w_tolerance: float
+) -> None:
     t = np.arange(3001) / 1000.0
     omega, omega_dot, w = smooth_motion(t)
-    angles = deflection_angles(t, omega, omega_dot, w, PAPER, physics=level)  # type: ignore[arg-type]
-    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)  # type: ignore[arg-type]
+    angles = deflection_angles(t, omega, omega_dot, w, PAPER, physics=level)
+    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)
     inside = centred(result.flags)
-    edge = latency_samples(level, 1000.0)  # type: ignore[arg-type]
+    edge = latency_samples(level, 1000.0)
     assert edge == {"naive": 2, "paper": 2, "full": 4}[level]
     assert not inside[:edge].any()
     assert not inside[-edge:].any()
@@ -71,10 +74,10 @@ def test_round_trip_at_each_level(level: str, omega_tolerance: float, w_toleranc
     [("naive", 1e5, 20), ("paper", 1e5, 20), ("full", 1e5, 40), ("full", 2e4, 8)],
 )
 def test_latency_spreads_the_stencil_nodes_above_10_khz(
-    level: str, rate_hz: float, expected: int
+    level: CompensationLevel, rate_hz: float, expected: int
 ) -> None:
     """Nodes 1e-4 s apart: a stride of 10 samples at 100 kHz, 2 at 20 kHz."""
-    assert latency_samples(level, rate_hz) == expected  # type: ignore[arg-type]
+    assert latency_samples(level, rate_hz) == expected
 
 
 @pytest.mark.parametrize("rate_hz", [0.0, -1.0, float("nan"), float("inf"), True, "1000"])
@@ -182,7 +185,8 @@ def test_cauchy_form_diverges_while_recover_stays_bounded() -> None:
     gyro = {k: PAPER.gyros[n] for n, k in enumerate(OUTPUT_AXIS)}
 
     def beta_at(time: float) -> np.ndarray:
-        return paper_table2_angles(np.array([time]))[0][0]
+        beta_now: np.ndarray = paper_table2_angles(np.array([time]))[0][0]
+        return beta_now
 
     def omega_dot_cauchy(time: float, omega: np.ndarray) -> np.ndarray:
         b = beta_at(time)
@@ -218,7 +222,7 @@ def test_cauchy_form_diverges_while_recover_stays_bounded() -> None:
 
 
 @pytest.mark.parametrize("level", ["paper", "full"])
-def test_omega_dot_is_stable_from_100_hz_to_100_khz(level: str) -> None:
+def test_omega_dot_is_stable_from_100_hz_to_100_khz(level: CompensationLevel) -> None:
     """Table 2 angles at four sampling rates: ω and ω̇ at common instants agree across rates (a
     fixed-point scheme would blow up above ~5 kHz), and ω̇ matches the derivative of ω."""
     probe_s = np.array([0.3, 0.5, 0.7])
@@ -226,7 +230,7 @@ def test_omega_dot_is_stable_from_100_hz_to_100_khz(level: str) -> None:
     for rate_hz in (100.0, 1e3, 1e4, 1e5):
         t = np.arange(round(rate_hz) + 1) / rate_hz
         beta, phi = paper_table2_angles(t)
-        result = recover(t, beta, phi, PAPER, level)  # type: ignore[arg-type]
+        result = recover(t, beta, phi, PAPER, level)
         index = np.rint(probe_s * rate_hz).astype(int)
         assert np.all(result.flags[index] == 0)
         found[rate_hz] = (result.omega_b_rad_s[index], result.omega_dot_b_rad_s2[index])
@@ -269,7 +273,8 @@ def test_singular_accelerometer_geometry_and_stops_are_flagged() -> None:
     """Δ = cX cY cZ + sX sY sZ vanishes at φ = (π/2, 0, 0)... with stops opened to π/2."""
     import dataclasses
 
-    wide = tuple(dataclasses.replace(a, stop_rad=math.pi / 2) for a in PAPER.accelerometers)
+    a1, a2, a3 = (dataclasses.replace(a, stop_rad=math.pi / 2) for a in PAPER.accelerometers)
+    wide = (a1, a2, a3)
     block = dataclasses.replace(PAPER, accelerometers=wide)
     t = np.arange(10) / 1000.0
     beta = np.zeros((10, 3))
@@ -341,13 +346,13 @@ def test_level_table_on_table_2(capsys: pytest.CaptureFixture[str]) -> None:
     st.sampled_from(LEVELS),
 )
 def test_constant_motion_round_trips_at_every_level(
-    omega_v: tuple[float, float, float], w_v: tuple[float, float, float], level: str
+    omega_v: tuple[float, float, float], w_v: tuple[float, float, float], level: CompensationLevel
 ) -> None:
     t = np.arange(16) / 500.0
     omega = np.tile(omega_v, (16, 1))
     w = np.tile(w_v, (16, 1))
-    angles = deflection_angles(t, omega, np.zeros_like(omega), w, PAPER, physics=level)  # type: ignore[arg-type]
-    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)  # type: ignore[arg-type]
+    angles = deflection_angles(t, omega, np.zeros_like(omega), w, PAPER, physics=level)
+    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)
     np.testing.assert_allclose(result.omega_b_rad_s, omega, rtol=0, atol=1e-11)
     np.testing.assert_allclose(result.w_b_m_s2, w, rtol=0, atol=1e-10)
     np.testing.assert_allclose(result.omega_dot_b_rad_s2, 0.0, atol=1e-9)

@@ -21,7 +21,7 @@ from strapdown.scenario import Scenario, builtin_text, parse_scenario
 
 
 @pytest.mark.parametrize("kind", ["launch", "manoeuvre"])
-def test_full_with_exact_instruments_converges_at_second_order(kind: str) -> None:
+def test_full_with_exact_instruments_converges_at_second_order(kind: truth.TrajectoryKind) -> None:
     """The remaining error is the integrators' (second-order schemes of spec section 8): halving
     the step divides the position error by 4."""
     final = {}
@@ -223,9 +223,10 @@ def test_bad_arguments_are_refused_with_their_names() -> None:
 def test_decimated_output_is_compared_with_the_truth_at_its_own_times() -> None:
     """Every 4th sample out: the errors are those of the full-rate run at the same times (the
     compensation's latency is absorbed by the navigation's time stamps)."""
-    options = {"rate_hz": 100.0, "duration_s": 4.0}
-    every = evaluation.evaluate("manoeuvre", level="paper", **options)
-    decimated = evaluation.evaluate("manoeuvre", level="paper", decimation=4, **options)
+    every = evaluation.evaluate("manoeuvre", level="paper", rate_hz=100.0, duration_s=4.0)
+    decimated = evaluation.evaluate(
+        "manoeuvre", level="paper", rate_hz=100.0, duration_s=4.0, decimation=4
+    )
     np.testing.assert_array_equal(decimated["t_s"], every["t_s"][::4])
     np.testing.assert_allclose(
         decimated["position_error_m"], every["position_error_m"][::4], rtol=0, atol=1e-9

@@ -7,6 +7,7 @@ from __future__ import annotations
 import itertools
 import math
 import tracemalloc
+from typing import Any
 
 import numpy as np
 import pytest
@@ -16,6 +17,8 @@ from hypothesis import strategies as st
 import strapdown as sd
 from strapdown import earth
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
+from strapdown.navigation import AttitudeMethod
+from strapdown.sensors import CompensationLevel
 
 SITE = earth.LaunchSite.from_degrees(50.0, 36.25)
 
@@ -51,7 +54,9 @@ def test_vehicle_at_rest_on_the_rotating_earth_drifts_under_1_mm_in_1_h_at_1_khz
     np.testing.assert_allclose(ds.v_i_m_s.values[0], ground, rtol=0, atol=1e-12)
 
 
-def circle(height_m: float, rate_rad_s: float, duration_s: float, rate_hz: float):  # type: ignore[no-untyped-def]
+def circle(
+    height_m: float, rate_rad_s: float, duration_s: float, rate_hz: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
     """A circular path about the Earth's centre in the up–north plane of the launch point, the
     body turning with it: constant ω_B and W_B = (K_g/R² − n²R) up, central gravity (f M of
     the paper). Returns (t, ω, W, exact position in I)."""
@@ -77,7 +82,9 @@ def circle(height_m: float, rate_rad_s: float, duration_s: float, rate_hz: float
 
 
 @pytest.mark.parametrize("method", ["rotation-vector", "poisson"])
-def test_constant_specific_force_in_a_central_field_follows_the_circle(method: str) -> None:
+def test_constant_specific_force_in_a_central_field_follows_the_circle(
+    method: AttitudeMethod,
+) -> None:
     t, omega, w, exact, config = circle(300e3, 2e-3, 600.0, 100.0)
     ds = sd.navigate(t, omega, w, sd.NavigationConfig(attitude_method=method, **config))
     error_m = np.linalg.norm(ds.r_i_m.values - exact, axis=1).max()
@@ -109,9 +116,9 @@ def test_dataset_layout_follows_the_architecture() -> None:
     for name in ("a_i_m_s2", "v_i_m_s", "r_i_m", "omega_b_rad_s", "w_b_m_s2"):
         assert ds[name].dims == ("time", "axis")
     assert ds.q_ib.dims == ("time", "quaternion")
-    for name in ds.data_vars:
-        assert "units" in ds[name].attrs, name
-        assert "frame" in ds[name].attrs, name
+    for variable in ds.data_vars:
+        assert "units" in ds[variable].attrs, variable
+        assert "frame" in ds[variable].attrs, variable
     assert ds.r_i_m.attrs["frame"] == "I"
     assert ds.w_b_m_s2.attrs["frame"] == "B"
     assert ds.flags.dtype == np.uint32
@@ -297,7 +304,7 @@ def test_batch_reports_the_run_that_diverged() -> None:
     runs = [(t, np.zeros((n, 3)), rest), (t, np.zeros((n, 3)), np.zeros((n, 3)))]
     with pytest.raises(RunStoppedError, match=r"runs\[1\]") as caught:
         sd.navigate_batch(runs, sd.NavigationConfig(decimation=1000))
-    first, second = caught.value.partial  # type: ignore[misc]
+    first, second = caught.value.partial
     assert first.sizes["time"] == 200
     assert second.sizes["time"] < 200
     assert caught.value.kind == "diverged"
@@ -338,7 +345,7 @@ def test_process_angles_needs_even_sampling() -> None:
 
 def test_process_angles_refuses_an_unknown_block() -> None:
     with pytest.raises(InvalidInputError, match="block must be"):
-        sd.process_angles(np.arange(3) * 0.01, np.zeros((3, 3)), np.zeros((3, 3)), block=42)
+        sd.process_angles(np.arange(3) * 0.01, np.zeros((3, 3)), np.zeros((3, 3)), block=42)  # type: ignore[arg-type]
 
 
 def test_process_angles_at_paper_level_keeps_a_vehicle_at_rest() -> None:
@@ -372,7 +379,7 @@ def test_process_angles_at_paper_level_keeps_a_vehicle_at_rest() -> None:
 
 
 @pytest.mark.parametrize("level", ["paper", "full"])
-def test_full_chain_follows_the_circle_from_simulated_angles(level: str) -> None:
+def test_full_chain_follows_the_circle_from_simulated_angles(level: CompensationLevel) -> None:
     # The circle's exact ω and W through the sensor simulator (strapdown.sensors) with the
     # physics of `level`, then process_angles at the same level: the closed-form path again.
     from strapdown.sensors import SensorBlock, deflection_angles
@@ -390,7 +397,7 @@ def test_full_chain_follows_the_circle_from_simulated_angles(level: str) -> None
 
 
 @pytest.mark.parametrize("method", ["rotation-vector", "poisson"])
-def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
+def test_euler_angles_move_at_the_rates_of_spec_section_1(method: AttitudeMethod) -> None:
     # ψ̇ = (ω_Y cos γ − ω_Z sin γ)/cos ϑ, ϑ̇ = ω_Y sin γ + ω_Z cos γ,
     # γ̇ = ω_X − tan ϑ (ω_Y cos γ − ω_Z sin γ), against central differences of the output angles.
     n = 4001
@@ -416,7 +423,7 @@ def test_euler_angles_move_at_the_rates_of_spec_section_1(method: str) -> None:
 
 
 @pytest.mark.parametrize("level", ["naive", "paper", "full"])
-def test_angles_fed_in_chunks_give_the_whole_run(level: str) -> None:
+def test_angles_fed_in_chunks_give_the_whole_run(level: CompensationLevel) -> None:
     t, omega, w = smooth_inputs(1000)
     beta, phi = naive_angles(omega, w)
     whole = sd.process_angles(t, beta, phi, level=level, config=sd.NavigationConfig(decimation=3))

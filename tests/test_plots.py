@@ -74,7 +74,8 @@ def test_envelope_keeps_spikes_and_extremes() -> None:
     values[12_345] = 7.0
     panel = Figure().subplots()
     plots._line(panel, t_s, values)
-    x, y = panel.lines[0].get_xdata(), panel.lines[0].get_ydata()
+    x = np.asarray(panel.lines[0].get_xdata(), dtype=np.float64)
+    y = np.asarray(panel.lines[0].get_ydata(), dtype=np.float64)
     assert len(x) <= 2 * plots._BUCKETS + 30
     assert y.max() == 7.0
     assert x[np.argmax(y)] == t_s[12_345]

@@ -64,7 +64,9 @@ def test_paper_table_1_instruments() -> None:
 def test_paper_table_2_angle_laws() -> None:
     """Spec section 9, Table 2: β_X = 0.1 sin 0.8t, β_Y = 0.07 sin t, β_Z = 0.13 sin 0.2t,
     φ_X = 0.05 sin 2t, φ_Y = 0.1 sin 1.1t, φ_Z = sin 0.6t."""
-    laws = load_scenario("paper").angles.laws()
+    angles = load_scenario("paper").angles
+    assert angles is not None
+    laws = angles.laws()
     table_2 = {
         "beta_x": (0.1, 0.8),
         "beta_y": (0.07, 1.0),

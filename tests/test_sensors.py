@@ -13,7 +13,13 @@ from hypothesis import strategies as st
 
 from strapdown.errors import InvalidInputError, NumericalError
 from strapdown.flags import Flag
-from strapdown.sensors import Accelerometer, Gyro, SensorBlock, deflection_angles
+from strapdown.sensors import (
+    Accelerometer,
+    CompensationLevel,
+    Gyro,
+    SensorBlock,
+    deflection_angles,
+)
 
 PAPER = SensorBlock.paper()
 
@@ -234,7 +240,8 @@ def test_paper_and_full_physics_agree_for_constant_motion(
 ) -> None:
     """Invariant: with ω̇ = 0 and the D-term switched off (D = 0), the dynamic steady state is
     the paper's steady state."""
-    no_d = tuple(dataclasses.replace(a, d_kg_m2=0.0) for a in PAPER.accelerometers)
+    a1, a2, a3 = (dataclasses.replace(a, d_kg_m2=0.0) for a in PAPER.accelerometers)
+    no_d = (a1, a2, a3)
     block = dataclasses.replace(PAPER, accelerometers=no_d)
     t = np.arange(3) / 1000.0
     motion = constant_motion(3, omega_v, w_v)
@@ -272,9 +279,10 @@ def test_paper_assumptions_follow_the_overrides() -> None:
 def test_motion_that_overflows_the_equations_is_a_numerical_error() -> None:
     t = np.arange(4) / 1000.0
     huge = np.full((4, 3), 1e200)
+    physics: CompensationLevel
     for physics in ("paper", "full"):
         with pytest.raises(NumericalError, match=r"non-finite angle at t_s\[0\]"):
-            deflection_angles(t, huge, np.zeros((4, 3)), huge, PAPER, physics=physics)  # type: ignore[arg-type]
+            deflection_angles(t, huge, np.zeros((4, 3)), huge, PAPER, physics=physics)
 
 
 def test_a_run_too_long_for_the_step_is_refused() -> None:

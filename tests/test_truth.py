@@ -5,10 +5,12 @@ state in P, the spline's knots, and a round trip through the trajectory.csv form
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -20,14 +22,15 @@ G0_M_S2 = 9.80665
 SITE = earth.LaunchSite.from_degrees(50.0, 36.25)
 
 
-def c_ib_of(dataset: truth.xr.Dataset) -> np.ndarray:
+def c_ib_of(dataset: xr.Dataset) -> np.ndarray:
     q = dataset["q_ib"].to_numpy()
     # SciPy takes scalar-last quaternions; its matrix is the active rotation, i.e. C_IB here.
-    return Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix()
+    matrix: np.ndarray = Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix()
+    return matrix
 
 
 @pytest.mark.parametrize("kind", ["static", "coning", "launch", "manoeuvre"])
-def test_layout_has_every_variable_with_units_and_frames(kind: str) -> None:
+def test_layout_has_every_variable_with_units_and_frames(kind: truth.TrajectoryKind) -> None:
     ds = truth.sample(kind, np.linspace(0.0, 10.0, 11))
     for name in ("a_i_m_s2", "v_i_m_s", "r_i_m", "omega_b_rad_s", "omega_dot_b_rad_s2", "w_b_m_s2"):
         assert ds[name].dims == ("time", "axis")
@@ -54,7 +57,7 @@ def test_layout_has_every_variable_with_units_and_frames(kind: str) -> None:
     ],
 )
 def test_derivatives_agree_with_finite_differences(
-    kind: str, times_s: np.ndarray, tolerance: float, earth_rotation: bool
+    kind: truth.TrajectoryKind, times_s: np.ndarray, tolerance: float, earth_rotation: bool
 ) -> None:
     ds = truth.sample(kind, times_s, earth_rotation=earth_rotation)
     inner = slice(5, -5)
@@ -76,7 +79,9 @@ def test_derivatives_agree_with_finite_differences(
 
 
 @pytest.mark.parametrize("kind", ["static", "coning", "launch", "manoeuvre"])
-def test_specific_force_is_acceleration_minus_gravity_in_body_axes(kind: str) -> None:
+def test_specific_force_is_acceleration_minus_gravity_in_body_axes(
+    kind: truth.TrajectoryKind,
+) -> None:
     times_s = np.linspace(0.0, 100.0, 21)
     ds = truth.sample(kind, times_s, earth_rotation=True, gravity_model="j2")
     rate = earth.EARTH_RATE_RAD_S
@@ -147,7 +152,7 @@ def test_waypoints_reproduce_a_sampled_quadratic() -> None:
     np.testing.assert_allclose(ds["a_i_m_s2"].to_numpy(), [[6.0, 0.0, 1.0]] * 36, atol=1e-11)
 
 
-def write_csv(ds: truth.xr.Dataset, path: Path) -> None:
+def write_csv(ds: xr.Dataset, path: Path) -> None:
     t = ds["t_s"].to_numpy()[:, None]
     parts = [t]
     for name in ("a_i_m_s2", "v_i_m_s", "r_i_m"):
@@ -197,26 +202,29 @@ def test_replay_reads_back_a_trajectory_csv(tmp_path: Path) -> None:
         (lambda: truth.sample("coning", [0.0], half_angle_deg=1.0), "half_angle_deg"),
         (lambda: truth.sample("coning", [0.0], frequency_hz=float("nan")), "frequency_hz"),
         (lambda: truth.sample("manoeuvre", [0.0], speed_m_s=-1.0), "speed_m_s"),
-        (lambda: truth.sample("orbit", [0.0]), "kind_or_trajectory"),
+        (lambda: truth.sample("orbit", [0.0]), "kind_or_trajectory"),  # type: ignore[arg-type]
         (lambda: truth.sample("static"), "t_s is required"),
         (lambda: truth.sample("static", [0.0, float("inf")]), r"t_s\[1\]"),
-        (lambda: truth.sample("static", [0.0], gravity_model="flat"), "gravity_model"),
+        (lambda: truth.sample("static", [0.0], gravity_model="flat"), "gravity_model"),  # type: ignore[arg-type]
         (
             lambda: truth.sample("static", [0.0], launch_site=earth.LaunchSite(1.7, 0.0)),
             "launch_site.latitude_rad",
         ),
         (
-            lambda: truth.sample(truth.Waypoints([0, 1], [[0, 0, 0]] * 2, [[0, 0, 0]] * 2), [0.0]),
+            lambda: truth.sample(
+                truth.Waypoints(np.array([0.0, 1.0]), np.zeros((2, 3)), np.zeros((2, 3))), [0.0]
+            ),
             "at least 3",
         ),
         (
             lambda: truth.sample(
-                truth.Waypoints([0, 2, 1], [[0, 0, 0]] * 3, [[0, 0, 0]] * 3), [0.0]
+                truth.Waypoints(np.array([0.0, 2.0, 1.0]), np.zeros((3, 3)), np.zeros((3, 3))),
+                [0.0],
             ),
             "strictly increase",
         ),
     ],
 )
-def test_bad_input_is_refused_by_name(call, message: str) -> None:  # type: ignore[no-untyped-def]
+def test_bad_input_is_refused_by_name(call: Callable[[], object], message: str) -> None:
     with pytest.raises(InvalidInputError, match=message):
         call()

@@ -8,6 +8,7 @@ also a :class:`ValueError`. The compiled core raises these same classes.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 __all__ = [
     "InternalError",
@@ -58,13 +59,13 @@ class RunStoppedError(NumericalError):
     def __init__(
         self,
         message: str,
-        partial: object = None,
+        partial: Any = None,
         kind: str = "",
         sample: int = -1,
         time_s: float = math.nan,
     ) -> None:
         super().__init__(message)
-        self.partial = partial
+        self.partial: Any = partial
         self.kind = kind
         self.sample = sample
         self.time_s = time_s

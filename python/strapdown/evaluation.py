@@ -354,11 +354,23 @@ def evaluate(
     kind_or_trajectory: truth.TrajectoryKind | truth.Waypoints | truth.Replay,
     *,
     level: CompensationLevel,
-    **options: Any,
+    rate_hz: float,
+    duration_s: float | None = None,
+    block: SensorBlock | None = None,
+    true_block: SensorBlock | None = None,
+    errors: InstrumentErrors = NO_ERRORS,
+    decimation: int = 1,
+    attitude_method: AttitudeMethod = "rotation-vector",
+    max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
+    launch_site: earth.LaunchSite = earth.KHARKIV,
+    ellipsoid: str = "krasovsky_triaxial",
+    gravity_model: GravityModelName = "maccullagh",
+    earth_rotation: bool = False,
+    parameters: Mapping[str, float] | None = None,
 ) -> xr.Dataset:
     """Flies a truth trajectory through the sensors and the navigation computer at ``level``
-    (``"naive"``, ``"paper"`` or ``"full"``); ``options`` are the keywords of
-    :func:`compare_levels` (``rate_hz`` is required).
+    (``"naive"``, ``"paper"`` or ``"full"``); the other keywords are those of
+    :func:`compare_levels`.
 
     Returns
     -------
@@ -367,7 +379,24 @@ def evaluate(
         ``true_<name>``, the readings ``beta_rad``, ``phi_rad`` (time, axis; rad, body axes),
         ``sensor_flags`` and the errors of :data:`ERROR_VARIABLES`.
     """
-    return compare_levels(kind_or_trajectory, levels=(level,), **options).runs[level]
+    comparison = compare_levels(
+        kind_or_trajectory,
+        rate_hz=rate_hz,
+        levels=(level,),
+        duration_s=duration_s,
+        block=block,
+        true_block=true_block,
+        errors=errors,
+        decimation=decimation,
+        attitude_method=attitude_method,
+        max_step_s=max_step_s,
+        launch_site=launch_site,
+        ellipsoid=ellipsoid,
+        gravity_model=gravity_model,
+        earth_rotation=earth_rotation,
+        parameters=parameters,
+    )
+    return comparison.runs[level]
 
 
 _SUMMARY_FIELDS = (
@@ -452,7 +481,11 @@ def compare_levels(
     decimation: int = 1,
     attitude_method: AttitudeMethod = "rotation-vector",
     max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
-    **truth_keywords: Any,
+    launch_site: earth.LaunchSite = earth.KHARKIV,
+    ellipsoid: str = "krasovsky_triaxial",
+    gravity_model: GravityModelName = "maccullagh",
+    earth_rotation: bool = False,
+    parameters: Mapping[str, float] | None = None,
 ) -> LevelComparison:
     """Evaluates one truth at each of ``levels`` (default all three) from the same sensor
     readings (one forward run, one noise draw).
@@ -477,10 +510,9 @@ def compare_levels(
         As for :func:`strapdown.navigation.process_angles`.
     max_step_s
         Largest sub-step of the forward model (s).
-    **truth_keywords
-        ``launch_latitude_deg``, ``launch_longitude_deg``, ``ellipsoid`` (a preset name),
-        ``gravity_model``, ``earth_rotation`` and ``parameters`` (the kind's) of
-        :func:`sample_truth`.
+    launch_site, ellipsoid, gravity_model, earth_rotation, parameters
+        The launch site, the ellipsoid (a preset name), the gravity model, whether the Earth
+        rotates and the kind's parameters, as for :func:`sample_truth`.
 
     Returns
     -------
@@ -498,7 +530,14 @@ def compare_levels(
         instruments_block if block is None else _block(block, "block"), errors.parameter_errors
     )
     truth_dataset = sample_truth(
-        kind_or_trajectory, rate_hz=rate_hz, duration_s=duration_s, **truth_keywords
+        kind_or_trajectory,
+        rate_hz=rate_hz,
+        duration_s=duration_s,
+        launch_site=launch_site,
+        ellipsoid=ellipsoid,
+        gravity_model=gravity_model,
+        earth_rotation=earth_rotation,
+        parameters=parameters,
     )
     readings = sensor_readings(
         truth_dataset, true_block=instruments_block, errors=errors, max_step_s=max_step_s

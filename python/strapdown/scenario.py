@@ -117,8 +117,13 @@ def _overrides(name: str, parameters: list[tuple[str, str, str, str]], doc: str)
 
 
 if TYPE_CHECKING:
-    GyroParameters = _Section
-    AccelerometerParameters = _Section
+    # For the type checker only: every key is an optional float (the keys are the core's).
+
+    class _Overrides(_Section):
+        def __getattr__(self, name: str) -> float | None: ...
+
+    GyroParameters = _Overrides
+    AccelerometerParameters = _Overrides
 else:
     GyroParameters = _overrides(
         "GyroParameters",
