@@ -28,7 +28,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
@@ -49,6 +49,7 @@ __all__ = [
     "LevelComparison",
     "LevelErrors",
     "Readings",
+    "RunKeywords",
     "compare_levels",
     "errors_against_truth",
     "evaluate",
@@ -350,27 +351,34 @@ def _combined(
     return combined
 
 
+class RunKeywords(TypedDict, total=False):
+    """The optional keywords of :func:`compare_levels`, which :func:`evaluate` passes on
+    unchanged (typed, so that mypy checks them at the call)."""
+
+    duration_s: float | None
+    block: SensorBlock | None
+    true_block: SensorBlock | None
+    errors: InstrumentErrors
+    decimation: int
+    attitude_method: AttitudeMethod
+    max_step_s: float
+    launch_site: earth.LaunchSite
+    ellipsoid: str
+    gravity_model: GravityModelName
+    earth_rotation: bool
+    parameters: Mapping[str, float] | None
+
+
 def evaluate(
     kind_or_trajectory: truth.TrajectoryKind | truth.Waypoints | truth.Replay,
     *,
     level: CompensationLevel,
     rate_hz: float,
-    duration_s: float | None = None,
-    block: SensorBlock | None = None,
-    true_block: SensorBlock | None = None,
-    errors: InstrumentErrors = NO_ERRORS,
-    decimation: int = 1,
-    attitude_method: AttitudeMethod = "rotation-vector",
-    max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
-    launch_site: earth.LaunchSite = earth.KHARKIV,
-    ellipsoid: str = "krasovsky_triaxial",
-    gravity_model: GravityModelName = "maccullagh",
-    earth_rotation: bool = False,
-    parameters: Mapping[str, float] | None = None,
+    **keywords: Unpack[RunKeywords],
 ) -> xr.Dataset:
     """Flies a truth trajectory through the sensors and the navigation computer at ``level``
-    (``"naive"``, ``"paper"`` or ``"full"``); the other keywords are those of
-    :func:`compare_levels`.
+    (``"naive"``, ``"paper"`` or ``"full"``) sampled at ``rate_hz``; the other keywords
+    (:class:`RunKeywords`) are those of :func:`compare_levels`.
 
     Returns
     -------
@@ -379,24 +387,9 @@ def evaluate(
         ``true_<name>``, the readings ``beta_rad``, ``phi_rad`` (time, axis; rad, body axes),
         ``sensor_flags`` and the errors of :data:`ERROR_VARIABLES`.
     """
-    comparison = compare_levels(
-        kind_or_trajectory,
-        rate_hz=rate_hz,
-        levels=(level,),
-        duration_s=duration_s,
-        block=block,
-        true_block=true_block,
-        errors=errors,
-        decimation=decimation,
-        attitude_method=attitude_method,
-        max_step_s=max_step_s,
-        launch_site=launch_site,
-        ellipsoid=ellipsoid,
-        gravity_model=gravity_model,
-        earth_rotation=earth_rotation,
-        parameters=parameters,
-    )
-    return comparison.runs[level]
+    return compare_levels(kind_or_trajectory, rate_hz=rate_hz, levels=(level,), **keywords).runs[
+        level
+    ]
 
 
 _SUMMARY_FIELDS = (
