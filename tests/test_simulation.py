@@ -103,10 +103,16 @@ def test_decimation_keeps_every_nth_sample() -> None:
 
 
 def test_compare_levels_share_the_angles_and_differ() -> None:
-    runs = strapdown.compare(SHORT)
+    comparison = strapdown.compare(SHORT)
+    assert list(comparison.runs) == ["naive", "paper", "full"]
+    assert comparison.levels == ()  # no truth to measure against
+    runs = comparison.stacked()
     assert list(runs["level"].values) == ["naive", "paper", "full"]
     assert runs["beta_rad"].dims == ("time", "axis")
-    rows = {row["level"]: row for row in comparison_table(runs)}
+    assert runs["r_i_m"].dims == ("level", "time", "axis")
+    for level, run in comparison.runs.items():
+        np.testing.assert_array_equal(runs["r_i_m"].sel(level=level), run["r_i_m"])
+    rows = {row["level"]: row for row in comparison_table(comparison)}
     assert set(rows) == {"naive", "paper"}
     for row in rows.values():
         assert row["max_abs_d_omega_rad_s"] > 0.0

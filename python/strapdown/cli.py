@@ -383,7 +383,7 @@ def compare(
                 rows = simulation.comparison_table(runs)
                 outputs.write_table_csv(rows, staging / "comparison.csv")
             with stages.stage("figures"):
-                plots.comparison_figures(runs, staging)
+                plots.comparison_figures(runs.stacked(), staging)
     if not quiet:
         table = Table(
             "level",

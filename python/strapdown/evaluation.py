@@ -426,11 +426,30 @@ def _ratio(numerator: float, denominator: float) -> float:
 
 @dataclass(frozen=True)
 class LevelComparison:
-    """The runs of one truth at several levels (``runs``: level → evaluated Dataset) and their
-    summaries (``levels``: one :class:`LevelErrors` per level, in the order run)."""
+    """The one shape of "the levels compared": the runs of one input at several compensation
+    levels (``runs``: level → result Dataset, in the order run) and, when the runs were measured
+    against a truth, their summaries (``levels``: one :class:`LevelErrors` per level; empty
+    otherwise). :meth:`stacked` gives the runs as one Dataset along a dimension ``level``."""
 
     runs: dict[str, xr.Dataset]
-    levels: tuple[LevelErrors, ...]
+    levels: tuple[LevelErrors, ...] = ()
+
+    def stacked(self, shared: tuple[str, ...] = ("beta_rad", "phi_rad")) -> xr.Dataset:
+        """The runs stacked along a new first dimension ``level`` (coordinate: the level
+        names); the variables ``shared`` (equal for every level, e.g. the sensor angles every
+        run was fed) appear once, from the first run."""
+        names = list(self.runs)
+        first = self.runs[names[0]]
+        common = [name for name in shared if name in first]
+        stacked = xr.concat(
+            [run.drop_vars(common) for run in self.runs.values()],
+            dim="level",
+            data_vars="all",
+            coords="minimal",
+            compat="equals",
+            combine_attrs="drop_conflicts",
+        )
+        return stacked.assign_coords(level=names).assign(first[common])
 
     @property
     def header(self) -> tuple[str, ...]:

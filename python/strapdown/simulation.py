@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, TypeVar, get_args
+from typing import Any, TypeVar
 
 import numpy as np
 import xarray as xr
@@ -30,7 +30,7 @@ from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.instruments import PickoffErrors
 from strapdown.navigation import NavigationConfig, process_angles
 from strapdown.scenario import Level, Scenario
-from strapdown.sensors import Accelerometer, Gyro, SensorBlock
+from strapdown.sensors import LEVELS, Accelerometer, Gyro, SensorBlock
 
 __all__ = [
     "LEVELS",
@@ -44,8 +44,6 @@ __all__ = [
 
 _Instrument = TypeVar("_Instrument", Gyro, Accelerometer)
 
-LEVELS: tuple[Level, ...] = get_args(Level)
-"""The compensation levels, simplest first."""
 
 _BETA_KEYS = ("beta_x", "beta_y", "beta_z")
 _PHI_KEYS = ("phi_x", "phi_y", "phi_z")
@@ -253,32 +251,30 @@ def truth_comparison(
     return comparison
 
 
-def compare(scenario: Scenario) -> xr.Dataset:
+def compare(scenario: Scenario) -> evaluation.LevelComparison:
     """Run ``scenario`` at every level of :data:`LEVELS` on the same sensor angles.
 
     Returns
     -------
-    xarray.Dataset
-        The results of :func:`simulate` stacked along a new first dimension ``level``
-        (``naive``, ``paper``, ``full``); the sensor angles, equal for all levels, once.
+    strapdown.evaluation.LevelComparison
+        ``runs``: level → the result of :func:`simulate` (``naive``, ``paper``, ``full``);
+        ``levels`` is empty (there is no truth to measure against). Its
+        :meth:`~strapdown.evaluation.LevelComparison.stacked` Dataset has the dimension
+        ``level`` and the sensor angles, equal for all levels, once.
     """
-    runs = [simulate(scenario.with_overrides(level=level)) for level in LEVELS]
-    angles = runs[0][["beta_rad", "phi_rad"]]
-    stacked = xr.concat(
-        [run.drop_vars(["beta_rad", "phi_rad"]) for run in runs],
-        dim="level",
-        data_vars="all",
-        coords="minimal",
-        compat="equals",
-        combine_attrs="drop_conflicts",
-    )
-    return stacked.assign_coords(level=list(LEVELS)).assign(angles)
+    runs: dict[str, xr.Dataset] = {
+        level: simulate(scenario.with_overrides(level=level)) for level in LEVELS
+    }
+    return evaluation.LevelComparison(runs)
 
 
-def comparison_table(runs: xr.Dataset, reference: Level = "full") -> list[dict[str, Any]]:
-    """For every level of ``runs`` (from :func:`compare`) but ``reference``: the largest norm
-    over time of its difference from ``reference`` in ω (rad/s), W (m/s²), V_I (m/s) and r_I (m),
-    and the norm of the position difference at the last sample (m)."""
+def comparison_table(
+    comparison: evaluation.LevelComparison, reference: Level = "full"
+) -> list[dict[str, Any]]:
+    """For every level of ``comparison`` (from :func:`compare`) but ``reference``: the largest
+    norm over time of its difference from ``reference`` in ω (rad/s), W (m/s²), V_I (m/s) and
+    r_I (m), and the norm of the position difference at the last sample (m)."""
+    runs = comparison.stacked()
     rows: list[dict[str, Any]] = []
     for level in runs["level"].values:
         if level == reference:
