@@ -13,7 +13,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from strapdown.compensation import (
-    FLAGS,
     LEVELS,
     latency_samples,
     level_table,
@@ -21,7 +20,8 @@ from strapdown.compensation import (
     recover,
 )
 from strapdown.errors import InvalidInputError
-from strapdown.sensors import SensorBlock, deflection_angles
+from strapdown.flags import Flag
+from strapdown.sensors import CompensationLevel, SensorBlock, deflection_angles
 
 PAPER = SensorBlock.paper()
 OUTPUT_AXIS = (2, 0, 1)
@@ -42,20 +42,23 @@ def smooth_motion(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def centred(flags: np.ndarray) -> np.ndarray:
-    return (flags & FLAGS["EDGE_WINDOW"]) == 0
+    mask: np.ndarray = (flags & Flag.EDGE_WINDOW) == 0
+    return mask
 
 
 @pytest.mark.parametrize(
     ("level", "omega_tolerance", "w_tolerance"),
     [("naive", 1e-13, 1e-12), ("paper", 1e-11, 1e-9), ("full", 1e-9, 1e-7)],
 )
-def test_round_trip_at_each_level(level: str, omega_tolerance: float, w_tolerance: float) -> None:
+def test_round_trip_at_each_level(
+    level: CompensationLevel, omega_tolerance: float, w_tolerance: float
+) -> None:
     t = np.arange(3001) / 1000.0
     omega, omega_dot, w = smooth_motion(t)
-    angles = deflection_angles(t, omega, omega_dot, w, PAPER, physics=level)  # type: ignore[arg-type]
-    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)  # type: ignore[arg-type]
+    angles = deflection_angles(t, omega, omega_dot, w, PAPER, physics=level)
+    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)
     inside = centred(result.flags)
-    edge = latency_samples(level, 1000.0)  # type: ignore[arg-type]
+    edge = latency_samples(level, 1000.0)
     assert edge == {"naive": 2, "paper": 2, "full": 4}[level]
     assert not inside[:edge].any()
     assert not inside[-edge:].any()
@@ -71,10 +74,10 @@ def test_round_trip_at_each_level(level: str, omega_tolerance: float, w_toleranc
     [("naive", 1e5, 20), ("paper", 1e5, 20), ("full", 1e5, 40), ("full", 2e4, 8)],
 )
 def test_latency_spreads_the_stencil_nodes_above_10_khz(
-    level: str, rate_hz: float, expected: int
+    level: CompensationLevel, rate_hz: float, expected: int
 ) -> None:
     """Nodes 1e-4 s apart: a stride of 10 samples at 100 kHz, 2 at 20 kHz."""
-    assert latency_samples(level, rate_hz) == expected  # type: ignore[arg-type]
+    assert latency_samples(level, rate_hz) == expected
 
 
 @pytest.mark.parametrize("rate_hz", [0.0, -1.0, float("nan"), float("inf"), True, "1000"])
@@ -182,7 +185,8 @@ def test_cauchy_form_diverges_while_recover_stays_bounded() -> None:
     gyro = {k: PAPER.gyros[n] for n, k in enumerate(OUTPUT_AXIS)}
 
     def beta_at(time: float) -> np.ndarray:
-        return paper_table2_angles(np.array([time]))[0][0]
+        beta_now: np.ndarray = paper_table2_angles(np.array([time]))[0][0]
+        return beta_now
 
     def omega_dot_cauchy(time: float, omega: np.ndarray) -> np.ndarray:
         b = beta_at(time)
@@ -218,7 +222,7 @@ def test_cauchy_form_diverges_while_recover_stays_bounded() -> None:
 
 
 @pytest.mark.parametrize("level", ["paper", "full"])
-def test_omega_dot_is_stable_from_100_hz_to_100_khz(level: str) -> None:
+def test_omega_dot_is_stable_from_100_hz_to_100_khz(level: CompensationLevel) -> None:
     """Table 2 angles at four sampling rates: ω and ω̇ at common instants agree across rates (a
     fixed-point scheme would blow up above ~5 kHz), and ω̇ matches the derivative of ω."""
     probe_s = np.array([0.3, 0.5, 0.7])
@@ -226,7 +230,7 @@ def test_omega_dot_is_stable_from_100_hz_to_100_khz(level: str) -> None:
     for rate_hz in (100.0, 1e3, 1e4, 1e5):
         t = np.arange(round(rate_hz) + 1) / rate_hz
         beta, phi = paper_table2_angles(t)
-        result = recover(t, beta, phi, PAPER, level)  # type: ignore[arg-type]
+        result = recover(t, beta, phi, PAPER, level)
         index = np.rint(probe_s * rate_hz).astype(int)
         assert np.all(result.flags[index] == 0)
         found[rate_hz] = (result.omega_b_rad_s[index], result.omega_dot_b_rad_s2[index])
@@ -244,7 +248,7 @@ def test_bad_samples_are_flagged_and_bad_time_stamps_refused() -> None:
     beta, phi = paper_table2_angles(t + 1.0)
     beta[20, 1] = np.nan
     result = recover(t, beta, phi, PAPER, "full")
-    invalid = (result.flags & FLAGS["INVALID_INPUT"]) != 0
+    invalid = (result.flags & Flag.INVALID_INPUT) != 0
     # The sample and every sample whose stencils (two stages of ±2) reach it, and no other.
     np.testing.assert_array_equal(np.flatnonzero(invalid), np.arange(16, 25))
     assert np.isnan(result.omega_b_rad_s[20]).all()
@@ -269,18 +273,19 @@ def test_singular_accelerometer_geometry_and_stops_are_flagged() -> None:
     """Δ = cX cY cZ + sX sY sZ vanishes at φ = (π/2, 0, 0)... with stops opened to π/2."""
     import dataclasses
 
-    wide = tuple(dataclasses.replace(a, stop_rad=math.pi / 2) for a in PAPER.accelerometers)
+    a1, a2, a3 = (dataclasses.replace(a, stop_rad=math.pi / 2) for a in PAPER.accelerometers)
+    wide = (a1, a2, a3)
     block = dataclasses.replace(PAPER, accelerometers=wide)
     t = np.arange(10) / 1000.0
     beta = np.zeros((10, 3))
     phi = np.zeros((10, 3))
     phi[:, 0] = math.pi / 2
     result = recover(t, beta, phi, block, "paper")
-    assert np.all(result.flags & FLAGS["SINGULAR"])
+    assert np.all(result.flags & Flag.SINGULAR)
     assert np.isnan(result.w_b_m_s2).all()
     assert np.isfinite(result.omega_b_rad_s).all()
     saturated = recover(t, beta + 0.6, np.zeros((10, 3)), PAPER, "paper")
-    assert np.all(saturated.flags & FLAGS["SATURATED"])
+    assert np.all(saturated.flags & Flag.SATURATED)
 
 
 def test_dry_friction_band_is_reported_at_full_level() -> None:
@@ -289,8 +294,8 @@ def test_dry_friction_band_is_reported_at_full_level() -> None:
     beta = np.zeros((30, 3))
     phi = np.full((30, 3), 0.01)
     result = recover(t, beta, phi, block, "full")
-    assert np.all(result.flags & FLAGS["FRICTION_BAND"])
-    assert not np.any(recover(t, beta, phi, block, "paper").flags & FLAGS["FRICTION_BAND"])
+    assert np.all(result.flags & Flag.FRICTION_BAND)
+    assert not np.any(recover(t, beta, phi, block, "paper").flags & Flag.FRICTION_BAND)
 
 
 def test_stick_slip_round_trip_flags_every_sample_it_cannot_resolve() -> None:
@@ -304,10 +309,10 @@ def test_stick_slip_round_trip_flags_every_sample_it_cannot_resolve() -> None:
     t = np.arange(20001) / 1000.0
     omega, omega_dot, w = smooth_motion(t)
     angles = deflection_angles(t, omega, omega_dot, w, block, physics="full")
-    assert np.count_nonzero(angles.flags & FLAGS["FRICTION_BAND"]) > 1000
+    assert np.count_nonzero(angles.flags & Flag.FRICTION_BAND) > 1000
     result = recover(t, angles.beta_rad, angles.phi_rad, block, "full")
     inside = centred(result.flags)
-    stuck = (result.flags & FLAGS["FRICTION_BAND"]) != 0
+    stuck = (result.flags & Flag.FRICTION_BAND) != 0
     error = np.abs(result.w_b_m_s2 - w).max(axis=1)
     assert 1000 < np.count_nonzero(stuck & inside) < np.count_nonzero(~stuck & inside)
     assert error[~stuck & inside].max() < 1e-7
@@ -325,18 +330,11 @@ def test_level_table_on_table_2(capsys: pytest.CaptureFixture[str]) -> None:
         print("\nTable 2 angle laws, 60 s at 1 kHz, SensorBlock.paper():")
         print(table.format())
     rows = {row.quantity: row for row in table.rows}
-    assert list(rows) == [
-        "omega_x_rad_s",
-        "omega_y_rad_s",
-        "omega_z_rad_s",
-        "w_x_m_s2",
-        "w_y_m_s2",
-        "w_z_m_s2",
-    ]
+    assert list(rows) == [f"omega_b_{a}_rad_s" for a in "xyz"] + [f"w_b_{a}_m_s2" for a in "xyz"]
     # Naive W_X amplitude is k_Y · 1 rad / (m L) (φ_Z = sin 0.6t), computed here.
-    assert rows["w_x_m_s2"].naive == pytest.approx(15.6e-3 / (30e-3 * 12e-3), rel=1e-6)
+    assert rows["w_b_x_m_s2"].naive == pytest.approx(15.6e-3 / (30e-3 * 12e-3), rel=1e-6)
     # ω_X naive amplitude: C · 0.13 / H.
-    assert rows["omega_x_rad_s"].naive == pytest.approx(2.8 * 0.13 / 0.237, rel=1e-6)
+    assert rows["omega_b_x_rad_s"].naive == pytest.approx(2.8 * 0.13 / 0.237, rel=1e-6)
     for row in table.rows:
         assert row.paper_minus_naive > row.full_minus_paper > 0
 
@@ -348,13 +346,13 @@ def test_level_table_on_table_2(capsys: pytest.CaptureFixture[str]) -> None:
     st.sampled_from(LEVELS),
 )
 def test_constant_motion_round_trips_at_every_level(
-    omega_v: tuple[float, float, float], w_v: tuple[float, float, float], level: str
+    omega_v: tuple[float, float, float], w_v: tuple[float, float, float], level: CompensationLevel
 ) -> None:
     t = np.arange(16) / 500.0
     omega = np.tile(omega_v, (16, 1))
     w = np.tile(w_v, (16, 1))
-    angles = deflection_angles(t, omega, np.zeros_like(omega), w, PAPER, physics=level)  # type: ignore[arg-type]
-    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)  # type: ignore[arg-type]
+    angles = deflection_angles(t, omega, np.zeros_like(omega), w, PAPER, physics=level)
+    result = recover(t, angles.beta_rad, angles.phi_rad, PAPER, level)
     np.testing.assert_allclose(result.omega_b_rad_s, omega, rtol=0, atol=1e-11)
     np.testing.assert_allclose(result.w_b_m_s2, w, rtol=0, atol=1e-10)
     np.testing.assert_allclose(result.omega_dot_b_rad_s2, 0.0, atol=1e-9)

@@ -5,10 +5,12 @@ state in P, the spline's knots, and a round trip through the trajectory.csv form
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -17,17 +19,18 @@ from strapdown import earth, truth
 from strapdown.errors import InvalidInputError
 
 G0_M_S2 = 9.80665
-LAT_RAD, LON_RAD = math.radians(50.0), math.radians(36.25)
+SITE = earth.LaunchSite.from_degrees(50.0, 36.25)
 
 
-def c_ib_of(dataset: truth.xr.Dataset) -> np.ndarray:
+def c_ib_of(dataset: xr.Dataset) -> np.ndarray:
     q = dataset["q_ib"].to_numpy()
     # SciPy takes scalar-last quaternions; its matrix is the active rotation, i.e. C_IB here.
-    return Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix()
+    matrix: np.ndarray = Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix()
+    return matrix
 
 
 @pytest.mark.parametrize("kind", ["static", "coning", "launch", "manoeuvre"])
-def test_layout_has_every_variable_with_units_and_frames(kind: str) -> None:
+def test_layout_has_every_variable_with_units_and_frames(kind: truth.TrajectoryKind) -> None:
     ds = truth.sample(kind, np.linspace(0.0, 10.0, 11))
     for name in ("a_i_m_s2", "v_i_m_s", "r_i_m", "omega_b_rad_s", "omega_dot_b_rad_s2", "w_b_m_s2"):
         assert ds[name].dims == ("time", "axis")
@@ -54,7 +57,7 @@ def test_layout_has_every_variable_with_units_and_frames(kind: str) -> None:
     ],
 )
 def test_derivatives_agree_with_finite_differences(
-    kind: str, times_s: np.ndarray, tolerance: float, earth_rotation: bool
+    kind: truth.TrajectoryKind, times_s: np.ndarray, tolerance: float, earth_rotation: bool
 ) -> None:
     ds = truth.sample(kind, times_s, earth_rotation=earth_rotation)
     inner = slice(5, -5)
@@ -76,14 +79,16 @@ def test_derivatives_agree_with_finite_differences(
 
 
 @pytest.mark.parametrize("kind", ["static", "coning", "launch", "manoeuvre"])
-def test_specific_force_is_acceleration_minus_gravity_in_body_axes(kind: str) -> None:
+def test_specific_force_is_acceleration_minus_gravity_in_body_axes(
+    kind: truth.TrajectoryKind,
+) -> None:
     times_s = np.linspace(0.0, 100.0, 21)
     ds = truth.sample(kind, times_s, earth_rotation=True, gravity_model="j2")
     rate = earth.EARTH_RATE_RAD_S
     r_i = ds["r_i_m"].to_numpy()
-    r_p = earth.inertial_to_planetocentric(r_i, times_s, LAT_RAD, LON_RAD, earth_rate_rad_s=rate)
+    r_p = earth.inertial_to_planetocentric(r_i, times_s, SITE, earth_rate_rad_s=rate)
     g_p = earth.gravity(r_p, "j2")
-    _, m_lp = earth.launch_frame(LAT_RAD, LON_RAD)
+    _, m_lp = earth.launch_frame(SITE)
     g_i = np.empty_like(g_p)
     for n, t in enumerate(times_s):
         c, s = math.cos(rate * t), math.sin(rate * t)
@@ -100,7 +105,7 @@ def test_static_truth_stays_fixed_in_the_planetocentric_frame() -> None:
     for name in ("latitude_rad", "longitude_rad", "height_m"):
         values = ds[name].to_numpy()
         assert np.ptp(values) < (1e-8 if name == "height_m" else 1e-14), name
-    start = earth.planetocentric(earth.launch_to_planetocentric([5.0, 2.0, 0.0], LAT_RAD, LON_RAD))
+    start = earth.planetocentric(earth.launch_to_planetocentric([5.0, 2.0, 0.0], SITE))
     assert abs(ds["height_m"].to_numpy()[0] - start.height_m) < 1e-8
     # The inertial position goes round a circle of latitude in one sidereal day.
     r_i = ds["r_i_m"].to_numpy()
@@ -147,7 +152,7 @@ def test_waypoints_reproduce_a_sampled_quadratic() -> None:
     np.testing.assert_allclose(ds["a_i_m_s2"].to_numpy(), [[6.0, 0.0, 1.0]] * 36, atol=1e-11)
 
 
-def write_csv(ds: truth.xr.Dataset, path: Path) -> None:
+def write_csv(ds: xr.Dataset, path: Path) -> None:
     t = ds["t_s"].to_numpy()[:, None]
     parts = [t]
     for name in ("a_i_m_s2", "v_i_m_s", "r_i_m"):
@@ -186,7 +191,7 @@ def test_replay_reads_back_a_trajectory_csv(tmp_path: Path) -> None:
     np.testing.assert_array_equal(picked["t_s"].to_numpy(), times_s[[10, 20]])
     with pytest.raises(InvalidInputError, match="not a time of the replayed file"):
         truth.sample(replay, [0.005])
-    path.write_text("t_s,r_x_m\n0,1\n")
+    path.write_text("t_s,r_i_x_m\n0,1\n")
     with pytest.raises(InvalidInputError, match="lacks the columns"):
         truth.Replay.from_csv(path)
 
@@ -197,23 +202,29 @@ def test_replay_reads_back_a_trajectory_csv(tmp_path: Path) -> None:
         (lambda: truth.sample("coning", [0.0], half_angle_deg=1.0), "half_angle_deg"),
         (lambda: truth.sample("coning", [0.0], frequency_hz=float("nan")), "frequency_hz"),
         (lambda: truth.sample("manoeuvre", [0.0], speed_m_s=-1.0), "speed_m_s"),
-        (lambda: truth.sample("orbit", [0.0]), "kind_or_trajectory"),
+        (lambda: truth.sample("orbit", [0.0]), "kind_or_trajectory"),  # type: ignore[arg-type]
         (lambda: truth.sample("static"), "t_s is required"),
         (lambda: truth.sample("static", [0.0, float("inf")]), r"t_s\[1\]"),
-        (lambda: truth.sample("static", [0.0], gravity_model="flat"), "gravity_model"),
-        (lambda: truth.sample("static", [0.0], launch_latitude_deg=95.0), "launch_lat_rad"),
+        (lambda: truth.sample("static", [0.0], gravity_model="flat"), "gravity_model"),  # type: ignore[arg-type]
         (
-            lambda: truth.sample(truth.Waypoints([0, 1], [[0, 0, 0]] * 2, [[0, 0, 0]] * 2), [0.0]),
+            lambda: truth.sample("static", [0.0], launch_site=earth.LaunchSite(1.7, 0.0)),
+            "launch_site.latitude_rad",
+        ),
+        (
+            lambda: truth.sample(
+                truth.Waypoints(np.array([0.0, 1.0]), np.zeros((2, 3)), np.zeros((2, 3))), [0.0]
+            ),
             "at least 3",
         ),
         (
             lambda: truth.sample(
-                truth.Waypoints([0, 2, 1], [[0, 0, 0]] * 3, [[0, 0, 0]] * 3), [0.0]
+                truth.Waypoints(np.array([0.0, 2.0, 1.0]), np.zeros((3, 3)), np.zeros((3, 3))),
+                [0.0],
             ),
             "strictly increase",
         ),
     ],
 )
-def test_bad_input_is_refused_by_name(call, message: str) -> None:  # type: ignore[no-untyped-def]
+def test_bad_input_is_refused_by_name(call: Callable[[], object], message: str) -> None:
     with pytest.raises(InvalidInputError, match=message):
         call()

@@ -28,7 +28,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
@@ -39,8 +39,8 @@ from strapdown import earth, instruments, sensors, truth
 from strapdown._validation import FloatArray, finite_scalar
 from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError
-from strapdown.navigation import AttitudeMethod, CompensationLevel, process_angles
-from strapdown.sensors import SensorBlock
+from strapdown.navigation import AttitudeMethod, NavigationConfig, process_angles
+from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 __all__ = [
     "ERROR_VARIABLES",
@@ -49,6 +49,7 @@ __all__ = [
     "LevelComparison",
     "LevelErrors",
     "Readings",
+    "RunKeywords",
     "compare_levels",
     "errors_against_truth",
     "evaluate",
@@ -57,8 +58,6 @@ __all__ = [
     "sensor_readings",
 ]
 
-LEVELS: tuple[CompensationLevel, ...] = ("naive", "paper", "full")
-"""The compensation levels, from the simplest."""
 
 ERROR_VARIABLES: dict[str, tuple[str, str, str]] = {
     "attitude_error_rad": ("rad", "B", "rotation vector of C_true C_nav^T"),
@@ -132,8 +131,7 @@ def sample_truth(
     *,
     rate_hz: float,
     duration_s: float | None = None,
-    launch_latitude_deg: float = 50.0,
-    launch_longitude_deg: float = 36.25,
+    launch_site: earth.LaunchSite = earth.KHARKIV,
     ellipsoid: str = "krasovsky_triaxial",  # a preset name: the navigation reads it back
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,
@@ -151,8 +149,7 @@ def sample_truth(
     if not rate_hz > 0.0:
         raise InvalidInputError(f"rate_hz must be > 0 Hz, got {rate_hz} Hz")
     site: dict[str, Any] = {
-        "launch_latitude_deg": launch_latitude_deg,
-        "launch_longitude_deg": launch_longitude_deg,
+        "launch_site": launch_site,
         "ellipsoid": ellipsoid,
         "gravity_model": gravity_model,
         "earth_rotation": earth_rotation,
@@ -165,8 +162,7 @@ def sample_truth(
         # The file holds the motion only; the site and Earth it was flown over are the caller's.
         return dataset.assign_attrs(
             rate_hz=rate_hz,
-            launch_latitude_deg=finite_scalar(launch_latitude_deg, "launch_latitude_deg"),
-            launch_longitude_deg=finite_scalar(launch_longitude_deg, "launch_longitude_deg"),
+            **earth._launch_site(launch_site).attributes(),
             ellipsoid=ellipsoid,
             gravity_model=gravity_model,
             earth_rate_rad_s=earth.EARTH_RATE_RAD_S if earth_rotation else 0.0,
@@ -202,7 +198,7 @@ def sensor_readings(
     *,
     true_block: SensorBlock | None = None,
     errors: InstrumentErrors = NO_ERRORS,
-    physics: sensors.PhysicsName = "full",
+    physics: CompensationLevel = "full",
     max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
 ) -> Readings:
     """The angles the instruments ``true_block`` (default: the paper's) read along the truth:
@@ -250,24 +246,28 @@ def navigate_readings(
     ellipsoid, gravity model, Earth rotation, from ``truth_dataset``'s attributes)."""
     first = truth_dataset.isel(time=0)
     attrs = truth_dataset.attrs
+    config = NavigationConfig(
+        launch_site=earth.LaunchSite.from_attributes(attrs),
+        ellipsoid=attrs["ellipsoid"],
+        gravity_model=attrs["gravity_model"],
+        earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
+        initial_euler_rad=(
+            float(first["yaw_rad"]),
+            float(first["pitch_rad"]),
+            float(first["roll_rad"]),
+        ),
+        initial_position_l_m=tuple(first["r_i_m"].to_numpy().tolist()),
+        initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
+        decimation=decimation,
+        attitude_method=attitude_method,
+    )
     return process_angles(
         truth_dataset["t_s"].to_numpy(),
         readings.beta_rad,
         readings.phi_rad,
         block,
         level=level,
-        launch_lat_rad=math.radians(attrs["launch_latitude_deg"]),
-        launch_lon_rad=math.radians(attrs["launch_longitude_deg"]),
-        ellipsoid=attrs["ellipsoid"],
-        gravity_model=attrs["gravity_model"],
-        earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
-        initial_euler_rad=tuple(
-            float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")
-        ),
-        initial_position_l_m=tuple(first["r_i_m"].to_numpy().tolist()),
-        initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
-        decimation=decimation,
-        attitude_method=attitude_method,
+        config=config,
     )
 
 
@@ -351,15 +351,34 @@ def _combined(
     return combined
 
 
+class RunKeywords(TypedDict, total=False):
+    """The optional keywords of :func:`compare_levels`, which :func:`evaluate` passes on
+    unchanged (typed, so that mypy checks them at the call)."""
+
+    duration_s: float | None
+    block: SensorBlock | None
+    true_block: SensorBlock | None
+    errors: InstrumentErrors
+    decimation: int
+    attitude_method: AttitudeMethod
+    max_step_s: float
+    launch_site: earth.LaunchSite
+    ellipsoid: str
+    gravity_model: GravityModelName
+    earth_rotation: bool
+    parameters: Mapping[str, float] | None
+
+
 def evaluate(
     kind_or_trajectory: truth.TrajectoryKind | truth.Waypoints | truth.Replay,
     *,
     level: CompensationLevel,
-    **options: Any,
+    rate_hz: float,
+    **keywords: Unpack[RunKeywords],
 ) -> xr.Dataset:
     """Flies a truth trajectory through the sensors and the navigation computer at ``level``
-    (``"naive"``, ``"paper"`` or ``"full"``); ``options`` are the keywords of
-    :func:`compare_levels` (``rate_hz`` is required).
+    (``"naive"``, ``"paper"`` or ``"full"``) sampled at ``rate_hz``; the other keywords
+    (:class:`RunKeywords`) are those of :func:`compare_levels`.
 
     Returns
     -------
@@ -368,7 +387,9 @@ def evaluate(
         ``true_<name>``, the readings ``beta_rad``, ``phi_rad`` (time, axis; rad, body axes),
         ``sensor_flags`` and the errors of :data:`ERROR_VARIABLES`.
     """
-    return compare_levels(kind_or_trajectory, levels=(level,), **options).runs[level]
+    return compare_levels(kind_or_trajectory, rate_hz=rate_hz, levels=(level,), **keywords).runs[
+        level
+    ]
 
 
 _SUMMARY_FIELDS = (
@@ -405,11 +426,30 @@ def _ratio(numerator: float, denominator: float) -> float:
 
 @dataclass(frozen=True)
 class LevelComparison:
-    """The runs of one truth at several levels (``runs``: level → evaluated Dataset) and their
-    summaries (``levels``: one :class:`LevelErrors` per level, in the order run)."""
+    """The one shape of "the levels compared": the runs of one input at several compensation
+    levels (``runs``: level → result Dataset, in the order run) and, when the runs were measured
+    against a truth, their summaries (``levels``: one :class:`LevelErrors` per level; empty
+    otherwise). :meth:`stacked` gives the runs as one Dataset along a dimension ``level``."""
 
     runs: dict[str, xr.Dataset]
-    levels: tuple[LevelErrors, ...]
+    levels: tuple[LevelErrors, ...] = ()
+
+    def stacked(self, shared: tuple[str, ...] = ("beta_rad", "phi_rad")) -> xr.Dataset:
+        """The runs stacked along a new first dimension ``level`` (coordinate: the level
+        names); the variables ``shared`` (equal for every level, e.g. the sensor angles every
+        run was fed) appear once, from the first run."""
+        names = list(self.runs)
+        first = self.runs[names[0]]
+        common = [name for name in shared if name in first]
+        stacked = xr.concat(
+            [run.drop_vars(common) for run in self.runs.values()],
+            dim="level",
+            data_vars="all",
+            coords="minimal",
+            compat="equals",
+            combine_attrs="drop_conflicts",
+        )
+        return stacked.assign_coords(level=names).assign(first[common])
 
     @property
     def header(self) -> tuple[str, ...]:
@@ -453,7 +493,11 @@ def compare_levels(
     decimation: int = 1,
     attitude_method: AttitudeMethod = "rotation-vector",
     max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
-    **truth_keywords: Any,
+    launch_site: earth.LaunchSite = earth.KHARKIV,
+    ellipsoid: str = "krasovsky_triaxial",
+    gravity_model: GravityModelName = "maccullagh",
+    earth_rotation: bool = False,
+    parameters: Mapping[str, float] | None = None,
 ) -> LevelComparison:
     """Evaluates one truth at each of ``levels`` (default all three) from the same sensor
     readings (one forward run, one noise draw).
@@ -478,10 +522,9 @@ def compare_levels(
         As for :func:`strapdown.navigation.process_angles`.
     max_step_s
         Largest sub-step of the forward model (s).
-    **truth_keywords
-        ``launch_latitude_deg``, ``launch_longitude_deg``, ``ellipsoid`` (a preset name),
-        ``gravity_model``, ``earth_rotation`` and ``parameters`` (the kind's) of
-        :func:`sample_truth`.
+    launch_site, ellipsoid, gravity_model, earth_rotation, parameters
+        The launch site, the ellipsoid (a preset name), the gravity model, whether the Earth
+        rotates and the kind's parameters, as for :func:`sample_truth`.
 
     Returns
     -------
@@ -499,7 +542,14 @@ def compare_levels(
         instruments_block if block is None else _block(block, "block"), errors.parameter_errors
     )
     truth_dataset = sample_truth(
-        kind_or_trajectory, rate_hz=rate_hz, duration_s=duration_s, **truth_keywords
+        kind_or_trajectory,
+        rate_hz=rate_hz,
+        duration_s=duration_s,
+        launch_site=launch_site,
+        ellipsoid=ellipsoid,
+        gravity_model=gravity_model,
+        earth_rotation=earth_rotation,
+        parameters=parameters,
     )
     readings = sensor_readings(
         truth_dataset, true_block=instruments_block, errors=errors, max_step_s=max_step_s

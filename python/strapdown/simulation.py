@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, TypeVar, get_args
+from typing import Any, TypeVar
 
 import numpy as np
 import xarray as xr
@@ -28,9 +28,9 @@ from strapdown import __version__, earth, evaluation
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.instruments import PickoffErrors
-from strapdown.navigation import process_angles
+from strapdown.navigation import NavigationConfig, process_angles
 from strapdown.scenario import Level, Scenario
-from strapdown.sensors import Accelerometer, Gyro, SensorBlock
+from strapdown.sensors import LEVELS, Accelerometer, Gyro, SensorBlock
 
 __all__ = [
     "LEVELS",
@@ -44,8 +44,6 @@ __all__ = [
 
 _Instrument = TypeVar("_Instrument", Gyro, Accelerometer)
 
-LEVELS: tuple[Level, ...] = get_args(Level)
-"""The compensation levels, simplest first."""
 
 _BETA_KEYS = ("beta_x", "beta_y", "beta_z")
 _PHI_KEYS = ("phi_x", "phi_y", "phi_z")
@@ -113,8 +111,7 @@ def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:
         return velocity
     return velocity + earth.ground_velocity(
         np.asarray(initial.position_l_m, dtype=np.float64),
-        math.radians(scenario.launch.latitude_deg),
-        math.radians(scenario.launch.longitude_deg),
+        scenario.launch.site(),
         scenario.earth.ellipsoid,
     )
 
@@ -136,24 +133,32 @@ def simulate(scenario: Scenario) -> xr.Dataset:
         ]
     t_s, beta_rad, phi_rad = sensor_angles(scenario)
     initial = scenario.initial
+    config = NavigationConfig(
+        launch_site=scenario.launch.site(),
+        ellipsoid=scenario.earth.ellipsoid,
+        gravity_model=scenario.earth.gravity_model,
+        earth_rotation=scenario.earth.rotation,
+        initial_euler_rad=(
+            math.radians(initial.yaw_deg),
+            math.radians(initial.pitch_deg),
+            math.radians(initial.roll_deg),
+        ),
+        initial_position_l_m=(
+            initial.position_l_m[0],
+            initial.position_l_m[1],
+            initial.position_l_m[2],
+        ),
+        initial_velocity_i_m_s=tuple(_initial_velocity_i_m_s(scenario)),
+        decimation=scenario.outputs.decimation,
+        attitude_method=scenario.navigation.attitude_method,
+    )
     result = process_angles(
         t_s,
         beta_rad,
         phi_rad,
         sensor_block(scenario),
         level=scenario.compensation.level,
-        launch_lat_rad=math.radians(scenario.launch.latitude_deg),
-        launch_lon_rad=math.radians(scenario.launch.longitude_deg),
-        ellipsoid=scenario.earth.ellipsoid,
-        gravity_model=scenario.earth.gravity_model,
-        earth_rotation=scenario.earth.rotation,
-        initial_euler_rad=tuple(
-            math.radians(angle) for angle in (initial.yaw_deg, initial.pitch_deg, initial.roll_deg)
-        ),
-        initial_position_l_m=tuple(initial.position_l_m),
-        initial_velocity_i_m_s=tuple(_initial_velocity_i_m_s(scenario)),
-        decimation=scenario.outputs.decimation,
-        attitude_method=scenario.navigation.attitude_method,
+        config=config,
     )
     return _with_angles_and_provenance(result, scenario)
 
@@ -235,8 +240,7 @@ def truth_comparison(
         errors=instrument_errors(scenario) if errors is None else errors,
         decimation=scenario.outputs.decimation,
         attitude_method=scenario.navigation.attitude_method,
-        launch_latitude_deg=scenario.launch.latitude_deg,
-        launch_longitude_deg=scenario.launch.longitude_deg,
+        launch_site=scenario.launch.site(),
         ellipsoid=scenario.earth.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
         earth_rotation=scenario.earth.rotation,
@@ -247,32 +251,30 @@ def truth_comparison(
     return comparison
 
 
-def compare(scenario: Scenario) -> xr.Dataset:
+def compare(scenario: Scenario) -> evaluation.LevelComparison:
     """Run ``scenario`` at every level of :data:`LEVELS` on the same sensor angles.
 
     Returns
     -------
-    xarray.Dataset
-        The results of :func:`simulate` stacked along a new first dimension ``level``
-        (``naive``, ``paper``, ``full``); the sensor angles, equal for all levels, once.
+    strapdown.evaluation.LevelComparison
+        ``runs``: level → the result of :func:`simulate` (``naive``, ``paper``, ``full``);
+        ``levels`` is empty (there is no truth to measure against). Its
+        :meth:`~strapdown.evaluation.LevelComparison.stacked` Dataset has the dimension
+        ``level`` and the sensor angles, equal for all levels, once.
     """
-    runs = [simulate(scenario.with_overrides(level=level)) for level in LEVELS]
-    angles = runs[0][["beta_rad", "phi_rad"]]
-    stacked = xr.concat(
-        [run.drop_vars(["beta_rad", "phi_rad"]) for run in runs],
-        dim="level",
-        data_vars="all",
-        coords="minimal",
-        compat="equals",
-        combine_attrs="drop_conflicts",
-    )
-    return stacked.assign_coords(level=list(LEVELS)).assign(angles)
+    runs: dict[str, xr.Dataset] = {
+        level: simulate(scenario.with_overrides(level=level)) for level in LEVELS
+    }
+    return evaluation.LevelComparison(runs)
 
 
-def comparison_table(runs: xr.Dataset, reference: Level = "full") -> list[dict[str, Any]]:
-    """For every level of ``runs`` (from :func:`compare`) but ``reference``: the largest norm
-    over time of its difference from ``reference`` in ω (rad/s), W (m/s²), V_I (m/s) and r_I (m),
-    and the norm of the position difference at the last sample (m)."""
+def comparison_table(
+    comparison: evaluation.LevelComparison, reference: Level = "full"
+) -> list[dict[str, Any]]:
+    """For every level of ``comparison`` (from :func:`compare`) but ``reference``: the largest
+    norm over time of its difference from ``reference`` in ω (rad/s), W (m/s²), V_I (m/s) and
+    r_I (m), and the norm of the position difference at the last sample (m)."""
+    runs = comparison.stacked()
     rows: list[dict[str, Any]] = []
     for level in runs["level"].values:
         if level == reference:
