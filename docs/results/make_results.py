@@ -52,19 +52,33 @@ def _markdown(rows: list[tuple[object, ...]], headings: tuple[str, ...]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write_table(rows: list[evaluation.LevelErrors], stem: str, title: str) -> None:
-    outputs.write_table_csv([row._asdict() for row in rows], RESULTS / f"{stem}.csv")
+def table_rows(comparison: evaluation.LevelComparison) -> list[dict[str, object]]:
+    """The rows of ``<name>_compare*.csv``: one dict per level and per ratio of levels."""
+    return [row._asdict() for row in comparison.table()]
+
+
+def _write_table(comparison: evaluation.LevelComparison, stem: str, title: str) -> None:
+    rows = comparison.table()
+    outputs.write_table_csv(table_rows(comparison), RESULTS / f"{stem}.csv")
     text = f"{title}\n\n" + _markdown([tuple(row) for row in rows], _HEADINGS)
     (RESULTS / f"{stem}.md").write_text(text, encoding="utf-8")
+
+
+def comparison(
+    name: str, errors: evaluation.InstrumentErrors | None = None
+) -> evaluation.LevelComparison:
+    """The built-in scenario ``name`` at every level, with exact instruments (``errors`` None)
+    or with ``errors`` (:data:`INACCURATE`)."""
+    return simulation.truth_comparison(load_scenario(name), errors=errors)
 
 
 def compare(name: str) -> None:
     scenario = load_scenario(name)
     sampling = scenario.sampling
     setting = f"{sampling.duration_s:g} s at {sampling.rate_hz:g} Hz"
-    exact = simulation.truth_comparison(scenario)
+    exact = comparison(name)
     _write_table(
-        exact.table(),
+        exact,
         f"{name}_compare",
         f"`strapdown compare {name}`: exact instruments, {setting}",
     )
@@ -73,9 +87,9 @@ def compare(name: str) -> None:
         shutil.rmtree(figures)
     figures.mkdir()
     plots.level_error_figures(exact.runs, figures)
-    inaccurate = simulation.truth_comparison(scenario, errors=INACCURATE)
+    inaccurate = comparison(name, INACCURATE)
     _write_table(
-        inaccurate.table(),
+        inaccurate,
         f"{name}_compare_inaccurate",
         f"`{name}` with pick-off noise 1e-6 rad and quantization 1e-6 rad on every instrument "
         f"(seed {INACCURATE.seed}), {setting}",
@@ -86,9 +100,10 @@ def compare(name: str) -> None:
     plots.level_error_figures(inaccurate.runs, figures / "inaccurate")
 
 
-def convergence() -> None:
-    rows: list[tuple[object, ...]] = []
-    csv_rows = []
+def convergence_rows() -> list[dict[str, object]]:
+    """The rows of ``convergence.csv``: level ``full``, exact instruments, each scenario at each
+    of :data:`CONVERGENCE_RATES_HZ`, with the observed order against the previous rate."""
+    csv_rows: list[dict[str, object]] = []
     for name in SCENARIOS:
         scenario = load_scenario(name)
         previous: float | None = None
@@ -100,8 +115,6 @@ def convergence() -> None:
             largest_m = float(run["position_error_norm_m"].max())
             order = math.log2(previous / final_m) if previous is not None else math.nan
             previous = final_m
-            order_text = "" if math.isnan(order) else f"{order:.3f}"
-            rows.append((name, f"{rate_hz:g}", 1.0 / rate_hz, final_m, largest_m, order_text))
             csv_rows.append(
                 {
                     "scenario": name,
@@ -112,6 +125,26 @@ def convergence() -> None:
                     "observed_order": order,
                 }
             )
+    return csv_rows
+
+
+def convergence() -> None:
+    csv_rows = convergence_rows()
+    rows: list[tuple[object, ...]] = []
+    for row in csv_rows:
+        order = float(str(row["observed_order"]))
+        rate_hz = float(str(row["rate_hz"]))
+        order_text = "" if math.isnan(order) else f"{order:.3f}"
+        rows.append(
+            (
+                row["scenario"],
+                f"{rate_hz:g}",
+                row["step_s"],
+                row["final_position_error_m"],
+                row["max_position_error_m"],
+                order_text,
+            )
+        )
     outputs.write_table_csv(csv_rows, RESULTS / "convergence.csv")
     headings = ("scenario", "rate, Hz", "step, s", "final \\|δr\\|, m", "max \\|δr\\|, m", "order")
     text = (
