@@ -1,7 +1,7 @@
 # One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
 PYTHON ?= python3
 
-.PHONY: install test lint rust-test python-test bench
+.PHONY: install test lint rust-test python-test bench citation-check wheel-check
 
 install:
 	$(PYTHON) -m pip install --quiet .
@@ -28,3 +28,18 @@ python-test:
 bench:
 	cargo bench -p strapdown-core
 	for script in benchmarks/bench_*.py; do $(PYTHON) "$$script" || exit 1; done
+
+# The abi3 wheel as a user gets it: built by maturin, installed into a fresh venv with no Rust
+# toolchain on PATH, `strapdown run paper` run from it (tests/wheel_check.py).
+wheel-check:
+	$(PYTHON) -m pip install --quiet "maturin>=1.9,<2"
+	rm -rf target/wheel-check
+	$(PYTHON) -m maturin build --release --out target/wheel-check
+	$(PYTHON) tests/wheel_check.py target/wheel-check
+
+# CITATION.cff validated against the Citation File Format schema by cffconvert, in a venv of its own
+# (cffconvert 2 pins jsonschema 3, which should not replace the one in the test environment).
+citation-check:
+	$(PYTHON) -m venv target/cffconvert-venv
+	target/cffconvert-venv/bin/python -m pip install --quiet "cffconvert>=2,<3"
+	target/cffconvert-venv/bin/cffconvert --validate -i CITATION.cff
