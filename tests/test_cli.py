@@ -168,6 +168,8 @@ def test_background_returns_the_time_and_raises_a_failure() -> None:
         _Background(lambda: 1 / 0).wait()
 
 
+REPORT_FILES = {"report.html", "scenario.toml"}
+"""What strapdown.report adds to every result folder (tested in test_report*.py)."""
 RUN_FILES = {
     "trajectory.csv",
     "trajectory.mat",
@@ -188,7 +190,7 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
     assert process.returncode == 0, process.stderr
     (folder,) = (tmp_path / "runs").iterdir()
     assert folder.name.startswith("paper-")
-    assert {p.name for p in folder.iterdir()} == RUN_FILES
+    assert {p.name for p in folder.iterdir()} == RUN_FILES | REPORT_FILES
     with (folder / "trajectory.csv").open(encoding="ascii") as stream:
         header = stream.readline().strip().split(",")
         assert sum(1 for _ in stream) == 60_001
@@ -241,6 +243,8 @@ def test_compare_writes_table_and_figures(tmp_path: Path) -> None:
         "difference_w.png",
         "difference_velocity.png",
         "difference_position.png",
+        "metadata.json",
+        *REPORT_FILES,
     }
     lines = (folder / "comparison.csv").read_text(encoding="utf-8").splitlines()
     assert lines[0] == (

@@ -293,7 +293,7 @@ def run(
     folder, which appears only when complete; a [truth] scenario also errors.csv and figures of
     the attitude, velocity and position errors against the truth.
     """
-    from strapdown import outputs
+    from strapdown import outputs, report
     from strapdown.simulation import simulate
 
     started = time.perf_counter()
@@ -332,6 +332,10 @@ def run(
                     result, **_metadata(scenario, scenario_or_file, stages, started)
                 )
                 outputs.write_json(summary, staging / "summary.json")
+            unreported = report.add_report(
+                staging, scenario_or_file, scenario, command="run", dataset=result
+            )
+    _warn_unreported(unreported)
     if not quiet and scenario.truth is not None:
         Console().print(
             f"errors against the truth at the end: attitude "
@@ -366,7 +370,7 @@ def compare(
     per level with the ratios naive/paper and naive/full, and figures of the errors at each
     level.
     """
-    from strapdown import outputs, plots, simulation
+    from strapdown import outputs, plots, report, simulation
 
     with _progress(quiet) as progress:
         stages = _Stages(progress, total=4)
@@ -374,7 +378,9 @@ def compare(
             scenario = _load(scenario_or_file, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario, "-compare")
         if scenario.truth is not None:
-            _compare_against_truth(scenario, folder, stages, force=force, quiet=quiet)
+            _compare_against_truth(
+                scenario, folder, stages, force=force, quiet=quiet, source=scenario_or_file
+            )
             return
         with outputs.output_directory(folder, force=force) as staging:
             with stages.stage("navigation"):
@@ -384,6 +390,14 @@ def compare(
                 outputs.write_table_csv(rows, staging / "comparison.csv")
             with stages.stage("figures"):
                 plots.comparison_figures(runs, staging)
+            unreported = report.add_report(
+                staging,
+                scenario_or_file,
+                scenario,
+                command="compare",
+                charts=report.comparison_charts(runs),
+            )
+    _warn_unreported(unreported)
     if not quiet:
         table = Table(
             "level",
@@ -414,9 +428,9 @@ def compare(
 
 
 def _compare_against_truth(
-    scenario: Scenario, folder: Path, stages: _Stages, *, force: bool, quiet: bool
+    scenario: Scenario, folder: Path, stages: _Stages, *, force: bool, quiet: bool, source: str
 ) -> None:
-    from strapdown import outputs, plots, simulation
+    from strapdown import outputs, plots, report, simulation
 
     with outputs.output_directory(folder, force=force) as staging:
         with stages.stage("navigation"):
@@ -426,6 +440,14 @@ def _compare_against_truth(
             outputs.write_table_csv([row._asdict() for row in rows], staging / "comparison.csv")
         with stages.stage("figures"):
             plots.level_error_figures(comparison.runs, staging)
+        unreported = report.add_report(
+            staging,
+            source,
+            scenario,
+            command="compare",
+            charts=report.level_error_charts(comparison.runs),
+        )
+    _warn_unreported(unreported)
     if quiet:
         return
     table = Table(
@@ -443,6 +465,27 @@ def _compare_against_truth(
     console = Console()
     console.print(table)
     console.print(f"written to {folder}")
+
+
+def _warn_unreported(warning: str | None) -> None:
+    """Print why report.html is missing (the run's other files are complete); even with -q."""
+    if warning is not None:
+        _stderr.print(f"[bold yellow]warning:[/] {warning}", highlight=False)
+
+
+@app.command("report")
+def report_command(
+    folder: Annotated[
+        Path,
+        typer.Argument(help="A result folder of `strapdown run` or `strapdown compare`."),
+    ],
+) -> None:
+    """Write report.html into an existing result folder: one self-contained page with the
+    summary, interactive figures, tables and scenario text, readable offline."""
+    from strapdown.report import write_report
+
+    written = write_report(folder)
+    Console().print(f"written {written}")
 
 
 def main() -> None:
