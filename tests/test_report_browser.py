@@ -14,6 +14,7 @@ from __future__ import annotations
 import base64
 import io
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -25,6 +26,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from strapdown._layout import CSV_COLUMNS, CSV_GROUPS
 from strapdown.outputs import FLAG_BITS
 from strapdown.report import FLAG_ALPHA, FLAG_COLOURS
 from strapdown.scenario import builtin_text
@@ -283,3 +285,62 @@ def test_without_javascript_every_figure_shows_its_image(
     assert "Bokeh" not in text, "no script ran, so nothing of the library shows"
     for heading in ("Summary", "Assumptions", "Flags", "Tables", "Scenario"):
         assert heading in text
+
+
+_TOOLTIP_TEXT = """
+function visit(root, found) {
+  for (const element of root.querySelectorAll('*')) {
+    if (element.classList.contains('bk-Tooltip') && element.getBoundingClientRect().width > 0) {
+      found.push(element);
+    }
+    if (element.shadowRoot) visit(element.shadowRoot, found);
+  }
+  return found;
+}
+function text(node) {
+  let words = node.shadowRoot ? text(node.shadowRoot) : '';
+  for (const child of node.childNodes) {
+    if (child.nodeType === 3) words += child.textContent;
+    else if (child.nodeType === 1 && child.tagName !== 'STYLE') words += ' ' + text(child);
+  }
+  return words;
+}
+return visit(document, []).map(text).join(' | ');
+"""
+
+
+def test_hover_shows_the_sample_under_the_pointer(browser: Any, folders: dict[str, Path]) -> None:
+    """The pointer on the drawn a_x curve of the saturated run: the tooltip names the curve and
+    gives the time and value of a sample of trajectory.csv near the pointer, to 9 digits."""
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+
+    folder = folders["saturated"]
+    table = np.loadtxt(folder / "trajectory.csv", delimiter=",", skiprows=1)
+    variable, prefix, unit = CSV_GROUPS[0]
+    a_x = table[:, CSV_COLUMNS.index(f"{prefix}_x_{unit}")]
+    _open(browser, folder)
+    frame = browser.execute_script(_FRAMES)[0]
+    pixels = _screenshot(browser, frame)
+    drawn = (pixels.max(axis=2) - pixels.min(axis=2)) > 80
+    columns = np.flatnonzero(drawn.any(axis=0))
+    column = int(columns[columns >= 0.7 * pixels.shape[1]][0])
+    rows = np.flatnonzero(drawn[:, column])
+    x, y = frame["x"] + column + 0.5, frame["y"] + rows[0] + 0.5
+    browser.execute_script(f"window.scrollTo(0, {y - 300})")
+    scrolled = browser.execute_script("return window.scrollY")
+    action = ActionBuilder(browser)
+    action.pointer_action.move_to_location(int(x), int(y - scrolled))
+    action.perform()
+    deadline = time.monotonic() + 10.0
+    while "value:" not in (tip := browser.execute_script(_TOOLTIP_TEXT)):
+        assert time.monotonic() < deadline, "no tooltip"
+        time.sleep(0.05)
+    assert f"{variable}[x]" in tip
+    found = re.search(r"t, s:\s*(\S+)\s+value:\s*(\S+)", tip)
+    assert found is not None, tip
+    t_s, value = float(found.group(1)), float(found.group(2))
+    pointer_s = frame["start"] + (column + 0.5) / pixels.shape[1] * (frame["end"] - frame["start"])
+    assert abs(t_s - pointer_s) < 3 * (frame["end"] - frame["start"]) / pixels.shape[1]
+    sample = int(np.argmin(np.abs(table[:, 0] - t_s)))
+    assert abs(table[sample, 0] - t_s) < 1e-9
+    assert value == pytest.approx(a_x[sample], rel=1e-8, abs=1e-12)

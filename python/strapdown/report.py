@@ -512,14 +512,17 @@ def _bokeh_layout(chart: Chart, spans: dict[str, list[tuple[float, float, int]]]
         plot.add_tools(
             HoverTool(
                 renderers=lines,
-                tooltips=[("", "$name"), ("t, s", "@t_s{0.000000}"), ("value", "@$name")],
+                tooltips=[("", "$name"), ("t, s", "@t_s{%.9g}"), ("value", "@$name{%.9g}")],
+                formatters={"@t_s": "printf", "@$name": "printf"},
                 line_policy="nearest",
             )
         )
         if len(renderers) > 1:
-            plot.legend.location = "top_left"
-            plot.legend.click_policy = "hide"
-            plot.legend.label_text_font_size = "8pt"
+            # Beside the frame, where it hides no data; a click on an entry hides its curve.
+            names = plot.legend[0]
+            names.click_policy = "hide"
+            names.label_text_font_size = "8pt"
+            plot.add_layout(names, "right")
         for name, runs in spans.items():
             for first_s, last_s, _ in runs:
                 # A span of one sample still gets the width of one sample period.
@@ -616,6 +619,31 @@ table.data th.key,table.data td.text{text-align:left}
 .swatch{display:inline-block;height:.9em;width:1.6em;vertical-align:middle;margin-right:.3em}
 nav a{margin-right:1em}
 """
+
+
+def _values(value: Any) -> str:
+    """A number or a list of them with 10 significant digits; nothing for ``None``."""
+    if value is None:
+        return ""
+    if isinstance(value, list):
+        return ", ".join(_values(v) for v in value)
+    return f"{value:.10g}" if isinstance(value, float) else str(value)
+
+
+def _summary_tables(summary: Mapping[str, Any]) -> str:
+    """The final state and the extremes of every quantity, per component, from summary.json."""
+    final = summary.get("final_state", {})
+    extremes = summary.get("extremes", {})
+    if not isinstance(final, dict) or not isinstance(extremes, dict):
+        return ""
+    rows = []
+    for name in dict.fromkeys([*final, *extremes]):
+        span = extremes.get(name, {}) if isinstance(extremes.get(name), dict) else {}
+        rows.append(
+            [name, *(_values(v) for v in (final.get(name), span.get("min"), span.get("max")))]
+        )
+    header = ("quantity", "final value", "min (per component)", "max (per component)")
+    return _table(header, rows, "final state and extremes (summary.json)")
 
 
 def _summary_section(folder: _Folder, spans: dict[str, list[tuple[float, float, int]]]) -> str:
@@ -720,15 +748,8 @@ def _page(folder: _Folder, charts: Sequence[Chart], data: Mapping[str, Any] | No
     tables = [_table(header, rows, name) for name, header, rows in folder.tables]
     if data is not None:
         tables.append(_error_statistics(data))
-    if folder.summary is not None and "final_state" in folder.summary:
-        final = folder.summary["final_state"]
-        tables.append(
-            _table(
-                ("quantity", "final value"),
-                [(k, json.dumps(v)) for k, v in final.items()],
-                "final state (summary.json)",
-            )
-        )
+    if folder.summary is not None:
+        tables.append(_summary_tables(folder.summary))
     parts.append("".join(t for t in tables if t) or "<p>This folder has no tables.</p>")
     parts.append('<h2 id="scenario">Scenario</h2>')
     if folder.scenario_text is not None:
