@@ -155,6 +155,7 @@ def test_compare_folder_shows_table_and_static_figures(tmp_path: Path) -> None:
     assert "<td>naive</td><td>156.25</td>" in page
     assert "<td>paper</td><td>2.5</td>" in page
     assert "bokeh.min.js" not in page, "nothing to plot interactively: no library"
+    assert "no per-sample flags" in page
     import base64
 
     assert base64.b64encode(png).decode() in page

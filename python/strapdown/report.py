@@ -646,7 +646,9 @@ def _summary_tables(summary: Mapping[str, Any]) -> str:
     return _table(header, rows, "final state and extremes (summary.json)")
 
 
-def _summary_section(folder: _Folder, spans: dict[str, list[tuple[float, float, int]]]) -> str:
+def _summary_section(
+    folder: _Folder, spans: dict[str, list[tuple[float, float, int]]], *, has_flags: bool
+) -> str:
     meta = folder.metadata
     rows = [
         ("scenario", meta.get("scenario", "")),
@@ -677,7 +679,9 @@ def _summary_section(folder: _Folder, spans: dict[str, list[tuple[float, float, 
         parts.append("<p>The scenario lists no assumptions.</p>")
     parts.append('<h3 id="flags">Flags</h3>')
     counts = folder.summary.get("flagged_samples", {}) if folder.summary else {}
-    if not spans and not counts:
+    if not has_flags and not counts:
+        parts.append("<p>This folder holds no per-sample flags (no trajectory).</p>")
+    elif not spans and not counts:
         parts.append("<p>No sample is flagged.</p>")
     else:
         rows_html = []
@@ -724,7 +728,7 @@ def _page(folder: _Folder, charts: Sequence[Chart], data: Mapping[str, Any] | No
         '<nav><a href="#summary">summary</a><a href="#figures">figures</a>'
         '<a href="#tables">tables</a><a href="#scenario">scenario</a><a href="#files">files</a>'
         "</nav>",
-        _summary_section(folder, spans),
+        _summary_section(folder, spans, has_flags=data is not None and "flags" in data),
         '<h2 id="figures">Figures</h2>',
         "<p>Drag to zoom a box, wheel to zoom the time axis, reset with the toolbar; hover a "
         "curve for its values. Shaded bands are flagged samples (see Flags).</p>"
