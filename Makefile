@@ -1,14 +1,14 @@
 # One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
 PYTHON ?= python3
 
-.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check
+.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check browser
 
 install:
 	$(PYTHON) -m pip install --quiet .
 
 test:
 	$(PYTHON) -m pip install --quiet ".[test]"
-	$(MAKE) lint rust-test python-test
+	$(MAKE) lint rust-test browser python-test
 
 lint:
 	cargo fmt --all -- --check
@@ -50,3 +50,16 @@ docs:
 	$(PYTHON) -m pip install --quiet ".[docs]"
 	rm -rf target/site
 	$(PYTHON) -m sphinx -b html -W --keep-going -q docs target/site
+
+# Debian's chromium and chromedriver for tests/test_report_browser.py: installed through apt when
+# missing (as root, as on CI); quiet and idempotent. Not root: the browser tests skip, saying why.
+browser:
+	@if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "make browser: installing chromium and chromium-driver"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	      --no-install-recommends chromium chromium-driver >/dev/null; \
+	  else \
+	    echo "make browser: chromium or chromedriver missing and not root: browser tests skip"; \
+	  fi; \
+	fi
