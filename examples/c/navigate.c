@@ -72,8 +72,9 @@ int main(int argc, char **argv) {
         status = rates_in ? strapdown_step_rates(computer, t_s, first, second, &state)
                           : strapdown_step_angles(computer, t_s, first, second, &state, &ready);
         if (status != STRAPDOWN_OK) {
-            fprintf(stderr, "navigate: line %ld: ", line);
-            code = fail("step", status);
+            char where[64];
+            snprintf(where, sizeof where, "line %ld", line);
+            code = fail(where, status);
             break;
         }
         if (ready) {

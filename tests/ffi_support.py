@@ -1,0 +1,110 @@
+"""Shared by the C-library and FMU tests (issue 16): builds ``libstrapdown`` and the C example,
+and lays a navigation Dataset out as the rows of ``StrapdownState`` (the core's output row)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from strapdown.scenario import Scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+LIBRARY = ROOT / "target" / "release" / "libstrapdown.a"
+HEADER_DIR = ROOT / "crates" / "strapdown-ffi" / "include"
+
+# The doubles of StrapdownState in order, as Dataset variables (vectors by axis).
+STATE_VARIABLES = (
+    "t_s",
+    "a_i_m_s2",
+    "v_i_m_s",
+    "r_i_m",
+    "q_ib",
+    "yaw_rad",
+    "pitch_rad",
+    "roll_rad",
+    "latitude_rad",
+    "longitude_rad",
+    "height_m",
+    "geodetic_latitude_rad",
+    "geodetic_height_m",
+    "v_rel_p_m_s",
+    "omega_b_rad_s",
+    "w_b_m_s2",
+)
+
+
+def build_library() -> None:
+    """``cargo build --release -p strapdown-ffi`` (incremental: quick when nothing changed)."""
+    subprocess.run(
+        ["cargo", "build", "--release", "-p", "strapdown-ffi", "--lib"], cwd=ROOT, check=True
+    )
+
+
+def build_example(directory: Path) -> Path:
+    """``examples/c/navigate.c`` compiled with gcc against the static library."""
+    build_library()
+    compiler = shutil.which("gcc") or shutil.which("cc")
+    assert compiler is not None, "a C compiler (gcc) is needed"
+    executable = directory / "navigate"
+    subprocess.run(
+        [
+            compiler,
+            "-O2",
+            "-std=c11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-I",
+            str(HEADER_DIR),
+            str(ROOT / "examples" / "c" / "navigate.c"),
+            str(LIBRARY),
+            "-lm",
+            "-lpthread",
+            "-ldl",
+            "-o",
+            str(executable),
+        ],
+        check=True,
+    )
+    return executable
+
+
+def every_sample(scenario: Scenario) -> Scenario:
+    """``scenario`` with every sample written out (``[outputs] decimation = 1``)."""
+    data = scenario.model_dump(by_alias=True)
+    data["outputs"]["decimation"] = 1
+    return Scenario.model_validate(data)
+
+
+def state_rows(result: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any]]:
+    """The (N, 31) doubles and (N,) flags of ``result`` in the order of ``StrapdownState``;
+    geodetic columns NaN where the Dataset has none (a triaxial ellipsoid)."""
+    n = result.sizes["time"]
+    blocks = []
+    for name in STATE_VARIABLES:
+        if name == "t_s":
+            blocks.append(result["t_s"].to_numpy()[:, np.newaxis])
+        elif name in result:
+            values = result[name].transpose("time", ...).to_numpy()
+            blocks.append(values.reshape(n, -1))
+        else:
+            blocks.append(np.full((n, 1), np.nan))
+    return np.hstack(blocks).astype(np.float64), result["flags"].to_numpy().astype(np.uint32)
+
+
+def assert_bit_identical(actual: np.ndarray[Any, Any], expected: np.ndarray[Any, Any]) -> None:
+    """Same IEEE-754 bits everywhere (NaN where NaN), reporting the first differing cell."""
+    assert actual.shape == expected.shape
+    both_nan = np.isnan(actual) & np.isnan(expected)
+    same = (actual.view(np.uint64) == expected.view(np.uint64)) | both_nan
+    if not same.all():
+        row, column = np.argwhere(~same)[0]
+        raise AssertionError(
+            f"row {row}, column {column}: {actual[row, column]!r} != {expected[row, column]!r} "
+            f"({int((~same).sum())} cells differ)"
+        )

@@ -1,0 +1,104 @@
+"""The C library (issue 16): ``examples/c/navigate.c``, built with gcc against
+``libstrapdown.a`` and fed the same angles, gives bit for bit the numbers of the Python package
+(``strapdown.process_angles`` on the paper's Table 2 angles; ``strapdown.simulate`` on the
+``launch`` truth scenario), and refuses bad input with exit code 2 and a message."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from ffi_support import assert_bit_identical, build_example, every_sample, state_rows
+
+import strapdown
+from strapdown.compensation import paper_table2_angles
+
+
+@pytest.fixture(scope="module")
+def navigate(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return build_example(tmp_path_factory.mktemp("c"))
+
+
+def _run_c(
+    navigate: Path, t_s: np.ndarray, beta: np.ndarray, phi: np.ndarray, **params: float
+) -> tuple[np.ndarray, np.ndarray]:
+    interval_s = (t_s[-1] - t_s[0]) / (t_s.shape[0] - 1)
+    params = {"sample_interval_s": interval_s, **params}
+    arguments = [f"{name}={float(value).hex()}" for name, value in params.items()]
+    lines = "\n".join(
+        " ".join(float(x).hex() for x in (t, *b, *p))
+        for t, b, p in zip(t_s, beta, phi, strict=True)
+    )
+    completed = subprocess.run(
+        [str(navigate), *arguments], input=lines + "\n", capture_output=True, text=True, check=True
+    )
+    rows = [line.split() for line in completed.stdout.splitlines()]
+    doubles = np.array([[float.fromhex(x) for x in row[:-1]] for row in rows])
+    flags = np.array([int(row[-1]) for row in rows], dtype=np.uint32)
+    return doubles, flags
+
+
+@pytest.mark.parametrize("level", ["naive", "paper", "full"])
+def test_paper_angles_give_the_python_numbers_bit_for_bit(navigate: Path, level: str) -> None:
+    t_s = np.arange(3000) / 1000.0
+    beta, phi = paper_table2_angles(t_s)
+    expected = strapdown.process_angles(t_s, beta, phi, None, level=level)
+    doubles, flags = _run_c(navigate, t_s, beta, phi, level=["naive", "paper", "full"].index(level))
+    want_doubles, want_flags = state_rows(expected)
+    assert doubles.shape == (3000, 31)
+    assert_bit_identical(doubles, want_doubles)
+    np.testing.assert_array_equal(flags, want_flags)
+    # Not a trivial run: the vehicle moved and turned (Table 2's angles are large).
+    assert np.abs(doubles[-1, 7:10]).max() > 1.0
+
+
+def test_launch_truth_scenario_gives_the_python_numbers_bit_for_bit(navigate: Path) -> None:
+    scenario = every_sample(strapdown.load_scenario("launch").with_overrides(duration_s=2.0))
+    run: xr.Dataset = strapdown.simulate(scenario)
+    first = run.isel(time=0)
+    t_s = run["t_s"].to_numpy()
+    initial = {
+        "level": 2,
+        "launch_lat_rad": math.radians(scenario.launch.latitude_deg),
+        "launch_lon_rad": math.radians(scenario.launch.longitude_deg),
+        "initial_yaw_rad": float(first["true_yaw_rad"]),
+        "initial_pitch_rad": float(first["true_pitch_rad"]),
+        "initial_roll_rad": float(first["true_roll_rad"]),
+        "initial_velocity_given": 1,
+    }
+    for k, axis in enumerate("xyz"):
+        initial[f"initial_position_l_{axis}_m"] = float(first["true_r_i_m"][k])
+        initial[f"initial_velocity_i_{axis}_m_s"] = float(first["true_v_i_m_s"][k])
+    doubles, flags = _run_c(
+        navigate, t_s, run["beta_rad"].to_numpy(), run["phi_rad"].to_numpy(), **initial
+    )
+    want_doubles, want_flags = state_rows(run)
+    assert_bit_identical(doubles, want_doubles)
+    np.testing.assert_array_equal(flags, want_flags)
+    # The launch climbs: the last state is metres above the first.
+    assert doubles[-1, 8] - doubles[0, 8] > 1.0
+
+
+@pytest.mark.parametrize(
+    ("arguments", "stdin", "message"),
+    [
+        (["level=3"], "", "parameter level got 3; allowed: an integer code 0..2"),
+        (["no_such=1"], "", 'unknown parameter "no_such"'),
+        (["instruments.G2.spring_rate_n_m_rad=-1"], "0 0 0 0 0 0 0\n", "G2"),
+        ([], "0 0 0 0 0 0 0\n0.001 0 nan 0 0 0 0\n", "line 2: beta_rad[1] must be finite"),
+        ([], "0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n", "t_s must increase strictly"),
+        ([], "0 0 0 0 0 0 0\n0.0025 0 0 0 0 0 0\n", "must follow the sampling grid"),
+    ],
+)
+def test_bad_input_exits_2_with_a_message(
+    navigate: Path, arguments: list[str], stdin: str, message: str
+) -> None:
+    completed = subprocess.run(
+        [str(navigate), *arguments], input=stdin, capture_output=True, text=True, check=False
+    )
+    assert completed.returncode == 2, completed.stderr
+    assert message in completed.stderr
