@@ -445,6 +445,23 @@ def _compare_against_truth(
     console.print(f"written to {folder}")
 
 
+@app.command("export-fmu")
+def export_fmu(
+    output: Annotated[Path, typer.Option("--output", "-o", help="The .fmu file to write.")],
+    model: Annotated[
+        str, typer.Option("--model", help="navigation (the computer) or instruments.")
+    ] = "navigation",
+    scenario: Annotated[
+        str | None, typer.Option("--scenario", "-c", help="Scenario (name or TOML file).")
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace the file if it exists.")] = False,
+) -> None:
+    """Write an FMI 2.0 co-simulation FMU for this platform (docs/embedding.md)."""
+    from strapdown.fmu import export_command
+
+    typer.echo(export_command(output, model, scenario, force))
+
+
 def main() -> None:
     """Entry point of the ``strapdown`` command."""
     try:

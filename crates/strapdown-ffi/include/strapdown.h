@@ -174,6 +174,10 @@ const char *strapdown_last_error_message(void);
 // The library's version, e.g. "0.1.0" (a static string).
 const char *strapdown_version(void);
 
+// `sizeof(StrapdownParams)`, for callers that hold the struct as opaque memory (Python's
+// ctypes in `strapdown export-fmu`).
+size_t strapdown_params_size(void);
+
 // Fills `params` with the paper scenario: Table 1 instruments, paper level, 1 kHz, Kharkiv on
 // Krasovsky's triaxial ellipsoid, MacCullagh gravity, no Earth rotation, at rest.
 //

@@ -3,7 +3,8 @@
 //! output row ([`crate::outputs`]) so that the library and its description cannot drift apart.
 //!
 //! - **navigation** (`strapdown_navigation`): inputs the six angles `beta_x_rad` … `phi_z_rad`
-//!   (or, with `input = rates`, `omega_x_rad_s` … `w_z_m_s2`); outputs the columns of
+//!   (or, with `input = rates`, `imu_omega_x_rad_s` … `imu_w_z_m_s2`: the outputs
+//!   `omega_*`, `w_*` are the compensated ones); outputs the columns of
 //!   `trajectory.csv` (`state_time_s` for `t_s`: the compensation delays the state by
 //!   `latency_samples` communication steps), `flags` and `state_valid`. Each `fmi2DoStep(t, h)`
 //!   takes the inputs as the sample at t; for angles in, h must be `sample_interval_s`.
@@ -57,12 +58,12 @@ const NAVIGATION_INPUTS: [&str; 12] = [
     "phi_x_rad",
     "phi_y_rad",
     "phi_z_rad",
-    "omega_x_rad_s",
-    "omega_y_rad_s",
-    "omega_z_rad_s",
-    "w_x_m_s2",
-    "w_y_m_s2",
-    "w_z_m_s2",
+    "imu_omega_x_rad_s",
+    "imu_omega_y_rad_s",
+    "imu_omega_z_rad_s",
+    "imu_w_x_m_s2",
+    "imu_w_y_m_s2",
+    "imu_w_z_m_s2",
 ];
 const INSTRUMENT_INPUTS: [&str; 9] = [
     "omega_x_rad_s",
@@ -1021,9 +1022,10 @@ fn model_description(model: Model, params: &StrapdownParams, guid: &str) -> Stri
     let _ = writeln!(
         text,
         "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{identifier}\" guid=\"{}\" \
-         description=\"{description}\" generationTool=\"strapdown {}\" \
+         description=\"{}\" generationTool=\"strapdown {}\" \
          variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
         xml(guid),
+        xml(description),
         env!("CARGO_PKG_VERSION")
     );
     let _ = writeln!(

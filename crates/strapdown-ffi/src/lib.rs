@@ -185,6 +185,13 @@ pub extern "C" fn strapdown_version() -> *const c_char {
     concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
 }
 
+/// `sizeof(StrapdownParams)`, for callers that hold the struct as opaque memory (Python's
+/// ctypes in `strapdown export-fmu`).
+#[no_mangle]
+pub extern "C" fn strapdown_params_size() -> usize {
+    core::mem::size_of::<StrapdownParams>()
+}
+
 /// Fills `params` with the paper scenario: Table 1 instruments, paper level, 1 kHz, Kharkiv on
 /// Krasovsky's triaxial ellipsoid, MacCullagh gravity, no Earth rotation, at rest.
 ///

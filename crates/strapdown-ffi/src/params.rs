@@ -330,7 +330,7 @@ const GENERAL: &[Parameter] = general_rows![
         "",
         ENUM_INPUT,
         Navigation,
-        "inputs: angles (beta_*_rad, phi_*_rad) or rates (omega_*_rad_s, w_*_m_s2)",
+        "inputs: angles (beta_*_rad, phi_*_rad) or rates (imu_omega_*_rad_s, imu_w_*_m_s2)",
         p.input
     ),
     (

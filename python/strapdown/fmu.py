@@ -1,0 +1,274 @@
+"""FMI 2.0 co-simulation FMUs of the navigation computer and of the instruments (issue 16), and
+the body of ``strapdown export-fmu``.
+
+An FMU is a zip of ``modelDescription.xml``, ``binaries/<platform>/<model identifier>.<ext>`` and
+``resources/parameters.txt``. The binary is the C library of ``crates/strapdown-ffi`` (installed
+with the package under ``strapdown/_fmu``): it holds the FMI entry points and writes the
+description and the parameter file itself from its one parameter table, so the description
+cannot drift from the code. The parameters' start values are those of a scenario (by default
+``paper``): its sensor block, launch site, Earth, compensation level and sampling interval; a
+truth scenario's navigation starts from the truth's first state, as ``strapdown run`` does.
+
+The navigation FMU's outputs are named like the columns of ``trajectory.csv`` (``state_time_s``
+for ``t_s``: the time the other outputs refer to, the compensation's latency behind the
+communication point), plus ``flags`` and ``state_valid``; its inputs are ``beta_x_rad`` …
+``phi_z_rad`` (or ``imu_omega_x_rad_s`` … ``imu_w_z_m_s2`` with ``input = rates``). Spec
+sections 1–8; the FMU's use in Simulink and OpenModelica is described in ``docs/embedding.md``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import math
+import platform
+import sys
+import zipfile
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+
+from strapdown import __version__
+from strapdown.errors import InternalError, InvalidInputError
+
+MODELS: Final = {"navigation": 0, "instruments": 1}
+"""The two FMUs and their codes in the C library (``STRAPDOWN_MODEL_*``)."""
+
+_LIBRARY_NAMES: Final = {
+    "linux": "libstrapdown.so",
+    "darwin": "libstrapdown.dylib",
+    "win32": "strapdown.dll",
+}
+_LEVELS: Final = ("naive", "paper", "full")
+_ELLIPSOIDS: Final = ("krasovsky_triaxial", "krasovsky_1940", "wgs84")
+_GRAVITY_MODELS: Final = ("maccullagh", "paper-printed", "j2", "central")
+_ATTITUDE_METHODS: Final = ("rotation-vector", "poisson")
+
+
+def library_path() -> Path:
+    """The C library installed with the package (raises :class:`InternalError` if the package
+    was built without it)."""
+    path = Path(__file__).parent / "_fmu" / _LIBRARY_NAMES.get(sys.platform, "libstrapdown.so")
+    if not path.is_file():
+        raise InternalError(
+            f"the C library {path} is missing: this installation was built without it; "
+            "reinstall with `pip install .` (the build backend builds it)"
+        )
+    return path
+
+
+def fmi_platform() -> str:
+    """The FMI 2.0 binaries folder of this machine (``linux64``, ``darwin64``, ``win64``)."""
+    bits = "64" if sys.maxsize > 2**32 else "32"
+    system = {"linux": "linux", "darwin": "darwin", "win32": "win"}.get(sys.platform)
+    if system is None:
+        raise InvalidInputError(
+            f"FMUs can be exported on Linux, macOS or Windows, not {sys.platform}"
+        )
+    return f"{system}{bits}"
+
+
+class _Library:
+    """The parameter and description functions of the C library, through ctypes."""
+
+    def __init__(self) -> None:
+        self.path = library_path()
+        lib = ctypes.CDLL(str(self.path))
+        lib.strapdown_params_size.restype = ctypes.c_size_t
+        lib.strapdown_params_default.argtypes = [ctypes.c_void_p]
+        lib.strapdown_params_set.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_double]
+        lib.strapdown_last_error_message.restype = ctypes.c_char_p
+        lib.strapdown_fmu_file.argtypes = [
+            ctypes.c_uint32,
+            ctypes.c_uint32,
+            ctypes.c_void_p,
+            ctypes.c_char_p,
+            ctypes.c_char_p,
+            ctypes.c_size_t,
+            ctypes.POINTER(ctypes.c_size_t),
+        ]
+        self._lib = lib
+
+    def _check(self, status: int, what: str) -> None:
+        if status != 0:
+            message = self._lib.strapdown_last_error_message().decode()
+            error = InvalidInputError if status == 1 else InternalError
+            raise error(f"{what}: {message}")
+
+    def params(self, values: dict[str, float]) -> Any:
+        """A ``StrapdownParams`` (opaque bytes): the paper's, with ``values`` set by name."""
+        params = ctypes.create_string_buffer(self._lib.strapdown_params_size())
+        self._check(self._lib.strapdown_params_default(params), "parameters")
+        for name, value in values.items():
+            self._check(
+                self._lib.strapdown_params_set(params, name.encode(), float(value)),
+                "parameters",
+            )
+        return params
+
+    def fmu_file(self, model: int, what: int, params: Any, guid: str) -> str:
+        """``modelDescription.xml`` (``what`` 0) or ``parameters.txt`` (1)."""
+        needed = ctypes.c_size_t(0)
+        self._check(
+            self._lib.strapdown_fmu_file(model, what, params, guid.encode(), None, 0, needed),
+            "FMU description",
+        )
+        buffer = ctypes.create_string_buffer(needed.value)
+        self._check(
+            self._lib.strapdown_fmu_file(
+                model, what, params, guid.encode(), buffer, needed.value, needed
+            ),
+            "FMU description",
+        )
+        return buffer.value.decode()
+
+
+def scenario_parameters(scenario: Any) -> dict[str, float]:
+    """The FMU parameter values (names of the C library's table) of a
+    :class:`strapdown.scenario.Scenario`."""
+    from strapdown import evaluation, simulation
+
+    values: dict[str, float] = {
+        "level": _LEVELS.index(scenario.compensation.level),
+        "sample_interval_s": 1.0 / scenario.sampling.rate_hz,
+        "launch_lat_rad": math.radians(scenario.launch.latitude_deg),
+        "launch_lon_rad": math.radians(scenario.launch.longitude_deg),
+        "ellipsoid": _ELLIPSOIDS.index(scenario.earth.ellipsoid),
+        "gravity_model": _GRAVITY_MODELS.index(scenario.earth.gravity_model),
+        "earth_rotation": float(scenario.earth.rotation),
+        "attitude_method": _ATTITUDE_METHODS.index(scenario.navigation.attitude_method),
+        "initial_velocity_given": 1.0,
+    }
+    if scenario.truth is not None:
+        rate_hz = scenario.sampling.rate_hz
+        # The truth's first state over the scenario's site and Earth, as `strapdown run` starts.
+        site = {
+            f"launch_{key}_deg": getattr(scenario.launch, f"{key}_deg")
+            for key in ("latitude", "longitude")
+        }
+        earth = {key: getattr(scenario.earth, key) for key in ("ellipsoid", "gravity_model")}
+        first = evaluation.sample_truth(
+            scenario.truth.trajectory(),
+            rate_hz=rate_hz,
+            duration_s=2.0 / rate_hz,
+            earth_rotation=scenario.earth.rotation,
+            parameters=scenario.truth.parameters,
+            **site,
+            **earth,
+        ).isel(time=0)
+        euler = [float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")]
+        position = first["r_i_m"].to_numpy()
+        velocity = first["v_i_m_s"].to_numpy()
+    else:
+        initial = scenario.initial
+        euler = [math.radians(a) for a in (initial.yaw_deg, initial.pitch_deg, initial.roll_deg)]
+        position = np.asarray(initial.position_l_m, dtype=np.float64)
+        velocity = simulation._initial_velocity_i_m_s(scenario)
+    for name, value in zip(("yaw", "pitch", "roll"), euler, strict=True):
+        values[f"initial_{name}_rad"] = value
+    for k, axis in enumerate("xyz"):
+        values[f"initial_position_l_{axis}_m"] = float(position[k])
+        values[f"initial_velocity_i_{axis}_m_s"] = float(velocity[k])
+    block = simulation.sensor_block(scenario)
+    for label, gyro in zip(("G1", "G2", "G3"), block.gyros, strict=True):
+        for field, value in zip(_GYRO_FIELDS, gyro.core_tuple, strict=True):
+            values[f"instruments.{label}.{field}"] = value
+    for label, accelerometer in zip(("A1", "A2", "A3"), block.accelerometers, strict=True):
+        for field, value in zip(_ACCELEROMETER_FIELDS, accelerometer.core_tuple, strict=True):
+            values[f"instruments.{label}.{field}"] = value
+    return values
+
+
+_GYRO_FIELDS: Final = (
+    "inertia_kg_m2",
+    "q_kg_m2",
+    "angular_momentum_kg_m2_s",
+    "spring_rate_n_m_rad",
+    "damping_n_m_s_rad",
+    "stop_rad",
+)
+_ACCELEROMETER_FIELDS: Final = (
+    "inertia_kg_m2",
+    "d_kg_m2",
+    "damping_n_m_s_rad",
+    "spring_rate_n_m_rad",
+    "mass_kg",
+    "arm_m",
+    "friction_n_m",
+    "stop_rad",
+)
+
+
+def export_fmu(
+    path: Path | str,
+    model: str = "navigation",
+    scenario: Any = None,
+    *,
+    force: bool = False,
+) -> Path:
+    """Writes the FMU of ``model`` (``"navigation"`` or ``"instruments"``) for this platform to
+    ``path``, its parameters' start values from ``scenario`` (a
+    :class:`~strapdown.scenario.Scenario`; None for ``paper``).
+
+    Returns
+    -------
+    Path
+        ``path``. The file is written under a temporary name and renamed when complete.
+
+    Raises
+    ------
+    InvalidInputError
+        An unknown model, a missing output folder, an existing file with ``force=False``, or
+        parameter values the library refuses.
+    """
+    from strapdown.outputs import atomic_file
+    from strapdown.scenario import load_scenario
+
+    if model not in MODELS:
+        raise InvalidInputError(f"model must be one of {sorted(MODELS)}, got {model!r}")
+    path = Path(path)
+    if path.suffix != ".fmu":
+        raise InvalidInputError(f"the output file must end in .fmu, got {str(path)!r}")
+    if not path.parent.is_dir():
+        raise InvalidInputError(f"the folder of the output file does not exist: {path.parent}")
+    if path.exists() and not force:
+        raise InvalidInputError(f"{path} exists (give --force to replace it)")
+    if scenario is None:
+        scenario = load_scenario("paper")
+    library = _Library()
+    params = library.params(scenario_parameters(scenario))
+    code = MODELS[model]
+    parameters_text = library.fmu_file(code, 1, params, "")
+    digest = hashlib.sha256(parameters_text.encode()).hexdigest()[:16]
+    guid = f"strapdown-{model}-{__version__}-{digest}"
+    description = library.fmu_file(code, 0, params, guid)
+    identifier = f"strapdown_{model}"
+    suffix = library.path.suffix
+    platform_folder = fmi_platform()
+    with (
+        atomic_file(path) as temporary,
+        zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as zf,
+    ):
+        zf.writestr("modelDescription.xml", description)
+        zf.write(library.path, f"binaries/{platform_folder}/{identifier}{suffix}")
+        zf.writestr("resources/parameters.txt", parameters_text)
+        zf.writestr(
+            "documentation/index.html",
+            f"<html><body><p>strapdown {__version__} {model} FMU (FMI 2.0 co-simulation), "
+            f"built on {platform.platform()}; see docs/embedding.md of strapdown.</p>"
+            "</body></html>",
+        )
+    return path
+
+
+def export_command(output: Path, model: str, scenario_or_file: str | None, force: bool) -> str:
+    """The body of ``strapdown export-fmu``: returns the line to print."""
+    from strapdown.scenario import load_scenario
+
+    scenario = load_scenario(scenario_or_file) if scenario_or_file is not None else None
+    written = export_fmu(output, model, scenario, force=force)
+    name = scenario.name if scenario is not None else "paper"
+    return (
+        f"wrote {written} ({model} FMU, FMI 2.0 co-simulation, {fmi_platform()}, scenario {name})"
+    )
