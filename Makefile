@@ -1,7 +1,7 @@
 # One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
 PYTHON ?= python3
 
-.PHONY: install test lint rust-test python-test bench
+.PHONY: install test lint rust-test python-test bench ffi
 
 install:
 	$(PYTHON) -m pip install --quiet .
@@ -28,3 +28,9 @@ python-test:
 bench:
 	cargo bench -p strapdown-core
 	for script in benchmarks/bench_*.py; do $(PYTHON) "$$script" || exit 1; done
+
+# The C library (target/release/libstrapdown.a, .so) and the C example (docs/embedding.md).
+ffi:
+	cargo build --release -p strapdown-ffi
+	gcc -O2 -std=c11 -Wall -Wextra -I crates/strapdown-ffi/include examples/c/navigate.c \
+		target/release/libstrapdown.a -lm -lpthread -ldl -o target/release/navigate
