@@ -1,7 +1,7 @@
 # One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
 PYTHON ?= python3
 
-.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check browser
+.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check browser ffi
 
 install:
 	$(PYTHON) -m pip install --quiet .
@@ -63,3 +63,9 @@ browser:
 	    echo "make browser: chromium or chromedriver missing and not root: browser tests skip"; \
 	  fi; \
 	fi
+
+# The C library (target/release/libstrapdown.a, .so) and the C example (docs/embedding.md).
+ffi:
+	cargo build --release -p strapdown-ffi
+	gcc -O2 -std=c11 -Wall -Wextra -I crates/strapdown-ffi/include examples/c/navigate.c \
+		target/release/libstrapdown.a -lm -lpthread -ldl -o target/release/navigate
