@@ -1,0 +1,125 @@
+"""Bench motion → the truth a sensor block feels on the test table: body rate ω_b (rad/s), its
+derivative ω̇_b (rad/s²) and apparent acceleration W_b (m/s²) at the block's reference point, body
+axes (spec sections 1, 3 and 7).
+
+The block is mounted on the table with the attitude C_BL0 (the Euler angles of spec section 1
+against the local level frame L: north, up, east). The table turns it by the angle θ(t) about
+the body-fixed axis a, so C_BL(t) = R(a, θ)ᵀ C_BL0 and, with the Earth rate Ω_L in L axes,
+
+    ω_b  = a θ̇ + C_BL Ω_L
+    ω̇_b = a θ̈ − (a θ̇) × (C_BL Ω_L)
+    W_b  = −C_BL g_L + ω_b × (ω_b × r_b) + ω̇_b × r_b,
+
+where g_L is the gravity at the site with the Earth's centrifugal part (the plumb line), from
+:func:`strapdown.earth.gravity`, and r_b the vector from the spin axis to the block (centrifuge
+segments; zero otherwise). θ is 0 (static), Ω t (rate, centrifuge) or A sin(2π f t)
+(oscillation), with θ̇ and θ̈ in closed form.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from strapdown import earth
+from strapdown._validation import FloatArray
+from strapdown.calibration.plan import Plan, Segment, Site
+
+__all__ = ["BenchMotion", "c_bl_from_euler", "plumb_gravity_l_m_s2", "segment_motion"]
+
+
+class BenchMotion(NamedTuple):
+    """The truth of one segment: ``t_s`` (N,), ``omega_b_rad_s``, ``omega_dot_b_rad_s2``,
+    ``w_b_m_s2`` (N, 3, body axes) and the table angle ``table_angle_rad`` (N,)."""
+
+    t_s: FloatArray
+    omega_b_rad_s: FloatArray
+    omega_dot_b_rad_s2: FloatArray
+    w_b_m_s2: FloatArray
+    table_angle_rad: FloatArray
+
+
+def c_bl_from_euler(yaw_rad: float, pitch_rad: float, roll_rad: float) -> FloatArray:
+    """C_BL = R_x(γ) R_z(ϑ) R_y(ψ) of spec section 1: L components → body components."""
+    cy, sy = math.cos(yaw_rad), math.sin(yaw_rad)
+    cp, sp = math.cos(pitch_rad), math.sin(pitch_rad)
+    cr, sr = math.cos(roll_rad), math.sin(roll_rad)
+    return np.array(
+        [
+            [cy * cp, sp, -sy * cp],
+            [sr * sy - cr * cy * sp, cr * cp, sr * cy + cr * sy * sp],
+            [cr * sy + sr * cy * sp, -sr * cp, cr * cy - sr * sy * sp],
+        ]
+    )
+
+
+def _site_frame(site: Site) -> tuple[FloatArray, FloatArray]:
+    """(plumb-line gravity g_L (3,), m/s²; Earth rate Ω_L (3,), rad/s), both in L axes."""
+    latitude_rad = math.radians(site.latitude_deg)
+    longitude_rad = math.radians(site.longitude_deg)
+    frame = earth.launch_frame(latitude_rad, longitude_rad, site.ellipsoid)
+    r_o_p_m = np.asarray(frame.r_o_p_m, dtype=np.float64)
+    m_lp = np.asarray(frame.m_lp, dtype=np.float64)
+    omega_e_p = np.array([0.0, 0.0, earth.EARTH_RATE_RAD_S])
+    attraction_p = earth.gravity(r_o_p_m, site.gravity_model, site.ellipsoid)
+    plumb_p = attraction_p - np.cross(omega_e_p, np.cross(omega_e_p, r_o_p_m))
+    g_l: FloatArray = m_lp.T @ plumb_p
+    omega_l: FloatArray = m_lp.T @ omega_e_p
+    return g_l, omega_l
+
+
+def plumb_gravity_l_m_s2(site: Site) -> FloatArray:
+    """The plumb-line gravity (attraction plus the Earth's centrifugal term) at the site, L axes,
+    m/s²."""
+    return _site_frame(site)[0]
+
+
+def _table_angle(segment: Segment, t_s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    zeros = np.zeros_like(t_s)
+    if segment.kind == "static":
+        return zeros, zeros, zeros
+    if segment.kind in ("rate", "centrifuge"):
+        rate = float(segment.rate_rad_s or 0.0)
+        return rate * t_s, np.full_like(t_s, rate), zeros
+    amplitude = float(segment.amplitude_rad or 0.0)
+    omega = 2.0 * math.pi * float(segment.frequency_hz or 0.0)
+    phase = omega * t_s
+    return (
+        amplitude * np.sin(phase),
+        amplitude * omega * np.cos(phase),
+        -amplitude * omega**2 * np.sin(phase),
+    )
+
+
+def segment_motion(plan: Plan, index: int) -> BenchMotion:
+    """The truth of segment ``index`` of ``plan`` at its sample times."""
+    segment = plan.segments[index]
+    t_s = plan.segment_times_s(index)
+    g_l, omega_e_l = _site_frame(plan.site)
+    c_bl0 = c_bl_from_euler(*(math.radians(a) for a in segment.mount_euler_deg))
+    axis = segment.unit_axis_b
+    theta, theta_dot, theta_ddot = _table_angle(segment, t_s)
+    turn = Rotation.from_rotvec(-theta[:, None] * axis[None, :]).as_matrix()  # R(a, θ)ᵀ
+    c_bl = turn @ c_bl0
+    earth_rate_b = c_bl @ omega_e_l
+    table_rate_b = theta_dot[:, None] * axis[None, :]
+    omega_b = table_rate_b + earth_rate_b
+    omega_dot_b = theta_ddot[:, None] * axis[None, :] - np.cross(table_rate_b, earth_rate_b)
+    w_b = -(c_bl @ g_l)
+    if segment.radius_b_m is not None:
+        radius = np.asarray(segment.radius_b_m, dtype=np.float64)
+        w_b = (
+            w_b
+            + np.cross(omega_b, np.cross(omega_b, radius[None, :]))
+            + np.cross(omega_dot_b, radius[None, :])
+        )
+    return BenchMotion(
+        t_s,
+        np.ascontiguousarray(omega_b),
+        np.ascontiguousarray(omega_dot_b),
+        np.ascontiguousarray(w_b),
+        theta,
+    )

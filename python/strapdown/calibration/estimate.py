@@ -1,0 +1,575 @@
+"""Estimation of the instrument ratios and pick-off biases from bench recordings (issue 15;
+spec section 3; the parameters of :mod:`strapdown.calibration.parameters`).
+
+1. **Equation error** (start values): each instrument's equation divided by H (or m L) is linear
+   in its ratios once β, β̇, β̈ are known; they are taken from the readings by Savitzky–Golay
+   differentiation and one linear least-squares solve per instrument gives a biased but close
+   start (a weak prior towards nominal keeps unexcited ratios there).
+2. **Plan check** at the start: the Fisher information JᵀJ/σ² of the output error. A parameter
+   whose predicted σ exceeds its own scale (the nominal ratio, or 1 mrad for a bias) is
+   *unobservable* by the plan: it is held at its nominal value and named in a warning. One above
+   :data:`WEAK_RELATIVE_SIGMA` of its scale is estimated but named as weakly observable.
+3. **Output error**: robust Gauss–Newton (iteratively reweighted with the ``soft_l1`` loss at
+   5σ, the loss of :func:`scipy.optimize.least_squares`; see :func:`_gauss_newton` for why not
+   ``least_squares`` itself) on the readings minus the full forward model (:func:`strapdown.sensors.deflection_angles`)
+   of the block with the current ratios, plus the biases. Samples flagged saturated or stuck in
+   friction, or at a stop, are left out. The Jacobian is by forward differences; because every
+   angle depends on its own instrument only, one forward run per ratio kind perturbs that ratio
+   of all six instruments at once (4 runs per Jacobian).
+4. **Uncertainty**: per instrument, s² (JᵀJ)⁻¹ with J at the solution and s² the residual
+   variance of the inliers (|r| < 5σ); the correlations; residual diagnostics (RMS, reduced χ²,
+   lag-1 autocorrelation, outliers left out).
+
+The forward model is integrated with one sub-step per sample on constant-input segments (static,
+rate, centrifuge: exact at steady state) and with at most 0.13/ω_max on oscillations (ω_max the
+largest natural frequency of the instruments or the oscillation); see ``docs/calibration.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.signal import savgol_filter
+
+from strapdown._validation import FloatArray
+from strapdown.calibration.bench import BenchMotion
+from strapdown.calibration.parameters import (
+    PARAMETERS_PER_INSTRUMENT,
+    ParameterInfo,
+    block_with,
+    channel_of,
+    nominal_vector,
+    parameter_table,
+    ratios_of,
+)
+from strapdown.calibration.plan import Plan
+from strapdown.calibration.simulate import (
+    EXCLUDED_FLAGS,
+    Recording,
+    block_of,
+    forward_angles,
+    plan_motions,
+)
+from strapdown.errors import InvalidInputError, NumericalError
+from strapdown.instruments import INSTRUMENTS
+from strapdown.sensors import SensorBlock
+
+__all__ = [
+    "DEFAULT_NOISE_STD_RAD",
+    "WEAK_RELATIVE_SIGMA",
+    "Calibration",
+    "FisherCheck",
+    "check_plan",
+    "estimate",
+    "segment_steps_s",
+]
+
+WEAK_RELATIVE_SIGMA = 0.05
+"""A parameter whose σ exceeds this fraction of its scale is reported as weakly observable."""
+
+DEFAULT_NOISE_STD_RAD = 1e-6
+"""Reading noise the plan check assumes where the plan states none (rad per sample)."""
+
+_STEP = 1e-5  # forward-difference step in normalised units
+_OUTLIER_SIGMAS = 5.0
+_AXES = {"G1": (2, 0, 1), "G2": (0, 1, 2), "G3": (1, 2, 0)}  # (k, i, j) of each output axis
+_AXES.update({"A" + name[1]: axes for name, axes in _AXES.items()})
+_RATIOS = PARAMETERS_PER_INSTRUMENT - 1
+
+
+def segment_steps_s(plan: Plan, block: SensorBlock) -> list[float]:
+    """The forward model's largest sub-step (s) in each segment of ``plan``."""
+    natural = [math.sqrt(g.spring_rate_n_m_rad / g.inertia_kg_m2) for g in block.gyros]
+    natural += [math.sqrt(a.spring_rate_n_m_rad / a.inertia_kg_m2) for a in block.accelerometers]
+    steps = []
+    for segment in plan.segments:
+        step = 1.0 / plan.rate_hz
+        if segment.kind == "oscillation":
+            omega_max = max(*natural, 2.0 * math.pi * float(segment.frequency_hz or 0.0))
+            step = min(step, 0.13 / omega_max)
+        steps.append(step)
+    return steps
+
+
+class _Model:
+    """The output-error model: the six predicted readings of every segment for a parameter
+    vector, with the Jacobian by ratio kind."""
+
+    def __init__(self, plan: Plan, motions: Sequence[BenchMotion], nominal: SensorBlock) -> None:
+        self.motions = list(motions)
+        self.nominal = nominal
+        self.table = parameter_table(nominal)
+        self.scales = np.array([p.scale for p in self.table])
+        self.values0 = nominal_vector(self.table)
+        self.steps = segment_steps_s(plan, nominal)
+        self.forward_runs = 0
+
+    def values(self, x: FloatArray) -> FloatArray:
+        return self.values0 + self.scales * x
+
+    def _angles(self, values: FloatArray, index: int) -> FloatArray:
+        block = block_with(self.nominal, values)
+        angles = forward_angles([self.motions[index]], block, self.steps[index])[0]
+        columns = []
+        for name in INSTRUMENTS:
+            kind, column = channel_of(name)
+            source = angles.beta_rad if kind == "beta" else angles.phi_rad
+            columns.append(source[:, column])
+        return np.column_stack(columns)
+
+    def predict_many(self, vectors: Sequence[FloatArray]) -> list[list[FloatArray]]:
+        """For each parameter vector (physical units) the (N, 6) readings of every segment,
+        biases included; the forward runs go to two threads (the core releases the GIL)."""
+        jobs = [(v, i) for v in vectors for i in range(len(self.motions))]
+        for values, _ in jobs:
+            # The ratios must describe a valid block; the error names the instrument.
+            block_with(self.nominal, values)
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            results = list(pool.map(lambda job: self._angles(*job), jobs))
+        self.forward_runs += len(vectors)
+        out: list[list[FloatArray]] = []
+        count = len(self.motions)
+        for n, values in enumerate(vectors):
+            biases = values.reshape(6, PARAMETERS_PER_INSTRUMENT)[:, -1]
+            out.append([angles + biases for angles in results[n * count : (n + 1) * count]])
+        return out
+
+
+@dataclass(frozen=True)
+class FisherCheck:
+    """The plan check: every parameter's predicted ``sigma`` (physical units) and its
+    ``relative_sigma`` (σ over its scale), the names of the ``unobservable`` and ``weak`` ones,
+    and the noise per instrument assumed (``noise_std_rad``)."""
+
+    table: list[ParameterInfo]
+    sigma: FloatArray
+    relative_sigma: FloatArray
+    unobservable: list[str]
+    weak: list[str]
+    noise_std_rad: FloatArray
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The result of :func:`estimate`. Values are in physical units, ordered as ``table``."""
+
+    plan: Plan
+    table: list[ParameterInfo]
+    nominal: FloatArray
+    start: FloatArray
+    estimate: FloatArray
+    sigma: FloatArray
+    correlation: FloatArray
+    free: npt_bool
+    block: SensorBlock
+    check: FisherCheck
+    residual_rms_rad: FloatArray
+    reduced_chi2: FloatArray
+    lag1_autocorrelation: FloatArray
+    samples_used: list[int]
+    samples_excluded: list[int]
+    outliers: list[int]
+    residuals: list[FloatArray]
+    used_masks: list[np.ndarray]
+    warnings: list[str] = field(default_factory=list)
+    forward_runs: int = 0
+    wall_time_s: float = 0.0
+
+    @property
+    def labels(self) -> list[str]:
+        """``"G1 C/H"`` … for each parameter."""
+        return [f"{p.instrument} {p.symbol}" for p in self.table]
+
+
+npt_bool = np.ndarray
+
+
+def _noise_from_plan(plan: Plan) -> FloatArray:
+    noise = np.full(6, DEFAULT_NOISE_STD_RAD)
+    if plan.errors is not None:
+        for n, entry in enumerate(plan.errors.by_instrument().values()):
+            variance = entry.noise_std_rad**2 + entry.quantization_rad**2 / 12.0
+            if variance > 0.0:
+                noise[n] = math.sqrt(variance)
+    return noise
+
+
+def _jacobian_blocks(
+    model: _Model, x: FloatArray, masks: Sequence[np.ndarray], base: list[FloatArray] | None = None
+) -> tuple[list[FloatArray], list[FloatArray]]:
+    """(prediction per instrument over the used samples, Jacobian block (n_c, 5) per instrument,
+    d prediction / d x in rad per normalised unit)."""
+    vectors = [model.values(x)]
+    for kind in range(_RATIOS):
+        shifted = x.copy()
+        shifted[kind::PARAMETERS_PER_INSTRUMENT] += _STEP
+        vectors.append(model.values(shifted))
+    runs = model.predict_many(vectors)
+    predictions, blocks = [], []
+    for c in range(6):
+        base_c = np.concatenate([seg[m[:, c], c] for seg, m in zip(runs[0], masks, strict=True)])
+        columns = []
+        for kind in range(_RATIOS):
+            moved = np.concatenate(
+                [seg[m[:, c], c] for seg, m in zip(runs[1 + kind], masks, strict=True)]
+            )
+            columns.append((moved - base_c) / _STEP)
+        columns.append(np.full(base_c.shape, model.scales[c * PARAMETERS_PER_INSTRUMENT + 4]))
+        predictions.append(base_c)
+        blocks.append(np.column_stack(columns))
+    return predictions, blocks
+
+
+def _fisher(
+    model: _Model, blocks: Sequence[FloatArray], noise: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """(σ physical, σ relative to scale) from the Jacobian blocks and the noise per channel."""
+    sigma_x = np.empty(6 * PARAMETERS_PER_INSTRUMENT)
+    for c, block in enumerate(blocks):
+        information = block.T @ block / noise[c] ** 2
+        covariance = np.linalg.pinv(information, rcond=1e-13, hermitian=True)
+        diagonal = np.diag(covariance).copy()
+        # Directions without information: pinv leaves them at 0, which means "unknown" here.
+        eigenvalues, vectors = np.linalg.eigh(information)
+        null = eigenvalues < 1e-13 * max(eigenvalues.max(), 1e-300)
+        if np.any(null):
+            diagonal[np.any(np.abs(vectors[:, null]) > 1e-3, axis=1)] = np.inf
+        sigma_x[c * PARAMETERS_PER_INSTRUMENT : (c + 1) * PARAMETERS_PER_INSTRUMENT] = np.sqrt(
+            diagonal
+        )
+    return sigma_x * model.scales, sigma_x
+
+
+def _classify(table: list[ParameterInfo], relative: FloatArray) -> tuple[list[str], list[str]]:
+    labels = [f"{p.instrument} {p.symbol}" for p in table]
+    unobservable = [label for label, r in zip(labels, relative, strict=True) if not r <= 1.0]
+    weak = [
+        label for label, r in zip(labels, relative, strict=True) if WEAK_RELATIVE_SIGMA < r <= 1.0
+    ]
+    return unobservable, weak
+
+
+def check_plan(plan: Plan, noise_std_rad: float | None = None) -> FisherCheck:
+    """The σ each parameter would have from ``plan`` (Fisher information at the nominal block,
+    before anything is run), with the noise of the plan's ``errors`` (noise and quantization)
+    or ``noise_std_rad`` (rad per sample) for every reading."""
+    model = _Model(plan, plan_motions(plan), block_of(plan.nominal))
+    noise = _noise_from_plan(plan) if noise_std_rad is None else np.full(6, noise_std_rad)
+    masks = [np.ones((m.t_s.shape[0], 6), dtype=bool) for m in model.motions]
+    _, blocks = _jacobian_blocks(model, np.zeros(len(model.table)), masks)
+    sigma, relative = _fisher(model, blocks, noise)
+    unobservable, weak = _classify(model.table, relative)
+    return FisherCheck(model.table, sigma, relative, unobservable, weak, noise)
+
+
+def _used_masks(recordings: Sequence[Recording], nominal: SensorBlock) -> list[np.ndarray]:
+    stops = [g.stop_rad for g in nominal.gyros] + [a.stop_rad for a in nominal.accelerometers]
+    masks = []
+    for recording in recordings:
+        good = (recording.flags & EXCLUDED_FLAGS) == 0
+        mask = np.repeat(good[:, None], 6, axis=1)
+        for c, name in enumerate(INSTRUMENTS):
+            kind, column = channel_of(name)
+            angle = (recording.beta_rad if kind == "beta" else recording.phi_rad)[:, column]
+            mask[:, c] &= np.abs(angle) < stops[c] * (1.0 - 1e-6)
+        masks.append(mask)
+    return masks
+
+
+def _readings(recordings: Sequence[Recording]) -> list[FloatArray]:
+    out = []
+    for recording in recordings:
+        columns = []
+        for name in INSTRUMENTS:
+            kind, column = channel_of(name)
+            columns.append((recording.beta_rad if kind == "beta" else recording.phi_rad)[:, column])
+        out.append(np.column_stack(columns))
+    return out
+
+
+def _equation_error_start(
+    model: _Model,
+    readings: Sequence[FloatArray],
+    masks: Sequence[np.ndarray],
+    rate_hz: float,
+) -> FloatArray:
+    """Start values (normalised x) from the equation error, instrument by instrument."""
+    window = max(7, 2 * round(0.01 * rate_hz) + 1)
+    dt = 1.0 / rate_hz
+    x0 = np.zeros(len(model.table))
+    ratios = ratios_of(model.nominal)
+    for c, name in enumerate(INSTRUMENTS):
+        k, i, j = _AXES[name]
+        rows, targets = [], []
+        for motion, reading, mask in zip(model.motions, readings, masks, strict=True):
+            if reading.shape[0] < window + 2:
+                continue
+            angle = savgol_filter(reading[:, c], window, 3, deriv=0, delta=dt)
+            rate = savgol_filter(reading[:, c], window, 3, deriv=1, delta=dt)
+            accel = savgol_filter(reading[:, c], window, 3, deriv=2, delta=dt)
+            w_i = motion.omega_b_rad_s[:, i]
+            w_j = motion.omega_b_rad_s[:, j]
+            sine, cosine = np.sin(angle), np.cos(angle)
+            if name.startswith("G"):
+                target = w_i * cosine + w_j * sine
+                cross = -((w_i**2 - w_j**2) * sine * cosine - w_i * w_j * np.cos(2 * angle))
+            else:
+                target = (
+                    motion.w_b_m_s2[:, i] * cosine
+                    + motion.w_b_m_s2[:, j] * sine
+                    - ratios_of_friction(model.nominal, c) * np.sign(rate)
+                )
+                cross = -((w_j**2 - w_i**2) * sine * cosine + w_i * w_j * np.cos(2 * angle))
+            inertial = accel + motion.omega_dot_b_rad_s2[:, k]
+            keep = mask[:, c].copy()
+            keep[: window // 2 + 1] = False
+            keep[-(window // 2 + 1) :] = False
+            # Unknowns: ratio0 (spring), ratio1 (inertia), ratio2 (damping), ratio3 (cross),
+            # and c0 = −ratio0 · bias (the bias enters through the spring term).
+            rows.append(np.column_stack([angle, inertial, rate, cross, np.ones_like(angle)])[keep])
+            targets.append(target[keep])
+        if not rows:
+            continue
+        design = np.concatenate(rows)
+        target_all = np.concatenate(targets)
+        scale = np.abs(ratios[c]).copy()
+        scale[scale == 0.0] = abs(ratios[c, 1])
+        column_scale = np.append(scale, 1.0)
+        scaled = design * column_scale
+        norms = np.linalg.norm(scaled, axis=0)
+        prior_weight = 1e-6 * max(float(norms.max()), 1e-300)
+        prior_rows = prior_weight * np.eye(5)[:4]
+        prior_targets = prior_weight * (ratios[c] / column_scale[:4])
+        solution, *_ = np.linalg.lstsq(
+            np.vstack([scaled, prior_rows]),
+            np.concatenate([target_all, prior_targets]),
+            rcond=None,
+        )
+        estimate = solution * column_scale
+        spring = estimate[0]
+        bias = -estimate[4] / spring if spring > 0.0 else 0.0
+        start = np.append(estimate[:4], bias)
+        offset = c * PARAMETERS_PER_INSTRUMENT
+        x = (start - model.values0[offset : offset + 5]) / model.scales[offset : offset + 5]
+        # Keep the start a valid block: spring and inertia > 0, damping ≥ 0.
+        lower = -model.values0[offset : offset + 5] / model.scales[offset : offset + 5]
+        for n in (0, 1, 2):
+            if not np.isfinite(x[n]) or x[n] <= 0.5 * lower[n]:
+                x[n] = 0.0
+        x[3] = x[3] if np.isfinite(x[3]) and abs(x[3]) < 1.0 else 0.0
+        x0[offset : offset + 5] = x
+    return x0
+
+
+def ratios_of_friction(block: SensorBlock, channel: int) -> float:
+    """Q_co / (m L) of accelerometer ``channel`` (3, 4, 5 = A1, A2, A3), m/s²."""
+    accelerometer = block.accelerometers[channel - 3]
+    return accelerometer.friction_n_m / (accelerometer.mass_kg * accelerometer.arm_m)
+
+
+def _second_difference_noise(
+    readings: Sequence[FloatArray], masks: Sequence[np.ndarray]
+) -> FloatArray:
+    """Each reading's white-noise σ from its second differences (σ² = var(Δ²)/6), which a smooth
+    response hardly touches: an estimate independent of the model."""
+    noise = np.empty(6)
+    for c in range(6):
+        differences = [
+            np.diff(r[:, c], 2)[m[2:, c] & m[1:-1, c] & m[:-2, c]]
+            for r, m in zip(readings, masks, strict=True)
+        ]
+        joined = np.concatenate(differences)
+        median = np.median(np.abs(joined - np.median(joined))) * 1.4826
+        noise[c] = max(median / math.sqrt(6.0), 1e-12)
+    return noise
+
+
+def _gauss_newton(
+    model: _Model,
+    x0: FloatArray,
+    free: np.ndarray,
+    masks: Sequence[np.ndarray],
+    targets: Sequence[FloatArray],
+    noise: FloatArray,
+    max_iterations: int,
+) -> tuple[FloatArray, int, bool]:
+    """Robust Gauss–Newton on the output error, instrument by instrument on shared forward runs
+    (the Jacobian is block diagonal: each reading depends on its own instrument's parameters).
+
+    Each iteration solves, per instrument, the weighted linear least-squares step with the
+    weights of the ``soft_l1`` loss at 5σ (iteratively reweighted least squares) by
+    :func:`numpy.linalg.lstsq`, halves a step that raises the robust cost (at most 8 times) and
+    keeps every ratio in its valid range. It stops when no step moves a parameter by more than
+    1e-4 of its σ."""
+    x = x0.copy()
+    predictions, blocks = _jacobian_blocks(model, x, masks)
+
+    def costs(preds: Sequence[FloatArray]) -> FloatArray:
+        out = np.empty(6)
+        for c in range(6):
+            z = ((targets[c] - preds[c]) / (_OUTLIER_SIGMAS * noise[c])) ** 2
+            out[c] = float(np.sum(2.0 * (np.sqrt(1.0 + z) - 1.0)))
+        return out
+
+    cost = costs(predictions)
+    lower = _lower_bounds(model.table)
+    for iteration in range(1, max_iterations + 1):
+        step = np.zeros_like(x)
+        largest = 0.0
+        for c in range(6):
+            offset = c * PARAMETERS_PER_INSTRUMENT
+            free_c = free[offset : offset + PARAMETERS_PER_INSTRUMENT]
+            r = targets[c] - predictions[c]
+            weight = 1.0 / np.sqrt(np.sqrt(1.0 + (r / (_OUTLIER_SIGMAS * noise[c])) ** 2))
+            design = blocks[c][:, free_c] * weight[:, None]
+            solution, *_ = np.linalg.lstsq(design, r * weight, rcond=None)
+            step[offset + np.flatnonzero(free_c)] = solution
+            covariance = np.linalg.pinv(design.T @ design, hermitian=True) * noise[c] ** 2
+            sigma = np.sqrt(np.maximum(np.diag(covariance), 1e-300))
+            largest = max(largest, float(np.max(np.abs(solution) / sigma)))
+        fraction = np.ones(6)
+        for _ in range(8):
+            trial = x + np.repeat(fraction, PARAMETERS_PER_INSTRUMENT) * step
+            trial = np.maximum(trial, lower)
+            trial_predictions, trial_blocks = _jacobian_blocks(model, trial, masks)
+            trial_cost = costs(trial_predictions)
+            worse = trial_cost > cost * (1.0 + 1e-12)
+            if not np.any(worse):
+                break
+            fraction[worse] *= 0.5
+        x, predictions, blocks, cost = trial, trial_predictions, trial_blocks, trial_cost
+        if largest < 1e-4:
+            return x, iteration, True
+    return x, max_iterations, False
+
+
+def _lower_bounds(table: list[ParameterInfo]) -> FloatArray:
+    """The smallest normalised value of each parameter that keeps the block valid: spring rates
+    and inertias just above 0, dampings at 0; Q/H, D/(mL) and the biases unbounded."""
+    lower = np.full(len(table), -np.inf)
+    for n, p in enumerate(table):
+        if p.key.startswith(("spring", "inertia")):
+            lower[n] = (-p.nominal / p.scale) * (1.0 - 1e-9)
+        elif p.key.startswith("damping"):
+            lower[n] = -p.nominal / p.scale
+    return lower
+
+
+def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 10) -> Calibration:
+    """Estimate the ratios and biases of every instrument from ``recordings`` of ``plan``
+    (one per segment, as :func:`strapdown.calibration.simulate.read_recordings` returns).
+
+    Raises
+    ------
+    InvalidInputError
+        Recordings that do not match the plan, or too few usable samples.
+    NumericalError
+        The fit fails to give a valid block.
+    """
+    started = time.perf_counter()
+    if len(recordings) != len(plan.segments):
+        raise InvalidInputError(
+            f"{len(recordings)} recordings for the {len(plan.segments)} segments of the plan"
+        )
+    nominal = block_of(plan.nominal)
+    motions = plan_motions(plan)
+    for index, (recording, motion) in enumerate(zip(recordings, motions, strict=True)):
+        if recording.t_s.shape != motion.t_s.shape:
+            raise InvalidInputError(
+                f"segment {index}: {recording.t_s.shape[0]} samples recorded, the plan has "
+                f"{motion.t_s.shape[0]}"
+            )
+    model = _Model(plan, motions, nominal)
+    masks = _used_masks(recordings, nominal)
+    readings = _readings(recordings)
+    used = [int(sum(m[:, c].sum() for m in masks)) for c in range(6)]
+    if min(used) < 3 * PARAMETERS_PER_INSTRUMENT:
+        raise InvalidInputError(
+            f"too few usable samples per instrument after removing saturated and stuck ones: "
+            f"{dict(zip(INSTRUMENTS, used, strict=True))}"
+        )
+    noise = _second_difference_noise(readings, masks)
+    x0 = _equation_error_start(model, readings, masks, plan.rate_hz)
+    _, blocks0 = _jacobian_blocks(model, x0, masks)
+    sigma0, relative0 = _fisher(model, blocks0, noise)
+    unobservable, weak = _classify(model.table, relative0)
+    free = np.isfinite(relative0) & (relative0 <= 1.0)
+    x0 = np.where(free, x0, 0.0)
+    targets = [
+        np.concatenate([r[m[:, c], c] for r, m in zip(readings, masks, strict=True)])
+        for c in range(6)
+    ]
+    x, iterations, converged = _gauss_newton(model, x0, free, masks, targets, noise, max_iterations)
+    predictions, blocks = _jacobian_blocks(model, x, masks)
+    values = model.values(x)
+    # Uncertainty per instrument from the inliers.
+    covariance_x = np.zeros((len(model.table), len(model.table)))
+    rms, chi2, lag1, outliers = np.empty(6), np.empty(6), np.empty(6), []
+    residual_list = []
+    for c in range(6):
+        r = targets[c] - predictions[c]
+        inlier = np.abs(r) < _OUTLIER_SIGMAS * noise[c]
+        outliers.append(int((~inlier).sum()))
+        offset = c * PARAMETERS_PER_INSTRUMENT
+        free_c = free[offset : offset + 5]
+        block = blocks[c][inlier][:, free_c]
+        dof = max(int(inlier.sum()) - int(free_c.sum()), 1)
+        variance = float(np.sum(r[inlier] ** 2)) / dof
+        rms[c] = math.sqrt(float(np.mean(r[inlier] ** 2)))
+        chi2[c] = variance / noise[c] ** 2
+        centred = r[inlier] - r[inlier].mean()
+        lag1[c] = float(np.dot(centred[1:], centred[:-1]) / max(np.dot(centred, centred), 1e-300))
+        inverse = np.linalg.pinv(block.T @ block, hermitian=True)
+        index = offset + np.flatnonzero(free_c)
+        covariance_x[np.ix_(index, index)] = variance * inverse
+        residual_list.append(r)
+    scales = model.scales
+    covariance = covariance_x * np.outer(scales, scales)
+    sigma = np.sqrt(np.diag(covariance))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        correlation = covariance / np.outer(sigma, sigma)
+    correlation[~np.isfinite(correlation)] = 0.0
+    np.fill_diagonal(correlation, 1.0)
+    sigma = np.where(free, sigma, np.inf)
+    messages = []
+    if unobservable:
+        messages.append("the plan cannot observe (held at nominal): " + ", ".join(unobservable))
+    if weak:
+        messages.append(
+            f"weakly observable (σ > {WEAK_RELATIVE_SIGMA:.0%} of the value): " + ", ".join(weak)
+        )
+    if not converged:
+        messages.append(f"the fit did not converge in {iterations} Gauss-Newton iterations")
+    check = FisherCheck(model.table, sigma0, relative0, unobservable, weak, noise)
+    try:
+        block_out = block_with(nominal, values)
+    except InvalidInputError as error:
+        raise NumericalError(f"the estimated ratios do not make a valid block: {error}") from None
+    return Calibration(
+        plan=plan,
+        table=model.table,
+        nominal=model.values0,
+        start=model.values(x0),
+        estimate=values,
+        sigma=sigma,
+        correlation=correlation,
+        free=free,
+        block=block_out,
+        check=check,
+        residual_rms_rad=rms,
+        reduced_chi2=chi2,
+        lag1_autocorrelation=lag1,
+        samples_used=used,
+        samples_excluded=[int(sum((~m[:, c]).sum() for m in masks)) for c in range(6)],
+        outliers=outliers,
+        residuals=residual_list,
+        used_masks=masks,
+        warnings=messages,
+        forward_runs=model.forward_runs,
+        wall_time_s=time.perf_counter() - started,
+    )

@@ -1,0 +1,282 @@
+"""Simulated bench recordings (issue 15): the plan's table motions flown through the full forward
+model of a "true" sensor block (spec section 3, :func:`strapdown.sensors.deflection_angles`),
+with the scenario format's instrument errors (misalignment, pick-off noise, bias, scale factor,
+quantization; :mod:`strapdown.instruments`), and the reader and writer of recordings.
+
+A recording is one CSV file per segment with the columns of :data:`RECORDING_COLUMNS`: the
+segment index, the time ``t_s`` (s, from the segment's start), the six angles as read (rad, by
+body axis: β_X β_Y β_Z φ_X φ_Y φ_Z, the column order of the angle logs), the table angle
+(rad, the motion as measured) and the per-sample ``flags`` (:mod:`strapdown.flags` bits
+``SATURATED`` = 1 and ``FRICTION_BAND`` = 16; rows so flagged are left out of the fit).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from strapdown import instruments, sensors
+from strapdown._validation import FloatArray
+from strapdown.calibration.bench import BenchMotion, segment_motion
+from strapdown.calibration.plan import Plan, PlanError
+from strapdown.errors import InvalidInputError
+from strapdown.instruments import PickoffErrors
+from strapdown.scenario import Instruments, InstrumentErrorsSection
+from strapdown.sensors import SensorBlock
+
+__all__ = [
+    "EXCLUDED_FLAGS",
+    "RECORDING_COLUMNS",
+    "Recording",
+    "block_of",
+    "forward_angles",
+    "plan_motions",
+    "read_recordings",
+    "recording_text",
+    "simulate_plan",
+]
+
+RECORDING_COLUMNS: tuple[str, ...] = (
+    "segment",
+    "t_s",
+    "beta_x_rad",
+    "beta_y_rad",
+    "beta_z_rad",
+    "phi_x_rad",
+    "phi_y_rad",
+    "phi_z_rad",
+    "table_angle_rad",
+    "flags",
+)
+"""The columns of a recording CSV."""
+
+SATURATED = 1 << 0
+FRICTION_BAND = 1 << 4
+EXCLUDED_FLAGS = SATURATED | FRICTION_BAND
+"""Flag bits whose samples the fit leaves out (:mod:`strapdown.flags`)."""
+
+
+class Recording(NamedTuple):
+    """One segment as recorded: ``t_s`` (N,), ``beta_rad`` and ``phi_rad`` (N, 3), the
+    ``table_angle_rad`` (N,) and ``flags`` (N,) uint32."""
+
+    t_s: FloatArray
+    beta_rad: FloatArray
+    phi_rad: FloatArray
+    table_angle_rad: FloatArray
+    flags: npt.NDArray[np.uint32]
+
+
+def block_of(instruments_section: Instruments) -> SensorBlock:
+    """The sensor block of a scenario-format ``[instruments]`` section: the paper's block at its
+    damping ratio with the section's per-instrument overrides."""
+    paper = SensorBlock.paper(damping_ratio=instruments_section.damping_ratio)
+    overrides = (
+        instruments_section.g1,
+        instruments_section.g2,
+        instruments_section.g3,
+        instruments_section.a1,
+        instruments_section.a2,
+        instruments_section.a3,
+    )
+    changed = [
+        dataclasses.replace(item, **override.model_dump(exclude_none=True))
+        for item, override in zip((*paper.gyros, *paper.accelerometers), overrides, strict=True)
+    ]
+    try:
+        return dataclasses.replace(
+            paper,
+            gyros=(changed[0], changed[1], changed[2]),
+            accelerometers=(changed[3], changed[4], changed[5]),
+        )
+    except InvalidInputError as error:
+        raise PlanError(f"[instruments] tables: {error}") from None
+
+
+def plan_motions(plan: Plan) -> list[BenchMotion]:
+    """The truth of every segment of ``plan``."""
+    return [segment_motion(plan, index) for index in range(len(plan.segments))]
+
+
+def forward_angles(
+    motions: Sequence[BenchMotion],
+    block: SensorBlock,
+    max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
+) -> list[sensors.DeflectionAngles]:
+    """The ideal angles of ``block`` in each segment (full physics, started on the slow manifold
+    of the segment's first sample)."""
+    return [
+        sensors.deflection_angles(
+            motion.t_s,
+            motion.omega_b_rad_s,
+            motion.omega_dot_b_rad_s2,
+            motion.w_b_m_s2,
+            block,
+            "full",
+            max_step_s,
+        )
+        for motion in motions
+    ]
+
+
+def _pickoff_and_misalignment(
+    section: InstrumentErrorsSection | None,
+) -> tuple[dict[str, PickoffErrors], dict[str, list[float]], int]:
+    if section is None:
+        return {}, {}, 0
+    settings = section.by_instrument()
+    pickoff = {
+        name: PickoffErrors(
+            noise_std_rad=entry.noise_std_rad,
+            bias_rad=entry.bias_rad,
+            scale_factor_error=entry.scale_factor_error,
+            quantization_rad=entry.quantization_rad,
+        )
+        for name, entry in settings.items()
+    }
+    misalignment = {
+        name: entry.misalignment_rad
+        for name, entry in settings.items()
+        if entry.misalignment_rad is not None
+    }
+    return pickoff, misalignment, section.seed
+
+
+def simulate_plan(
+    plan: Plan, seed: int | None = None, max_step_s: float = sensors.DEFAULT_MAX_STEP_S
+) -> list[Recording]:
+    """The recordings a bench would give for ``plan``: its ``true`` block (default: the nominal
+    one) under each segment's motion, read with the plan's ``errors`` (noise drawn from ``seed``,
+    default the plan's ``errors.seed``; the segments' samples are drawn as one run, segment after
+    segment)."""
+    true_block = block_of(plan.true if plan.true is not None else plan.nominal)
+    pickoff, misalignment, plan_seed = _pickoff_and_misalignment(plan.errors)
+    motions = plan_motions(plan)
+    betas, phis, flags = [], [], []
+    for motion in motions:
+        segment_flags = np.zeros(motion.t_s.shape[0], dtype=np.uint32)
+
+        def forward(
+            omega: FloatArray, omega_dot: FloatArray, w: FloatArray, t_s: FloatArray = motion.t_s
+        ) -> tuple[FloatArray, FloatArray]:
+            nonlocal segment_flags
+            angles = sensors.deflection_angles(
+                t_s, omega, omega_dot, w, true_block, "full", max_step_s
+            )
+            segment_flags = segment_flags | angles.flags
+            return angles.beta_rad, angles.phi_rad
+
+        beta, phi = instruments.misaligned_angles(
+            forward, motion.omega_b_rad_s, motion.omega_dot_b_rad_s2, motion.w_b_m_s2, misalignment
+        )
+        betas.append(beta)
+        phis.append(phi)
+        flags.append(segment_flags)
+    beta_all, phi_all = instruments.apply_pickoff_errors(
+        np.concatenate(betas),
+        np.concatenate(phis),
+        pickoff,
+        plan_seed if seed is None else seed,
+    )
+    bounds = np.cumsum([0, *(m.t_s.shape[0] for m in motions)])
+    return [
+        Recording(
+            motion.t_s,
+            beta_all[bounds[i] : bounds[i + 1]],
+            phi_all[bounds[i] : bounds[i + 1]],
+            motion.table_angle_rad,
+            flags[i],
+        )
+        for i, motion in enumerate(motions)
+    ]
+
+
+def recording_text(index: int, recording: Recording) -> str:
+    """The CSV text of segment ``index``'s recording."""
+    buffer = io.StringIO()
+    buffer.write(",".join(RECORDING_COLUMNS) + "\n")
+    table = np.column_stack(
+        [recording.t_s, recording.beta_rad, recording.phi_rad, recording.table_angle_rad]
+    )
+    for row, flag in zip(table, recording.flags, strict=True):
+        buffer.write(f"{index}," + ",".join(f"{v:.17g}" for v in row) + f",{int(flag)}\n")
+    return buffer.getvalue()
+
+
+def _read_one(path: Path) -> dict[int, list[list[float]]]:
+    try:
+        handle = path.open(encoding="utf-8", newline="")
+    except OSError as error:
+        raise InvalidInputError(f"cannot read recording {str(path)!r}: {error}") from None
+    rows: dict[int, list[list[float]]] = {}
+    with handle:
+        reader = csv.reader(handle)
+        header = next(reader, None)
+        if header is None or tuple(h.strip() for h in header) != RECORDING_COLUMNS:
+            raise InvalidInputError(
+                f"recording {str(path)!r}: the header must be {','.join(RECORDING_COLUMNS)}, "
+                f"got {header!r}"
+            )
+        for line_number, row in enumerate(reader, start=2):
+            if len(row) != len(RECORDING_COLUMNS):
+                raise InvalidInputError(
+                    f"recording {str(path)!r}, row {line_number}: {len(row)} values, "
+                    f"{len(RECORDING_COLUMNS)} expected"
+                )
+            try:
+                values = [float(v) for v in row]
+            except ValueError:
+                raise InvalidInputError(
+                    f"recording {str(path)!r}, row {line_number}: not a number in {row!r}"
+                ) from None
+            if not all(np.isfinite(values)) or values[0] != int(values[0]) or values[0] < 0:
+                raise InvalidInputError(
+                    f"recording {str(path)!r}, row {line_number}: non-finite value or bad "
+                    f"segment index in {row!r}"
+                )
+            rows.setdefault(int(values[0]), []).append(values[1:])
+    return rows
+
+
+def read_recordings(paths: Sequence[str | Path], plan: Plan) -> list[Recording]:
+    """The recordings in the CSV files ``paths``, one :class:`Recording` per segment of
+    ``plan``, checked against it (every segment present once, its sample times the plan's)."""
+    rows: dict[int, list[list[float]]] = {}
+    for path in paths:
+        for index, segment_rows in _read_one(Path(path)).items():
+            if index in rows:
+                raise InvalidInputError(f"segment {index} appears in more than one recording")
+            rows[index] = segment_rows
+    expected = set(range(len(plan.segments)))
+    if set(rows) != expected:
+        raise InvalidInputError(
+            f"the recordings hold segments {sorted(rows)}; plan {plan.name!r} has segments "
+            f"{sorted(expected)}"
+        )
+    recordings = []
+    for index in range(len(plan.segments)):
+        table = np.array(rows[index], dtype=np.float64)
+        t_s = table[:, 0]
+        planned = plan.segment_times_s(index)
+        if t_s.shape != planned.shape or not np.allclose(t_s, planned, atol=1e-9, rtol=0.0):
+            raise InvalidInputError(
+                f"segment {index}: {t_s.shape[0]} samples whose times are not the plan's "
+                f"{planned.shape[0]} samples at {plan.rate_hz} Hz from 0 s"
+            )
+        recordings.append(
+            Recording(
+                np.ascontiguousarray(planned),
+                np.ascontiguousarray(table[:, 1:4]),
+                np.ascontiguousarray(table[:, 4:7]),
+                np.ascontiguousarray(table[:, 7]),
+                table[:, 8].astype(np.uint32),
+            )
+        )
+    return recordings
