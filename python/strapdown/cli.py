@@ -445,6 +445,17 @@ def _compare_against_truth(
     console.print(f"written to {folder}")
 
 
+def _register_calibration() -> None:
+    # Issue 15: the bodies live in strapdown.calibration.command.
+    from strapdown.calibration.command import calibrate, calibration_app
+
+    app.add_typer(calibration_app, name="calibration")
+    app.command("calibrate")(calibrate)
+
+
+_register_calibration()
+
+
 def main() -> None:
     """Entry point of the ``strapdown`` command."""
     try:
