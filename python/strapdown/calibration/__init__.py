@@ -6,7 +6,7 @@ deviation (issue 15; spec section 3; ``docs/calibration.md``).
 - :mod:`~strapdown.calibration.bench`: the truth ω, ω̇, W the table gives the block;
 - :mod:`~strapdown.calibration.simulate`: the recordings a bench would give, and their reader;
 - :mod:`~strapdown.calibration.parameters`: the identifiable ratios (C/H, B/H, …) and biases;
-- :mod:`~strapdown.calibration.estimate`: equation error → output error fit, covariance,
+- :mod:`~strapdown.calibration.estimation`: equation error → output error fit, covariance,
   diagnostics, the plan check (Fisher σ);
 - :mod:`~strapdown.calibration.allan`: Allan deviation and its noise fit;
 - :mod:`~strapdown.calibration.report`: the sensor-block TOML and the report tables.
@@ -17,7 +17,7 @@ command only.
 
 from __future__ import annotations
 
-from strapdown.calibration.estimate import Calibration, FisherCheck, check_plan, estimate
+from strapdown.calibration.estimation import Calibration, FisherCheck, check_plan, estimate
 from strapdown.calibration.plan import Plan, PlanError, load_plan, parse_plan
 from strapdown.calibration.simulate import Recording, read_recordings, simulate_plan
 

@@ -84,7 +84,7 @@ def check(
 ) -> None:
     """Predict the σ of every parameter from PLAN before anything is run (Fisher information
     at the nominal block) and name the parameters it cannot observe."""
-    from strapdown.calibration.estimate import check_plan
+    from strapdown.calibration.estimation import check_plan
     from strapdown.calibration.plan import load_plan
     from strapdown.errors import InvalidInputError
 
@@ -160,7 +160,7 @@ def calibrate(
     from strapdown import outputs
     from strapdown.calibration import figures
     from strapdown.calibration.allan import pickoff_noise_std_rad
-    from strapdown.calibration.estimate import estimate
+    from strapdown.calibration.estimation import estimate
     from strapdown.calibration.plan import load_plan
     from strapdown.calibration.report import (
         calibrated_scenario_text,

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from strapdown.calibration.allan import AllanFit
-from strapdown.calibration.estimate import Calibration
+from strapdown.calibration.estimation import Calibration
 from strapdown.instruments import INSTRUMENTS
 from strapdown.outputs import atomic_file
 

@@ -15,7 +15,7 @@ A parameter vector holds, per instrument G1, G2, G3, A1, A2, A3 (that order), it
 and its bias. The fit works in normalised units: ratio = nominal + scale · x, with the scale the
 nominal's magnitude (B/H's for a zero Q/H, I/mL's for a zero D/mL), and bias = 1e-3 rad · x.
 Q_co (dry friction) is held at its nominal value: the samples where a pendulum sticks are left
-out instead (:mod:`strapdown.calibration.estimate`).
+out instead (:mod:`strapdown.calibration.estimation`).
 """
 
 from __future__ import annotations

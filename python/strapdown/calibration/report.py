@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from strapdown.calibration.estimate import Calibration, FisherCheck
+from strapdown.calibration.estimation import Calibration, FisherCheck
 from strapdown.instruments import INSTRUMENTS
 from strapdown.scenario import builtin_scenarios, builtin_text, parse_scenario
 from strapdown.sensors import SensorBlock

@@ -20,9 +20,10 @@ spec section 3; the parameters of :mod:`strapdown.calibration.parameters`).
    variance of the inliers (|r| < 5σ); the correlations; residual diagnostics (RMS, reduced χ²,
    lag-1 autocorrelation, outliers left out).
 
-The forward model is integrated with one sub-step per sample on constant-input segments (static,
-rate, centrifuge: exact at steady state) and with at most 0.13/ω_max on oscillations (ω_max the
-largest natural frequency of the instruments or the oscillation); see ``docs/calibration.md``.
+The forward model is integrated with one sub-step per sample on static segments (exact at steady
+state), at most 0.5/ω_max on rate and centrifuge segments and 0.08/ω_max on oscillations (ω_max the
+largest natural frequency of the instruments or of the oscillation): a model error below 1 % of
+a 1 µrad noise against the bench's 5e-5 s sub-steps; see ``docs/calibration.md``.
 """
 
 from __future__ import annotations
@@ -88,10 +89,12 @@ def segment_steps_s(plan: Plan, block: SensorBlock) -> list[float]:
     natural += [math.sqrt(a.spring_rate_n_m_rad / a.inertia_kg_m2) for a in block.accelerometers]
     steps = []
     for segment in plan.segments:
+        omega_max = max(*natural, 2.0 * math.pi * float(segment.frequency_hz or 0.0))
         step = 1.0 / plan.rate_hz
         if segment.kind == "oscillation":
-            omega_max = max(*natural, 2.0 * math.pi * float(segment.frequency_hz or 0.0))
-            step = min(step, 0.13 / omega_max)
+            step = min(step, 0.08 / omega_max)
+        elif segment.kind != "static":
+            step = min(step, 0.5 / omega_max)
         steps.append(step)
     return steps
 
@@ -223,6 +226,15 @@ def _jacobian_blocks(
         predictions.append(base_c)
         blocks.append(np.column_stack(columns))
     return predictions, blocks
+
+
+def _predictions(model: _Model, x: FloatArray, masks: Sequence[np.ndarray]) -> list[FloatArray]:
+    """The prediction per instrument over the used samples (one forward run)."""
+    run = model.predict_many([model.values(x)])[0]
+    return [
+        np.concatenate([seg[m[:, c], c] for seg, m in zip(run, masks, strict=True)])
+        for c in range(6)
+    ]
 
 
 def _fisher(
@@ -373,19 +385,21 @@ def ratios_of_friction(block: SensorBlock, channel: int) -> float:
 
 
 def _second_difference_noise(
-    readings: Sequence[FloatArray], masks: Sequence[np.ndarray]
+    readings: Sequence[FloatArray], masks: Sequence[np.ndarray], static: Sequence[bool]
 ) -> FloatArray:
-    """Each reading's white-noise σ from its second differences (σ² = var(Δ²)/6), which a smooth
-    response hardly touches: an estimate independent of the model."""
+    """Each reading's white-noise σ from its second differences (σ² = var(Δ²)/6, by the median
+    absolute deviation), on the static segments where the response is constant (all segments
+    if the plan has none): an estimate independent of the model."""
+    chosen = [n for n, is_static in enumerate(static) if is_static] or list(range(len(static)))
     noise = np.empty(6)
     for c in range(6):
         differences = [
-            np.diff(r[:, c], 2)[m[2:, c] & m[1:-1, c] & m[:-2, c]]
-            for r, m in zip(readings, masks, strict=True)
+            np.diff(readings[n][:, c], 2)[masks[n][2:, c] & masks[n][1:-1, c] & masks[n][:-2, c]]
+            for n in chosen
         ]
         joined = np.concatenate(differences)
-        median = np.median(np.abs(joined - np.median(joined))) * 1.4826
-        noise[c] = max(median / math.sqrt(6.0), 1e-12)
+        spread = np.median(np.abs(joined - np.median(joined))) * 1.4826
+        noise[c] = max(spread / math.sqrt(6.0), 1e-12)
     return noise
 
 
@@ -405,7 +419,7 @@ def _gauss_newton(
     weights of the ``soft_l1`` loss at 5σ (iteratively reweighted least squares) by
     :func:`numpy.linalg.lstsq`, halves a step that raises the robust cost (at most 8 times) and
     keeps every ratio in its valid range. It stops when no step moves a parameter by more than
-    1e-4 of its σ."""
+    1 % of its σ."""
     x = x0.copy()
     predictions, blocks = _jacobian_blocks(model, x, masks)
 
@@ -434,17 +448,18 @@ def _gauss_newton(
             largest = max(largest, float(np.max(np.abs(solution) / sigma)))
         fraction = np.ones(6)
         for _ in range(8):
-            trial = x + np.repeat(fraction, PARAMETERS_PER_INSTRUMENT) * step
-            trial = np.maximum(trial, lower)
-            trial_predictions, trial_blocks = _jacobian_blocks(model, trial, masks)
+            trial = np.maximum(x + np.repeat(fraction, PARAMETERS_PER_INSTRUMENT) * step, lower)
+            trial_predictions = _predictions(model, trial, masks)
             trial_cost = costs(trial_predictions)
-            worse = trial_cost > cost * (1.0 + 1e-12)
+            # A step may raise the cost by rounding only; more than that, halve it.
+            worse = trial_cost > cost * (1.0 + 1e-9) + 1e-9
             if not np.any(worse):
                 break
             fraction[worse] *= 0.5
-        x, predictions, blocks, cost = trial, trial_predictions, trial_blocks, trial_cost
-        if largest < 1e-4:
+        x, cost = trial, trial_cost
+        if largest < 1e-2:
             return x, iteration, True
+        predictions, blocks = _jacobian_blocks(model, x, masks)
     return x, max_iterations, False
 
 
@@ -493,7 +508,9 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
             f"too few usable samples per instrument after removing saturated and stuck ones: "
             f"{dict(zip(INSTRUMENTS, used, strict=True))}"
         )
-    noise = _second_difference_noise(readings, masks)
+    noise = _second_difference_noise(
+        readings, masks, [segment.kind == "static" for segment in plan.segments]
+    )
     x0 = _equation_error_start(model, readings, masks, plan.rate_hz)
     _, blocks0 = _jacobian_blocks(model, x0, masks)
     sigma0, relative0 = _fisher(model, blocks0, noise)

@@ -1,0 +1,300 @@
+"""Tests of the bench calibration (issue 15). Each test names its independent truth: the "true"
+block the simulated bench was built with (its ratios are what the estimates must recover), the
+χ² distribution for the coverage of the stated σ, closed-form bench kinematics, the analytic
+launch truth for the value of the calibration, and the Allan variance of white noise and of a
+random walk of known strength (IEEE Std 952, appendix C).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from strapdown import earth, evaluation
+from strapdown.calibration import allan, bench, estimation, plan, simulate
+from strapdown.calibration.parameters import ratios_of
+from strapdown.errors import InvalidInputError, ScenarioError
+
+BIASES_RAD = np.array([2e-4, -1e-4, 5e-5, -3e-4, 1e-4, 2e-4])
+"""The pick-off biases of the bench plan's [errors] tables, G1 … A3."""
+
+SEEDS = range(12)
+
+
+def short_plan(*, oscillations: bool = True) -> plan.Plan:
+    """The built-in bench plan at 100 Hz with 1 s segments (fast enough for the suite)."""
+    full = plan.load_plan(_bench_path())
+    segments = [
+        s.model_copy(update={"duration_s": 1.0})
+        for s in full.segments
+        if oscillations or s.kind != "oscillation"
+    ]
+    return full.model_copy(update={"rate_hz": 100.0, "segments": segments})
+
+
+def _bench_path() -> Any:
+    from importlib import resources
+
+    return resources.files("strapdown.calibration").joinpath("plans/bench.toml")
+
+
+def true_vector(bench_plan: plan.Plan) -> np.ndarray:
+    """The parameters the simulated bench was built with: the true block's ratios and the
+    plan's biases, in the estimator's order."""
+    assert bench_plan.true is not None
+    ratios = ratios_of(simulate.block_of(bench_plan.true))
+    return np.column_stack([ratios, BIASES_RAD]).ravel()
+
+
+@pytest.fixture(scope="module")
+def seed_runs() -> list[estimation.Calibration]:
+    """The short plan estimated from the recordings of seeds 0 … 11."""
+    bench_plan = short_plan()
+    return [
+        estimation.estimate(bench_plan, simulate.simulate_plan(bench_plan, seed=seed))
+        for seed in SEEDS
+    ]
+
+
+def test_recovery_within_three_sigma(seed_runs: list[estimation.Calibration]) -> None:
+    # Truth: the plan's true block and biases. With 30 parameters a seed has about an 8 %
+    # chance of one beyond 3σ; seed 0 is the one shown, the coverage test checks all seeds.
+    calibration = seed_runs[0]
+    truth = true_vector(calibration.plan)
+    z = (calibration.estimate - truth) / calibration.sigma
+    assert not calibration.warnings
+    assert np.all(calibration.free)
+    assert np.max(np.abs(z)) < 3.0, dict(zip(calibration.labels, np.round(z, 2), strict=True))
+    # The estimate moved from nominal towards the truth by far more than its σ.
+    nominal_z = (calibration.nominal - truth) / calibration.sigma
+    ratios = np.array([p.key != "bias_rad" for p in calibration.table])
+    assert np.all(np.abs(nominal_z[ratios]) > 10.0)
+
+
+def _mahalanobis(calibration: estimation.Calibration, truth: np.ndarray) -> float:
+    """(estimate − truth)ᵀ Σ⁻¹ (estimate − truth), Σ = the stated covariance."""
+    covariance = calibration.correlation * np.outer(calibration.sigma, calibration.sigma)
+    error = calibration.estimate - truth
+    return float(error @ np.linalg.solve(covariance, error))
+
+
+def test_stated_sigma_covers_the_errors_chi2(seed_runs: list[estimation.Calibration]) -> None:
+    # Truth: the χ² distribution. If the stated covariance is right, the Mahalanobis distances of
+    # the errors over 12 seeds sum to a χ² with 12 × 30 degrees of freedom and the normalised
+    # errors have mean 0 and standard deviation 1. (The 200-seed run is in
+    # benchmarks/bench_calibration.py --coverage, its result in docs/calibration.md.)
+    truth = true_vector(seed_runs[0].plan)
+    distances = [_mahalanobis(c, truth) for c in seed_runs]
+    dof = len(seed_runs) * len(truth)
+    total = sum(distances)
+    p_value = 2.0 * min(stats.chi2.cdf(total, dof), stats.chi2.sf(total, dof))
+    assert p_value > 0.01, (total, dof)
+    z = np.array([(c.estimate - truth) / c.sigma for c in seed_runs])
+    assert abs(z.mean()) < 4.0 / math.sqrt(z.size)
+    assert 0.85 < z.std() < 1.15
+
+
+def test_fisher_sigma_matches_monte_carlo_scatter(seed_runs: list[estimation.Calibration]) -> None:
+    # Truth: the scatter of the estimates about the true values over 12 seeds. The plan check's
+    # σ (Fisher information at the nominal block, before any data) must match it within 20 %,
+    # pooled over the 30 parameters (360 errors: a pooled σ known to about 4 %).
+    bench_plan = seed_runs[0].plan
+    check = estimation.check_plan(bench_plan)
+    truth = true_vector(bench_plan)
+    errors = np.array([c.estimate - truth for c in seed_runs])
+    ratio = math.sqrt(float(np.mean((errors / check.sigma) ** 2)))
+    assert 0.8 < ratio < 1.2
+    per_parameter = np.sqrt(np.mean((errors / check.sigma) ** 2, axis=0))
+    assert np.all(per_parameter < 2.2)  # 12 samples each: no parameter far off alone
+
+
+def test_plan_without_oscillation_reports_b_and_big_b_unobservable() -> None:
+    # Truth: the gyro equation. With the table at rest or turning steadily the gyro angles
+    # hardly move (β̈, β̇, ω̇_k ≈ 0), so B/H and b/H have nothing to act on. (The pendulums'
+    # I/mL and k_D/mL stay observable: a rate about a horizontal axis turns gravity round them.)
+    steady = short_plan(oscillations=False)
+    check = estimation.check_plan(steady)
+    flagged = set(check.unobservable) | set(check.weak)
+    for gyro in ("G1", "G2", "G3"):
+        assert f"{gyro} B/H" in flagged
+        assert f"{gyro} b/H" in flagged
+    assert check.relative_sigma[[n for n, label in enumerate(_labels(check)) if "B/H" in label]].min() > 0.05
+    # The same plan with oscillations observes every parameter to better than 5 %.
+    full = estimation.check_plan(short_plan())
+    assert not full.unobservable
+    assert not full.weak
+    # The estimator names them too, and holds the unobservable ones at nominal.
+    calibration = estimation.estimate(steady, simulate.simulate_plan(steady, seed=3))
+    assert any("G1 B/H" in message for message in calibration.warnings)
+    held = ~calibration.free
+    assert np.all(calibration.estimate[held] == calibration.nominal[held])
+    assert np.all(np.isinf(calibration.sigma[held]))
+
+
+def _labels(check: estimation.FisherCheck) -> list[str]:
+    return [f"{p.instrument} {p.symbol}" for p in check.table]
+
+
+def test_saturated_flags_and_outliers_are_left_out() -> None:
+    # Truth: the true block. One sample in 50 of every reading is hit by a 1 mrad spike (1000σ)
+    # and a stretch of samples is flagged saturated; the robust fit must still recover the
+    # parameters within 3σ, leave the flagged samples out and count the spikes as outliers.
+    bench_plan = short_plan()
+    recordings = simulate.simulate_plan(bench_plan, seed=0)
+    rng = np.random.default_rng(7)
+    spoiled = []
+    for recording in recordings:
+        beta, phi = recording.beta_rad.copy(), recording.phi_rad.copy()
+        for angles in (beta, phi):
+            hits = rng.random(angles.shape) < 0.02
+            angles[hits] += 1e-3 * rng.choice([-1.0, 1.0], size=int(hits.sum()))
+        flags = recording.flags.copy()
+        flags[10:20] |= simulate.SATURATED
+        beta[10:20] = 0.4  # what a reading at a stop might show: must not be fitted
+        spoiled.append(recording._replace(beta_rad=beta, phi_rad=phi, flags=flags))
+    calibration = estimation.estimate(bench_plan, spoiled)
+    z = (calibration.estimate - true_vector(bench_plan)) / calibration.sigma
+    assert np.max(np.abs(z)) < 3.5
+    assert all(n >= 10 * len(recordings) for n in calibration.samples_excluded)
+    assert all(n > 0.01 * used for n, used in zip(calibration.outliers, calibration.samples_used, strict=True))
+
+
+def test_value_of_the_calibration_on_launch() -> None:
+    # Truth: the analytic launch trajectory. The instruments are the plan's true block; the
+    # navigation computer gets the nominal block, the calibrated one or the true one. The
+    # calibrated block must close most of the gap between nominal and true.
+    bench_plan = short_plan()
+    calibration = estimation.estimate(bench_plan, simulate.simulate_plan(bench_plan, seed=0))
+    assert bench_plan.true is not None
+    true_block = simulate.block_of(bench_plan.true)
+    final: dict[str, float] = {}
+    for name, block in (
+        ("nominal", simulate.block_of(bench_plan.nominal)),
+        ("calibrated", calibration.block),
+        ("true", true_block),
+    ):
+        comparison = evaluation.compare_levels(
+            "launch",
+            rate_hz=1000.0,
+            duration_s=20.0,
+            levels=("full",),
+            block=block,
+            true_block=true_block,
+            decimation=100,
+        )
+        final[name] = comparison.levels[0].final_position_error_m
+    gap = final["nominal"] - final["true"]
+    assert gap > 1.0  # the tolerances matter: metres after 20 s
+    assert final["calibrated"] - final["true"] < 0.01 * gap, final
+
+
+def test_bench_static_and_centrifuge_closed_forms() -> None:
+    # Truth: closed forms. At rest the block feels the Earth rate (magnitude ω_e) and the plumb
+    # gravity; on a centrifuge turning at Ω about y with arm r along x, W gains Ω² r towards the
+    # axis (−x), and ω gains Ω along y.
+    text = """
+name = "kinematics"
+rate_hz = 100.0
+[[segments]]
+kind = "static"
+duration_s = 1.0
+mount_euler_deg = [30.0, 10.0, -20.0]
+[[segments]]
+kind = "centrifuge"
+duration_s = 1.0
+axis_b = [0.0, 2.0, 0.0]
+rate_rad_s = 4.0
+radius_b_m = [0.25, 0.0, 0.0]
+[[segments]]
+kind = "rate"
+duration_s = 1.0
+axis_b = [0.0, 2.0, 0.0]
+rate_rad_s = 4.0
+"""
+    bench_plan = plan.parse_plan(text)
+    static = bench.segment_motion(bench_plan, 0)
+    g_l = bench.plumb_gravity_l_m_s2(bench_plan.site)
+    np.testing.assert_allclose(
+        np.linalg.norm(static.omega_b_rad_s, axis=1), earth.EARTH_RATE_RAD_S, rtol=1e-12
+    )
+    np.testing.assert_allclose(np.linalg.norm(static.w_b_m_s2, axis=1), np.linalg.norm(g_l))
+    assert 9.80 < np.linalg.norm(g_l) < 9.82  # plumb gravity at 50° N
+    np.testing.assert_allclose(static.omega_dot_b_rad_s2, 0.0, atol=1e-20)
+    spin = bench.segment_motion(bench_plan, 1)
+    # Remove the Earth's share (at most ~1e-4 of Ω) before comparing with the closed form.
+    np.testing.assert_allclose(spin.omega_b_rad_s[:, 1], 4.0, atol=1e-4)
+    # The same turn without the arm gives the gravity share; the difference is Ω × (Ω × r) =
+    # −Ω² r along x (the Earth rate changes it by about 2 Ω ω_e r ≈ 1.5e-4 m/s²).
+    turn = bench.segment_motion(bench_plan, 2)
+    centripetal = spin.w_b_m_s2 - turn.w_b_m_s2
+    expected = np.tile([-(4.0**2) * 0.25, 0.0, 0.0], (centripetal.shape[0], 1))
+    np.testing.assert_allclose(centripetal, expected, atol=5e-4)
+
+
+def test_allan_white_noise_arw_within_5_percent() -> None:
+    # Truth: white noise of σ per sample at f_s has the one-sided PSD 2σ²/f_s and the Allan
+    # deviation N/√τ with N = σ/√f_s (IEEE Std 952, C.1).
+    rng = np.random.default_rng(11)
+    sigma_rad, rate_hz = 1e-6, 1000.0
+    fit = allan.allan_deviation(sigma_rad * rng.standard_normal(200_000), rate_hz)
+    assert fit.random_walk == pytest.approx(sigma_rad / math.sqrt(rate_hz), rel=0.05)
+    assert allan.pickoff_noise_std_rad(fit) == pytest.approx(sigma_rad, rel=0.05)
+
+
+def test_allan_random_walk_rrw_within_10_percent() -> None:
+    # Truth: a random walk with increments K √Δt n has the Allan deviation K √(τ/3) (C.4).
+    rng = np.random.default_rng(12)
+    k, rate_hz = 1e-5, 1000.0
+    walk = np.cumsum(k * math.sqrt(1.0 / rate_hz) * rng.standard_normal(200_000))
+    fit = allan.allan_deviation(walk, rate_hz)
+    assert fit.rate_random_walk == pytest.approx(k, rel=0.10)
+
+
+def test_allan_refuses_bad_series() -> None:
+    with pytest.raises(InvalidInputError, match="at least 64 samples"):
+        allan.allan_deviation(np.zeros(10), 100.0)
+    with pytest.raises(InvalidInputError, match="NaN"):
+        allan.allan_deviation(np.full(100, np.nan), 100.0)
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "rate"\nduration_s = 1.0\n',
+         "segments.0 = "),
+        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "spin"\nduration_s = 1.0\n',
+         "segments.0.kind"),
+        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "static"\nduration_s = 1.0\n'
+         "axis_b = [1.0, 0.0, 0.0]\n", "axis_b: not allowed for kind 'static'"),
+        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "oscillation"\nduration_s = 1.0\n'
+         "axis_b = [1.0, 0.0, 0.0]\namplitude_rad = 0.1\nfrequency_hz = 40.0\n",
+         "frequency_hz = 40.0: must be below rate_hz / 8"),
+        ('name = "p"\nrate_hz = 100.0\nsegments = []\n', "segments"),
+        ('name = "p"\nrate_hz = 100.0\nspeed = 3\n[[segments]]\nkind = "static"\n'
+         "duration_s = 1.0\n", "speed: unknown key"),
+    ],
+)
+def test_bad_plans_name_the_key(text: str, fragment: str) -> None:
+    with pytest.raises(ScenarioError) as error:
+        plan.parse_plan(text, "test plan")
+    assert fragment.replace("Value error, ", "") in str(error.value), str(error.value)
+
+
+def test_recordings_that_do_not_match_the_plan_are_refused(tmp_path: Any) -> None:
+    bench_plan = short_plan()
+    recordings = simulate.simulate_plan(bench_plan)
+    paths = []
+    for index, recording in enumerate(recordings[:-1]):
+        path = tmp_path / f"s{index}.csv"
+        path.write_text(simulate.recording_text(index, recording), encoding="utf-8")
+        paths.append(path)
+    with pytest.raises(InvalidInputError, match="has segments"):
+        simulate.read_recordings(paths, bench_plan)
+    bad = tmp_path / "bad.csv"
+    bad.write_text(",".join(simulate.RECORDING_COLUMNS) + "\n0,0.0,x,0,0,0,0,0,0,0\n", "utf-8")
+    with pytest.raises(InvalidInputError, match="row 2: not a number"):
+        simulate.read_recordings([bad], bench_plan)
