@@ -122,7 +122,10 @@ def test_plan_without_oscillation_reports_b_and_big_b_unobservable() -> None:
     for gyro in ("G1", "G2", "G3"):
         assert f"{gyro} B/H" in flagged
         assert f"{gyro} b/H" in flagged
-    assert check.relative_sigma[[n for n, label in enumerate(_labels(check)) if "B/H" in label]].min() > 0.05
+    assert (
+        check.relative_sigma[[n for n, label in enumerate(_labels(check)) if "B/H" in label]].min()
+        > 0.05
+    )
     # The same plan with oscillations observes every parameter to better than 5 %.
     full = estimation.check_plan(short_plan())
     assert not full.unobservable
@@ -160,7 +163,10 @@ def test_saturated_flags_and_outliers_are_left_out() -> None:
     z = (calibration.estimate - true_vector(bench_plan)) / calibration.sigma
     assert np.max(np.abs(z)) < 3.5
     assert all(n >= 10 * len(recordings) for n in calibration.samples_excluded)
-    assert all(n > 0.01 * used for n, used in zip(calibration.outliers, calibration.samples_used, strict=True))
+    assert all(
+        n > 0.01 * used
+        for n, used in zip(calibration.outliers, calibration.samples_used, strict=True)
+    )
 
 
 def test_value_of_the_calibration_on_launch() -> None:
@@ -264,18 +270,30 @@ def test_allan_refuses_bad_series() -> None:
 @pytest.mark.parametrize(
     ("text", "fragment"),
     [
-        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "rate"\nduration_s = 1.0\n',
-         "segments.0 = "),
-        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "spin"\nduration_s = 1.0\n',
-         "segments.0.kind"),
-        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "static"\nduration_s = 1.0\n'
-         "axis_b = [1.0, 0.0, 0.0]\n", "axis_b: not allowed for kind 'static'"),
-        ('name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "oscillation"\nduration_s = 1.0\n'
-         "axis_b = [1.0, 0.0, 0.0]\namplitude_rad = 0.1\nfrequency_hz = 40.0\n",
-         "frequency_hz = 40.0: must be below rate_hz / 8"),
+        (
+            'name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "rate"\nduration_s = 1.0\n',
+            "segments.0 = ",
+        ),
+        (
+            'name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "spin"\nduration_s = 1.0\n',
+            "segments.0.kind",
+        ),
+        (
+            'name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "static"\nduration_s = 1.0\n'
+            "axis_b = [1.0, 0.0, 0.0]\n",
+            "axis_b: not allowed for kind 'static'",
+        ),
+        (
+            'name = "p"\nrate_hz = 100.0\n[[segments]]\nkind = "oscillation"\nduration_s = 1.0\n'
+            "axis_b = [1.0, 0.0, 0.0]\namplitude_rad = 0.1\nfrequency_hz = 40.0\n",
+            "frequency_hz = 40.0: must be below rate_hz / 8",
+        ),
         ('name = "p"\nrate_hz = 100.0\nsegments = []\n', "segments"),
-        ('name = "p"\nrate_hz = 100.0\nspeed = 3\n[[segments]]\nkind = "static"\n'
-         "duration_s = 1.0\n", "speed: unknown key"),
+        (
+            'name = "p"\nrate_hz = 100.0\nspeed = 3\n[[segments]]\nkind = "static"\n'
+            "duration_s = 1.0\n",
+            "speed: unknown key",
+        ),
     ],
 )
 def test_bad_plans_name_the_key(text: str, fragment: str) -> None:

@@ -12,25 +12,6 @@ deviation (issue 15; spec section 3; ``docs/calibration.md``).
 - :mod:`~strapdown.calibration.report`: the sensor-block TOML and the report tables.
 
 No plotting here: the figures are in :mod:`strapdown.calibration.figures`, imported by the
-command only.
+command only. The package imports none of its modules, so that registering the commands in
+:mod:`strapdown.cli` costs no SciPy import; import the module you need.
 """
-
-from __future__ import annotations
-
-from strapdown.calibration.estimation import Calibration, FisherCheck, check_plan, estimate
-from strapdown.calibration.plan import Plan, PlanError, load_plan, parse_plan
-from strapdown.calibration.simulate import Recording, read_recordings, simulate_plan
-
-__all__ = [
-    "Calibration",
-    "FisherCheck",
-    "Plan",
-    "PlanError",
-    "Recording",
-    "check_plan",
-    "estimate",
-    "load_plan",
-    "parse_plan",
-    "read_recordings",
-    "simulate_plan",
-]

@@ -17,15 +17,20 @@ per-sample white-noise σ of the instrument-error model (``noise_std_rad``).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
 from scipy.optimize import nnls
 
 from strapdown._validation import FloatArray, column, finite_scalar
+from strapdown.calibration.parameters import channel_of
+from strapdown.calibration.plan import Plan
+from strapdown.calibration.simulate import Recording
 from strapdown.errors import InvalidInputError
+from strapdown.instruments import INSTRUMENTS
 
-__all__ = ["AllanFit", "allan_deviation", "pickoff_noise_std_rad"]
+__all__ = ["AllanFit", "allan_deviation", "pickoff_noise_std_rad", "static_allan_fits"]
 
 _BIAS_FACTOR = 2.0 * math.log(2.0) / math.pi
 
@@ -108,3 +113,24 @@ def allan_deviation(series: Any, rate_hz: float, scale: float = 1.0) -> AllanFit
 def pickoff_noise_std_rad(fit: AllanFit) -> float:
     """The per-sample white-noise σ (rad) of an angle series whose fit is ``fit``: N √f_s."""
     return fit.random_walk * math.sqrt(fit.rate_hz)
+
+
+def static_allan_fits(plan: Plan, recordings: Sequence[Recording]) -> dict[str, AllanFit]:
+    """The Allan fit of each instrument's reading (rad) over the longest static segment of
+    ``plan`` (its mean removed); empty if the plan has no static segment of 64 samples."""
+    statics = [
+        recording
+        for recording, segment in zip(recordings, plan.segments, strict=True)
+        if segment.kind == "static"
+    ]
+    if not statics:
+        return {}
+    longest = max(statics, key=lambda recording: recording.t_s.shape[0])
+    if longest.t_s.shape[0] < 64:
+        return {}
+    fits = {}
+    for name in INSTRUMENTS:
+        kind, index = channel_of(name)
+        series = (longest.beta_rad if kind == "beta" else longest.phi_rad)[:, index]
+        fits[name] = allan_deviation(series - series.mean(), plan.rate_hz)
+    return fits

@@ -113,29 +113,6 @@ def check(
         console.print("weakly observable (σ > 5 % of scale): " + ", ".join(result.weak))
 
 
-def _allan_fits(calibration: object, recordings: list[object], rate_hz: float) -> dict[str, object]:
-    from strapdown.calibration.allan import allan_deviation
-    from strapdown.calibration.parameters import channel_of
-    from strapdown.instruments import INSTRUMENTS
-
-    statics = [
-        r
-        for r, s in zip(recordings, calibration.plan.segments, strict=True)  # type: ignore[attr-defined]
-        if s.kind == "static"
-    ]
-    if not statics:
-        return {}
-    longest = max(statics, key=lambda r: r.t_s.shape[0])  # type: ignore[attr-defined]
-    if longest.t_s.shape[0] < 64:  # type: ignore[attr-defined]
-        return {}
-    fits = {}
-    for name in INSTRUMENTS:
-        kind, column = channel_of(name)
-        series = (longest.beta_rad if kind == "beta" else longest.phi_rad)[:, column]  # type: ignore[attr-defined]
-        fits[name] = allan_deviation(series - series.mean(), rate_hz)
-    return fits
-
-
 def calibrate(
     recordings: Annotated[
         list[Path],
@@ -159,7 +136,7 @@ def calibrate(
     `strapdown run`), the parameter table, correlations, residual and Allan figures."""
     from strapdown import outputs
     from strapdown.calibration import figures
-    from strapdown.calibration.allan import pickoff_noise_std_rad
+    from strapdown.calibration.allan import pickoff_noise_std_rad, static_allan_fits
     from strapdown.calibration.estimation import estimate
     from strapdown.calibration.plan import load_plan
     from strapdown.calibration.report import (
@@ -174,7 +151,7 @@ def calibrate(
     plan = load_plan(plan_file)
     data = read_recordings(recordings, plan)
     result = estimate(plan, data)
-    fits = _allan_fits(result, list(data), plan.rate_hz)
+    fits = static_allan_fits(plan, data)
     scenario_text = calibrated_scenario_text(scenario, result.block, "calibrated")
     with outputs.output_directory(output, force=force) as staging:
         tables = {"instruments": {"damping_ratio": 0.7, **instruments_tables(result.block)}}
@@ -188,10 +165,10 @@ def calibrate(
         document = summary(result)
         document["allan"] = {
             name: {
-                "random_walk_rad_sqrt_s": fit.random_walk,  # type: ignore[attr-defined]
-                "bias_instability_rad": fit.bias_instability,  # type: ignore[attr-defined]
-                "rate_random_walk_rad_per_sqrt_s": fit.rate_random_walk,  # type: ignore[attr-defined]
-                "noise_std_rad": pickoff_noise_std_rad(fit),  # type: ignore[arg-type]
+                "random_walk_rad_sqrt_s": fit.random_walk,
+                "bias_instability_rad": fit.bias_instability,
+                "rate_random_walk_rad_per_sqrt_s": fit.rate_random_walk,
+                "noise_std_rad": pickoff_noise_std_rad(fit),
             }
             for name, fit in fits.items()
         }
@@ -199,7 +176,7 @@ def calibrate(
         figures.correlation_figure(result, staging / "correlation.png")
         figures.residual_figure(result, staging / "residuals.png")
         if fits:
-            figures.allan_figure(fits, staging / "allan.png")  # type: ignore[arg-type]
+            figures.allan_figure(fits, staging / "allan.png")
     if quiet:
         return
     table = Table(

@@ -171,7 +171,7 @@ def block_with(nominal: SensorBlock, values: FloatArray) -> SensorBlock:
         )
     return dataclasses.replace(
         nominal,
-        gyros=tuple(gyros),
-        accelerometers=tuple(accelerometers),
+        gyros=(gyros[0], gyros[1], gyros[2]),
+        accelerometers=(accelerometers[0], accelerometers[1], accelerometers[2]),
         assumptions=(*nominal.assumptions, "ratios estimated by strapdown calibrate"),
     )

@@ -28,7 +28,7 @@ from strapdown.calibration.bench import BenchMotion, segment_motion
 from strapdown.calibration.plan import Plan, PlanError
 from strapdown.errors import InvalidInputError
 from strapdown.instruments import PickoffErrors
-from strapdown.scenario import Instruments, InstrumentErrorsSection
+from strapdown.scenario import InstrumentErrorsSection, Instruments
 from strapdown.sensors import SensorBlock
 
 __all__ = [
@@ -86,15 +86,19 @@ def block_of(instruments_section: Instruments) -> SensorBlock:
         instruments_section.a2,
         instruments_section.a3,
     )
-    changed = [
-        dataclasses.replace(item, **override.model_dump(exclude_none=True))
-        for item, override in zip((*paper.gyros, *paper.accelerometers), overrides, strict=True)
-    ]
     try:
+        gyros = [
+            dataclasses.replace(item, **override.model_dump(exclude_none=True))
+            for item, override in zip(paper.gyros, overrides[:3], strict=True)
+        ]
+        accelerometers = [
+            dataclasses.replace(item, **override.model_dump(exclude_none=True))
+            for item, override in zip(paper.accelerometers, overrides[3:], strict=True)
+        ]
         return dataclasses.replace(
             paper,
-            gyros=(changed[0], changed[1], changed[2]),
-            accelerometers=(changed[3], changed[4], changed[5]),
+            gyros=(gyros[0], gyros[1], gyros[2]),
+            accelerometers=(accelerometers[0], accelerometers[1], accelerometers[2]),
         )
     except InvalidInputError as error:
         raise PlanError(f"[instruments] tables: {error}") from None
