@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from strapdown import earth, evaluation
-from strapdown.calibration import allan, bench, estimation, plan, simulate
+from strapdown import earth
+from strapdown.calibration import allan, bench, estimation, plan, simulate, value
 from strapdown.calibration.parameters import ratios_of
 from strapdown.errors import InvalidInputError, ScenarioError
 
@@ -175,24 +175,8 @@ def test_value_of_the_calibration_on_launch() -> None:
     # calibrated block must close most of the gap between nominal and true.
     bench_plan = short_plan()
     calibration = estimation.estimate(bench_plan, simulate.simulate_plan(bench_plan, seed=0))
-    assert bench_plan.true is not None
-    true_block = simulate.block_of(bench_plan.true)
-    final: dict[str, float] = {}
-    for name, block in (
-        ("nominal", simulate.block_of(bench_plan.nominal)),
-        ("calibrated", calibration.block),
-        ("true", true_block),
-    ):
-        comparison = evaluation.compare_levels(
-            "launch",
-            rate_hz=1000.0,
-            duration_s=20.0,
-            levels=("full",),
-            block=block,
-            true_block=true_block,
-            decimation=100,
-        )
-        final[name] = comparison.levels[0].final_position_error_m
+    rows = value.navigation_errors(bench_plan, calibration.block, duration_s=20.0)
+    final = {name: row.final_position_error_m for name, row in rows.items()}
     gap = final["nominal"] - final["true"]
     assert gap > 1.0  # the tolerances matter: metres after 20 s
     assert final["calibrated"] - final["true"] < 0.01 * gap, final

@@ -201,39 +201,36 @@ def _noise_from_plan(plan: Plan) -> FloatArray:
     return noise
 
 
+def _selected(run: Sequence[FloatArray], masks: Sequence[np.ndarray], c: int) -> FloatArray:
+    """Reading ``c`` of a forward run over the samples its masks keep, segments joined."""
+    return np.concatenate([seg[m[:, c], c] for seg, m in zip(run, masks, strict=True)])
+
+
 def _jacobian_blocks(
-    model: _Model, x: FloatArray, masks: Sequence[np.ndarray], base: list[FloatArray] | None = None
+    model: _Model,
+    x: FloatArray,
+    masks: Sequence[np.ndarray],
+    base_run: list[FloatArray] | None = None,
 ) -> tuple[list[FloatArray], list[FloatArray]]:
     """(prediction per instrument over the used samples, Jacobian block (n_c, 5) per instrument,
-    d prediction / d x in rad per normalised unit)."""
-    vectors = [model.values(x)]
+    d prediction / d x in rad per normalised unit). ``base_run``, the forward run at ``x`` if
+    already made, saves one run."""
+    vectors = [] if base_run is not None else [model.values(x)]
     for kind in range(_RATIOS):
         shifted = x.copy()
         shifted[kind::PARAMETERS_PER_INSTRUMENT] += _STEP
         vectors.append(model.values(shifted))
     runs = model.predict_many(vectors)
+    if base_run is not None:
+        runs.insert(0, base_run)
     predictions, blocks = [], []
     for c in range(6):
-        base_c = np.concatenate([seg[m[:, c], c] for seg, m in zip(runs[0], masks, strict=True)])
-        columns = []
-        for kind in range(_RATIOS):
-            moved = np.concatenate(
-                [seg[m[:, c], c] for seg, m in zip(runs[1 + kind], masks, strict=True)]
-            )
-            columns.append((moved - base_c) / _STEP)
+        base_c = _selected(runs[0], masks, c)
+        columns = [(_selected(runs[1 + k], masks, c) - base_c) / _STEP for k in range(_RATIOS)]
         columns.append(np.full(base_c.shape, model.scales[c * PARAMETERS_PER_INSTRUMENT + 4]))
         predictions.append(base_c)
         blocks.append(np.column_stack(columns))
     return predictions, blocks
-
-
-def _predictions(model: _Model, x: FloatArray, masks: Sequence[np.ndarray]) -> list[FloatArray]:
-    """The prediction per instrument over the used samples (one forward run)."""
-    run = model.predict_many([model.values(x)])[0]
-    return [
-        np.concatenate([seg[m[:, c], c] for seg, m in zip(run, masks, strict=True)])
-        for c in range(6)
-    ]
 
 
 def _fisher(
@@ -410,7 +407,8 @@ def _gauss_newton(
     targets: Sequence[FloatArray],
     noise: FloatArray,
     max_iterations: int,
-) -> tuple[FloatArray, int, bool]:
+    start: tuple[list[FloatArray], list[FloatArray]],
+) -> tuple[FloatArray, int, bool, list[FloatArray] | None]:
     """Robust Gauss–Newton on the output error, instrument by instrument on shared forward runs
     (the Jacobian is block diagonal: each reading depends on its own instrument's parameters).
 
@@ -426,7 +424,8 @@ def _gauss_newton(
     evaluations (150 forward runs) on the bench plan at 200 Hz, residual lag-1 autocorrelation
     0.7; this exact block solve converges in 3 to 6 iterations."""
     x = x0.copy()
-    predictions, blocks = _jacobian_blocks(model, x, masks)
+    predictions, blocks = start
+    last_run: list[FloatArray] | None = None
 
     def costs(preds: Sequence[FloatArray]) -> FloatArray:
         out = np.empty(6)
@@ -454,18 +453,19 @@ def _gauss_newton(
         fraction = np.ones(6)
         for _ in range(8):
             trial = np.maximum(x + np.repeat(fraction, PARAMETERS_PER_INSTRUMENT) * step, lower)
-            trial_predictions = _predictions(model, trial, masks)
+            trial_run = model.predict_many([model.values(trial)])[0]
+            trial_predictions = [_selected(trial_run, masks, c) for c in range(6)]
             trial_cost = costs(trial_predictions)
             # A step may raise the cost by rounding only; more than that, halve it.
             worse = trial_cost > cost * (1.0 + 1e-9) + 1e-9
             if not np.any(worse):
                 break
             fraction[worse] *= 0.5
-        x, cost = trial, trial_cost
+        x, cost, last_run = trial, trial_cost, trial_run
         if largest < 1e-2:
-            return x, iteration, True
-        predictions, blocks = _jacobian_blocks(model, x, masks)
-    return x, max_iterations, False
+            return x, iteration, True, last_run
+        predictions, blocks = _jacobian_blocks(model, x, masks, base_run=trial_run)
+    return x, max_iterations, False, last_run
 
 
 def _lower_bounds(table: list[ParameterInfo]) -> FloatArray:
@@ -517,17 +517,21 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
         readings, masks, [segment.kind == "static" for segment in plan.segments]
     )
     x0 = _equation_error_start(model, readings, masks, plan.rate_hz)
-    _, blocks0 = _jacobian_blocks(model, x0, masks)
+    predictions0, blocks0 = _jacobian_blocks(model, x0, masks)
     sigma0, relative0 = _fisher(model, blocks0, noise)
     unobservable, weak = _classify(model.table, relative0)
     free = np.isfinite(relative0) & (relative0 <= 1.0)
-    x0 = np.where(free, x0, 0.0)
+    if not np.all(free):
+        x0 = np.where(free, x0, 0.0)
+        predictions0, blocks0 = _jacobian_blocks(model, x0, masks)
     targets = [
         np.concatenate([r[m[:, c], c] for r, m in zip(readings, masks, strict=True)])
         for c in range(6)
     ]
-    x, iterations, converged = _gauss_newton(model, x0, free, masks, targets, noise, max_iterations)
-    predictions, blocks = _jacobian_blocks(model, x, masks)
+    x, iterations, converged, last_run = _gauss_newton(
+        model, x0, free, masks, targets, noise, max_iterations, (predictions0, blocks0)
+    )
+    predictions, blocks = _jacobian_blocks(model, x, masks, base_run=last_run)
     values = model.values(x)
     # Uncertainty per instrument from the inliers.
     covariance_x = np.zeros((len(model.table), len(model.table)))

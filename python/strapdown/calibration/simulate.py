@@ -34,11 +34,14 @@ from strapdown.sensors import SensorBlock
 __all__ = [
     "EXCLUDED_FLAGS",
     "RECORDING_COLUMNS",
+    "IdealRun",
     "Recording",
     "block_of",
     "forward_angles",
+    "ideal_run",
     "plan_motions",
     "read_recordings",
+    "read_with_errors",
     "recording_text",
     "simulate_plan",
 ]
@@ -153,15 +156,22 @@ def _pickoff_and_misalignment(
     return pickoff, misalignment, section.seed
 
 
-def simulate_plan(
-    plan: Plan, seed: int | None = None, max_step_s: float = sensors.DEFAULT_MAX_STEP_S
-) -> list[Recording]:
-    """The recordings a bench would give for ``plan``: its ``true`` block (default: the nominal
-    one) under each segment's motion, read with the plan's ``errors`` (noise drawn from ``seed``,
-    default the plan's ``errors.seed``; the segments' samples are drawn as one run, segment after
-    segment)."""
+class IdealRun(NamedTuple):
+    """The true block's angles over a plan before the pick-off errors: the segments'
+    ``motions``, the ``beta_rad`` and ``phi_rad`` (N, 3) of all segments one after another
+    (misalignment applied) and each segment's forward-model ``flags``."""
+
+    motions: list[BenchMotion]
+    beta_rad: FloatArray
+    phi_rad: FloatArray
+    flags: list[npt.NDArray[np.uint32]]
+
+
+def ideal_run(plan: Plan, max_step_s: float = sensors.DEFAULT_MAX_STEP_S) -> IdealRun:
+    """The angles of the plan's ``true`` block (default: the nominal one) under each segment's
+    motion, with the misalignment of the plan's ``errors``, before the pick-off errors."""
     true_block = block_of(plan.true if plan.true is not None else plan.nominal)
-    pickoff, misalignment, plan_seed = _pickoff_and_misalignment(plan.errors)
+    _, misalignment, _ = _pickoff_and_misalignment(plan.errors)
     motions = plan_motions(plan)
     betas, phis, flags = [], [], []
     for motion in motions:
@@ -183,23 +193,36 @@ def simulate_plan(
         betas.append(beta)
         phis.append(phi)
         flags.append(segment_flags)
+    return IdealRun(motions, np.concatenate(betas), np.concatenate(phis), flags)
+
+
+def read_with_errors(plan: Plan, run: IdealRun, seed: int | None = None) -> list[Recording]:
+    """The recordings of ``run`` read with the plan's pick-off errors (noise drawn from
+    ``seed``, default the plan's ``errors.seed``; the segments' samples drawn as one run,
+    segment after segment)."""
+    pickoff, _, plan_seed = _pickoff_and_misalignment(plan.errors)
     beta_all, phi_all = instruments.apply_pickoff_errors(
-        np.concatenate(betas),
-        np.concatenate(phis),
-        pickoff,
-        plan_seed if seed is None else seed,
+        run.beta_rad, run.phi_rad, pickoff, plan_seed if seed is None else seed
     )
-    bounds = np.cumsum([0, *(m.t_s.shape[0] for m in motions)])
+    bounds = np.cumsum([0, *(m.t_s.shape[0] for m in run.motions)])
     return [
         Recording(
             motion.t_s,
             beta_all[bounds[i] : bounds[i + 1]],
             phi_all[bounds[i] : bounds[i + 1]],
             motion.table_angle_rad,
-            flags[i],
+            run.flags[i],
         )
-        for i, motion in enumerate(motions)
+        for i, motion in enumerate(run.motions)
     ]
+
+
+def simulate_plan(
+    plan: Plan, seed: int | None = None, max_step_s: float = sensors.DEFAULT_MAX_STEP_S
+) -> list[Recording]:
+    """The recordings a bench would give for ``plan``: :func:`ideal_run` read with the pick-off
+    errors (:func:`read_with_errors`)."""
+    return read_with_errors(plan, ideal_run(plan, max_step_s), seed)
 
 
 def recording_text(index: int, recording: Recording) -> str:
