@@ -52,15 +52,17 @@ def speed() -> None:
     recordings = simulate.simulate_plan(bench)
     simulated_s = time.perf_counter() - start
     samples = sum(r.t_s.shape[0] for r in recordings)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     calibration = estimation.estimate(bench, recordings)
     elapsed_s = time.perf_counter() - start
+    cpu_s = time.process_time() - cpu_start
     z = (calibration.estimate - truth(bench)) / calibration.sigma
     machine = platform.processor() or platform.machine()
     print(
         f"30-minute plan at 1 kHz ({samples} samples per instrument; {machine}):\n"
         f"  bench simulation {simulated_s:.1f} s (not part of the target)\n"
-        f"  calibration {elapsed_s:.1f} s, {calibration.forward_runs} forward runs "
+        f"  calibration {elapsed_s:.1f} s wall, {cpu_s:.1f} s CPU (two threads), "
+        f"{calibration.forward_runs} forward runs "
         f"(target < 60 s: {'met' if elapsed_s < 60 else 'NOT met'})\n"
         f"  largest |estimate - truth| / sigma = {np.max(np.abs(z)):.2f}; warnings: "
         f"{calibration.warnings or 'none'}"
