@@ -6,6 +6,7 @@ the stated σ, and the scenario reader, which must give back exactly the block w
 from __future__ import annotations
 
 import json
+import tomllib
 from importlib import resources
 from pathlib import Path
 
@@ -73,6 +74,11 @@ def test_simulate_calibrate_run_round_trip(tmp_path: Path) -> None:
     truth = ratios_of(block_of(plan.true)).ravel()
     assert np.max(np.abs(written - truth) / sigmas) < 3.0
     assert set(report["allan"]) == {"G1", "G2", "G3", "A1", "A2", "A3"}
+    # The Allan noise, as the scenario's [instrument_errors] tables, is the bench's 1 µrad
+    # within the scatter of a 2 s static segment (200 samples: about ±25 %).
+    noise = tomllib.loads((out / "instrument_errors.toml").read_text())["instrument_errors"]
+    for name in ("G1", "A1"):
+        assert 0.6e-6 < noise[name]["noise_std_rad"] < 1.5e-6
     # `strapdown run` takes the written scenario as it is.
     process = strapdown(
         "run", str(out / "scenario.toml"), "--duration-s", "2", "-o", str(tmp_path / "run"), "-q"

@@ -133,7 +133,8 @@ def calibrate(
 ) -> None:
     """Estimate the instruments' ratios and biases from bench RECORDINGS of a plan; write the
     block as [instruments] tables (instruments.toml), a scenario with it (scenario.toml, for
-    `strapdown run`), the parameter table, correlations, residual and Allan figures."""
+    `strapdown run`), the parameter table, correlations, residual and Allan figures, and the
+    Allan noise as [instrument_errors] tables (instrument_errors.toml)."""
     from strapdown import outputs
     from strapdown.calibration import figures
     from strapdown.calibration.allan import pickoff_noise_std_rad, static_allan_fits
@@ -177,6 +178,13 @@ def calibrate(
         figures.residual_figure(result, staging / "residuals.png")
         if fits:
             figures.allan_figure(fits, staging / "allan.png")
+            # The Allan fits as the noise of the scenario's instrument-error model.
+            noise = {
+                name: {"noise_std_rad": pickoff_noise_std_rad(fit)} for name, fit in fits.items()
+            }
+            (staging / "instrument_errors.toml").write_text(
+                toml_text({"instrument_errors": noise}), encoding="utf-8"
+            )
     if quiet:
         return
     table = Table(

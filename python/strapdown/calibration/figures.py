@@ -73,33 +73,40 @@ def allan_figure(fits: Mapping[str, AllanFit], path: Path, units: str = "rad") -
     −1/2 (random walk N), 0 (bias instability B) and +1/2 (rate random walk K) marked."""
     figure = Figure(figsize=(8.0, 6.0))
     axes = figure.add_subplot()
+    marked = {"-1/2": False, "0": False, "+1/2": False}
     for n, (name, fit) in enumerate(fits.items()):
         color = f"C{n}"
-        axes.loglog(fit.tau_s, fit.adev, "o", color=color, markersize=3, label=name)
+        label = (
+            f"{name}: N = {fit.random_walk:.3g}, B = {fit.bias_instability:.3g}, "
+            f"K = {fit.rate_random_walk:.3g}"
+        )
+        axes.loglog(fit.tau_s, fit.adev, "o", color=color, markersize=3, label=label)
         tau = np.geomspace(fit.tau_s[0], fit.tau_s[-1], 100)
         axes.loglog(tau, fit.model(tau), "-", color=color, linewidth=0.8)
+        # The slope lines of each term, each kind labelled once.
         if fit.random_walk > 0.0:
-            axes.loglog(tau, fit.random_walk / np.sqrt(tau), ":", color=color, linewidth=0.8)
-            axes.annotate(
-                f"slope −1/2: N = {fit.random_walk:.3g}",
-                (tau[5], fit.random_walk / np.sqrt(tau[5])),
-                fontsize=7,
-                color=color,
-            )
+            line = fit.random_walk / np.sqrt(tau)
+            axes.loglog(tau, line, ":", color=color, linewidth=0.8)
+            if not marked["-1/2"]:
+                axes.annotate("slope −1/2 (N)", (tau[10], line[10]), fontsize=8)
+                marked["-1/2"] = True
+        if fit.bias_instability > 0.0:
+            axes.axhline(0.664 * fit.bias_instability, color=color, linewidth=0.6, linestyle="-.")
+            if not marked["0"]:
+                axes.annotate(
+                    "slope 0 (0.664 B)", (tau[50], 0.664 * fit.bias_instability), fontsize=8
+                )
+                marked["0"] = True
         if fit.rate_random_walk > 0.0:
             line = fit.rate_random_walk * np.sqrt(tau / 3.0)
             axes.loglog(tau, line, "--", color=color, linewidth=0.8)
-            axes.annotate(
-                f"slope +1/2: K = {fit.rate_random_walk:.3g}", (tau[-20], line[-20]), fontsize=7
-            )
-        if fit.bias_instability > 0.0:
-            floor = 0.664 * fit.bias_instability
-            axes.axhline(floor, color=color, linewidth=0.6, linestyle="-.")
-            axes.annotate(f"slope 0: B = {fit.bias_instability:.3g}", (tau[50], floor), fontsize=7)
+            if not marked["+1/2"]:
+                axes.annotate("slope +1/2 (K)", (tau[80], line[80]), fontsize=8)
+                marked["+1/2"] = True
     axes.set_xlabel("τ, s")
     axes.set_ylabel(f"Allan deviation, {units}")
     axes.set_title("Allan deviation of the static readings")
     axes.grid(True, which="both", linewidth=0.3)
-    axes.legend(fontsize=8)
+    axes.legend(fontsize=7)
     figure.tight_layout()
     _save(figure, path)
