@@ -169,6 +169,45 @@ def test_saturated_flags_and_outliers_are_left_out() -> None:
     )
 
 
+def _as_run_by_the_table(segment: plan.Segment) -> plan.Segment:
+    """The segment as a real table might run it: 2 % fast, 3 % wide, late in phase and started
+    off zero."""
+    if segment.kind in ("rate", "centrifuge"):
+        return segment.model_copy(
+            update={"rate_rad_s": 1.02 * (segment.rate_rad_s or 0.0), "table_angle0_rad": 0.05}
+        )
+    if segment.kind == "oscillation":
+        return segment.model_copy(
+            update={"amplitude_rad": 1.03 * (segment.amplitude_rad or 0.0), "phase_rad": 0.3}
+        )
+    return segment
+
+
+def test_measured_table_motion_replaces_the_commanded_one() -> None:
+    # Truth: the true block. The bench ran the table differently from the plan's commands and
+    # recorded its angle; refitting the motion to that column must recover the parameters
+    # within 3σ, while trusting the commands biases them far beyond it.
+    commanded = short_plan()
+    actual = commanded.model_copy(
+        update={"segments": [_as_run_by_the_table(s) for s in commanded.segments]}
+    )
+    recordings = simulate.simulate_plan(actual, seed=0)
+    measured = bench.measured_plan(
+        commanded, [r.t_s for r in recordings], [r.table_angle_rad for r in recordings]
+    )
+    for fitted, true_segment in zip(measured.segments, actual.segments, strict=True):
+        if true_segment.rate_rad_s is not None:
+            assert fitted.rate_rad_s == pytest.approx(true_segment.rate_rad_s, rel=1e-9)
+        if true_segment.amplitude_rad is not None:
+            assert fitted.amplitude_rad == pytest.approx(true_segment.amplitude_rad, rel=1e-6)
+            assert fitted.phase_rad == pytest.approx(0.3, abs=1e-6)
+    truth = true_vector(commanded)
+    calibration = estimation.estimate(measured, recordings)
+    assert np.max(np.abs((calibration.estimate - truth) / calibration.sigma)) < 3.0
+    trusting = estimation.estimate(commanded, recordings)
+    assert np.max(np.abs((trusting.estimate - truth) / trusting.sigma)) > 10.0
+
+
 def test_value_of_the_calibration_on_launch() -> None:
     # Truth: the analytic launch trajectory. The instruments are the plan's true block; the
     # navigation computer gets the nominal block, the calibrated one or the true one. The

@@ -12,23 +12,33 @@ the body-fixed axis a, so C_BL(t) = R(a, θ)ᵀ C_BL0 and, with the Earth rate �
 
 where g_L is the gravity at the site with the Earth's centrifugal part (the plumb line), from
 :func:`strapdown.earth.gravity`, and r_b the vector from the spin axis to the block (centrifuge
-segments; zero otherwise). θ is 0 (static), Ω t (rate, centrifuge) or A sin(2π f t)
-(oscillation), with θ̇ and θ̈ in closed form.
+segments; zero otherwise). θ is 0 (static), θ₀ + Ω t (rate, centrifuge) or
+θ₀ + A sin(2π f t + ϕ) (oscillation), with θ̇ and θ̈ in closed form; :func:`measured_plan` refits
+θ₀, Ω, A, f, ϕ to a recorded table angle (:func:`scipy.optimize.least_squares`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from strapdown import earth
 from strapdown._validation import FloatArray
 from strapdown.calibration.plan import Plan, Segment, Site
+from strapdown.errors import InvalidInputError
 
-__all__ = ["BenchMotion", "c_bl_from_euler", "plumb_gravity_l_m_s2", "segment_motion"]
+__all__ = [
+    "BenchMotion",
+    "c_bl_from_euler",
+    "measured_plan",
+    "plumb_gravity_l_m_s2",
+    "segment_motion",
+]
 
 
 class BenchMotion(NamedTuple):
@@ -79,19 +89,79 @@ def plumb_gravity_l_m_s2(site: Site) -> FloatArray:
 
 def _table_angle(segment: Segment, t_s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     zeros = np.zeros_like(t_s)
+    start = segment.table_angle0_rad
     if segment.kind == "static":
         return zeros, zeros, zeros
     if segment.kind in ("rate", "centrifuge"):
         rate = float(segment.rate_rad_s or 0.0)
-        return rate * t_s, np.full_like(t_s, rate), zeros
+        return start + rate * t_s, np.full_like(t_s, rate), zeros
     amplitude = float(segment.amplitude_rad or 0.0)
     omega = 2.0 * math.pi * float(segment.frequency_hz or 0.0)
-    phase = omega * t_s
+    phase = omega * t_s + segment.phase_rad
     return (
-        amplitude * np.sin(phase),
+        start + amplitude * np.sin(phase),
         amplitude * omega * np.cos(phase),
         -amplitude * omega**2 * np.sin(phase),
     )
+
+
+def _fitted_segment(
+    segment: Segment, t_s: FloatArray, angle_rad: FloatArray, index: int
+) -> Segment:
+    """``segment`` with its motion parameters refitted to the measured table angle."""
+    if segment.kind == "static":
+        return segment
+    if segment.kind in ("rate", "centrifuge"):
+        design = np.column_stack([np.ones_like(t_s), t_s])
+        (start, rate), *_ = np.linalg.lstsq(design, angle_rad, rcond=None)
+        return segment.model_copy(
+            update={"table_angle0_rad": float(start), "rate_rad_s": float(rate)}
+        )
+    amplitude0 = float(segment.amplitude_rad or 0.0)
+    frequency0 = float(segment.frequency_hz or 0.0)
+
+    def residual(p: FloatArray) -> FloatArray:
+        fitted: FloatArray = p[0] + p[1] * np.sin(2.0 * math.pi * p[2] * t_s + p[3]) - angle_rad
+        return fitted
+
+    start = np.array([segment.table_angle0_rad, amplitude0, frequency0, segment.phase_rad])
+    fit = least_squares(residual, start, x_scale=[amplitude0, amplitude0, frequency0, 1.0])
+    start_rad, amplitude, frequency, phase = (float(v) for v in fit.x)
+    if amplitude < 0.0:
+        amplitude, phase = -amplitude, phase + math.pi
+    if not (fit.success and 0.5 * amplitude0 < amplitude < 2.0 * amplitude0):
+        raise InvalidInputError(
+            f"segment {index}: the recorded table angle does not fit an oscillation near "
+            f"amplitude_rad = {amplitude0}, frequency_hz = {frequency0} (got amplitude "
+            f"{amplitude:.6g} rad, frequency {frequency:.6g} Hz)"
+        )
+    return segment.model_copy(
+        update={
+            "table_angle0_rad": start_rad,
+            "amplitude_rad": amplitude,
+            "frequency_hz": frequency,
+            "phase_rad": math.remainder(phase, 2.0 * math.pi),
+        }
+    )
+
+
+def measured_plan(
+    plan: Plan, t_s: Sequence[FloatArray], table_angle_rad: Sequence[FloatArray]
+) -> Plan:
+    """``plan`` with each turning segment's motion (start angle, rate; or centre, amplitude,
+    frequency and phase) refitted by least squares to its recorded table angle (rad) at the
+    times ``t_s`` (s): the table's motion as measured rather than as commanded."""
+    if len(t_s) != len(plan.segments) or len(table_angle_rad) != len(plan.segments):
+        raise InvalidInputError(
+            f"measured_plan needs one table-angle series per segment ({len(plan.segments)})"
+        )
+    segments = [
+        _fitted_segment(segment, np.asarray(t), np.asarray(angle), index)
+        for index, (segment, t, angle) in enumerate(
+            zip(plan.segments, t_s, table_angle_rad, strict=True)
+        )
+    ]
+    return plan.model_copy(update={"segments": segments})
 
 
 def segment_motion(plan: Plan, index: int) -> BenchMotion:

@@ -128,6 +128,14 @@ def calibrate(
         str,
         typer.Option("--scenario", help="Scenario to write with the calibrated block."),
     ] = "launch",
+    measured_table: Annotated[
+        bool,
+        typer.Option(
+            "--measured-table",
+            help="Refit each segment's table motion to the recorded table_angle_rad column "
+            "instead of trusting the plan's commands.",
+        ),
+    ] = False,
     force: ForceOption = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print nothing but errors.")] = False,
 ) -> None:
@@ -151,6 +159,10 @@ def calibrate(
 
     plan = load_plan(plan_file)
     data = read_recordings(recordings, plan)
+    if measured_table:
+        from strapdown.calibration.bench import measured_plan
+
+        plan = measured_plan(plan, [r.t_s for r in data], [r.table_angle_rad for r in data])
     result = estimate(plan, data)
     fits = static_allan_fits(plan, data)
     scenario_text = calibrated_scenario_text(scenario, result.block, "calibrated")

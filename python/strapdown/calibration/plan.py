@@ -8,10 +8,14 @@ spec section 1 (north, up, east), at table angle 0):
 
 - ``static``: the table at rest; gravity and Earth rate act on the block;
 - ``rate``: the table turns at ``rate_rad_s`` about the body-fixed axis ``axis_b``;
-- ``oscillation``: the table angle is ``amplitude_rad · sin(2π frequency_hz t)`` about
-  ``axis_b`` (excites B, b, I and k_D);
+- ``oscillation``: the table angle is ``amplitude_rad · sin(2π frequency_hz t + phase_rad)``
+  about ``axis_b`` (excites B, b, I and k_D);
 - ``centrifuge``: the table turns at ``rate_rad_s`` about ``axis_b`` with the block at
   ``radius_b_m`` (the vector from the spin axis to the block, body axes, m).
+
+A turning segment's table angle starts from ``table_angle0_rad`` (default 0; for oscillations
+the angle about which it oscillates). :func:`strapdown.calibration.bench.measured_plan` refits
+these motion parameters to a recorded table-angle column.
 
 The nominal and true blocks use the scenario format's ``[instruments]`` tables
 (:class:`strapdown.scenario.Instruments`) and the pick-off errors its ``[instrument_errors]``
@@ -78,6 +82,8 @@ class Segment(_Section):
     amplitude_rad: Annotated[float, Field(gt=0.0, le=np.pi)] | None = None
     frequency_hz: Annotated[float, Field(gt=0.0)] | None = None
     radius_b_m: Vector3 | None = None
+    table_angle0_rad: float = 0.0
+    phase_rad: float = 0.0
 
     @model_validator(mode="after")
     def _what_the_kind_needs(self) -> Segment:
@@ -97,6 +103,10 @@ class Segment(_Section):
                 raise ValueError(
                     f"{key}: not allowed for kind {self.kind!r}; it takes {list(wanted) or 'none'}"
                 )
+        if self.kind == "static" and self.table_angle0_rad != 0.0:
+            raise ValueError("table_angle0_rad: not allowed for kind 'static' (no table axis)")
+        if self.kind != "oscillation" and self.phase_rad != 0.0:
+            raise ValueError(f"phase_rad: allowed for kind 'oscillation' only, not {self.kind!r}")
         if self.axis_b is not None and not np.linalg.norm(self.axis_b) > 0.0:
             raise ValueError(f"axis_b = {self.axis_b}: must not be the zero vector")
         return self
