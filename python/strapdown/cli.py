@@ -506,6 +506,17 @@ def export_fmu(
     typer.echo(export_command(output, model, scenario, force))
 
 
+def _register_calibration() -> None:
+    # Issue 15: the bodies live in strapdown.calibration.command.
+    from strapdown.calibration.command import calibrate, calibration_app
+
+    app.add_typer(calibration_app, name="calibration")
+    app.command("calibrate")(calibrate)
+
+
+_register_calibration()
+
+
 def main() -> None:
     """Entry point of the ``strapdown`` command."""
     try:
