@@ -258,3 +258,44 @@ def test_unwritable_output_folder_exits_2(tmp_path: Path) -> None:
         strapdown("run", "paper", "-o", str(blocker / "out"), "--duration-s", "1"),
         "cannot create output folder",
     )
+
+
+# Defect 1 of issue 12: rich markup ate user text and table names.
+MINIMAL_SCENARIO = (
+    'name = "minimal"\n[sampling]\nduration_s = 1.0\nrate_hz = 100.0\n'
+    "[launch]\nlatitude_deg = 50.0\nlongitude_deg = 36.25\n"
+)
+
+
+@pytest.mark.parametrize("name", ["[/x].toml", "runs/[red]x", "[bold]y.toml", ":smile:.toml"])
+def test_user_paths_are_printed_literally(tmp_path: Path, name: str) -> None:
+    assert_bad_input(strapdown("run", name, cwd=tmp_path), f"cannot read scenario file {name!r}")
+
+
+def test_table_names_in_messages_are_kept(tmp_path: Path) -> None:
+    scenario = tmp_path / "minimal.toml"
+    scenario.write_text(MINIMAL_SCENARIO, encoding="utf-8")
+    assert_bad_input(
+        strapdown("run", str(scenario), "-o", str(tmp_path / "out")),
+        "give exactly one of [angles] (sensor-angle laws) and [truth] (a reference motion)",
+    )
+
+
+def test_help_keeps_brackets_and_shows_flags_as_flags() -> None:
+    process = strapdown("run", "--help")
+    assert process.returncode == 0, process.stderr
+    text = " ".join(process.stdout.split())
+    assert "Output folder [default: runs/<scenario>-<UTC timestamp>]" in text
+    assert "a [truth] scenario also errors.csv" in text
+    assert "<bool>" not in text
+    assert "--force Replace the output folder" in text
+
+
+def test_output_folder_with_brackets_is_reported_literally(tmp_path: Path) -> None:
+    folder = tmp_path / "[red]out"
+    process = strapdown(
+        "run", "paper", "-o", str(folder), "--duration-s", "0.05", "--rate-hz", "100"
+    )
+    assert process.returncode == 0, process.stderr
+    assert (folder / "summary.json").is_file()
+    assert f"written to {folder} in " in process.stdout

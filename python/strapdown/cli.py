@@ -23,6 +23,7 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
+from rich.text import Text
 
 from strapdown import __version__, earth
 from strapdown.errors import InternalError, InvalidInputError, StrapdownError
@@ -37,8 +38,24 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,
 )
-_stderr = Console(stderr=True)
+
+
+def _console(*, stderr: bool = False) -> Console:
+    """A console that prints text literally: no rich markup, emoji codes or highlighting, so a
+    path such as ``runs/[red]x`` or a table name such as ``[truth]`` appears as typed; long lines
+    are not broken (a path stays on one line, to copy)."""
+    return Console(stderr=stderr, markup=False, emoji=False, highlight=False, soft_wrap=True)
+
+
+_stderr = _console(stderr=True)
+
+
+def _print_error(label: str, error: BaseException | str) -> None:
+    line = Text(f"{label}:", style="bold red")
+    line.append(f" {error}")
+    _stderr.print(line)
 
 
 def _show_version(value: bool) -> None:
@@ -73,7 +90,7 @@ def ellipsoids() -> None:
             f"{shape.a_axis_longitude_deg:g}",
             "yes" if shape.is_biaxial else "no",
         )
-    Console().print(table)
+    _console().print(table)
 
 
 class LevelChoice(enum.StrEnum):
@@ -243,7 +260,7 @@ def scenarios() -> None:
     table = Table("name", "description")
     for name in builtin_scenarios():
         table.add_row(name, load_scenario(name).description)
-    Console().print(table)
+    _console().print(table)
 
 
 @app.command("show")
@@ -333,7 +350,7 @@ def run(
                 )
                 outputs.write_json(summary, staging / "summary.json")
     if not quiet and scenario.truth is not None:
-        Console().print(
+        _console().print(
             f"errors against the truth at the end: attitude "
             f"{float(result['attitude_error_norm_rad'][-1]):.3e} rad, velocity "
             f"{float(result['velocity_error_norm_m_s'][-1]):.3e} m/s, position "
@@ -341,7 +358,7 @@ def run(
         )
     if not quiet:
         final = summary["final_state"]
-        Console().print(
+        _console().print(
             f"{scenario.name} (level {scenario.compensation.level}, "
             f"{summary['samples']} samples): final r_I = "
             f"{', '.join(f'{x:.6g}' for x in final['r_i_m'])} m, height "
@@ -408,7 +425,7 @@ def compare(
                     )
                 ),
             )
-        console = Console()
+        console = _console()
         console.print(table)
         console.print(f"written to {folder}")
 
@@ -440,7 +457,7 @@ def _compare_against_truth(
     )
     for row in rows:
         table.add_row(row.level, *(f"{value:.2e}" for value in row[1:]))
-    console = Console()
+    console = _console()
     console.print(table)
     console.print(f"written to {folder}")
 
@@ -450,8 +467,8 @@ def main() -> None:
     try:
         app(standalone_mode=True)
     except InvalidInputError as error:
-        _stderr.print(f"[bold red]error:[/] {error}", highlight=False)
+        _print_error("error", error)
         sys.exit(2)
     except StrapdownError as error:
-        _stderr.print(f"[bold red]internal error:[/] {error}", highlight=False)
+        _print_error("internal error", error)
         sys.exit(1)
