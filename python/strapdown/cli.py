@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import datetime
 import enum
+import io
 import multiprocessing
 import sys
 import time
@@ -26,7 +27,7 @@ from rich.table import Table
 from rich.text import Text
 
 from strapdown import __version__, earth
-from strapdown.errors import InternalError, InvalidInputError, StrapdownError
+from strapdown.errors import InternalError, InvalidInputError, OutputError, StrapdownError
 
 if TYPE_CHECKING:
     from strapdown.scenario import Scenario
@@ -169,6 +170,8 @@ def _report_to(sender: Connection, action: Callable[[], object]) -> None:
     try:
         action()
         sender.send(("done", time.perf_counter() - start))
+    except OutputError as error:  # a full disk: the parent raises it as it is
+        sender.send(("output-failed", str(error)))
     except BaseException as error:  # sent to the parent, which raises it as an InternalError
         sender.send(("failed", f"{type(error).__name__}: {error}"))
     finally:
@@ -201,6 +204,8 @@ class _Background:
         except EOFError:
             outcome, value = "failed", f"the process ended with exit code {self._process.exitcode}"
         self._process.join()
+        if outcome == "output-failed":
+            raise OutputError(value)
         if outcome == "failed":
             raise InternalError(f"drawing the figures failed: {value}")
         seconds: float = value
@@ -462,13 +467,33 @@ def _compare_against_truth(
     console.print(f"written to {folder}")
 
 
+def _tolerant_streams() -> None:
+    """Characters the terminal's encoding lacks (``PYTHONIOENCODING=ascii``) are written as
+    escapes instead of raising ``UnicodeEncodeError``."""
+    for stream in (sys.stdout, sys.stderr):
+        if isinstance(stream, io.TextIOWrapper):
+            stream.reconfigure(errors="backslashreplace")
+
+
+def _os_error_text(error: OSError) -> str:
+    reason = error.strerror or str(error)
+    return f"{error.filename!r}: {reason}" if error.filename else reason
+
+
 def main() -> None:
-    """Entry point of the ``strapdown`` command."""
+    """Entry point of the ``strapdown`` command; exit codes in the module note."""
+    _tolerant_streams()
     try:
         app(standalone_mode=True)
     except InvalidInputError as error:
         _print_error("error", error)
         sys.exit(2)
+    except OutputError as error:
+        _print_error("error", error)
+        sys.exit(1)
+    except OSError as error:  # the environment failed outside the result files
+        _print_error("error", _os_error_text(error))
+        sys.exit(1)
     except StrapdownError as error:
         _print_error("internal error", error)
         sys.exit(1)

@@ -11,6 +11,7 @@ __all__ = [
     "InternalError",
     "InvalidInputError",
     "NumericalError",
+    "OutputError",
     "PaperMisprintWarning",
     "RunStoppedError",
     "ScenarioError",
@@ -53,3 +54,9 @@ class RunStoppedError(NumericalError):
     def __init__(self, message: str, partial: object) -> None:
         super().__init__(message)
         self.partial = partial
+
+
+class OutputError(StrapdownError):
+    """A result file or folder could not be written for a reason of the environment (a full
+    disk, a file over the size limit, an I/O error), not of the input. The message names the path
+    and the reason; the command exits with code 1."""

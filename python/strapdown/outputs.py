@@ -22,8 +22,11 @@ axes), the velocity error ``velocity_error_{x,y,z}_m_s`` and the position error
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
+import re
+import secrets
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -36,7 +39,12 @@ import xarray as xr
 from strapdown._layout import AXES as _AXES
 from strapdown._layout import CSV_COLUMNS
 from strapdown._layout import CSV_GROUPS as _CSV_GROUPS
-from strapdown.errors import InvalidInputError
+from strapdown.errors import InvalidInputError, OutputError, StrapdownError
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - Windows
+    fcntl = None  # type: ignore[assignment]
 
 __all__ = [
     "CSV_COLUMNS",
@@ -73,22 +81,137 @@ def _umask() -> int:
     return mask
 
 
+_USER_PATH_ERRNOS = frozenset(
+    {
+        errno.ENAMETOOLONG,
+        errno.EACCES,
+        errno.EPERM,
+        errno.ENOTDIR,
+        errno.EISDIR,
+        errno.EROFS,
+        errno.ENOENT,
+        errno.ELOOP,
+        errno.EEXIST,
+    }
+)
+"""OS errors that mean the path the user gave cannot be used (exit code 2); any other OS error
+while writing is a failing environment (a full disk, EFBIG, EIO: exit code 1)."""
+
+
+def _reason(error: OSError) -> str:
+    return error.strerror or str(error)
+
+
+def _path_error(what: str, path: Path, error: OSError) -> StrapdownError:
+    """The one-line error for an OS error on ``path``: bad input if the path itself is the
+    problem, an :class:`~strapdown.errors.OutputError` otherwise."""
+    message = f"{what} {str(path)!r}: {_reason(error)}"
+    if error.errno in _USER_PATH_ERRNOS:
+        return InvalidInputError(message)
+    return OutputError(message)
+
+
 @contextlib.contextmanager
 def atomic_file(path: Path) -> Iterator[Path]:
     """A temporary path beside ``path`` to write to; moved onto ``path`` when the block ends
-    without an exception, deleted otherwise."""
-    handle, temporary = tempfile.mkstemp(
-        prefix=f".{path.name}.", suffix=".partial", dir=path.parent
-    )
+    without an exception, deleted otherwise. An OS error while writing (a full disk, a file over
+    the size limit) raises :class:`~strapdown.errors.OutputError` naming ``path``."""
+    try:
+        handle, temporary = tempfile.mkstemp(
+            prefix=f".{path.name}.", suffix=".partial", dir=path.parent
+        )
+    except OSError as error:
+        raise _path_error("cannot write", path, error) from None
     os.close(handle)
     temporary_path = Path(temporary)
-    # mkstemp makes the file private (0600); a result file gets the user's usual permissions.
-    temporary_path.chmod(0o666 & ~_umask())
     try:
+        # mkstemp makes the file private (0600); a result file gets the user's usual permissions.
+        temporary_path.chmod(0o666 & ~_umask())
         yield temporary_path
         os.replace(temporary_path, path)
+    except OSError as error:
+        raise OutputError(f"cannot write {str(path)!r}: {_reason(error)}") from None
     finally:
         temporary_path.unlink(missing_ok=True)
+
+
+def _lock_holder(handle: int) -> str:
+    try:
+        text = os.pread(handle, 32, 0).decode("ascii", "replace").strip()
+    except OSError:
+        return ""
+    return f" (process {text})" if text.isdigit() else ""
+
+
+def _exclusive_lock(handle: int) -> bool:
+    """Takes an exclusive lock on the open file ``handle`` without waiting; False if another
+    process holds it. The kernel releases it when the process ends, even by ``kill -9``."""
+    if fcntl is None:  # pragma: no cover - no fcntl (Windows): the exclusive create is the lock
+        return True
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    return True
+
+
+@contextlib.contextmanager
+def _claimed(target: Path) -> Iterator[None]:
+    """Holds the lock ``.NAME.lock`` beside ``target`` for the block, so that one run at a time
+    writes to ``target``: a second one is refused at once, naming the folder."""
+    lock_path = target.parent / f".{target.name}.lock"
+    flags = os.O_RDWR | os.O_CREAT | (os.O_EXCL if fcntl is None else 0)
+    while True:
+        try:
+            handle = os.open(lock_path, flags, 0o666 & ~_umask())
+        except FileExistsError:  # pragma: no cover - without fcntl
+            handle = -1
+        except OSError as error:
+            raise _path_error("cannot create output folder", target, error) from None
+        if handle < 0 or not _exclusive_lock(handle):
+            holder = _lock_holder(handle) if handle >= 0 else ""
+            if handle >= 0:
+                os.close(handle)
+            raise InvalidInputError(
+                f"output folder {str(target)!r} is being written by another run{holder}; wait "
+                "for it to end or choose another folder with -o"
+            )
+        # The previous holder unlinks the lock file when it ends; a lock taken on a file that is
+        # no longer at lock_path would not exclude a run that creates it anew: try again.
+        try:
+            current = os.stat(lock_path).st_ino == os.fstat(handle).st_ino
+        except FileNotFoundError:
+            current = False
+        if current:
+            break
+        os.close(handle)
+    try:
+        os.ftruncate(handle, 0)
+        os.write(handle, f"{os.getpid()}\n".encode("ascii"))
+        yield
+    finally:
+        lock_path.unlink(missing_ok=True)
+        os.close(handle)
+
+
+def _remove_stale_folders(target: Path) -> None:
+    """Removes the temporary folders (``.NAME.PID-XXXXXXXX.partial`` and ``.old``) that runs into
+    ``target`` left when they were killed. Called with the lock held, so none is in use."""
+    pattern = re.compile(rf"^\.{re.escape(target.name)}\.[0-9]+-[0-9a-f]{{8}}\.(partial|old)$")
+    with contextlib.suppress(OSError):
+        for entry in target.parent.iterdir():
+            if pattern.match(entry.name) and entry.is_dir() and not entry.is_symlink():
+                shutil.rmtree(entry, ignore_errors=True)
+
+
+def _temporary_folder(target: Path, suffix: str) -> Path:
+    while True:
+        folder = target.parent / f".{target.name}.{os.getpid()}-{secrets.token_hex(4)}.{suffix}"
+        try:
+            folder.mkdir(mode=0o777 & ~_umask())
+        except FileExistsError:  # pragma: no cover - 2^32 names
+            continue
+        return folder
 
 
 @contextlib.contextmanager
@@ -96,38 +219,48 @@ def output_directory(target: Path, *, force: bool = False) -> Iterator[Path]:
     """A temporary folder beside ``target`` to write a run into; renamed to ``target`` when the
     block ends without an exception, deleted otherwise.
 
-    An existing ``target`` is refused with :class:`~strapdown.errors.InvalidInputError` unless
-    ``force`` is set; then it is replaced only once the new folder is complete.
+    The target is claimed at the start (a lock beside it): a second run into the same folder is
+    refused with :class:`~strapdown.errors.InvalidInputError` while the first one runs. An
+    existing ``target`` is refused too unless ``force`` is set; then it is replaced only once the
+    new folder is complete. Temporary folders left by killed runs into ``target`` are removed.
+    A path that cannot be used raises :class:`~strapdown.errors.InvalidInputError`, a failure to
+    write (a full disk) :class:`~strapdown.errors.OutputError`; both name the path.
     """
-    if target.exists() and not force:
-        raise InvalidInputError(
-            f"output folder {str(target)!r} already exists; choose another with -o or pass "
-            "--force to replace it"
-        )
-    if target.exists() and not target.is_dir():
-        raise InvalidInputError(f"output path {str(target)!r} exists and is not a folder")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(
-            tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
-        )
     except OSError as error:
-        raise InvalidInputError(f"cannot create output folder {str(target)!r}: {error}") from None
-    staging.chmod(0o777 & ~_umask())  # mkdtemp makes it private (0700)
-    try:
-        yield staging
-        if target.exists():
-            retired = Path(
-                tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent)
+        raise _path_error("cannot create output folder", target, error) from None
+    with _claimed(target):
+        if target.exists() and not force:
+            raise InvalidInputError(
+                f"output folder {str(target)!r} already exists; choose another with -o or pass "
+                "--force to replace it"
             )
-            os.replace(target, retired / target.name)
-            os.replace(staging, target)
-            shutil.rmtree(retired)
-        else:
-            os.replace(staging, target)
-    finally:
-        if staging.exists():
-            shutil.rmtree(staging)
+        if target.exists() and not target.is_dir():
+            raise InvalidInputError(f"output path {str(target)!r} exists and is not a folder")
+        _remove_stale_folders(target)
+        try:
+            staging = _temporary_folder(target, "partial")
+        except OSError as error:
+            raise _path_error("cannot create output folder", target, error) from None
+        try:
+            yield staging
+            if target.exists():
+                retired = _temporary_folder(target, "old")
+                os.replace(target, retired / target.name)
+                os.replace(staging, target)
+                shutil.rmtree(retired)
+            else:
+                os.replace(staging, target)
+        except OutputError as error:  # name the file where it was meant to be, not the staging
+            raise OutputError(str(error).replace(str(staging), str(target))) from None
+        except OSError as error:
+            raise OutputError(
+                f"cannot write output folder {str(target)!r}: {_reason(error)}"
+            ) from None
+        finally:
+            if staging.exists():
+                shutil.rmtree(staging, ignore_errors=True)
 
 
 def _csv_table(dataset: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any]]:
