@@ -215,7 +215,8 @@ def test_chunked_feeding_gives_the_same_result(cuts: list[int], decimation: int)
     for a, b in itertools.pairwise(bounds):
         navigator.feed(t[a:b], omega[a:b], w[a:b])
     chunked = navigator.result()
-    assert chunked.sizes["time"] == -(-500 // decimation)
+    # Every decimation-th sample from the first, and the last one (issue 12, defect 8).
+    assert chunked.sizes["time"] == -(-500 // decimation) + (499 % decimation > 0)
     for name in whole.data_vars:
         np.testing.assert_array_equal(chunked[name].values, whole[name].values)
 
@@ -241,7 +242,7 @@ def test_memory_follows_the_decimated_output_not_the_input() -> None:
         ds = navigator.result()
     finally:
         tracemalloc.stop()
-    assert ds.sizes["time"] == 2000
+    assert ds.sizes["time"] == 2001  # every 1000th sample and the last one
     output_bytes = 2000 * (31 * 8 + 4)
     input_total_bytes = 100 * chunk * 6 * 8
     print(f"peak traced {peak / 1e6:.2f} MB for {input_total_bytes / 1e6:.0f} MB of input")
@@ -269,7 +270,7 @@ def test_batch_reports_the_run_that_diverged() -> None:
     with pytest.raises(RunStoppedError, match=r"runs\[1\]") as caught:
         sd.navigate_batch(runs, decimation=1000)
     first, second = caught.value.partial  # type: ignore[misc]
-    assert first.sizes["time"] == 200
+    assert first.sizes["time"] == 201  # every 1000th sample and the last one
     assert second.sizes["time"] < 200
 
 

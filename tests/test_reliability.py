@@ -5,17 +5,21 @@ given by the user and 1 for a failing environment, and leave nothing half-writte
 
 from __future__ import annotations
 
+import json
 import os
 import resource
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from test_cli import assert_bad_input, strapdown
 
+import strapdown as sd
 from strapdown import outputs
 from strapdown.errors import InvalidInputError
+from strapdown.scenario import builtin_text
 
 STRAPDOWN = (sys.executable, "-m", "strapdown")
 SHORT_RUN = ("--duration-s", "0.05", "--rate-hz", "100", "--quiet")
@@ -136,3 +140,39 @@ def test_an_ascii_terminal_gets_escapes_not_a_traceback(tmp_path: Path) -> None:
     )
     assert process.returncode == 0, process.stderr
     assert "max |\\u0394\\u03c9|" in process.stdout
+
+
+def _rotating_inputs(samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    t_s = np.arange(samples) * 1e-3
+    omega = np.column_stack([0.2 * np.sin(t_s), 0.1 + 0 * t_s, 0.05 * np.cos(3 * t_s)])
+    w = np.column_stack([0.5 + 0 * t_s, 9.8 + 0.1 * np.sin(t_s), 0 * t_s])
+    return t_s, omega, w
+
+
+@pytest.mark.parametrize("decimation", [3, 7, 1000, 100_000])
+def test_the_final_sample_is_kept_whatever_the_decimation(decimation: int) -> None:
+    """Defect 8: the last row was the last kept sample (decimation 3 on a 1 s run gave 0.999 s,
+    100000 gave 0.0 s). The first and final rows are the undecimated run's first and last."""
+    t_s, omega, w = _rotating_inputs(1001)
+    every = sd.navigate(t_s, omega, w)
+    kept = sd.navigate(t_s, omega, w, decimation=decimation)
+    picked = list(range(0, 1001, decimation))
+    if picked[-1] != 1000:
+        picked.append(1000)
+    assert kept["t_s"].values.tolist() == t_s[picked].tolist()
+    assert kept["t_s"].values[-1] == 1.0
+    for name in ("r_i_m", "v_i_m_s", "q_ib", "height_m"):
+        np.testing.assert_array_equal(kept[name].values, every[name].values[picked])
+
+
+def test_summary_final_state_is_the_end_of_the_run(tmp_path: Path) -> None:
+    """Defect 8 through the command: decimation 100000 on a 1 s run."""
+    scenario = tmp_path / "coarse.toml"
+    text = builtin_text("paper").replace('name = "paper"', 'name = "coarse"')
+    scenario.write_text(text.replace("decimation = 1", "decimation = 100000"), encoding="utf-8")
+    folder = tmp_path / "out"
+    process = strapdown("run", str(scenario), "-o", str(folder), "--duration-s", "1", "--quiet")
+    assert process.returncode == 0, process.stderr
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    assert summary["final_state"]["t_s"] == 1.0
+    assert summary["samples"] == 2

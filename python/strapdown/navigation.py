@@ -298,12 +298,19 @@ class Navigator:
         return int(written)
 
     def result(self) -> xr.Dataset:
-        """The Dataset of every output row so far."""
-        return self._dataset()
+        """The Dataset of every output row so far, ending with the last sample fed whatever the
+        decimation (its flags include those of the samples left out before it)."""
+        return self._dataset(with_final=True)
 
-    def _dataset(self) -> xr.Dataset:
-        rows = np.concatenate(self._rows) if self._rows else np.empty((0, _WIDTH))
-        flags = np.concatenate(self._flags) if self._flags else np.zeros(0, np.uint32)
+    def _dataset(self, *, with_final: bool = False) -> xr.Dataset:
+        row_blocks, flag_blocks = list(self._rows), list(self._flags)
+        if with_final and self._stopped is None:
+            rows, flags = self._buffers(1)
+            if self._core.final_row(rows, flags):
+                row_blocks.append(rows)
+                flag_blocks.append(flags)
+        rows = np.concatenate(row_blocks) if row_blocks else np.empty((0, _WIDTH))
+        flags = np.concatenate(flag_blocks) if flag_blocks else np.zeros(0, np.uint32)
         return _to_dataset(rows, flags, self.config.shape.is_biaxial, self._attributes())
 
 
@@ -354,7 +361,7 @@ class AngleNavigator(Navigator):
             self._finished = True
             capacity = self._core.output_capacity(self._core.latency_samples)
             self._collect(*self._buffers(capacity), self._core.finish)
-        return self._dataset()
+        return self._dataset(with_final=True)
 
 
 def _block_tuple(block: SensorBlock | str | None) -> Any:
@@ -420,7 +427,8 @@ def navigate(t_s: Any, omega_b_rad_s: Any, w_b_m_s2: Any, **config: Any) -> xr.D
     Returns
     -------
     xarray.Dataset
-        One time step per ``decimation`` samples, starting with the first (the initial state).
+        One time step per ``decimation`` samples, starting with the first (the initial state),
+        and the last sample whatever the decimation.
 
     Raises
     ------
@@ -494,7 +502,7 @@ def navigate_batch(runs: Sequence[tuple[Any, Any, Any]], **config: Any) -> list[
                 _finite_rows(w, f"runs[{index}].w_b_m_s2"),
             )
         )
-        capacity = -(-times.shape[0] // settings.decimation)
+        capacity = -(-times.shape[0] // settings.decimation) + 1  # and the final state
         outputs.append(Navigator._buffers(capacity))
     outcomes = _core.navigate_batch(settings.core_tuple(), settings.decimation, inputs, outputs)
     attrs = {"input": "rates", **settings.attributes()}

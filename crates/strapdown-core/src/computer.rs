@@ -141,12 +141,15 @@ pub const OUTPUT_WIDTH: usize = 31;
 pub type OutputRow = [f64; OUTPUT_WIDTH];
 
 /// Picks every `decimation`-th sample for output, starting with the first, and ORs the flags of
-/// the samples in between into the next output so that no flag is lost.
+/// the samples in between into the next output so that no flag is lost. The final sample of a
+/// run is output too, whatever the decimation ([`NavigationComputer::write_final`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Decimator {
     decimation: usize,
     until_next: usize,
     pending_flags: u32,
+    /// The last sample taken was not output.
+    skipped_last: bool,
 }
 
 impl Decimator {
@@ -156,6 +159,7 @@ impl Decimator {
             decimation: decimation.max(1),
             until_next: 0,
             pending_flags: 0,
+            skipped_last: false,
         }
     }
 
@@ -176,11 +180,19 @@ impl Decimator {
             self.until_next = self.decimation - 1;
             let out = self.pending_flags;
             self.pending_flags = 0;
+            self.skipped_last = false;
             Some(out)
         } else {
             self.until_next -= 1;
+            self.skipped_last = true;
             None
         }
+    }
+
+    /// If the last sample taken was not output: the flags of the samples taken since the last
+    /// output (to write with the final state). `None` if it was output or none was taken.
+    pub fn unwritten_flags(&self) -> Option<u32> {
+        self.skipped_last.then_some(self.pending_flags)
     }
 }
 
@@ -427,6 +439,21 @@ impl NavigationComputer {
             0
         };
         Ok(state.flags | gimbal)
+    }
+
+    /// The end of a run whatever the decimation: if `decimator` left the last sample out, writes
+    /// the current state into `row` and returns its flags with those of the samples left out
+    /// since the last output; `None` (and `row` untouched) if the last sample is already a row.
+    /// Changes nothing, so the run may go on.
+    pub fn write_final(
+        &self,
+        decimator: &Decimator,
+        row: &mut OutputRow,
+    ) -> Result<Option<u32>, NavigationError> {
+        match decimator.unwritten_flags() {
+            Some(pending) => Ok(Some(self.write_output(row)? | pending)),
+            None => Ok(None),
+        }
     }
 
     /// Runs the samples `t_s` (s), `omega_b_rad_s` (rad/s) and `w_b_m_s2` (m/s², both body
@@ -697,5 +724,25 @@ mod tests {
         assert_eq!(decimator.take(0), None);
         assert_eq!(decimator.outputs_in(1), 1);
         assert_eq!(decimator.take(0), Some(flags::SINGULAR));
+        assert_eq!(decimator.unwritten_flags(), None);
+    }
+
+    #[test]
+    fn decimator_reports_a_final_sample_left_out() {
+        let mut decimator = Decimator::new(4);
+        assert_eq!(decimator.unwritten_flags(), None, "nothing taken yet");
+        assert_eq!(decimator.take(0), Some(0));
+        assert_eq!(
+            decimator.unwritten_flags(),
+            None,
+            "the last sample is a row"
+        );
+        assert_eq!(decimator.take(flags::SATURATED), None);
+        assert_eq!(decimator.unwritten_flags(), Some(flags::SATURATED));
+        assert_eq!(decimator.take(flags::FRICTION_BAND), None);
+        assert_eq!(
+            decimator.unwritten_flags(),
+            Some(flags::SATURATED | flags::FRICTION_BAND)
+        );
     }
 }

@@ -242,6 +242,31 @@ impl Navigator {
         Ok(outcome(result, offset))
     }
 
+    /// The run's current state as one row into `rows`/`flags` if the decimation left the last
+    /// sample fed out (so that the final state is always a row); returns the rows written, 0
+    /// or 1. Changes nothing: more samples may follow.
+    fn final_row(
+        &self,
+        mut rows: PyReadwriteArray2<'_, f64>,
+        mut flags: PyReadwriteArray1<'_, u32>,
+    ) -> PyResult<usize> {
+        let (out_rows, out_flags) = output_slices(&mut rows, &mut flags, 1)?;
+        let computer = match &self.chain {
+            Chain::Rates(computer) => computer.as_ref(),
+            Chain::Angles(chain) => chain.computer(),
+        };
+        match computer
+            .write_final(&self.decimator, &mut out_rows[0])
+            .map_err(navigation_error)?
+        {
+            Some(row_flags) => {
+                out_flags[0] = row_flags;
+                Ok(1)
+            }
+            None => Ok(0),
+        }
+    }
+
     /// After the last chunk: the samples still inside the compensator (angles in), written into
     /// `rows`/`flags` (at least `output_capacity(latency_samples)` rows).
     fn finish(
@@ -307,8 +332,9 @@ fn navigate_batch(
             ("omega_b_rad_s", omega.len()),
             ("w_b_m_s2", w.len()),
         ])?;
+        // One row more than the decimation picks: the final state (`write_final`).
         let (out_rows, out_flags) =
-            output_slices(rows, flags, Decimator::new(decimation).outputs_in(n))?;
+            output_slices(rows, flags, Decimator::new(decimation).outputs_in(n) + 1)?;
         jobs.push((times, omega, w, out_rows, out_flags));
     }
     detached(py, move || {
@@ -316,10 +342,23 @@ fn navigate_batch(
             .map(|(times, omega, w, out_rows, out_flags)| {
                 let mut computer = computer;
                 let mut decimator = Decimator::new(decimation);
-                outcome(
-                    computer.run_rates(&mut decimator, times, omega, w, out_rows, out_flags),
-                    0,
-                )
+                let run = computer
+                    .run_rates(&mut decimator, times, omega, w, out_rows, out_flags)
+                    .and_then(|written| {
+                        let last = computer
+                            .write_final(&decimator, &mut out_rows[written])
+                            .map_err(|error| RunError {
+                                written,
+                                sample: times.len().saturating_sub(1),
+                                error,
+                            })?;
+                        if let Some(row_flags) = last {
+                            out_flags[written] = row_flags;
+                            return Ok(written + 1);
+                        }
+                        Ok(written)
+                    });
+                outcome(run, 0)
             })
             .collect()
     })
