@@ -19,7 +19,7 @@ from test_cli import assert_bad_input, strapdown
 import strapdown as sd
 from strapdown import outputs
 from strapdown.errors import InvalidInputError
-from strapdown.scenario import builtin_text
+from strapdown.scenario import builtin_text, load_scenario
 
 STRAPDOWN = (sys.executable, "-m", "strapdown")
 SHORT_RUN = ("--duration-s", "0.05", "--rate-hz", "100", "--quiet")
@@ -176,3 +176,40 @@ def test_summary_final_state_is_the_end_of_the_run(tmp_path: Path) -> None:
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     assert summary["final_state"]["t_s"] == 1.0
     assert summary["samples"] == 2
+
+
+def test_a_divergence_exits_3_and_writes_the_samples_before_it(tmp_path: Path) -> None:
+    """Defect 3: a numerical stop was 'internal error', exit 1, and nothing was kept. Thrown
+    down at 50 km/s from the launch point, the body is below min_radius_m (about 110 km under
+    the surface) after about 2.2 s; the run stops there with exit code 3."""
+    scenario = tmp_path / "thrown.toml"
+    text = builtin_text("paper").replace('name = "paper"', 'name = "thrown"')
+    scenario.write_text(
+        text.replace("velocity_l_m_s = [0.0, 0.0, 0.0]", "velocity_l_m_s = [0.0, -5.0e4, 0.0]"),
+        encoding="utf-8",
+    )
+    folder = tmp_path / "out"
+    process = strapdown(
+        "run", str(scenario), "-o", str(folder), "--duration-s", "10", "--rate-hz", "100", "--quiet"
+    )
+    assert process.returncode == 3, process.stderr
+    message = " ".join(process.stderr.split())
+    assert message.startswith("stopped: ")
+    assert "internal error" not in message
+    assert "the run diverged at t = 2." in message
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    assert summary["status"] == "stopped"
+    assert "diverged" in summary["stop_reason"]["message"]
+    samples = summary["samples"]
+    assert f"The {samples} samples before the stop are written to {folder}" in message
+    lines = (folder / "trajectory.csv").read_text(encoding="ascii").splitlines()
+    assert len(lines) == samples + 1
+    # 0.01 s steps from 0: the last row is the last sample before the stop, above the limit.
+    last_t_s = float(lines[-1].split(",")[0])
+    assert last_t_s == summary["final_state"]["t_s"] == pytest.approx((samples - 1) * 0.01)
+    assert 2.0 < last_t_s < 2.5
+    assert {p.name for p in folder.iterdir()} >= {"trajectory.mat", "trajectory.nc", "rates.png"}
+
+
+def test_the_paper_scenario_states_its_usable_duration() -> None:
+    assert "usable for about 148 s" in load_scenario("paper").description

@@ -2,8 +2,11 @@
 (``strapdown run paper`` is the paper's simulation, spec section 9) and compare the compensation
 levels on it.
 
-Exit codes: 0 on success, 2 on bad input (a one-paragraph message, no traceback), 1 on an internal
-error.
+Exit codes (README "Exit codes"): 0 success; 2 bad input, including an output path that cannot be
+used (a one-line message naming the key, path or value, no traceback); 3 a run stopped by its
+numerics (divergence, a sample that cannot be compensated) after writing the samples before the
+stop, marked ``status: stopped`` in ``summary.json``; 1 a failing environment (a full disk) or an
+internal error. Everything the user typed is printed literally (no rich markup).
 """
 
 from __future__ import annotations
@@ -27,7 +30,13 @@ from rich.table import Table
 from rich.text import Text
 
 from strapdown import __version__, earth
-from strapdown.errors import InternalError, InvalidInputError, OutputError, StrapdownError
+from strapdown.errors import (
+    InternalError,
+    InvalidInputError,
+    OutputError,
+    RunStoppedError,
+    StrapdownError,
+)
 
 if TYPE_CHECKING:
     from strapdown.scenario import Scenario
@@ -280,6 +289,41 @@ def show(scenario: ScenarioArgument) -> None:
         typer.echo(builtin_text(scenario), nl=False)
 
 
+class StoppedRunError(Exception):
+    """A run stopped by the numerics (exit code 3) after its samples so far were written."""
+
+    def __init__(self, stop: RunStoppedError, samples: int, folder: Path) -> None:
+        super().__init__(
+            f"{stop}. The {samples} samples before the stop are written to {folder} "
+            "(summary.json: status 'stopped' and the reason)"
+        )
+
+
+def _simulate_or_stop(scenario: Scenario) -> tuple[Any, RunStoppedError | None]:
+    """The run's result, or, if the numerics stopped it part-way, the samples before the stop
+    (:attr:`RunStoppedError.partial`, with the sensor angles of an [angles] scenario) and why."""
+    from strapdown import simulation
+
+    try:
+        return simulation.simulate(scenario), None
+    except RunStoppedError as error:
+        partial: Any = error.partial
+        if not hasattr(partial, "data_vars") or partial.sizes.get("time", 0) == 0:
+            raise  # nothing to keep (or a batch's list): reported as it is
+        if scenario.angles is not None:
+            partial = simulation._with_angles_and_provenance(partial, scenario)
+        return partial, error
+
+
+def _status(stop: RunStoppedError | None) -> dict[str, Any]:
+    """``status`` of summary.json and, for a stopped run, the reason: ``kind``, the input
+    ``sample`` and ``time_s`` where it stopped (when the error carries them) and the message."""
+    if stop is None:
+        return {"status": "complete"}
+    reason = {name: getattr(stop, name, None) for name in ("kind", "sample", "time_s")}
+    return {"status": "stopped", "stop_reason": {**reason, "message": str(stop)}}
+
+
 def _metadata(scenario: Scenario, source: str, stages: _Stages, started: float) -> dict[str, Any]:
     return {
         "strapdown_version": __version__,
@@ -316,7 +360,6 @@ def run(
     the attitude, velocity and position errors against the truth.
     """
     from strapdown import outputs
-    from strapdown.simulation import simulate
 
     started = time.perf_counter()
     with _progress(quiet) as progress:
@@ -326,9 +369,9 @@ def run(
         folder = output if output is not None else _default_folder(scenario)
         with outputs.output_directory(folder, force=force) as staging:
             with stages.stage("navigation"):
-                result = simulate(scenario)
+                result, stop = _simulate_or_stop(scenario)
             wanted = scenario.outputs
-            is_truth = scenario.truth is not None
+            is_truth = scenario.truth is not None and stop is None
             draw: Callable[[], object] = (
                 (lambda: _draw_run_figures(result, staging, with_errors=is_truth))
                 if wanted.figures
@@ -353,7 +396,10 @@ def run(
                 summary = outputs.summarize(
                     result, **_metadata(scenario, scenario_or_file, stages, started)
                 )
+                summary.update(_status(stop))
                 outputs.write_json(summary, staging / "summary.json")
+    if stop is not None:
+        raise StoppedRunError(stop, summary["samples"], folder)
     if not quiet and scenario.truth is not None:
         _console().print(
             f"errors against the truth at the end: attitude "
@@ -488,6 +534,12 @@ def main() -> None:
     except InvalidInputError as error:
         _print_error("error", error)
         sys.exit(2)
+    except StoppedRunError as error:
+        _print_error("stopped", error)
+        sys.exit(3)
+    except RunStoppedError as error:  # compare, or a stop before the first sample
+        _print_error("stopped", f"{error}. No result files were written")
+        sys.exit(3)
     except OutputError as error:
         _print_error("error", error)
         sys.exit(1)

@@ -192,6 +192,8 @@ def run_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
         "recovered body rate ω and apparent acceleration W",
         directory / "rates.png",
     )
+    if "beta_rad" not in dataset:  # a truth run stopped before its readings were attached
+        return [directory / name for name in RUN_FIGURES if name != "angles.png"]
     _pairs(
         dataset,
         ("beta_rad", "phi_rad"),
