@@ -213,3 +213,75 @@ def test_a_divergence_exits_3_and_writes_the_samples_before_it(tmp_path: Path) -
 
 def test_the_paper_scenario_states_its_usable_duration() -> None:
     assert "usable for about 148 s" in load_scenario("paper").description
+
+
+def _paper_variant(tmp_path: Path, old: str, new: str) -> Path:
+    text = builtin_text("paper")
+    assert old in text
+    path = tmp_path / "variant.toml"
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "fragment"),
+    [
+        (
+            "spring_rate_n_m_rad = 2.8",
+            "spring_rate_n_m_rad = 1e300",
+            "instruments.G1.spring_rate_n_m_rad = 1e+300: outside 1e-12 to 1e+09 in magnitude",
+        ),
+        (
+            "velocity_l_m_s = [0.0, 0.0, 0.0]",
+            "velocity_l_m_s = [1e300, 0.0, 0.0]",
+            "initial.velocity_l_m_s = [1e+300, 0.0, 0.0]: speed 1e+300 m/s, at most 100000 m/s",
+        ),
+        (
+            "position_l_m = [0.0, 0.0, 0.0]",
+            "position_l_m = [0.0, 0.0, 1e20]",
+            "initial.position_l_m = [0.0, 0.0, 1e+20]: 1e+20 m from the launch point",
+        ),
+        (
+            'name = "paper"',
+            'name = ".hidden"',
+            "name = '.hidden': String should match pattern",
+        ),
+    ],
+)
+def test_meaningless_parameters_are_refused_at_validation(
+    tmp_path: Path, old: str, new: str, fragment: str
+) -> None:
+    """Defect 3: spring_rate_n_m_rad = 1e300 and velocity_l_m_s = [1e300, 0, 0] ran and stopped
+    on 'the position is NaN m'; defect 9: a leading dot made a hidden default folder."""
+    scenario = _paper_variant(tmp_path, old, new)
+    assert_bad_input(strapdown("run", str(scenario), *SHORT_RUN, cwd=tmp_path), fragment)
+    assert list(tmp_path.iterdir()) == [scenario]
+
+
+def test_scenario_messages_do_not_leak_internals(tmp_path: Path) -> None:
+    """Defect 9: pydantic's union tags (truth.kind.literal['static',…]) and whole tables."""
+    truth = tmp_path / "truth.toml"
+    truth.write_text(builtin_text("static").replace('kind = "static"', 'kind = "statik"'), "utf-8")
+    process = strapdown("run", str(truth), *SHORT_RUN)
+    assert_bad_input(
+        process,
+        "truth.kind = 'statik': Input should be 'static', 'coning', 'launch' or 'manoeuvre' or "
+        "'waypoints' or 'replay'",
+    )
+    assert "literal[" not in process.stderr
+    long_run = strapdown("run", "paper", "--duration-s", "1e6", "--quiet")
+    assert_bad_input(long_run, "sampling: duration_s × rate_hz gives 1000000001 samples")
+    assert "{'duration_s'" not in long_run.stderr
+
+
+def test_a_warning_is_one_line_without_source(tmp_path: Path) -> None:
+    """Defect 9: the paper-printed warning showed a Python source line."""
+    scenario = _paper_variant(
+        tmp_path, 'gravity_model = "maccullagh"', 'gravity_model = "paper-printed"'
+    )
+    process = strapdown("run", str(scenario), "-o", str(tmp_path / "out"), *SHORT_RUN)
+    assert process.returncode == 0, process.stderr
+    assert process.stderr.splitlines() == [
+        "warning: gravity model 'paper-printed' reproduces the paper's eq. (19), whose "
+        "coefficients swap the moments B and C; use 'maccullagh' for the correct field"
+    ]

@@ -230,7 +230,9 @@ def test_frequency_above_nyquist() -> None:
 
 def test_too_many_samples() -> None:
     message = rejected(paper_with("duration_s = 60.0", "duration_s = 1e6"))
-    assert "sampling = {'duration_s': 1000000.0, 'rate_hz': 1000.0}" in message
+    # The table is named, not dumped into the message (issue 12, defect 9).
+    assert "sampling: duration_s × rate_hz" in message
+    assert "{'duration_s'" not in message
     assert "duration_s × rate_hz gives 1000000001 samples; at most 20000000" in message
 
 

@@ -18,6 +18,7 @@ import io
 import multiprocessing
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -62,8 +63,8 @@ def _console(*, stderr: bool = False) -> Console:
 _stderr = _console(stderr=True)
 
 
-def _print_error(label: str, error: BaseException | str) -> None:
-    line = Text(f"{label}:", style="bold red")
+def _print_error(label: str, error: BaseException | str, style: str = "bold red") -> None:
+    line = Text(f"{label}:", style=style)
     line.append(f" {error}")
     _stderr.print(line)
 
@@ -526,9 +527,22 @@ def _os_error_text(error: OSError) -> str:
     return f"{error.filename!r}: {reason}" if error.filename else reason
 
 
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    """A warning as one line, ``warning: <message>``, without the Python source line."""
+    _print_error("warning", str(message), style="bold yellow")
+
+
 def main() -> None:
     """Entry point of the ``strapdown`` command; exit codes in the module note."""
     _tolerant_streams()
+    warnings.showwarning = _show_warning
     try:
         app(standalone_mode=True)
     except InvalidInputError as error:

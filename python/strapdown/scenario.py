@@ -126,6 +126,32 @@ class Instruments(_Section):
     a2: AccelerometerParameters = Field(default_factory=AccelerometerParameters, alias="A2")
     a3: AccelerometerParameters = Field(default_factory=AccelerometerParameters, alias="A3")
 
+    @model_validator(mode="after")
+    def _physically_meaningful(self) -> Instruments:
+        low, high = INSTRUMENT_PARAMETER_RANGE
+        for name in ("G1", "G2", "G3", "A1", "A2", "A3"):
+            section: BaseModel = getattr(self, name.lower())
+            for key, value in section.model_dump(exclude_none=True).items():
+                if value != 0.0 and not low <= abs(value) <= high:
+                    raise ValueError(
+                        f"instruments.{name}.{key} = {value!r}: outside {low:g} to {high:g} in "
+                        "magnitude (SI units), where the instrument model means nothing; the "
+                        "paper's instruments are near 1e-6 to 10"
+                    )
+        return self
+
+
+INSTRUMENT_PARAMETER_RANGE = (1e-12, 1e9)
+"""Magnitudes (SI units) an instrument parameter other than zero may have: beyond them products in
+the model under- or overflow and the run stops on NaN instead of saying why (issue 12)."""
+
+MAX_INITIAL_SPEED_M_S = 1.0e5
+"""Largest initial speed relative to the Earth (m/s): about 9 times the escape speed; beyond it the
+vehicle leaves the Earth model's domain within seconds."""
+
+MAX_INITIAL_DISTANCE_M = 1.0e8
+"""Largest initial distance from the launch point (m), about 16 Earth radii."""
+
 
 class AngleLaw(_Section):
     """One sensor angle as a function of time: ``amplitude_rad · sin(frequency_rad_s · t +
@@ -160,6 +186,23 @@ class InitialState(_Section):
     roll_deg: Annotated[float, Field(ge=-180.0, le=360.0)] = 0.0
     position_l_m: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
     velocity_l_m_s: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+    @model_validator(mode="after")
+    def _near_the_earth(self) -> InitialState:
+        speed_m_s = math.hypot(*self.velocity_l_m_s)
+        if speed_m_s > MAX_INITIAL_SPEED_M_S:
+            raise ValueError(
+                f"initial.velocity_l_m_s = {self.velocity_l_m_s}: speed {speed_m_s:g} m/s, at "
+                f"most {MAX_INITIAL_SPEED_M_S:g} m/s is allowed (the model is of flight near the "
+                "Earth)"
+            )
+        distance_m = math.hypot(*self.position_l_m)
+        if distance_m > MAX_INITIAL_DISTANCE_M:
+            raise ValueError(
+                f"initial.position_l_m = {self.position_l_m}: {distance_m:g} m from the launch "
+                f"point, at most {MAX_INITIAL_DISTANCE_M:g} m is allowed"
+            )
+        return self
 
 
 class LaunchSite(_Section):
@@ -353,7 +396,8 @@ class InstrumentErrorsSection(_Section):
 class Scenario(_Section):
     """A validated scenario. Build one with :func:`load_scenario` or :func:`parse_scenario`."""
 
-    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]{1,64}$")]
+    # Not starting with a dot: the name makes the default output folder, which must not be hidden.
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}$")]
     description: str = ""
     assumptions: list[str] = Field(default_factory=list)
     sampling: Sampling
@@ -449,8 +493,14 @@ def _allowed_keys(location: tuple[int | str, ...]) -> list[str]:
     return sorted(field.alias or name for name, field in model.model_fields.items())
 
 
+def _key_location(error: Any) -> tuple[int | str, ...]:
+    """The key path of a pydantic error without the validator tags pydantic adds inside it
+    (``literal['static',…]``, ``function-after[…]``): the path the TOML file spells."""
+    return tuple(part for part in error["loc"] if not (isinstance(part, str) and "[" in part))
+
+
 def _describe(error: Any) -> str:
-    location = tuple(error["loc"])
+    location = _key_location(error)
     path = ".".join(str(part) for part in location)
     kind = error["type"]
     if kind == "extra_forbidden":
@@ -461,15 +511,37 @@ def _describe(error: Any) -> str:
     message = str(error["msg"]).removeprefix("Value error, ")
     if not location:
         return message
+    if message.startswith(f"{path}.") or message.startswith(f"{path} "):
+        return message  # a table's check that names the key itself
+    if isinstance(error["input"], dict) and error["input"]:
+        return f"{path}: {message}"  # a whole table: its key path says which
     return f"{path} = {error['input']!r}: {message}"
+
+
+def _problems(errors: list[Any]) -> str:
+    """The errors as one line; the branches of one key's union (the kinds of ``truth.kind``)
+    merged into one "should be A or B"."""
+    lines: list[str] = []
+    last_location: tuple[int | str, ...] | None = None
+    for error in errors:
+        line = _describe(error)
+        location = _key_location(error)
+        allowed = line.partition(": Input should be ")[2]
+        if lines and location == last_location and allowed and ": Input should be " in lines[-1]:
+            lines[-1] = f"{lines[-1]} or {allowed}"
+        else:
+            lines.append(line)
+        last_location = location
+    return "; ".join(lines)
 
 
 def _validated(data: Any, source: str) -> Scenario:
     try:
         return Scenario.model_validate(data)
     except ValidationError as error:
-        problems = "; ".join(_describe(e) for e in error.errors())
-        raise ScenarioError(f"{source} is not a valid scenario: {problems}") from None
+        raise ScenarioError(
+            f"{source} is not a valid scenario: {_problems(error.errors())}"
+        ) from None
 
 
 def parse_scenario(text: str, source: str = "scenario") -> Scenario:
