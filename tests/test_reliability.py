@@ -8,8 +8,10 @@ from __future__ import annotations
 import json
 import os
 import resource
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -285,3 +287,86 @@ def test_a_warning_is_one_line_without_source(tmp_path: Path) -> None:
         "warning: gravity model 'paper-printed' reproduces the paper's eq. (19), whose "
         "coefficients swap the moments B and C; use 'maccullagh' for the correct field"
     ]
+
+
+def _started(target: Path, *options: str) -> subprocess.Popen[str]:
+    """A run into ``target``, returned once it has claimed the folder (its lock file exists)."""
+    run = subprocess.Popen(
+        [*STRAPDOWN, "run", "paper", "-o", str(target), "--quiet", *options],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    lock = target.parent / f".{target.name}.lock"
+    deadline = time.monotonic() + 120
+    while not lock.exists():
+        assert run.poll() is None, run.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    return run
+
+
+@pytest.mark.parametrize("number", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_during_navigation_acts_at_once_and_leaves_nothing(
+    tmp_path: Path, number: int
+) -> None:
+    """Defect 6: SIGTERM left a hidden .NAME.XXXX.partial folder; SIGINT waited for the whole
+    navigation (up to 28 s). 140 s of the paper run navigate for several seconds."""
+    run = _started(tmp_path / "out", "--duration-s", "140")
+    time.sleep(0.5)
+    sent = time.monotonic()
+    run.send_signal(number)
+    _, stderr = run.communicate(timeout=60)
+    elapsed_s = time.monotonic() - sent
+    assert run.returncode == 128 + number, stderr
+    assert stderr == f"interrupted: {signal.Signals(number).name}; no output folder was written\n"
+    assert elapsed_s < 4.0
+    assert list(tmp_path.iterdir()) == []
+
+
+def _alive(pid: int) -> bool:
+    try:  # /proc/PID/stat: "pid (name) state ..."; a zombie (Z) has ended
+        state = Path(f"/proc/{pid}/stat").read_text(encoding="ascii").rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state not in {"Z", "X"}
+
+
+CHILD_OF_A_KILLED_PARENT = """
+import sys, time
+from strapdown.cli import _Background
+background = _Background(lambda: time.sleep(60))
+print(background._process.pid, flush=True)
+time.sleep(60)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_the_background_process_dies_with_its_parent() -> None:
+    """Defect 6: after kill -9 of the command, its forked figure process went on drawing."""
+    parent = subprocess.Popen(
+        [sys.executable, "-c", CHILD_OF_A_KILLED_PARENT], stdout=subprocess.PIPE, text=True
+    )
+    assert parent.stdout is not None
+    child = int(parent.stdout.readline())
+    assert _alive(child)
+    parent.kill()
+    parent.wait(timeout=60)
+    parent.stdout.close()  # the child may hold the pipe open: do not wait for its end
+    killed = time.monotonic()
+    while _alive(child) and time.monotonic() < killed + 2.0:
+        time.sleep(0.01)
+    assert not _alive(child)
+
+
+def test_kill_9_debris_is_removed_by_the_next_run(tmp_path: Path) -> None:
+    """Defect 6: kill -9 left a hidden partial folder (145 MB seen) that nothing removed."""
+    target = tmp_path / "out"
+    run = _started(target, "--duration-s", "140")
+    time.sleep(0.3)
+    run.kill()
+    run.communicate(timeout=60)
+    assert not target.exists()
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".partial")]
+    again = strapdown("run", "paper", "-o", str(target), *SHORT_RUN)
+    assert again.returncode == 0, again.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]

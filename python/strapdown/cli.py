@@ -12,17 +12,21 @@ internal error. Everything the user typed is printed literally (no rich markup).
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import datetime
 import enum
 import io
 import multiprocessing
+import os
+import signal
 import sys
+import threading
 import time
 import warnings
 from collections.abc import Callable, Iterator
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
@@ -175,7 +179,24 @@ def _progress(quiet: bool) -> Progress:
     )
 
 
-def _report_to(sender: Connection, action: Callable[[], object]) -> None:
+def _die_with_parent(parent_pid: int) -> None:
+    """In a forked child: be killed when the parent dies (Linux ``PR_SET_PDEATHSIG``), and end
+    now if the parent died before that was set. Elsewhere the parent's ``stop`` must do."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _report_to(sender: Connection, action: Callable[[], object], parent_pid: int) -> None:
+    _die_with_parent(parent_pid)
+    for number in (signal.SIGINT, signal.SIGTERM):  # the parent's handlers are not for the child
+        signal.signal(number, signal.SIG_DFL)
     start = time.perf_counter()
     try:
         action()
@@ -199,7 +220,9 @@ class _Background:
         if "fork" in multiprocessing.get_all_start_methods():
             context = multiprocessing.get_context("fork")
             self._receiver, sender = context.Pipe(duplex=False)
-            self._process = context.Process(target=_report_to, args=(sender, action), daemon=True)
+            self._process = context.Process(
+                target=_report_to, args=(sender, action, os.getpid()), daemon=True
+            )
             self._process.start()
             sender.close()
 
@@ -300,13 +323,52 @@ class StoppedRunError(Exception):
         )
 
 
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived: the command cleans up (no folder is left) and exits with
+    128 + the signal number. Not a KeyboardInterrupt, which click would turn into exit 1."""
+
+    def __init__(self, number: int) -> None:
+        super().__init__(signal.Signals(number).name)
+        self.number = number
+
+
+def _on_signal(number: int, frame: object) -> None:
+    raise Interrupted(number)
+
+
+_T = TypeVar("_T")
+
+
+def _interruptible(action: Callable[[], _T]) -> _T:
+    """``action()`` in a worker thread while this (main) thread waits in short steps, so that
+    SIGINT and SIGTERM act within a fraction of a second even while one long call into the core
+    runs. On a signal the worker is left to end with the process (a daemon thread)."""
+    outcome: list[Any] = []
+
+    def work() -> None:
+        try:
+            outcome.append((True, action()))
+        except BaseException as error:  # raised again in the main thread
+            outcome.append((False, error))
+
+    worker = threading.Thread(target=work, name="strapdown-run", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)
+    succeeded, value = outcome[0]
+    if not succeeded:
+        raise value
+    result: _T = value
+    return result
+
+
 def _simulate_or_stop(scenario: Scenario) -> tuple[Any, RunStoppedError | None]:
     """The run's result, or, if the numerics stopped it part-way, the samples before the stop
     (:attr:`RunStoppedError.partial`, with the sensor angles of an [angles] scenario) and why."""
     from strapdown import simulation
 
     try:
-        return simulation.simulate(scenario), None
+        return _interruptible(lambda: simulation.simulate(scenario)), None
     except RunStoppedError as error:
         partial: Any = error.partial
         if not hasattr(partial, "data_vars") or partial.sizes.get("time", 0) == 0:
@@ -543,8 +605,13 @@ def main() -> None:
     """Entry point of the ``strapdown`` command; exit codes in the module note."""
     _tolerant_streams()
     warnings.showwarning = _show_warning
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, _on_signal)
     try:
         app(standalone_mode=True)
+    except Interrupted as interruption:
+        _print_error("interrupted", f"{interruption}; no output folder was written")
+        sys.exit(128 + interruption.number)
     except InvalidInputError as error:
         _print_error("error", error)
         sys.exit(2)
