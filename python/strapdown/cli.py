@@ -2,30 +2,46 @@
 (``strapdown run paper`` is the paper's simulation, spec section 9) and compare the compensation
 levels on it.
 
-Exit codes: 0 on success, 2 on bad input (a one-paragraph message, no traceback), 1 on an internal
-error.
+Exit codes (README "Exit codes"): 0 success; 2 bad input, including an output path that cannot be
+used (a one-line message naming the key, path or value, no traceback); 3 a run stopped by its
+numerics (divergence, a sample that cannot be compensated) after writing the samples before the
+stop, marked ``status: stopped`` in ``summary.json``; 1 a failing environment (a full disk) or an
+internal error. Everything the user typed is printed literally (no rich markup).
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import datetime
 import enum
+import io
 import multiprocessing
+import os
+import signal
 import sys
+import threading
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
+from rich.text import Text
 
 from strapdown import __version__, earth
-from strapdown.errors import InternalError, InvalidInputError, StrapdownError
+from strapdown.errors import (
+    InternalError,
+    InvalidInputError,
+    OutputError,
+    RunStoppedError,
+    StrapdownError,
+)
 
 if TYPE_CHECKING:
     from strapdown.scenario import Scenario
@@ -37,8 +53,24 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,
 )
-_stderr = Console(stderr=True)
+
+
+def _console(*, stderr: bool = False) -> Console:
+    """A console that prints text literally: no rich markup, emoji codes or highlighting, so a
+    path such as ``runs/[red]x`` or a table name such as ``[truth]`` appears as typed; long lines
+    are not broken (a path stays on one line, to copy)."""
+    return Console(stderr=stderr, markup=False, emoji=False, highlight=False, soft_wrap=True)
+
+
+_stderr = _console(stderr=True)
+
+
+def _print_error(label: str, error: BaseException | str, style: str = "bold red") -> None:
+    line = Text(f"{label}:", style=style)
+    line.append(f" {error}")
+    _stderr.print(line)
 
 
 def _show_version(value: bool) -> None:
@@ -73,7 +105,7 @@ def ellipsoids() -> None:
             f"{shape.a_axis_longitude_deg:g}",
             "yes" if shape.is_biaxial else "no",
         )
-    Console().print(table)
+    _console().print(table)
 
 
 class LevelChoice(enum.StrEnum):
@@ -147,11 +179,30 @@ def _progress(quiet: bool) -> Progress:
     )
 
 
-def _report_to(sender: Connection, action: Callable[[], object]) -> None:
+def _die_with_parent(parent_pid: int) -> None:
+    """In a forked child: be killed when the parent dies (Linux ``PR_SET_PDEATHSIG``), and end
+    now if the parent died before that was set. Elsewhere the parent's ``stop`` must do."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _report_to(sender: Connection, action: Callable[[], object], parent_pid: int) -> None:
+    _die_with_parent(parent_pid)
+    for number in (signal.SIGINT, signal.SIGTERM):  # the parent's handlers are not for the child
+        signal.signal(number, signal.SIG_DFL)
     start = time.perf_counter()
     try:
         action()
         sender.send(("done", time.perf_counter() - start))
+    except OutputError as error:  # a full disk: the parent raises it as it is
+        sender.send(("output-failed", str(error)))
     except BaseException as error:  # sent to the parent, which raises it as an InternalError
         sender.send(("failed", f"{type(error).__name__}: {error}"))
     finally:
@@ -169,7 +220,9 @@ class _Background:
         if "fork" in multiprocessing.get_all_start_methods():
             context = multiprocessing.get_context("fork")
             self._receiver, sender = context.Pipe(duplex=False)
-            self._process = context.Process(target=_report_to, args=(sender, action), daemon=True)
+            self._process = context.Process(
+                target=_report_to, args=(sender, action, os.getpid()), daemon=True
+            )
             self._process.start()
             sender.close()
 
@@ -184,6 +237,8 @@ class _Background:
         except EOFError:
             outcome, value = "failed", f"the process ended with exit code {self._process.exitcode}"
         self._process.join()
+        if outcome == "output-failed":
+            raise OutputError(value)
         if outcome == "failed":
             raise InternalError(f"drawing the figures failed: {value}")
         seconds: float = value
@@ -243,7 +298,7 @@ def scenarios() -> None:
     table = Table("name", "description")
     for name in builtin_scenarios():
         table.add_row(name, load_scenario(name).description)
-    Console().print(table)
+    _console().print(table)
 
 
 @app.command("show")
@@ -256,6 +311,80 @@ def show(scenario: ScenarioArgument) -> None:
         typer.echo(Path(scenario).read_text(encoding="utf-8"), nl=False)
     else:
         typer.echo(builtin_text(scenario), nl=False)
+
+
+class StoppedRunError(Exception):
+    """A run stopped by the numerics (exit code 3) after its samples so far were written."""
+
+    def __init__(self, stop: RunStoppedError, samples: int, folder: Path) -> None:
+        super().__init__(
+            f"{stop}. The {samples} samples before the stop are written to {folder} "
+            "(summary.json: status 'stopped' and the reason)"
+        )
+
+
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived: the command cleans up (no folder is left) and exits with
+    128 + the signal number. Not a KeyboardInterrupt, which click would turn into exit 1."""
+
+    def __init__(self, number: int) -> None:
+        super().__init__(signal.Signals(number).name)
+        self.number = number
+
+
+def _on_signal(number: int, frame: object) -> None:
+    raise Interrupted(number)
+
+
+_T = TypeVar("_T")
+
+
+def _interruptible(action: Callable[[], _T]) -> _T:
+    """``action()`` in a worker thread while this (main) thread waits in short steps, so that
+    SIGINT and SIGTERM act within a fraction of a second even while one long call into the core
+    runs. On a signal the worker is left to end with the process (a daemon thread)."""
+    outcome: list[Any] = []
+
+    def work() -> None:
+        try:
+            outcome.append((True, action()))
+        except BaseException as error:  # raised again in the main thread
+            outcome.append((False, error))
+
+    worker = threading.Thread(target=work, name="strapdown-run", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)
+    succeeded, value = outcome[0]
+    if not succeeded:
+        raise value
+    result: _T = value
+    return result
+
+
+def _simulate_or_stop(scenario: Scenario) -> tuple[Any, RunStoppedError | None]:
+    """The run's result, or, if the numerics stopped it part-way, the samples before the stop
+    (:attr:`RunStoppedError.partial`, with the sensor angles of an [angles] scenario) and why."""
+    from strapdown import simulation
+
+    try:
+        return _interruptible(lambda: simulation.simulate(scenario)), None
+    except RunStoppedError as error:
+        partial: Any = error.partial
+        if not hasattr(partial, "data_vars") or partial.sizes.get("time", 0) == 0:
+            raise  # nothing to keep (or a batch's list): reported as it is
+        if scenario.angles is not None:
+            partial = simulation._with_angles_and_provenance(partial, scenario)
+        return partial, error
+
+
+def _status(stop: RunStoppedError | None) -> dict[str, Any]:
+    """``status`` of summary.json and, for a stopped run, the reason: ``kind``, the input
+    ``sample`` and ``time_s`` where it stopped (when the error carries them) and the message."""
+    if stop is None:
+        return {"status": "complete"}
+    reason = {name: getattr(stop, name, None) for name in ("kind", "sample", "time_s")}
+    return {"status": "stopped", "stop_reason": {**reason, "message": str(stop)}}
 
 
 def _metadata(scenario: Scenario, source: str, stages: _Stages, started: float) -> dict[str, Any]:
@@ -294,7 +423,6 @@ def run(
     the attitude, velocity and position errors against the truth.
     """
     from strapdown import outputs, report
-    from strapdown.simulation import simulate
 
     started = time.perf_counter()
     with _progress(quiet) as progress:
@@ -304,9 +432,9 @@ def run(
         folder = output if output is not None else _default_folder(scenario)
         with outputs.output_directory(folder, force=force) as staging:
             with stages.stage("navigation"):
-                result = simulate(scenario)
+                result, stop = _simulate_or_stop(scenario)
             wanted = scenario.outputs
-            is_truth = scenario.truth is not None
+            is_truth = scenario.truth is not None and stop is None
             draw: Callable[[], object] = (
                 (lambda: _draw_run_figures(result, staging, with_errors=is_truth))
                 if wanted.figures
@@ -331,13 +459,16 @@ def run(
                 summary = outputs.summarize(
                     result, **_metadata(scenario, scenario_or_file, stages, started)
                 )
+                summary.update(_status(stop))
                 outputs.write_json(summary, staging / "summary.json")
             unreported = report.add_report(
                 staging, scenario_or_file, scenario, command="run", dataset=result
             )
     _warn_unreported(unreported)
+    if stop is not None:
+        raise StoppedRunError(stop, summary["samples"], folder)
     if not quiet and scenario.truth is not None:
-        Console().print(
+        _console().print(
             f"errors against the truth at the end: attitude "
             f"{float(result['attitude_error_norm_rad'][-1]):.3e} rad, velocity "
             f"{float(result['velocity_error_norm_m_s'][-1]):.3e} m/s, position "
@@ -345,7 +476,7 @@ def run(
         )
     if not quiet:
         final = summary["final_state"]
-        Console().print(
+        _console().print(
             f"{scenario.name} (level {scenario.compensation.level}, "
             f"{summary['samples']} samples): final r_I = "
             f"{', '.join(f'{x:.6g}' for x in final['r_i_m'])} m, height "
@@ -423,7 +554,7 @@ def compare(
                     )
                 ),
             )
-        console = Console()
+        console = _console()
         console.print(table)
         console.print(f"written to {folder}")
 
@@ -463,7 +594,7 @@ def _compare_against_truth(
     )
     for row in rows:
         table.add_row(row.level, *(f"{value:.2e}" for value in row[1:]))
-    console = Console()
+    console = _console()
     console.print(table)
     console.print(f"written to {folder}")
 
@@ -471,7 +602,7 @@ def _compare_against_truth(
 def _warn_unreported(warning: str | None) -> None:
     """Print why report.html is missing (the run's other files are complete); even with -q."""
     if warning is not None:
-        _stderr.print(f"[bold yellow]warning:[/] {warning}", highlight=False)
+        _print_error("warning", warning, style="bold yellow")
 
 
 @app.command("report")
@@ -486,7 +617,7 @@ def report_command(
     from strapdown.report import write_report
 
     written = write_report(folder)
-    Console().print(f"written {written}")
+    _console().print(f"written {written}")
 
 
 @app.command("export-fmu")
@@ -517,13 +648,57 @@ def _register_calibration() -> None:
 _register_calibration()
 
 
+def _tolerant_streams() -> None:
+    """Characters the terminal's encoding lacks (``PYTHONIOENCODING=ascii``) are written as
+    escapes instead of raising ``UnicodeEncodeError``."""
+    for stream in (sys.stdout, sys.stderr):
+        if isinstance(stream, io.TextIOWrapper):
+            stream.reconfigure(errors="backslashreplace")
+
+
+def _os_error_text(error: OSError) -> str:
+    reason = error.strerror or str(error)
+    return f"{error.filename!r}: {reason}" if error.filename else reason
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    """A warning as one line, ``warning: <message>``, without the Python source line."""
+    _print_error("warning", str(message), style="bold yellow")
+
+
 def main() -> None:
-    """Entry point of the ``strapdown`` command."""
+    """Entry point of the ``strapdown`` command; exit codes in the module note."""
+    _tolerant_streams()
+    warnings.showwarning = _show_warning
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, _on_signal)
     try:
         app(standalone_mode=True)
+    except Interrupted as interruption:
+        _print_error("interrupted", f"{interruption}; no output folder was written")
+        sys.exit(128 + interruption.number)
     except InvalidInputError as error:
-        _stderr.print(f"[bold red]error:[/] {error}", highlight=False)
+        _print_error("error", error)
         sys.exit(2)
+    except StoppedRunError as error:
+        _print_error("stopped", error)
+        sys.exit(3)
+    except RunStoppedError as error:  # compare, or a stop before the first sample
+        _print_error("stopped", f"{error}. No result files were written")
+        sys.exit(3)
+    except OutputError as error:
+        _print_error("error", error)
+        sys.exit(1)
+    except OSError as error:  # the environment failed outside the result files
+        _print_error("error", _os_error_text(error))
+        sys.exit(1)
     except StrapdownError as error:
-        _stderr.print(f"[bold red]internal error:[/] {error}", highlight=False)
+        _print_error("internal error", error)
         sys.exit(1)

@@ -14,6 +14,7 @@ __all__ = [
     "InternalError",
     "InvalidInputError",
     "NumericalError",
+    "OutputError",
     "PaperMisprintWarning",
     "RunStoppedError",
     "ScenarioError",
@@ -69,3 +70,9 @@ class RunStoppedError(NumericalError):
         self.kind = kind
         self.sample = sample
         self.time_s = time_s
+
+
+class OutputError(StrapdownError):
+    """A result file or folder could not be written for a reason of the environment (a full
+    disk, a file over the size limit, an I/O error), not of the input. The message names the path
+    and the reason; the command exits with code 1."""
