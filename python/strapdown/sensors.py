@@ -36,8 +36,9 @@ __all__ = [
 OUTPUT_AXIS: tuple[int, int, int] = (2, 0, 1)
 """Body axis (0 = X, 1 = Y, 2 = Z) of the output axis of G1, G2, G3 (and of A1, A2, A3)."""
 
-DEFAULT_MAX_STEP_S = 5e-5
-"""Largest integration sub-step of the ``full`` forward model (s)."""
+DEFAULT_MAX_STEP_S = 1e-3
+"""Largest integration sub-step of the ``full`` forward model (s): one Radau IIA step per
+1 kHz sample (the method is L-stable; the step is bounded by how fast the motion changes)."""
 
 PAPER_GYRO_STOP_RAD = 0.5
 """Assumed gyro stop (rad): |ω| up to about C·0.5/H ≈ 5.9 rad/s; Table 2 reaches 0.13 rad."""

@@ -35,9 +35,7 @@ def angles(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         earth_rotation=loaded.earth.rotation,
         parameters=loaded.truth.parameters,
     )
-    readings = evaluation.sensor_readings(
-        truth_dataset, true_block=simulation.sensor_block(loaded)
-    )
+    readings = evaluation.sensor_readings(truth_dataset, true_block=simulation.sensor_block(loaded))
     return truth_dataset["t_s"].to_numpy(), readings.beta_rad, readings.phi_rad
 
 

@@ -5,7 +5,7 @@
 #![allow(dead_code)] // each bench binary uses its own subset
 
 #[path = "../../tests/common/mod.rs"]
-mod common;
+pub mod common;
 
 use core::hint::black_box;
 use strapdown_core::compensation::{CompensatedSample, Level, StreamingCompensator};

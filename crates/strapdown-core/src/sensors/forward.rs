@@ -8,12 +8,18 @@
 //! - accelerometer: J = I, c = k_D, K = k_Y, F = Q_co,
 //!   T = m L (W_i cos x + W_j sin x) + D[(ω_j² − ω_i²) sin x cos x + ω_i ω_j cos 2x] − I ω̇_k.
 //!
-//! The `full` physics integrates these by the classical Runge–Kutta method with sub-steps of at
-//! most `max_step_s`, so the angles do not depend on the output rate beyond the integration
-//! error. It starts on the slow manifold of the initial motion (the steady-state angle, corrected
-//! for its rate) unless asked to start at rest. Dry friction has a proper stuck phase: when ẋ
-//! reverses within a sub-step the element stops there and stays stuck while |T − K x| ≤ F. The
-//! stops clamp the angle (the element rests at the stop, ẋ = 0, until the torque turns it back)
+//! The `full` physics integrates these by the three-stage Radau IIA method (order 5, L-stable;
+//! Hairer & Wanner, Solving ODEs II, IV.5), its stage equations solved by simplified Newton
+//! iteration from stages extrapolated from the previous step, with steps of at most
+//! `max_step_s` (default one per 1 kHz sample). Being L-stable, its step is bounded by how fast
+//! the motion changes, not by the instruments' natural periods. While an element's own free
+//! motion rings (after the start, or leaving a stop or the friction band) it takes
+//! [`FINE_STEPS`] steps per step until that motion has decayed by 1e-12. The angles do not
+//! depend on the output rate beyond the integration error. It starts on the slow manifold of
+//! the initial motion (the steady-state angle, corrected for its rate) unless asked to start at
+//! rest. Dry friction has a proper stuck phase: when ẋ reverses within a step the element stops
+//! there and stays stuck while |T − K x| ≤ F. The stops clamp the angle (the element rests at
+//! the stop, ẋ = 0, until the torque turns it back)
 //! and flag the sample `SATURATED`.
 //!
 //! The `paper` and `naive` physics are the algebraic models the corresponding compensation levels
@@ -23,8 +29,9 @@
 use super::{input_and_third_axis, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
 use crate::compensation::Level;
 use crate::flags;
-use crate::math::sin_cos;
+use crate::math::{sin_cos, sqrt};
 use crate::Vec3;
+use core::cell::Cell;
 
 /// The body motion at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -50,9 +57,10 @@ pub enum Start {
     Rest,
 }
 
-/// Default largest integration sub-step (s): 1/20 of the accelerometers' natural period and
-/// 1/25 of the gyros' 1/ω_n for the paper's instruments.
-pub const DEFAULT_MAX_STEP_S: f64 = 5e-5;
+/// Default largest integration sub-step (s): 1 ms, one Radau step per 1 kHz sample. The method
+/// is L-stable, so the step is bounded by how fast the motion changes, not by the instruments'
+/// natural periods (1.3 ms for the accelerometers, 7.9 ms for the gyros of the paper).
+pub const DEFAULT_MAX_STEP_S: f64 = 1e-3;
 
 /// Most integration sub-steps one `full` forward run may take (about a minute of computing), so
 /// that a run cannot hang on a tiny `max_step_s`.
@@ -61,13 +69,40 @@ pub const MAX_SUB_STEPS: f64 = 1e8;
 /// Motion given as samples on a time grid: ω by cubic Hermite interpolation with ω̇ (ω̇ between
 /// samples is the derivative of that cubic), W by cubic Lagrange interpolation through the four
 /// nearest samples.
-#[derive(Debug, Clone, Copy)]
+///
+/// The forward model asks for many times within one sample interval in a row, so the interval
+/// last used (its index, 1/h and the Lagrange denominators) is kept and reused.
+#[derive(Debug, Clone)]
 pub struct SampledMotion<'a> {
     t_s: &'a [f64],
     omega_b_rad_s: &'a [[f64; 3]],
     omega_dot_b_rad_s2: &'a [[f64; 3]],
     w_b_m_s2: &'a [[f64; 3]],
+    interval: Cell<Interval>,
 }
+
+/// What [`SampledMotion::at`] needs of one sample interval, computed once per interval.
+#[derive(Debug, Clone, Copy)]
+struct Interval {
+    /// Index of its first sample (`usize::MAX` before the first use).
+    index: usize,
+    /// 1 / (t_{i+1} − t_i) (1/s).
+    inverse_h: f64,
+    /// First of the (up to) four samples of the W cubic.
+    first: usize,
+    /// Their count (1 to 4).
+    count: usize,
+    /// 1 / ∏_{l≠m} (t_m − t_l) for each of them.
+    inverse_denominator: [f64; 4],
+}
+
+const NO_INTERVAL: Interval = Interval {
+    index: usize::MAX,
+    inverse_h: 0.0,
+    first: 0,
+    count: 0,
+    inverse_denominator: [0.0; 4],
+};
 
 impl<'a> SampledMotion<'a> {
     /// Checks that the arrays have the length of `t_s` (strictly increasing, at least one sample).
@@ -96,7 +131,45 @@ impl<'a> SampledMotion<'a> {
             omega_b_rad_s,
             omega_dot_b_rad_s2,
             w_b_m_s2,
+            interval: Cell::new(NO_INTERVAL),
         })
+    }
+
+    /// The interval `[t_i, t_{i+1}]` that holds `t_s` (the end intervals extended), from the
+    /// cache when it is the last one used.
+    fn interval_of(&self, t_s: f64) -> Interval {
+        let n = self.t_s.len();
+        let cached = self.interval.get();
+        let i = cached.index;
+        if i < n - 1 && (i == 0 || self.t_s[i] <= t_s) && (i == n - 2 || t_s < self.t_s[i + 1]) {
+            return cached;
+        }
+        let index = self
+            .t_s
+            .partition_point(|&t| t <= t_s)
+            .saturating_sub(1)
+            .min(n - 2);
+        let first = index.saturating_sub(1).min(n.saturating_sub(4));
+        let last = (first + 3).min(n - 1);
+        let mut inverse_denominator = [0.0; 4];
+        for m in first..=last {
+            let mut denominator = 1.0;
+            for l in first..=last {
+                if l != m {
+                    denominator *= self.t_s[m] - self.t_s[l];
+                }
+            }
+            inverse_denominator[m - first] = 1.0 / denominator;
+        }
+        let interval = Interval {
+            index,
+            inverse_h: 1.0 / (self.t_s[index + 1] - self.t_s[index]),
+            first,
+            count: last + 1 - first,
+            inverse_denominator,
+        };
+        self.interval.set(interval);
+        interval
     }
 
     /// The interpolated motion at `t_s` (s); outside the grid the end intervals are extended.
@@ -109,14 +182,10 @@ impl<'a> SampledMotion<'a> {
                 w_b_m_s2: Vec3::from(self.w_b_m_s2[0]),
             };
         }
-        let i = self
-            .t_s
-            .partition_point(|&t| t <= t_s)
-            .saturating_sub(1)
-            .min(n - 2);
-        let (t0, t1) = (self.t_s[i], self.t_s[i + 1]);
-        let h = t1 - t0;
-        let s = (t_s - t0) / h;
+        let interval = self.interval_of(t_s);
+        let i = interval.index;
+        let h = self.t_s[i + 1] - self.t_s[i];
+        let s = (t_s - self.t_s[i]) * interval.inverse_h;
         let (s2, s3) = (s * s, s * s * s);
         let (h00, h10, h01, h11) = (
             2.0 * s3 - 3.0 * s2 + 1.0,
@@ -125,9 +194,9 @@ impl<'a> SampledMotion<'a> {
             s3 - s2,
         );
         let (d00, d10, d01, d11) = (
-            (6.0 * s2 - 6.0 * s) / h,
+            (6.0 * s2 - 6.0 * s) * interval.inverse_h,
             3.0 * s2 - 4.0 * s + 1.0,
-            (-6.0 * s2 + 6.0 * s) / h,
+            (-6.0 * s2 + 6.0 * s) * interval.inverse_h,
             3.0 * s2 - 2.0 * s,
         );
         let (w0, w1) = (
@@ -138,17 +207,21 @@ impl<'a> SampledMotion<'a> {
             Vec3::from(self.omega_dot_b_rad_s2[i]),
             Vec3::from(self.omega_dot_b_rad_s2[i + 1]),
         );
-        let first = i.saturating_sub(1).min(n.saturating_sub(4));
-        let last = (first + 3).min(n - 1);
+        // Lagrange weights ∏_{l≠m} (t − t_l) / ∏_{l≠m} (t_m − t_l), the denominators cached.
+        let (first, count) = (interval.first, interval.count);
+        let mut offsets = [0.0; 4];
+        for (offset, &t) in offsets.iter_mut().zip(&self.t_s[first..first + count]) {
+            *offset = t_s - t;
+        }
         let mut w = Vec3::zeros();
-        for m in first..=last {
-            let mut weight = 1.0;
-            for l in first..=last {
+        for m in 0..count {
+            let mut weight = interval.inverse_denominator[m];
+            for (l, offset) in offsets[..count].iter().enumerate() {
                 if l != m {
-                    weight *= (t_s - self.t_s[l]) / (self.t_s[m] - self.t_s[l]);
+                    weight *= offset;
                 }
             }
-            w += weight * Vec3::from(self.w_b_m_s2[m]);
+            w += weight * Vec3::from(self.w_b_m_s2[first + m]);
         }
         Motion {
             omega_b_rad_s: h00 * w0 + h10 * h * wd0 + h01 * w1 + h11 * h * wd1,
@@ -184,6 +257,9 @@ fn check_times(t_s: &[f64]) -> Result<(), SensorError> {
 struct Element {
     /// Body axis of the output (hinge) axis.
     axis: usize,
+    /// Its input axis i and third axis j.
+    input_axis: usize,
+    third_axis: usize,
     is_gyro: bool,
     inertia: f64,
     damping: f64,
@@ -200,14 +276,20 @@ impl Element {
     /// T(t, x) and dT/dx, with the centrifugal term only when `with_centrifugal`.
     #[inline]
     fn torque(&self, motion: &Motion, x: f64, with_centrifugal: bool) -> (f64, f64) {
-        let (i, j) = input_and_third_axis(self.axis);
+        let (s, c) = sin_cos(x);
+        self.torque_sc(motion, s, c, with_centrifugal)
+    }
+
+    /// T and dT/dx at the angle whose sine and cosine are `s`, `c`.
+    #[inline]
+    fn torque_sc(&self, motion: &Motion, s: f64, c: f64, with_centrifugal: bool) -> (f64, f64) {
+        let (i, j) = (self.input_axis, self.third_axis);
         let omega = &motion.omega_b_rad_s;
         let input = if self.is_gyro {
             omega
         } else {
             &motion.w_b_m_s2
         };
-        let (s, c) = sin_cos(x);
         let mut torque = self.gain * (input[i] * c + input[j] * s)
             - self.inertia * motion.omega_dot_b_rad_s2[self.axis];
         let mut slope = self.gain * (input[j] * c - input[i] * s);
@@ -278,11 +360,22 @@ impl Element {
         (x, false)
     }
 
-    /// ẍ while moving with friction sign `direction` (±1).
-    #[inline]
-    fn acceleration(&self, motion: &Motion, x: f64, v: f64, direction: f64) -> f64 {
-        let (torque, _) = self.torque(motion, x, true);
-        (torque - self.spring * x - self.damping * v - self.friction * direction) / self.inertia
+    /// Time (s) in which the element's free motion about zero decays by 1e-12: ln 10¹² / σ with
+    /// σ the slowest decay rate of J λ² + c λ + K = 0 (infinite without damping).
+    fn settling_s(&self) -> f64 {
+        let (a, b) = (self.damping / self.inertia, self.spring / self.inertia);
+        let discriminant = a * a - 4.0 * b;
+        let slowest = if discriminant <= 0.0 {
+            0.5 * a
+        } else {
+            0.5 * (a - sqrt(discriminant))
+        };
+        // ln 10¹² = 27.63.
+        if slowest > 0.0 {
+            27.631_021_115_928_547 / slowest
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// The torque that would move the element from rest at x: T − K x.
@@ -317,7 +410,35 @@ pub struct SensorSimulator {
     t_s: f64,
     max_step_s: f64,
     touched_stop: [bool; 6],
+    /// Each element's last Radau step, to predict the next one's stage accelerations.
+    history: [Option<History>; 6],
+    /// Until when (s) each element takes [`FINE_STEPS`] steps per step: its start or last event
+    /// plus its settling time.
+    fine_until_s: [f64; 6],
+    /// Each element's settling time (s): its free motion decays by 1e-12 (infinite undamped).
+    settling_s: [f64; 6],
 }
+
+/// Steps a step is cut into while an element's free motion (a start-up transient, the
+/// release from a stop or the friction band) has not died out.
+pub const FINE_STEPS: usize = 16;
+
+/// What one Radau step leaves for the next: its length, the accelerations ẍ at its start and
+/// its three nodes (to predict the next step's), the last stage angle at its end with its sine,
+/// cosine and torque slope, and the Newton matrix's inverse with the stiffness it was made for.
+#[derive(Debug, Clone, Copy)]
+struct History {
+    h: f64,
+    accelerations: [f64; 4],
+    end: (f64, f64, f64),
+    end_slope: f64,
+    stiffness: f64,
+    inverse: [[f64; 3]; 3],
+}
+
+/// A Newton matrix is made again when the stiffness K − T_x has changed by more than this
+/// fraction since it was made (the iteration converges to the same step either way).
+const STIFFNESS_CHANGE: f64 = 1e-3;
 
 /// One output sample of the forward model.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -335,11 +456,14 @@ pub struct Reading {
 fn elements_of(block: &SensorBlock) -> [Element; 6] {
     core::array::from_fn(|e| {
         let axis = e % 3;
+        let (input_axis, third_axis) = input_and_third_axis(axis);
         let n = INSTRUMENT_OF_AXIS[axis];
         if e < 3 {
             let g = &block.gyros[n];
             Element {
                 axis,
+                input_axis,
+                third_axis,
                 is_gyro: true,
                 inertia: g.inertia_kg_m2,
                 damping: g.damping_n_m_s_rad,
@@ -353,6 +477,8 @@ fn elements_of(block: &SensorBlock) -> [Element; 6] {
             let a = &block.accelerometers[n];
             Element {
                 axis,
+                input_axis,
+                third_axis,
                 is_gyro: false,
                 inertia: a.inertia_kg_m2,
                 damping: a.damping_n_m_s_rad,
@@ -447,7 +573,13 @@ impl SensorSimulator {
             t_s: t0_s,
             max_step_s,
             touched_stop: [false; 6],
+            history: [None; 6],
+            fine_until_s: [f64::NEG_INFINITY; 6],
+            settling_s: elements.map(|element| element.settling_s()),
         };
+        for e in 0..6 {
+            simulator.fine_until_s[e] = t0_s + simulator.settling_s[e];
+        }
         for e in 0..6 {
             simulator.settle(e, &motion(t0_s));
         }
@@ -481,15 +613,23 @@ impl SensorSimulator {
     /// Integrates to `t_s` (s, after the current time) and returns the reading there.
     pub fn advance_to<M: Fn(f64) -> Motion>(&mut self, motion: &M, t_s: f64) -> Reading {
         let span = t_s - self.t_s;
-        let ratio = span / self.max_step_s;
+        // A span that exceeds a whole number of steps by rounding only (1 ms from the
+        // difference of two sample times) takes that whole number: sub-steps may exceed
+        // `max_step_s` by 1e-6 of it.
+        let ratio = span / self.max_step_s - 1e-6;
         // ⌈ratio⌉ without float rounding functions (no_std); at least one step.
         let truncated = ratio as usize;
         let steps = (truncated + usize::from((truncated as f64) < ratio)).max(1);
         let h = span / steps as f64;
         let t_start = self.t_s;
+        let mut m0 = motion(t_start);
         for step in 0..steps {
             let t = t_start + step as f64 * h;
-            self.step(motion, t, h);
+            let nodes = radau_nodes(motion, t, h);
+            for e in 0..6 {
+                self.step(e, motion, t, h, &m0, &nodes);
+            }
+            m0 = nodes[2];
         }
         self.t_s = t_s;
         self.reading()
@@ -528,71 +668,120 @@ impl SensorSimulator {
         }
     }
 
-    /// One Runge–Kutta sub-step of length h from t for every free element, then the friction
-    /// reversals and the stops.
-    fn step<M: Fn(f64) -> Motion>(&mut self, motion: &M, t: f64, h: f64) {
-        let m0 = motion(t);
-        for e in 0..6 {
-            self.settle(e, &m0);
+    /// One sub-step of element `e` of length h from t (the motion at t and at the Radau nodes
+    /// given); while the element's free motion from its start or its last event (leaving a stop
+    /// or the friction band, a reversal) has not died out, as [`FINE_STEPS`] shorter steps.
+    fn step<M: Fn(f64) -> Motion>(
+        &mut self,
+        e: usize,
+        motion: &M,
+        t: f64,
+        h: f64,
+        m0: &Motion,
+        nodes: &[Motion; 3],
+    ) {
+        if t >= self.fine_until_s[e] {
+            self.free_step(e, motion, t, h, m0, nodes);
+            return;
         }
-        let m_half = motion(t + 0.5 * h);
-        let m1 = motion(t + h);
-        let before = self.states;
-        for (e, start) in before.iter().enumerate() {
-            let Mode::Free { direction } = self.states[e].mode else {
-                continue;
-            };
-            let element = self.elements[e];
-            let (x, v) = rk4(
-                &element,
-                [&m0, &m_half, &m1],
-                start.x,
-                start.v,
-                h,
-                direction,
+        let fine = h / FINE_STEPS as f64;
+        let mut m_start = *m0;
+        for k in 0..FINE_STEPS {
+            let t_k = t + k as f64 * fine;
+            let nodes_k = radau_nodes(motion, t_k, fine);
+            self.free_step(e, motion, t_k, fine, &m_start, &nodes_k);
+            m_start = nodes_k[2];
+        }
+    }
+
+    /// One Radau step of element `e` and then its friction reversal and its stops.
+    fn free_step<M: Fn(f64) -> Motion>(
+        &mut self,
+        e: usize,
+        motion: &M,
+        t: f64,
+        h: f64,
+        m0: &Motion,
+        nodes: &[Motion; 3],
+    ) {
+        let was_free = matches!(self.states[e].mode, Mode::Free { .. });
+        self.settle(e, m0);
+        let Mode::Free { direction } = self.states[e].mode else {
+            self.history[e] = None;
+            return;
+        };
+        if !was_free {
+            self.fine_until_s[e] = t + self.settling_s[e];
+        }
+        let start = self.states[e];
+        let element = self.elements[e];
+        let previous = self.history[e].filter(|history| history.h == h);
+        let stepped = radau_newton(
+            &element, h, m0, nodes, start.x, start.v, direction, previous,
+        );
+        let (x, v) = match stepped {
+            Ok((x, v, history)) => {
+                self.history[e] = Some(history);
+                (x, v)
+            }
+            Err(_) => {
+                self.history[e] = None;
+                radau(
+                    &element, motion, t, h, m0, nodes, start.x, start.v, direction,
+                )
+            }
+        };
+        let reversed = element.friction > 0.0 && v * direction < 0.0;
+        if reversed {
+            self.history[e] = None;
+            self.fine_until_s[e] = t + self.settling_s[e];
+        }
+        if reversed {
+            // The element stops within the step: find where ẋ = 0 (linear in ẋ), integrate
+            // to there, and decide whether friction holds it.
+            let fraction = (start.v / (start.v - v)).clamp(0.0, 1.0);
+            let h_stop = fraction * h;
+            let to_stop = radau_nodes(motion, t, h_stop);
+            let (x_stop, _) = radau(
+                &element, motion, t, h_stop, m0, &to_stop, start.x, start.v, direction,
             );
-            let reversed = element.friction > 0.0 && v * direction < 0.0;
-            if reversed {
-                // The element stops within the step: find where ẋ = 0 (linear in ẋ), integrate
-                // to there, and decide whether friction holds it.
-                let fraction = (start.v / (start.v - v)).clamp(0.0, 1.0);
-                let h_stop = fraction * h;
-                let (m_a, m_b) = (motion(t + 0.5 * h_stop), motion(t + h_stop));
-                let (x_stop, _) = rk4(
+            self.states[e] = ElementState {
+                x: x_stop,
+                v: 0.0,
+                mode: Mode::Stuck,
+            };
+            let m_b = to_stop[2];
+            self.settle_after_stop(e, &m_b);
+            if let Mode::Free { direction } = self.states[e].mode {
+                let rest = h - h_stop;
+                let after = radau_nodes(motion, t + h_stop, rest);
+                let (x, v) = radau(
                     &element,
-                    [&m0, &m_a, &m_b],
-                    start.x,
-                    start.v,
-                    h_stop,
+                    motion,
+                    t + h_stop,
+                    rest,
+                    &m_b,
+                    &after,
+                    x_stop,
+                    0.0,
                     direction,
                 );
-                self.states[e] = ElementState {
-                    x: x_stop,
-                    v: 0.0,
-                    mode: Mode::Stuck,
-                };
-                self.settle_after_stop(e, &m_b);
-                if let Mode::Free { direction } = self.states[e].mode {
-                    let rest = h - h_stop;
-                    let (m_c, m_d) = (motion(t + h_stop + 0.5 * rest), motion(t + h));
-                    let (x, v) = rk4(&element, [&m_b, &m_c, &m_d], x_stop, 0.0, rest, direction);
-                    self.states[e].x = x;
-                    self.states[e].v = v;
-                }
-            } else {
                 self.states[e].x = x;
                 self.states[e].v = v;
             }
-            let state = &mut self.states[e];
-            if state.x.abs() > element.stop {
-                let side = state.x.signum();
-                *state = ElementState {
-                    x: element.stop * side,
-                    v: 0.0,
-                    mode: Mode::AtStop { side },
-                };
-                self.touched_stop[e] = true;
-            }
+        } else {
+            self.states[e].x = x;
+            self.states[e].v = v;
+        }
+        let state = &mut self.states[e];
+        if state.x.abs() > element.stop {
+            let side = state.x.signum();
+            *state = ElementState {
+                x: element.stop * side,
+                v: 0.0,
+                mode: Mode::AtStop { side },
+            };
+            self.touched_stop[e] = true;
         }
     }
 
@@ -608,27 +797,323 @@ impl SensorSimulator {
     }
 }
 
-/// One classical Runge–Kutta step of (x, ẋ) over h with the motion at t, t + h/2 and t + h.
+/// √6, for the Radau IIA coefficients.
+const SQRT_6: f64 = 2.449_489_742_783_178;
+
+/// Nodes c of the three-stage Radau IIA method (order 5, L-stable, stiffly accurate).
+const RADAU_C: [f64; 3] = [(4.0 - SQRT_6) / 10.0, (4.0 + SQRT_6) / 10.0, 1.0];
+
+/// Its coefficients A (Hairer & Wanner, Solving ODEs II, table 5.6).
+const RADAU_A: [[f64; 3]; 3] = [
+    [
+        (88.0 - 7.0 * SQRT_6) / 360.0,
+        (296.0 - 169.0 * SQRT_6) / 1800.0,
+        (-2.0 + 3.0 * SQRT_6) / 225.0,
+    ],
+    [
+        (296.0 + 169.0 * SQRT_6) / 1800.0,
+        (88.0 + 7.0 * SQRT_6) / 360.0,
+        (-2.0 - 3.0 * SQRT_6) / 225.0,
+    ],
+    [(16.0 - SQRT_6) / 36.0, (16.0 + SQRT_6) / 36.0, 1.0 / 9.0],
+];
+
+/// A·A: the stage angles are x + c h ẋ + h² (A·A) ẍ_stages.
+const RADAU_A2: [[f64; 3]; 3] = square(RADAU_A);
+
+const fn square(a: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut out = [[0.0; 3]; 3];
+    let mut i = 0;
+    while i < 3 {
+        let mut j = 0;
+        while j < 3 {
+            out[i][j] = a[i][0] * a[0][j] + a[i][1] * a[1][j] + a[i][2] * a[2][j];
+            j += 1;
+        }
+        i += 1;
+    }
+    out
+}
+
+/// Most simplified-Newton iterations of one Radau step before it is split in two.
+const NEWTON_ITERATIONS: usize = 12;
+
+/// Deepest halving of a Radau step whose Newton iteration does not converge.
+const MAX_SPLITS: u32 = 16;
+
+/// The motion at the Radau nodes t + c h.
 #[inline]
-fn rk4(
+fn radau_nodes<M: Fn(f64) -> Motion>(motion: &M, t: f64, h: f64) -> [Motion; 3] {
+    [
+        motion(t + RADAU_C[0] * h),
+        motion(t + RADAU_C[1] * h),
+        motion(t + h),
+    ]
+}
+
+/// sin and cos of x from those of a nearby x0 (`s0`, `c0`): by the Taylor series of the
+/// difference when it is below 0.05 rad (exact to rounding), else directly.
+#[inline]
+fn sin_cos_near(x: f64, x0: f64, s0: f64, c0: f64) -> (f64, f64) {
+    let d = x - x0;
+    if d.abs() > 0.05 {
+        return sin_cos(x);
+    }
+    let d2 = d * d;
+    // sin d to d^11/11!, cos d to d^12/12!: the rest is below 1e-22 for |d| ≤ 0.05.
+    let sin_d = d
+        * (1.0
+            - d2 / 6.0
+                * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
+    let cos_d = 1.0
+        - d2 / 2.0
+            * (1.0
+                - d2 / 12.0
+                    * (1.0
+                        - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+    (s0 * cos_d + c0 * sin_d, c0 * cos_d - s0 * sin_d)
+}
+
+/// One step of (x, ẋ) over h from t by the three-stage Radau IIA method, the motion at t and
+/// at the nodes given; the stage equations are solved by simplified Newton iteration with the
+/// torque's slope at the start. A step whose iteration does not converge is done as two halves.
+#[allow(clippy::too_many_arguments)]
+fn radau<M: Fn(f64) -> Motion>(
     element: &Element,
-    [m0, m_half, m1]: [&Motion; 3],
+    motion: &M,
+    t: f64,
+    h: f64,
+    m0: &Motion,
+    nodes: &[Motion; 3],
     x: f64,
     v: f64,
-    h: f64,
     direction: f64,
 ) -> (f64, f64) {
-    let a1 = element.acceleration(m0, x, v, direction);
-    let (x2, v2) = (x + 0.5 * h * v, v + 0.5 * h * a1);
-    let a2 = element.acceleration(m_half, x2, v2, direction);
-    let (x3, v3) = (x + 0.5 * h * v2, v + 0.5 * h * a2);
-    let a3 = element.acceleration(m_half, x3, v3, direction);
-    let (x4, v4) = (x + h * v3, v + h * a3);
-    let a4 = element.acceleration(m1, x4, v4, direction);
-    (
-        x + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
-        v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+    radau_or_split(element, motion, t, h, m0, nodes, x, v, direction, 0)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn radau_or_split<M: Fn(f64) -> Motion>(
+    element: &Element,
+    motion: &M,
+    t: f64,
+    h: f64,
+    m0: &Motion,
+    nodes: &[Motion; 3],
+    x: f64,
+    v: f64,
+    direction: f64,
+    depth: u32,
+) -> (f64, f64) {
+    let accept = depth >= MAX_SPLITS;
+    match radau_newton(element, h, m0, nodes, x, v, direction, None) {
+        Ok((x, v, _)) => return (x, v),
+        Err(end) if accept => return end,
+        Err(_) => {}
+    }
+    let half = 0.5 * h;
+    let first = radau_nodes(motion, t, half);
+    let (x_mid, v_mid) = radau_or_split(
+        element,
+        motion,
+        t,
+        half,
+        m0,
+        &first,
+        x,
+        v,
+        direction,
+        depth + 1,
+    );
+    let second = radau_nodes(motion, t + half, h - half);
+    radau_or_split(
+        element,
+        motion,
+        t + half,
+        h - half,
+        &first[2],
+        &second,
+        x_mid,
+        v_mid,
+        direction,
+        depth + 1,
     )
+}
+
+/// Weights that extrapolate the cubic through a step's accelerations at 0, c₁, c₂, 1 to the
+/// next step's nodes 1 + c_i (steps of equal length).
+const EXTRAPOLATION: [[f64; 4]; 3] = extrapolation_weights();
+
+const fn extrapolation_weights() -> [[f64; 4]; 3] {
+    let p = [0.0, RADAU_C[0], RADAU_C[1], 1.0];
+    let mut out = [[0.0; 4]; 3];
+    let mut i = 0;
+    while i < 3 {
+        let q = 1.0 + RADAU_C[i];
+        let mut m = 0;
+        while m < 4 {
+            let mut weight = 1.0;
+            let mut l = 0;
+            while l < 4 {
+                if l != m {
+                    weight *= (q - p[l]) / (p[m] - p[l]);
+                }
+                l += 1;
+            }
+            out[i][m] = weight;
+            m += 1;
+        }
+        i += 1;
+    }
+    out
+}
+
+/// The stage accelerations predicted from the previous step's.
+fn extrapolated(previous: &[f64; 4]) -> [f64; 3] {
+    EXTRAPOLATION.map(|row| {
+        row[0] * previous[0] + row[1] * previous[1] + row[2] * previous[2] + row[3] * previous[3]
+    })
+}
+
+/// One step of (x, ẋ) over h by the three-stage Radau IIA method, the motion at t and at the
+/// nodes given: the stage equations solved by simplified Newton iteration, started from the
+/// stages extrapolated from the `previous` step of the same length (else from the acceleration
+/// at the start). `Ok` with the end (x, ẋ) and what the next step needs, `Err` with the end of
+/// the last iterate if the iteration did not converge.
+#[allow(clippy::too_many_arguments)]
+fn radau_newton(
+    element: &Element,
+    h: f64,
+    m0: &Motion,
+    nodes: &[Motion; 3],
+    x: f64,
+    v: f64,
+    direction: f64,
+    previous: Option<History>,
+) -> Result<(f64, f64, History), (f64, f64)> {
+    let (j, c, k) = (element.inertia, element.damping, element.spring);
+    let drive =
+        |torque: f64, xi: f64, vi: f64| torque - k * xi - c * vi - element.friction * direction;
+    let h2 = h * h;
+    let stage = |accelerations: &[f64; 3], i: usize| {
+        let (a2, a1) = (&RADAU_A2[i], &RADAU_A[i]);
+        let mut xi = x + RADAU_C[i] * h * v;
+        let mut vi = v;
+        for m in 0..3 {
+            xi += h2 * a2[m] * accelerations[m];
+            vi += h * a1[m] * accelerations[m];
+        }
+        (xi, vi)
+    };
+    // The start: from the previous step's end, else evaluated.
+    let (a0, base, slope0, guess) = match previous {
+        Some(history) => (
+            history.accelerations[3],
+            history.end,
+            history.end_slope,
+            extrapolated(&history.accelerations),
+        ),
+        None => {
+            let (s0, c0) = sin_cos(x);
+            let (torque0, slope0) = element.torque_sc(m0, s0, c0, true);
+            let a0 = drive(torque0, x, v) / j;
+            (a0, (x, s0, c0), slope0, [a0; 3])
+        }
+    };
+    let stiffness = k - slope0;
+    let reused = previous.filter(|history| {
+        (stiffness - history.stiffness).abs() <= STIFFNESS_CHANGE * history.stiffness.abs()
+    });
+    let (stiffness, inverse) = match reused {
+        Some(history) => (history.stiffness, history.inverse),
+        None => match newton_inverse(element, h, stiffness) {
+            Some(inverse) => (stiffness, inverse),
+            None => return Err(stage(&guess, 2)),
+        },
+    };
+    let tolerance = 4e-16 * x.abs() + 1e-17;
+    let mut accelerations = guess;
+    let mut end = base;
+    let mut end_slope = slope0;
+    for _ in 0..NEWTON_ITERATIONS {
+        let mut residual = [0.0; 3];
+        for (i, r) in residual.iter_mut().enumerate() {
+            let (xi, vi) = stage(&accelerations, i);
+            let (si, ci) = sin_cos_near(xi, base.0, base.1, base.2);
+            let (torque, slope) = element.torque_sc(&nodes[i], si, ci, true);
+            *r = j * accelerations[i] - drive(torque, xi, vi);
+            if i == 2 {
+                (end, end_slope) = ((xi, si, ci), slope);
+            }
+        }
+        let mut largest = 0.0_f64;
+        for (a, row) in accelerations.iter_mut().zip(&inverse) {
+            let delta = row[0] * residual[0] + row[1] * residual[1] + row[2] * residual[2];
+            *a -= delta;
+            largest = largest.max(delta.abs());
+        }
+        if !largest.is_finite() {
+            break;
+        }
+        if h2 * largest <= tolerance {
+            let (x1, v1) = stage(&accelerations, 2);
+            let [a1, a2, a3] = accelerations;
+            let history = History {
+                h,
+                accelerations: [a0, a1, a2, a3],
+                end,
+                end_slope,
+                stiffness,
+                inverse,
+            };
+            return Ok((x1, v1, history));
+        }
+    }
+    Err(stage(&accelerations, 2))
+}
+
+/// The inverse of the Newton matrix J·I + s h² A² + c h A of a Radau step with stiffness s.
+fn newton_inverse(element: &Element, h: f64, stiffness: f64) -> Option<[[f64; 3]; 3]> {
+    let mut matrix = [[0.0; 3]; 3];
+    for (row, (a2, a1)) in matrix.iter_mut().zip(RADAU_A2.iter().zip(&RADAU_A)) {
+        for (entry, (&a2_ij, &a_ij)) in row.iter_mut().zip(a2.iter().zip(a1)) {
+            *entry = stiffness * h * h * a2_ij + element.damping * h * a_ij;
+        }
+    }
+    for (i, row) in matrix.iter_mut().enumerate() {
+        row[i] += element.inertia;
+    }
+    inverse3(&matrix)
+}
+
+/// The inverse of a 3×3 matrix, `None` if it is singular.
+fn inverse3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let cofactor =
+        |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    let adjugate = [
+        [
+            cofactor(1, 2, 1, 2),
+            -cofactor(0, 2, 1, 2),
+            cofactor(0, 1, 1, 2),
+        ],
+        [
+            -cofactor(1, 2, 0, 2),
+            cofactor(0, 2, 0, 2),
+            -cofactor(0, 1, 0, 2),
+        ],
+        [
+            cofactor(1, 2, 0, 1),
+            -cofactor(0, 2, 0, 1),
+            cofactor(0, 1, 0, 1),
+        ],
+    ];
+    let determinant =
+        m[0][0] * adjugate[0][0] + m[0][1] * adjugate[1][0] + m[0][2] * adjugate[2][0];
+    if determinant == 0.0 || !determinant.is_finite() {
+        return None;
+    }
+    let scale = 1.0 / determinant;
+    Some(adjugate.map(|row| row.map(|value| value * scale)))
 }
 
 /// Output slices of [`deflection_angles`], one row per sample.
