@@ -41,7 +41,9 @@ OUTPUT_AXIS: tuple[int, int, int] = (2, 0, 1)
 """Body axis (0 = X, 1 = Y, 2 = Z) of the output axis of G1, G2, G3 (and of A1, A2, A3)."""
 
 DEFAULT_MAX_STEP_S: float = _core.DEFAULT_MAX_STEP_S
-"""Largest integration sub-step of the ``full`` forward model (s), the core's default."""
+"""Largest integration sub-step of the ``full`` forward model (s), the core's default: one
+Radau IIA step per 1 kHz sample (the method is L-stable; the step is bounded by how fast the
+motion changes)."""
 
 PAPER_DAMPING_RATIO: float = _core.PAPER_DAMPING_RATIO
 """Damping ratio ζ assumed for every instrument (spec section 9)."""
