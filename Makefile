@@ -1,7 +1,7 @@
 # One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
 PYTHON ?= python3
 
-.PHONY: install test lint rust-test python-test bench citation-check wheel-check
+.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check
 
 install:
 	$(PYTHON) -m pip install --quiet .
@@ -43,3 +43,10 @@ citation-check:
 	$(PYTHON) -m venv target/cffconvert-venv
 	target/cffconvert-venv/bin/python -m pip install --quiet "cffconvert>=2,<3"
 	target/cffconvert-venv/bin/cffconvert --validate -i CITATION.cff
+
+# The documentation site (Sphinx + numpydoc + MyST: docs/conf.py, docs/index.md, docs/api/) with
+# every warning an error. Writes target/site/index.html.
+docs:
+	$(PYTHON) -m pip install --quiet ".[docs]"
+	rm -rf target/site
+	$(PYTHON) -m sphinx -b html -W --keep-going -q docs target/site

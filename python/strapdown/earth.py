@@ -223,7 +223,7 @@ def planetocentric(r_p_m: Any, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL) 
     """Geocentric latitude (rad), east longitude (rad) and planetocentric height (m) of positions
     ``r_p_m`` (N, 3) or (3,) in metres, planetocentric axes.
 
-    The planetocentric height is H = |r| − r_s(φ, λ), along the geocentric radius (spec
+    The planetocentric height is ``H = |r| − r_s(φ, λ)``, along the geocentric radius (spec
     section 8). Positions within 1 mm of the centre are refused.
     """
     rows, single = rows3(r_p_m, "r_p_m")
