@@ -93,7 +93,7 @@ def main() -> None:
                 step_size=1e-3,
                 output_interval=1e-3,
                 input=signals,
-                output=["state_time_s", "r_x_m", "r_y_m", "r_z_m"],
+                output=["state_time_s", "r_i_x_m", "r_i_y_m", "r_i_z_m"],
             )
 
         print(f"FMU in fmpy.simulate_fmu, 60 s at 1 ms, 3 runs: {sorted(best_of(3, fmpy_run))} s")

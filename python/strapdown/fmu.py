@@ -12,7 +12,7 @@ truth scenario's navigation starts from the truth's first state, as ``strapdown 
 The navigation FMU's outputs are named like the columns of ``trajectory.csv`` (``state_time_s``
 for ``t_s``: the time the other outputs refer to, the compensation's latency behind the
 communication point), plus ``flags`` and ``state_valid``; its inputs are ``beta_x_rad`` …
-``phi_z_rad`` (or ``imu_omega_x_rad_s`` … ``imu_w_z_m_s2`` with ``input = rates``). Spec
+``phi_z_rad`` (or ``imu_omega_b_x_rad_s`` … ``imu_w_b_z_m_s2`` with ``input = rates``). Spec
 sections 1–8; the FMU's use in Simulink and OpenModelica is described in ``docs/embedding.md``.
 """
 

@@ -3,7 +3,7 @@
 //! output row ([`crate::outputs`]) so that the library and its description cannot drift apart.
 //!
 //! - **navigation** (`strapdown_navigation`): inputs the six angles `beta_x_rad` … `phi_z_rad`
-//!   (or, with `input = rates`, `imu_omega_x_rad_s` … `imu_w_z_m_s2`: the outputs
+//!   (or, with `input = rates`, `imu_omega_b_x_rad_s` … `imu_w_b_z_m_s2`: the outputs
 //!   `omega_*`, `w_*` are the compensated ones); outputs the columns of
 //!   `trajectory.csv` (`state_time_s` for `t_s`: the compensation delays the state by
 //!   `latency_samples` communication steps), `flags` and `state_valid`. Each `fmi2DoStep(t, h)`
@@ -58,23 +58,23 @@ const NAVIGATION_INPUTS: [&str; 12] = [
     "phi_x_rad",
     "phi_y_rad",
     "phi_z_rad",
-    "imu_omega_x_rad_s",
-    "imu_omega_y_rad_s",
-    "imu_omega_z_rad_s",
-    "imu_w_x_m_s2",
-    "imu_w_y_m_s2",
-    "imu_w_z_m_s2",
+    "imu_omega_b_x_rad_s",
+    "imu_omega_b_y_rad_s",
+    "imu_omega_b_z_rad_s",
+    "imu_w_b_x_m_s2",
+    "imu_w_b_y_m_s2",
+    "imu_w_b_z_m_s2",
 ];
 const INSTRUMENT_INPUTS: [&str; 9] = [
-    "omega_x_rad_s",
-    "omega_y_rad_s",
-    "omega_z_rad_s",
-    "omega_dot_x_rad_s2",
-    "omega_dot_y_rad_s2",
-    "omega_dot_z_rad_s2",
-    "w_x_m_s2",
-    "w_y_m_s2",
-    "w_z_m_s2",
+    "omega_b_x_rad_s",
+    "omega_b_y_rad_s",
+    "omega_b_z_rad_s",
+    "omega_dot_b_x_rad_s2",
+    "omega_dot_b_y_rad_s2",
+    "omega_dot_b_z_rad_s2",
+    "w_b_x_m_s2",
+    "w_b_y_m_s2",
+    "w_b_z_m_s2",
 ];
 const INSTRUMENT_OUTPUTS: [&str; 6] = [
     "beta_x_rad",
@@ -1169,7 +1169,7 @@ mod tests {
             "beta_x_rad",
             "phi_z_rad",
             "state_time_s",
-            "r_z_m",
+            "r_i_z_m",
             "instruments.A3.mass_kg",
             "level",
         ] {
@@ -1185,7 +1185,7 @@ mod tests {
             &StrapdownParams::default(),
             "strapdown-instruments-x",
         );
-        assert!(xml.contains("name=\"omega_dot_z_rad_s2\""));
+        assert!(xml.contains("name=\"omega_dot_b_z_rad_s2\""));
         assert!(!xml.contains("name=\"level\""));
     }
 }

@@ -73,13 +73,13 @@ impl StrapdownState {
     }
 }
 
-/// The FMU output name of column `column` of the output row: `t_s` is `state_time_s`; a vector
-/// `<stem>_<frame>_<unit>` of the inertial (i) or body (b) frame is `<stem>_<axis>_<unit>` as in
-/// `trajectory.csv` (`a_x_m_s2`, `omega_y_rad_s`), other frames keep their letter
-/// (`v_rel_p_x_m_s`); the quaternion is `q_ib_w` … `q_ib_z`.
+/// The FMU output name of column `column` of the output row: `t_s` is `state_time_s`; component
+/// `<axis>` of a vector `<quantity>_<frame>_<unit>` is `<quantity>_<frame>_<axis>_<unit>` as in
+/// `trajectory.csv` (`a_i_x_m_s2`, `omega_b_y_rad_s`, `v_rel_p_x_m_s`); the quaternion is
+/// `q_ib_w` … `q_ib_z`.
 pub fn output_name(column: usize) -> String {
     let mut offset = 0;
-    for (field, width) in OUTPUT_FIELDS {
+    for (field, width, ..) in OUTPUT_FIELDS {
         if column < offset + width {
             let k = column - offset;
             return match (field, width) {
@@ -98,14 +98,10 @@ pub fn output_name(column: usize) -> String {
     panic!("column {column} is beyond the output row ({OUTPUT_WIDTH} columns)")
 }
 
-/// `a_i_m_s2` → (`a`, `m_s2`); `v_rel_p_m_s` → (`v_rel_p`, `m_s`).
+/// `a_i_m_s2` → (`a_i`, `m_s2`); `v_rel_p_m_s` → (`v_rel_p`, `m_s`): the quantity with its
+/// frame, and the unit.
 fn split_frame(field: &str) -> (&str, &str) {
-    for frame in ["_i_", "_b_"] {
-        if let Some(at) = field.find(frame) {
-            return (&field[..at], &field[at + frame.len()..]);
-        }
-    }
-    for frame in ["_p_"] {
+    for frame in ["_i_", "_b_", "_p_"] {
         if let Some(at) = field.find(frame) {
             return (&field[..at + 2], &field[at + frame.len()..]);
         }
@@ -168,7 +164,7 @@ mod tests {
             ("w_b_m_s2", offset_of!(StrapdownState, w_b_m_s2)),
         ];
         let mut column = 0;
-        for ((field, width), (name, offset)) in OUTPUT_FIELDS.iter().zip(offsets) {
+        for ((field, width, ..), (name, offset)) in OUTPUT_FIELDS.iter().zip(offsets) {
             assert_eq!(*field, name);
             assert_eq!(offset, column * size_of::<f64>(), "{name}");
             column += width;
@@ -193,15 +189,15 @@ mod tests {
         let names: Vec<String> = (0..OUTPUT_WIDTH).map(output_name).collect();
         for expected in [
             "state_time_s",
-            "a_x_m_s2",
-            "v_z_m_s",
-            "r_y_m",
+            "a_i_x_m_s2",
+            "v_i_z_m_s",
+            "r_i_y_m",
             "q_ib_w",
             "yaw_rad",
             "height_m",
             "v_rel_p_x_m_s",
-            "omega_z_rad_s",
-            "w_x_m_s2",
+            "omega_b_z_rad_s",
+            "w_b_x_m_s2",
         ] {
             assert!(
                 names.iter().any(|n| n == expected),
