@@ -44,7 +44,6 @@ def simulate(
     """Write the recordings a bench would give for PLAN: one CSV per segment, the plan, and the
     true block's [instruments] tables (for reference)."""
     from strapdown import outputs
-    from strapdown.calibration.parameters import block_with, nominal_vector, parameter_table
     from strapdown.calibration.plan import load_plan
     from strapdown.calibration.report import instruments_tables, toml_text
     from strapdown.calibration.simulate import block_of, recording_text, simulate_plan
@@ -56,7 +55,6 @@ def simulate(
         raise InvalidInputError(f"--seed must be a non-negative integer, got {seed}")
     recordings = simulate_plan(plan, seed=seed)
     true_block = block_of(plan.true if plan.true is not None else plan.nominal)
-    block_with(true_block, nominal_vector(parameter_table(true_block)))
     with outputs.output_directory(output, force=force) as staging:
         for index, recording in enumerate(recordings):
             (staging / f"segment_{index:03d}.csv").write_text(
