@@ -127,13 +127,14 @@ class _Library:
 def scenario_parameters(scenario: Any) -> dict[str, float]:
     """The FMU parameter values (names of the C library's table) of a
     :class:`strapdown.scenario.Scenario`."""
-    from strapdown import evaluation, simulation
+    from strapdown import evaluation, sensors, simulation
 
+    site = scenario.launch.site()
     values: dict[str, float] = {
         "level": _LEVELS.index(scenario.compensation.level),
         "sample_interval_s": 1.0 / scenario.sampling.rate_hz,
-        "launch_lat_rad": math.radians(scenario.launch.latitude_deg),
-        "launch_lon_rad": math.radians(scenario.launch.longitude_deg),
+        "launch_lat_rad": site.latitude_rad,
+        "launch_lon_rad": site.longitude_rad,
         "ellipsoid": _ELLIPSOIDS.index(scenario.earth.ellipsoid),
         "gravity_model": _GRAVITY_MODELS.index(scenario.earth.gravity_model),
         "earth_rotation": float(scenario.earth.rotation),
@@ -143,10 +144,6 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
     if scenario.truth is not None:
         rate_hz = scenario.sampling.rate_hz
         # The truth's first state over the scenario's site and Earth, as `strapdown run` starts.
-        site = {
-            f"launch_{key}_deg": getattr(scenario.launch, f"{key}_deg")
-            for key in ("latitude", "longitude")
-        }
         earth = {key: getattr(scenario.earth, key) for key in ("ellipsoid", "gravity_model")}
         first = evaluation.sample_truth(
             scenario.truth.trajectory(),
@@ -154,7 +151,7 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
             duration_s=2.0 / rate_hz,
             earth_rotation=scenario.earth.rotation,
             parameters=scenario.truth.parameters,
-            **site,
+            launch_site=site,
             **earth,
         ).isel(time=0)
         euler = [float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")]
@@ -172,32 +169,12 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
         values[f"initial_velocity_i_{axis}_m_s"] = float(velocity[k])
     block = simulation.sensor_block(scenario)
     for label, gyro in zip(("G1", "G2", "G3"), block.gyros, strict=True):
-        for field, value in zip(_GYRO_FIELDS, gyro.core_tuple, strict=True):
-            values[f"instruments.{label}.{field}"] = value
+        for parameter in sensors.GYRO_PARAMETERS:
+            values[f"instruments.{label}.{parameter.name}"] = getattr(gyro, parameter.name)
     for label, accelerometer in zip(("A1", "A2", "A3"), block.accelerometers, strict=True):
-        for field, value in zip(_ACCELEROMETER_FIELDS, accelerometer.core_tuple, strict=True):
-            values[f"instruments.{label}.{field}"] = value
+        for parameter in sensors.ACCELEROMETER_PARAMETERS:
+            values[f"instruments.{label}.{parameter.name}"] = getattr(accelerometer, parameter.name)
     return values
-
-
-_GYRO_FIELDS: Final = (
-    "inertia_kg_m2",
-    "q_kg_m2",
-    "angular_momentum_kg_m2_s",
-    "spring_rate_n_m_rad",
-    "damping_n_m_s_rad",
-    "stop_rad",
-)
-_ACCELEROMETER_FIELDS: Final = (
-    "inertia_kg_m2",
-    "d_kg_m2",
-    "damping_n_m_s_rad",
-    "spring_rate_n_m_rad",
-    "mass_kg",
-    "arm_m",
-    "friction_n_m",
-    "stop_rad",
-)
 
 
 def export_fmu(
