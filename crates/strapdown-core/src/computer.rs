@@ -36,9 +36,9 @@ use crate::{Mat3, Vec3};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavigationConfig {
     /// Geocentric latitude of the launch point (rad).
-    pub launch_lat_rad: f64,
+    pub launch_latitude_rad: f64,
     /// East longitude of the launch point (rad).
-    pub launch_lon_rad: f64,
+    pub launch_longitude_rad: f64,
     /// Figure of the Earth.
     pub ellipsoid: Ellipsoid,
     /// Gravity model.
@@ -63,8 +63,8 @@ impl Default for NavigationConfig {
     /// ellipsoid, MacCullagh gravity, no Earth rotation, at rest in L with zero Euler angles.
     fn default() -> Self {
         Self {
-            launch_lat_rad: 50.0_f64.to_radians(),
-            launch_lon_rad: 36.25_f64.to_radians(),
+            launch_latitude_rad: 50.0_f64.to_radians(),
+            launch_longitude_rad: 36.25_f64.to_radians(),
             ellipsoid: Ellipsoid::krasovsky_triaxial(),
             gravity_model: GravityModel::MacCullagh,
             earth_rotation: EarthRotation::OFF,
@@ -293,8 +293,8 @@ impl NavigationComputer {
     /// initial state (non-finite, or inside the Earth).
     pub fn new(config: &NavigationConfig) -> Result<Self, NavigationError> {
         let earth = EarthModel::new(
-            config.launch_lat_rad,
-            config.launch_lon_rad,
+            config.launch_latitude_rad,
+            config.launch_longitude_rad,
             config.ellipsoid,
             config.gravity_model,
             config.earth_rotation,

@@ -110,19 +110,19 @@ pub struct EarthModel {
 pub const DEFAULT_DEPTH_LIMIT_M: f64 = 100_000.0;
 
 impl EarthModel {
-    /// The Earth model of a launch at geocentric latitude `launch_lat_rad` and east longitude
-    /// `launch_lon_rad` on `ellipsoid`, with gravity `model` (its a-axis taken from the
+    /// The Earth model of a launch at geocentric latitude `launch_latitude_rad` and east longitude
+    /// `launch_longitude_rad` on `ellipsoid`, with gravity `model` (its a-axis taken from the
     /// ellipsoid) and `rotation`. `min_radius_m` defaults to the polar semi-axis less
     /// [`DEFAULT_DEPTH_LIMIT_M`].
     pub fn new(
-        launch_lat_rad: f64,
-        launch_lon_rad: f64,
+        launch_latitude_rad: f64,
+        launch_longitude_rad: f64,
         ellipsoid: Ellipsoid,
         model: GravityModel,
         rotation: EarthRotation,
         min_radius_m: Option<f64>,
     ) -> Result<Self, NavigationError> {
-        let site = LaunchSite::new(launch_lat_rad, launch_lon_rad, &ellipsoid)?;
+        let site = LaunchSite::new(launch_latitude_rad, launch_longitude_rad, &ellipsoid)?;
         if !rotation.rate_rad_s.is_finite() {
             return Err(NavigationError::NonFinite {
                 argument: "earth_rate_rad_s",

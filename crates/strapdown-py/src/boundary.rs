@@ -218,8 +218,8 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Config {
             ))
         })?;
         Ok(Self(NavigationConfig {
-            launch_lat_rad: site.latitude_rad,
-            launch_lon_rad: site.longitude_rad,
+            launch_latitude_rad: site.latitude_rad,
+            launch_longitude_rad: site.longitude_rad,
             ellipsoid: c.ellipsoid.0,
             gravity_model: gravity_model_named("gravity_model", &c.gravity_model)?,
             earth_rotation: if c.earth_rotation {

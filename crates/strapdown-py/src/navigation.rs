@@ -297,7 +297,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OUTPUT_WIDTH", OUTPUT_WIDTH)?;
     m.add("FLAGS", FLAGS.to_vec())?;
     let defaults = NavigationConfig::default();
-    m.add("DEFAULT_LAUNCH_LATITUDE_RAD", defaults.launch_lat_rad)?;
-    m.add("DEFAULT_LAUNCH_LONGITUDE_RAD", defaults.launch_lon_rad)?;
+    m.add("DEFAULT_LAUNCH_LATITUDE_RAD", defaults.launch_latitude_rad)?;
+    m.add(
+        "DEFAULT_LAUNCH_LONGITUDE_RAD",
+        defaults.launch_longitude_rad,
+    )?;
     Ok(())
 }

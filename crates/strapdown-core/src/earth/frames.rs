@@ -62,8 +62,8 @@ impl LaunchSite {
         longitude_rad: f64,
         ellipsoid: &Ellipsoid,
     ) -> Result<Self, EarthError> {
-        check_latitude("launch_lat_rad", latitude_rad)?;
-        check_finite("launch_lon_rad", longitude_rad)?;
+        check_latitude("launch_latitude_rad", latitude_rad)?;
+        check_finite("launch_longitude_rad", longitude_rad)?;
         let up_p = direction_p(latitude_rad, longitude_rad);
         Ok(Self {
             latitude_rad,
