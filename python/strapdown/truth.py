@@ -86,23 +86,12 @@ DEFAULT_DURATION_S: dict[str, float] = {
 
 
 _VARIABLES: dict[str, tuple[str, str]] = {
-    "a_i_m_s2": ("m/s^2", "I"),
-    "v_i_m_s": ("m/s", "I"),
-    "r_i_m": ("m", "I"),
-    "q_ib": ("1", "I to B"),
-    "yaw_rad": ("rad", "I to B"),
-    "pitch_rad": ("rad", "I to B"),
-    "roll_rad": ("rad", "I to B"),
-    "latitude_rad": ("rad", "P"),
-    "longitude_rad": ("rad", "P"),
-    "height_m": ("m", "P"),
-    "geodetic_latitude_rad": ("rad", "P"),
-    "geodetic_height_m": ("m", "P"),
-    "omega_b_rad_s": ("rad/s", "B"),
-    "omega_dot_b_rad_s2": ("rad/s^2", "B"),
-    "w_b_m_s2": ("m/s^2", "B"),
+    **{name: (units, frame) for name, _, units, frame, _ in _core.output_fields()},
+    "omega_dot_b_rad_s2": ("rad s-2", "B"),
     "flags": ("1", ""),
 }
+"""(units, frame) of each truth variable: the navigation output's, from the core's output fields
+(one spelling of units for truth and navigation), and the truth's own ω̇ and flags."""
 
 
 def _knot_rows(value: Any, name: str) -> FloatArray:
