@@ -102,6 +102,7 @@ PAPER_DAMPING_RATIO: float
 PAPER_GYRO_STOP_RAD: float
 PAPER_ACCELEROMETER_STOP_RAD: float
 DEFAULT_MAX_STEP_S: float
+OUTPUT_AXIS: tuple[int, int, int]
 INTERVAL_TOLERANCE: float
 LEVELS: list[str]
 
@@ -132,6 +133,8 @@ OUTPUT_WIDTH: int
 FLAGS: list[tuple[str, int]]
 DEFAULT_LAUNCH_LATITUDE_RAD: float
 DEFAULT_LAUNCH_LONGITUDE_RAD: float
+DEFAULT_GRAVITY_MODEL: str
+DEFAULT_ATTITUDE_METHOD: str
 
 def output_fields() -> list[tuple[str, int, str, str, str]]: ...
 

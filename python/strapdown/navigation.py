@@ -29,7 +29,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Any, Literal, cast, get_args
 
 import numpy as np
 import numpy.typing as npt
@@ -64,19 +64,23 @@ _FIELDS: list[tuple[str, int, str, str, str]] = _core.output_fields()
 _WIDTH: int = _core.OUTPUT_WIDTH
 
 
+_DEFAULT_GRAVITY_MODEL = cast(GravityModelName, _core.DEFAULT_GRAVITY_MODEL)
+_DEFAULT_ATTITUDE_METHOD = cast(AttitudeMethod, _core.DEFAULT_ATTITUDE_METHOD)
+
+
 @dataclass(frozen=True)
 class NavigationConfig:
     """Everything a navigation run is configured by (see the module note for each key)."""
 
     launch_site: LaunchSite = KHARKIV
     ellipsoid: Ellipsoid | str = "krasovsky_triaxial"
-    gravity_model: GravityModelName = "maccullagh"
+    gravity_model: GravityModelName = _DEFAULT_GRAVITY_MODEL
     earth_rotation: bool = False
     initial_euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     initial_position_l_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     initial_velocity_i_m_s: tuple[float, float, float] | None = None
     decimation: int = 1
-    attitude_method: AttitudeMethod = "rotation-vector"
+    attitude_method: AttitudeMethod = _DEFAULT_ATTITUDE_METHOD
     min_radius_m: float | None = None
 
     def __post_init__(self) -> None:

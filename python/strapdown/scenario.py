@@ -148,7 +148,7 @@ class Instruments(_Section):
 
     model_config = ConfigDict(populate_by_name=True)
 
-    damping_ratio: Annotated[float, Field(ge=0.0, le=10.0)] = 0.7
+    damping_ratio: Annotated[float, Field(ge=0.0, le=10.0)] = _core.PAPER_DAMPING_RATIO
     g1: GyroParameters = Field(default_factory=GyroParameters, alias="G1")
     g2: GyroParameters = Field(default_factory=GyroParameters, alias="G2")
     g3: GyroParameters = Field(default_factory=GyroParameters, alias="G3")

@@ -37,8 +37,9 @@ __all__ = [
     "deflection_angles",
 ]
 
-OUTPUT_AXIS: tuple[int, int, int] = (2, 0, 1)
-"""Body axis (0 = X, 1 = Y, 2 = Z) of the output axis of G1, G2, G3 (and of A1, A2, A3)."""
+OUTPUT_AXIS: tuple[int, int, int] = _core.OUTPUT_AXIS
+"""Body axis (0 = X, 1 = Y, 2 = Z) of the output axis of G1, G2, G3 (and of A1, A2, A3): (2, 0,
+1), the core's."""
 
 DEFAULT_MAX_STEP_S: float = _core.DEFAULT_MAX_STEP_S
 """Largest integration sub-step of the ``full`` forward model (s), the core's default."""

@@ -298,6 +298,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FLAGS", FLAGS.to_vec())?;
     let defaults = NavigationConfig::default();
     m.add("DEFAULT_LAUNCH_LATITUDE_RAD", defaults.launch_latitude_rad)?;
+    m.add("DEFAULT_GRAVITY_MODEL", defaults.gravity_model.name())?;
+    m.add("DEFAULT_ATTITUDE_METHOD", defaults.attitude_method.name())?;
     m.add(
         "DEFAULT_LAUNCH_LONGITUDE_RAD",
         defaults.launch_longitude_rad,

@@ -252,6 +252,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PAPER_GYRO_STOP_RAD", PAPER_GYRO_STOP_RAD)?;
     m.add("PAPER_ACCELEROMETER_STOP_RAD", PAPER_ACCELEROMETER_STOP_RAD)?;
     m.add("DEFAULT_MAX_STEP_S", DEFAULT_MAX_STEP_S)?;
+    let [g1, g2, g3] = sensors::OUTPUT_AXIS;
+    m.add("OUTPUT_AXIS", (g1, g2, g3))?;
     m.add("LEVELS", Level::ALL.map(Level::name).to_vec())?;
     Ok(())
 }
