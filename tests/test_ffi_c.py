@@ -63,8 +63,8 @@ def test_launch_truth_scenario_gives_the_python_numbers_bit_for_bit(navigate: Pa
     t_s = run["t_s"].to_numpy()
     initial = {
         "level": 2,
-        "launch_lat_rad": math.radians(scenario.launch.latitude_deg),
-        "launch_lon_rad": math.radians(scenario.launch.longitude_deg),
+        "launch_latitude_rad": math.radians(scenario.launch.latitude_deg),
+        "launch_longitude_rad": math.radians(scenario.launch.longitude_deg),
         "initial_yaw_rad": float(first["true_yaw_rad"]),
         "initial_pitch_rad": float(first["true_pitch_rad"]),
         "initial_roll_rad": float(first["true_roll_rad"]),

@@ -126,7 +126,7 @@ def test_export_writes_a_valid_fmu_with_the_trajectory_columns(tmp_path: Path) -
         assert causality.get(name) == "output", column
     for name in ANGLE_INPUTS:
         assert causality[name] == "input"
-    for name in ("level", "launch_lat_rad", "instruments.G1.angular_momentum_kg_m2_s"):
+    for name in ("level", "launch_latitude_rad", "instruments.G1.angular_momentum_kg_m2_s"):
         assert causality[name] == "parameter"
     with zipfile.ZipFile(path) as archive:
         assert f"binaries/{fmu.fmi_platform()}/strapdown_navigation.so" in archive.namelist()

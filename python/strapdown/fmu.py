@@ -133,8 +133,8 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
     values: dict[str, float] = {
         "level": _LEVELS.index(scenario.compensation.level),
         "sample_interval_s": 1.0 / scenario.sampling.rate_hz,
-        "launch_lat_rad": site.latitude_rad,
-        "launch_lon_rad": site.longitude_rad,
+        "launch_latitude_rad": site.latitude_rad,
+        "launch_longitude_rad": site.longitude_rad,
         "ellipsoid": _ELLIPSOIDS.index(scenario.earth.ellipsoid),
         "gravity_model": _GRAVITY_MODELS.index(scenario.earth.gravity_model),
         "earth_rotation": float(scenario.earth.rotation),

@@ -76,9 +76,9 @@ typedef struct StrapdownParams {
   // Sampling interval of the angles (s), > 0; samples must come on this grid.
   double sample_interval_s;
   // Planetocentric latitude of the launch point (rad).
-  double launch_lat_rad;
+  double launch_latitude_rad;
   // East longitude of the launch point (rad).
-  double launch_lon_rad;
+  double launch_longitude_rad;
   // 0 krasovsky_triaxial, 1 krasovsky_1940, 2 wgs84.
   uint32_t ellipsoid;
   // 0 maccullagh, 1 paper-printed, 2 j2, 3 central.
@@ -186,7 +186,7 @@ size_t strapdown_params_size(void);
 StrapdownStatus strapdown_params_default(struct StrapdownParams *params);
 
 // Sets the parameter called `name` (the table of `docs/embedding.md`: scenario-style names
-// such as `launch_lat_rad`, `level`, `instruments.G1.inertia_kg_m2`) to `value`; enumerations
+// such as `launch_latitude_rad`, `level`, `instruments.G1.inertia_kg_m2`) to `value`; enumerations
 // and booleans take their integer code. Refuses unknown names and values out of range.
 //
 // # Safety

@@ -210,7 +210,7 @@ pub unsafe extern "C" fn strapdown_params_default(params: *mut StrapdownParams) 
 }
 
 /// Sets the parameter called `name` (the table of `docs/embedding.md`: scenario-style names
-/// such as `launch_lat_rad`, `level`, `instruments.G1.inertia_kg_m2`) to `value`; enumerations
+/// such as `launch_latitude_rad`, `level`, `instruments.G1.inertia_kg_m2`) to `value`; enumerations
 /// and booleans take their integer code. Refuses unknown names and values out of range.
 ///
 /// # Safety

@@ -87,9 +87,9 @@ pub struct StrapdownParams {
     /// Sampling interval of the angles (s), > 0; samples must come on this grid.
     pub sample_interval_s: f64,
     /// Planetocentric latitude of the launch point (rad).
-    pub launch_lat_rad: f64,
+    pub launch_latitude_rad: f64,
     /// East longitude of the launch point (rad).
-    pub launch_lon_rad: f64,
+    pub launch_longitude_rad: f64,
     /// 0 krasovsky_triaxial, 1 krasovsky_1940, 2 wgs84.
     pub ellipsoid: u32,
     /// 0 maccullagh, 1 paper-printed, 2 j2, 3 central.
@@ -128,8 +128,8 @@ impl Default for StrapdownParams {
             input: STRAPDOWN_INPUT_ANGLES,
             level: 1,
             sample_interval_s: 1e-3,
-            launch_lat_rad: config.launch_lat_rad,
-            launch_lon_rad: config.launch_lon_rad,
+            launch_latitude_rad: config.launch_latitude_rad,
+            launch_longitude_rad: config.launch_longitude_rad,
             ellipsoid: 0,
             gravity_model: 0,
             earth_rotation: 0,
@@ -350,20 +350,20 @@ const GENERAL: &[Parameter] = general_rows![
         p.sample_interval_s
     ),
     (
-        "launch_lat_rad",
+        "launch_latitude_rad",
         "rad",
         Kind::Real,
         Navigation,
         "planetocentric latitude of the launch point",
-        p.launch_lat_rad
+        p.launch_latitude_rad
     ),
     (
-        "launch_lon_rad",
+        "launch_longitude_rad",
         "rad",
         Kind::Real,
         Navigation,
         "east longitude of the launch point",
-        p.launch_lon_rad
+        p.launch_longitude_rad
     ),
     (
         "ellipsoid",
@@ -628,8 +628,8 @@ impl StrapdownParams {
         let attitude_method =
             AttitudeMethod::from_name(ATTITUDE_METHOD_NAMES[self.attitude_method as usize])?;
         let config = NavigationConfig {
-            launch_lat_rad: self.launch_lat_rad,
-            launch_lon_rad: self.launch_lon_rad,
+            launch_latitude_rad: self.launch_latitude_rad,
+            launch_longitude_rad: self.launch_longitude_rad,
             ellipsoid,
             gravity_model,
             earth_rotation: if self.earth_rotation == 1 {
