@@ -83,6 +83,19 @@ def test_launch_truth_scenario_gives_the_python_numbers_bit_for_bit(navigate: Pa
     assert doubles[-1, 8] - doubles[0, 8] > 1.0
 
 
+def test_rates_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> None:
+    t_s = np.arange(2000) / 500.0
+    omega = np.column_stack([0.2 * np.sin(0.8 * t_s), 0.3 * np.cos(t_s), np.full_like(t_s, 0.1)])
+    w = np.column_stack([0.5 * np.sin(2.0 * t_s), np.full_like(t_s, 9.8), 0.3 * np.cos(t_s)])
+    expected = strapdown.navigate(t_s, omega, w, ellipsoid="wgs84")
+    doubles, flags = _run_c(navigate, t_s, omega, w, input=1, ellipsoid=2)
+    want_doubles, want_flags = state_rows(expected)
+    assert_bit_identical(doubles, want_doubles)
+    np.testing.assert_array_equal(flags, want_flags)
+    # On WGS-84 the geodetic columns are numbers (NaN on the triaxial ellipsoid).
+    assert np.isfinite(doubles[:, 20:22]).all()
+
+
 @pytest.mark.parametrize(
     ("arguments", "stdin", "message"),
     [
