@@ -87,7 +87,7 @@ def test_rates_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> None:
     t_s = np.arange(2000) / 500.0
     omega = np.column_stack([0.2 * np.sin(0.8 * t_s), 0.3 * np.cos(t_s), np.full_like(t_s, 0.1)])
     w = np.column_stack([0.5 * np.sin(2.0 * t_s), np.full_like(t_s, 9.8), 0.3 * np.cos(t_s)])
-    expected = strapdown.navigate(t_s, omega, w, ellipsoid="wgs84")
+    expected = strapdown.navigate(t_s, omega, w, strapdown.NavigationConfig(ellipsoid="wgs84"))
     doubles, flags = _run_c(navigate, t_s, omega, w, input=1, ellipsoid=2)
     want_doubles, want_flags = state_rows(expected)
     assert_bit_identical(doubles, want_doubles)
