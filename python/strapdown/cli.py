@@ -445,6 +445,42 @@ def _compare_against_truth(
     console.print(f"written to {folder}")
 
 
+@app.command("montecarlo")
+def montecarlo(
+    scenario: ScenarioArgument,
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")],
+    runs: Annotated[int | None, typer.Option("--runs", min=1, help="Runs N.")] = None,
+    seed: Annotated[int | None, typer.Option("--seed", min=0, help="Seed.")] = None,
+    workers: Annotated[
+        int | None, typer.Option("--workers", min=1, help="LocalCluster workers.")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="Dask scheduler address.")
+    ] = None,
+    threads: Annotated[int, typer.Option("--threads", min=1, help="In-process threads.")] = 1,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Compute only the missing runs.")
+    ] = False,
+    budget: Annotated[bool, typer.Option("--budget", help="Each error source alone too.")] = False,
+    figures: Annotated[bool, typer.Option("--figures/--no-figures", help="Draw figures.")] = True,
+) -> None:
+    """Monte Carlo error budget of a [truth] scenario's [monte_carlo] table (issue 14)."""
+    from strapdown.montecarlo_cli import run_montecarlo
+
+    run_montecarlo(
+        scenario,
+        runs=runs,
+        seed=seed,
+        workers=workers,
+        scheduler=scheduler,
+        threads=threads,
+        output=output,
+        resume=resume,
+        budget=budget,
+        figures=figures,
+    )
+
+
 def main() -> None:
     """Entry point of the ``strapdown`` command."""
     try:

@@ -55,6 +55,8 @@ __all__ = [
     "Instruments",
     "LaunchSite",
     "Level",
+    "MonteCarloDraw",
+    "MonteCarloSection",
     "Navigation",
     "Outputs",
     "Sampling",
@@ -350,6 +352,49 @@ class InstrumentErrorsSection(_Section):
         return {name: getattr(self, name.lower()) for name in ("G1", "G2", "G3", "A1", "A2", "A3")}
 
 
+class MonteCarloDraw(_Section):
+    """One drawn error of a Monte Carlo study (issue 14; see :mod:`strapdown.montecarlo`).
+
+    ``target``: a relative error of an instrument parameter, as the keys of
+    :func:`strapdown.instruments.with_parameter_errors` (``"gyros.angular_momentum_kg_m2_s"``
+    draws one per gyro, ``"gyros.1.angular_momentum_kg_m2_s"`` G2's only), or a pick-off error
+    ``"<who>.bias_rad"``, ``"<who>.scale_factor_error"``, ``"<who>.misalignment_rad"`` (three
+    components) with ``<who>`` an instrument (``G1`` … ``A3``), ``gyros``, ``accelerometers`` or
+    ``all``. ``distribution``: ``normal`` (``sigma`` the standard deviation) or ``uniform``
+    (``sigma`` the half-width). ``source``: its name in the error budget (default the target's
+    last part). Draws with the same ``correlated`` name share one standard draw with weight
+    ``correlation``.
+    """
+
+    target: Annotated[str, Field(min_length=1)]
+    distribution: Literal["normal", "uniform"] = "normal"
+    sigma: NonNegativeFloat
+    source: str | None = None
+    correlated: str | None = None
+    correlation: Annotated[float, Field(ge=-1.0, le=1.0)] = 1.0
+
+
+class MonteCarloSection(_Section):
+    """A Monte Carlo study of a ``[truth]`` scenario (issue 14): ``runs`` and ``seed`` (the
+    command's defaults), the ``levels`` navigated on the same draws, every ``decimation``-th
+    sample stored, the drawn errors ``draws``, white pick-off noise (rad per sample) and
+    quantization (rad) of the gyros and accelerometers, and the navigation ``computer``'s block:
+    ``nominal`` (the scenario's) or ``drawn`` (its own draw of the parameter errors)."""
+
+    runs: Annotated[int, Field(ge=1, le=1_000_000)] = 100
+    seed: Annotated[int, Field(ge=0)] = 0
+    levels: list[Level] = Field(
+        default_factory=lambda: cast(list[Level], ["naive", "paper", "full"]), min_length=1
+    )
+    decimation: Annotated[int, Field(ge=1, le=1_000_000)] = 100
+    computer: Literal["nominal", "drawn"] = "nominal"
+    gyro_noise_std_rad: NonNegativeFloat = 0.0
+    accelerometer_noise_std_rad: NonNegativeFloat = 0.0
+    gyro_quantization_rad: NonNegativeFloat = 0.0
+    accelerometer_quantization_rad: NonNegativeFloat = 0.0
+    draws: list[MonteCarloDraw] = Field(default_factory=list)
+
+
 class Scenario(_Section):
     """A validated scenario. Build one with :func:`load_scenario` or :func:`parse_scenario`."""
 
@@ -367,6 +412,7 @@ class Scenario(_Section):
     outputs: Outputs = Field(default_factory=Outputs)
     truth: TruthMotion | None = None
     instrument_errors: InstrumentErrorsSection | None = None
+    monte_carlo: MonteCarloSection | None = None
 
     @model_validator(mode="after")
     def _one_source_of_motion(self) -> Scenario:

@@ -1,0 +1,688 @@
+"""Monte Carlo error budget of a ``[truth]`` scenario (issue 14): many runs of the evaluation
+chain (:mod:`strapdown.evaluation`: truth → the true instruments' forward model → pick-off errors
+→ the navigation computer at each compensation level → errors against the truth), each with its
+own draw of the instruments' errors from the scenario's ``[monte_carlo]`` table
+(:class:`strapdown.scenario.MonteCarloSection`).
+
+- **Draws.** Each run i draws from its own stream ``numpy.random.SeedSequence(seed,
+  spawn_key=(i,))`` (the i-th child of ``SeedSequence(seed).spawn``): standard normal and uniform
+  numbers for every drawn slot and every correlated group, the computer's own draw, and the seed
+  of the pick-off noise. A slot's value is σ z (normal) or σ (2u − 1) (uniform); with a
+  correlated group g, z = ρ z_g + √(1 − ρ²) z_slot (uniform: u_g when ρ = 1). Run i's numbers
+  depend only on (seed, i), whatever the order, the workers or a resume.
+- **Cases.** ``all`` (every source at once) and, for the error budget, each source alone on the
+  same draws (the other sources at their nominal values).
+- **Execution.** Runs go to in-process threads (the core releases the GIL) or to Dask
+  distributed (:class:`distributed.Client` on a scheduler address, or a
+  :class:`distributed.LocalCluster` of ``workers`` processes); the engine retries a run whose
+  worker died. Only this process writes the store.
+- **Store.** ``DIR/runs.zarr``: the decimated error series (case, run, level, time, axis), the
+  final errors, the draws and a ``done`` flag per run written last; attributes: scenario digest,
+  version, seed, runs, levels, cases, decimation. A resume computes only the runs not done.
+- **Statistics** (:func:`statistics`): per time step the mean, σ, RMS and the 50/95/99
+  percentiles of the error norms and components; for the final position the horizontal CEP50 and
+  CEP95 (north and east of the launch frame I) and the SEP50; the budget: each source's RMS final
+  error, their root-sum-square against the all-sources run, and a ranking.
+- **Sharing.** When a case draws neither instrument parameters nor misalignments, the ideal
+  forward angles are the same in every run: computed once per process and reused.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import functools
+import json
+import math
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from strapdown import __version__, evaluation, instruments
+from strapdown._validation import FloatArray
+from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.scenario import MonteCarloDraw, MonteCarloSection, Scenario
+
+__all__ = [
+    "ERROR_SERIES",
+    "MonteCarloResult",
+    "Slot",
+    "montecarlo",
+    "run_case",
+    "slots_of",
+    "statistics",
+]
+
+ERROR_SERIES: dict[str, str] = {
+    "attitude": "attitude_error_rad",
+    "velocity": "velocity_error_m_s",
+    "position": "position_error_m",
+}
+"""The error series stored per run: short name → variable of
+:data:`strapdown.evaluation.ERROR_VARIABLES`."""
+
+_FINAL_NAMES = {
+    "attitude": "final_attitude_error_rad",
+    "velocity": "final_velocity_error_m_s",
+    "position": "final_position_error_m",
+}
+_PICKOFF_KINDS = ("bias_rad", "scale_factor_error", "misalignment_rad")
+_WHO = {
+    "all": instruments.INSTRUMENTS,
+    "gyros": instruments.INSTRUMENTS[:3],
+    "accelerometers": instruments.INSTRUMENTS[3:],
+}
+_PARAMETER_GROUPS = ("gyros", "accelerometers")
+
+
+@dataclass(frozen=True)
+class Slot:
+    """One scalar drawn per run: its name (``"gyros.0.angular_momentum_kg_m2_s"``,
+    ``"G1.bias_rad"``, ``"A2.misalignment_rad.1"``), budget source, kind (``parameter``,
+    ``bias_rad``, ``scale_factor_error``, ``misalignment_rad``), instrument or parameter path,
+    component, and its distribution."""
+
+    name: str
+    source: str
+    kind: str
+    path: str
+    component: int
+    distribution: str
+    sigma: float
+    correlated: str | None
+    correlation: float
+
+
+def _expand(draw: MonteCarloDraw, index: int) -> list[Slot]:
+    location = f"monte_carlo.draws[{index}].target"
+    head, _, rest = draw.target.partition(".")
+    source = draw.source or draw.target.rsplit(".", 1)[-1]
+
+    def slot(name: str, kind: str, path: str, component: int = 0) -> Slot:
+        return Slot(
+            name,
+            source,
+            kind,
+            path,
+            component,
+            draw.distribution,
+            draw.sigma,
+            draw.correlated,
+            draw.correlation,
+        )
+
+    if head in _PARAMETER_GROUPS:
+        index_text, _, field_name = rest.partition(".")
+        paths = (
+            [f"{head}.{index_text}.{field_name}"]
+            if index_text.isdigit() and field_name
+            else [f"{head}.{n}.{rest}" for n in range(3)]
+        )
+        for path in paths:
+            try:
+                from strapdown.sensors import SensorBlock
+
+                instruments.with_parameter_errors(SensorBlock.paper(), {path: 0.0})
+            except InvalidInputError as error:
+                raise ScenarioError(f"{location} = {draw.target!r}: {error}") from None
+        return [slot(path, "parameter", path) for path in paths]
+    who = _WHO.get(head, (head,) if head in instruments.INSTRUMENTS else None)
+    if who is None or rest not in _PICKOFF_KINDS:
+        raise ScenarioError(
+            f"{location} = {draw.target!r}: give a parameter path (gyros.<field>, "
+            "accelerometers.<n>.<field>) or <who>.<kind> with <who> one of "
+            f"{[*instruments.INSTRUMENTS, *_WHO]} and <kind> one of {list(_PICKOFF_KINDS)}"
+        )
+    if rest == "misalignment_rad":
+        return [slot(f"{n}.{rest}.{c}", rest, n, c) for n in who for c in range(3)]
+    return [slot(f"{n}.{rest}", rest, n) for n in who]
+
+
+def slots_of(section: MonteCarloSection) -> list[Slot]:
+    """The scalar draws of ``section`` in a fixed order; a name drawn twice is refused."""
+    slots = [slot for index, draw in enumerate(section.draws) for slot in _expand(draw, index)]
+    names = [slot.name for slot in slots]
+    for name in names:
+        if names.count(name) > 1:
+            raise ScenarioError(f"monte_carlo.draws: {name!r} is drawn more than once")
+    return slots
+
+
+def _sources(section: MonteCarloSection, slots: list[Slot]) -> list[str]:
+    sources = list(dict.fromkeys(slot.source for slot in slots))
+    if section.gyro_noise_std_rad > 0.0 or section.accelerometer_noise_std_rad > 0.0:
+        sources.append("noise")
+    if section.gyro_quantization_rad > 0.0 or section.accelerometer_quantization_rad > 0.0:
+        sources.append("quantization")
+    return sources
+
+
+def _values(slots: list[Slot], rng: np.random.Generator) -> FloatArray:
+    """One draw of every slot from ``rng`` (always the same count of numbers)."""
+    groups = sorted({slot.correlated for slot in slots if slot.correlated is not None})
+    z = rng.standard_normal(len(slots))
+    u = rng.random(len(slots))
+    z_group = dict(zip(groups, rng.standard_normal(len(groups)), strict=True))
+    u_group = dict(zip(groups, rng.random(len(groups)), strict=True))
+    values = np.empty(len(slots))
+    for k, slot in enumerate(slots):
+        if slot.distribution == "normal":
+            standard = z[k]
+            if slot.correlated is not None:
+                rho = slot.correlation
+                standard = rho * z_group[slot.correlated] + math.sqrt(1.0 - rho * rho) * z[k]
+            values[k] = slot.sigma * standard
+        else:
+            unit = (
+                u[k]
+                if slot.correlated is None or slot.correlation < 1.0
+                else u_group[slot.correlated]
+            )
+            values[k] = slot.sigma * (2.0 * unit - 1.0)
+    return values
+
+
+@dataclass(frozen=True)
+class _Draw:
+    true_values: FloatArray
+    computer_values: FloatArray
+    noise_seed: int
+
+
+def _draw(seed: int, run: int, slots: list[Slot]) -> _Draw:
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(run,)))
+    true_values = _values(slots, rng)
+    computer_values = _values(slots, rng)
+    noise_seed = int(rng.integers(0, 2**63 - 1))
+    return _Draw(true_values, computer_values, noise_seed)
+
+
+@dataclass(frozen=True)
+class _Context:
+    """What a run needs, picklable: the scenario as JSON text, the case names."""
+
+    scenario_json: str
+    cases: tuple[str, ...]
+
+
+@functools.lru_cache(maxsize=4)
+def _setup(scenario_json: str) -> tuple[Scenario, xr.Dataset, list[Slot]]:
+    """The scenario, its sampled truth and its slots, once per process."""
+    scenario = Scenario.model_validate(json.loads(scenario_json))
+    assert scenario.truth is not None
+    assert scenario.monte_carlo is not None
+    truth_dataset = evaluation.sample_truth(
+        scenario.truth.trajectory(),
+        rate_hz=scenario.sampling.rate_hz,
+        duration_s=scenario.sampling.duration_s,
+        launch_latitude_deg=scenario.launch.latitude_deg,
+        launch_longitude_deg=scenario.launch.longitude_deg,
+        ellipsoid=scenario.earth.ellipsoid,
+        gravity_model=scenario.earth.gravity_model,
+        earth_rotation=scenario.earth.rotation,
+        parameters=scenario.truth.parameters,
+    )
+    return scenario, truth_dataset, slots_of(scenario.monte_carlo)
+
+
+@functools.lru_cache(maxsize=4)
+def _ideal_readings(scenario_json: str) -> evaluation.Readings:
+    """The nominal instruments' angles, shared by every run that does not change them."""
+    from strapdown import simulation
+
+    scenario, truth_dataset, _ = _setup(scenario_json)
+    return evaluation.sensor_readings(truth_dataset, true_block=simulation.sensor_block(scenario))
+
+
+def run_case(context: _Context, case: int, run: int) -> dict[str, Any]:
+    """Run ``run`` of case ``context.cases[case]``: the error series (level, time, axis) of
+    :data:`ERROR_SERIES` at the stored times, the drawn values and the time stamps."""
+    from strapdown import simulation
+
+    scenario, truth_dataset, slots = _setup(context.scenario_json)
+    section = scenario.monte_carlo
+    assert section is not None
+    name = context.cases[case]
+    draw = _draw(section.seed, run, slots)
+    active = np.array([name in ("all", slot.source) for slot in slots], dtype=bool)
+    if name == "none":
+        active[:] = False
+    true_values = np.where(active, draw.true_values, 0.0)
+    nominal = simulation.sensor_block(scenario)
+    parameter_errors: dict[str, float] = {}
+    pickoff: dict[str, dict[str, float]] = {n: {} for n in instruments.INSTRUMENTS}
+    misalignment: dict[str, list[float]] = {}
+    for slot, value, on in zip(slots, true_values, active, strict=True):
+        if not on:
+            continue
+        if slot.kind == "parameter":
+            parameter_errors[slot.path] = float(value)
+        elif slot.kind == "misalignment_rad":
+            misalignment.setdefault(slot.path, [0.0, 0.0, 0.0])[slot.component] = float(value)
+        else:
+            pickoff[slot.path][slot.kind] = float(value)
+    for n in instruments.INSTRUMENTS:
+        gyro = n.startswith("G")
+        if name in ("all", "noise"):
+            noise = section.gyro_noise_std_rad if gyro else section.accelerometer_noise_std_rad
+            pickoff[n]["noise_std_rad"] = noise
+        if name in ("all", "quantization"):
+            step = section.gyro_quantization_rad if gyro else section.accelerometer_quantization_rad
+            pickoff[n]["quantization_rad"] = step
+    errors = {n: instruments.PickoffErrors(**e) for n, e in pickoff.items() if e}
+    true_block = instruments.with_parameter_errors(nominal, parameter_errors)
+    if parameter_errors or misalignment:
+        readings = evaluation.sensor_readings(
+            truth_dataset,
+            true_block=true_block,
+            errors=evaluation.InstrumentErrors(
+                pickoff=errors,
+                misalignment_rad={k: (v[0], v[1], v[2]) for k, v in misalignment.items()},
+                seed=draw.noise_seed,
+            ),
+        )
+    else:
+        ideal = _ideal_readings(context.scenario_json)
+        beta_rad, phi_rad = instruments.apply_pickoff_errors(
+            ideal.beta_rad, ideal.phi_rad, errors, draw.noise_seed
+        )
+        readings = evaluation.Readings(beta_rad, phi_rad, ideal.flags)
+    computer_block = nominal
+    if section.computer == "drawn":
+        computer_errors = {
+            slot.path: float(value)
+            for slot, value, on in zip(slots, draw.computer_values, active, strict=True)
+            if on and slot.kind == "parameter"
+        }
+        computer_block = instruments.with_parameter_errors(nominal, computer_errors)
+    series: dict[str, list[FloatArray]] = {short: [] for short in ERROR_SERIES}
+    t_s: FloatArray = np.empty(0)
+    for level in section.levels:
+        navigation = evaluation.navigate_readings(
+            truth_dataset,
+            readings,
+            level=level,
+            block=computer_block,
+            decimation=section.decimation,
+            attitude_method=scenario.navigation.attitude_method,
+        )
+        errors_dataset = evaluation.errors_against_truth(navigation, truth_dataset)
+        t_s = errors_dataset["t_s"].to_numpy()
+        for short, variable in ERROR_SERIES.items():
+            series[short].append(errors_dataset[variable].to_numpy())
+    return {
+        "case": case,
+        "run": run,
+        "t_s": t_s,
+        "draws": true_values,
+        **{short: np.stack(values) for short, values in series.items()},
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# The store
+
+
+def _open_store(
+    path: Path, context: _Context, scenario: Scenario, runs: int, t_s: FloatArray, resume: bool
+) -> Any:
+    import zarr
+
+    section = scenario.monte_carlo
+    assert section is not None
+    slots = slots_of(section)
+    attributes = {
+        "scenario": scenario.name,
+        "scenario_digest": scenario.digest,
+        "strapdown_version": __version__,
+        "seed": section.seed,
+        "runs": runs,
+        "levels": list(section.levels),
+        "cases": list(context.cases),
+        "decimation": section.decimation,
+        "draws": [slot.name for slot in slots],
+    }
+    if path.exists():
+        if not resume:
+            raise InvalidInputError(
+                f"{path} exists; pass --resume to complete it or choose another -o folder"
+            )
+        group: Any = zarr.open_group(str(path), mode="r+")
+        stored = dict(group.attrs)
+        for key, value in attributes.items():
+            if key != "strapdown_version" and stored.get(key) != value:
+                raise InvalidInputError(
+                    f"cannot resume {path}: its {key} is {stored.get(key)!r}, this job's is "
+                    f"{value!r}"
+                )
+        return group
+    new_group: Any = zarr.open_group(str(path), mode="w")
+    group = new_group
+    group.attrs.update(attributes)
+    cases, levels, times = len(context.cases), len(section.levels), len(t_s)
+    group.create_array("t_s", data=t_s)
+    for short in ERROR_SERIES:
+        group.create_array(
+            ERROR_SERIES[short],
+            shape=(cases, runs, levels, times, 3),
+            chunks=(1, 1, levels, times, 3),
+            dtype="float64",
+            fill_value=np.nan,
+        )
+        group.create_array(
+            _FINAL_NAMES[short],
+            shape=(cases, runs, levels, 3),
+            chunks=(1, 1, levels, 3),
+            dtype="float64",
+            fill_value=np.nan,
+        )
+    group.create_array(
+        "draws",
+        shape=(cases, runs, max(len(slots), 1)),
+        chunks=(1, 1, max(len(slots), 1)),
+        dtype="float64",
+        fill_value=np.nan,
+    )
+    group.create_array("done", shape=(cases, runs), chunks=(1, 1), dtype="bool", fill_value=False)
+    return group
+
+
+def _write(group: Any, result: dict[str, Any]) -> None:
+    case, run = result["case"], result["run"]
+    for short, variable in ERROR_SERIES.items():
+        group[variable][case, run] = result[short]
+        group[_FINAL_NAMES[short]][case, run] = result[short][:, -1, :]
+    draws = result["draws"]
+    if draws.size:
+        group["draws"][case, run] = draws
+    # Last: a run is done only once all its data are in the store.
+    group["done"][case, run] = True
+
+
+# ---------------------------------------------------------------------------------------------
+# Execution
+
+
+def _threads(
+    context: _Context, tasks: list[tuple[int, int]], threads: int
+) -> Iterator[dict[str, Any]]:
+    with concurrent.futures.ThreadPoolExecutor(max_workers=threads) as pool:
+        futures = [pool.submit(run_case, context, case, run) for case, run in tasks]
+        for future in concurrent.futures.as_completed(futures):
+            yield future.result()
+
+
+def _dask(
+    context: _Context, tasks: list[tuple[int, int]], workers: int | None, scheduler: str | None
+) -> Iterator[dict[str, Any]]:
+    import distributed
+
+    engine: Any = distributed  # untyped
+    Client, LocalCluster, as_completed = engine.Client, engine.LocalCluster, engine.as_completed
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(
+            n_workers=workers or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=50,
+        )
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        futures = [
+            client.submit(run_case, context, case, run, key=f"strapdown-mc-{case}-{run}", retries=3)
+            for case, run in tasks
+        ]
+        for future in as_completed(futures):
+            yield future.result()
+            future.release()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+@dataclass
+class MonteCarloResult:
+    """A finished study: the store's path and the statistics of :func:`statistics`."""
+
+    store: Path
+    summary: dict[str, Any] = field(default_factory=dict)
+    computed: int = 0
+
+
+def _validated(scenario: Scenario) -> MonteCarloSection:
+    if scenario.truth is None:
+        raise ScenarioError(f"scenario {scenario.name!r} has no [truth] section to draw on")
+    section = scenario.monte_carlo
+    if section is None:
+        raise ScenarioError(f"scenario {scenario.name!r} has no [monte_carlo] table")
+    errors = scenario.instrument_errors
+    if errors is not None and (
+        errors.parameter_errors
+        or any(
+            entry.model_dump() != type(entry)().model_dump()
+            for entry in errors.by_instrument().values()
+        )
+    ):
+        raise ScenarioError(
+            f"scenario {scenario.name!r}: declare the Monte Carlo errors in [monte_carlo], not "
+            "in [instrument_errors] (which must leave every error off)"
+        )
+    return section
+
+
+def montecarlo(
+    scenario: Scenario,
+    directory: Path | str,
+    *,
+    runs: int | None = None,
+    seed: int | None = None,
+    budget: bool = False,
+    threads: int = 1,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> MonteCarloResult:
+    """Runs the Monte Carlo study of ``scenario``'s ``[monte_carlo]`` table into
+    ``directory/runs.zarr`` and returns its statistics.
+
+    Parameters
+    ----------
+    scenario
+        A ``[truth]`` scenario with a ``[monte_carlo]`` table.
+    directory
+        Output folder (made if missing).
+    runs, seed
+        Override the table's ``runs`` (N ≥ 1) and ``seed``.
+    budget
+        Also run every error source alone on the same draws (the error budget).
+    threads
+        In-process threads (when neither ``workers`` nor ``scheduler`` is given).
+    workers, scheduler
+        A Dask ``LocalCluster`` of ``workers`` processes, or the scheduler at ``scheduler``.
+    resume
+        Complete an existing store made with the same scenario, seed, N and cases.
+    progress
+        Called with (runs done, runs to do) after each run.
+    """
+    section = _validated(scenario)
+    overrides: dict[str, Any] = {}
+    if runs is not None:
+        if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+            raise InvalidInputError(f"runs must be an integer ≥ 1, got {runs!r}")
+        overrides["runs"] = runs
+    if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+        overrides["seed"] = seed
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise InvalidInputError(f"threads must be an integer ≥ 1, got {threads!r}")
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise InvalidInputError(f"workers must be an integer ≥ 1, got {workers!r}")
+    if workers is not None and scheduler is not None:
+        raise InvalidInputError("give --workers or --scheduler, not both")
+    if overrides:
+        data = scenario.model_dump(mode="json", by_alias=True)
+        data["monte_carlo"].update(overrides)
+        scenario = Scenario.model_validate(data)
+        section = _validated(scenario)
+    slots = slots_of(section)
+    cases = ("all", *(("none", *_sources(section, slots)) if budget else ()))
+    scenario_json = json.dumps(scenario.model_dump(mode="json", by_alias=True))
+    context = _Context(scenario_json, cases)
+    folder = Path(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    store_path = folder / "runs.zarr"
+    n = section.runs
+    t_s = _stored_times(scenario)
+    group = _open_store(store_path, context, scenario, n, t_s, resume)
+    done = np.asarray(group["done"][...])
+    # The case "none" (no error at all) is the same in every run: run 0 only.
+    tasks = [
+        (c, r)
+        for c in range(len(cases))
+        for r in range(1 if cases[c] == "none" else n)
+        if not done[c, r]
+    ]
+    if workers is None and scheduler is None:
+        results: Iterable[dict[str, Any]] = _threads(context, tasks, threads)
+    else:
+        results = _dask(context, tasks, workers, scheduler)
+    for count, result in enumerate(results, start=1):
+        _write(group, result)
+        if progress is not None:
+            progress(count, len(tasks))
+    summary = statistics(store_path)
+    return MonteCarloResult(store_path, summary, len(tasks))
+
+
+def _stored_times(scenario: Scenario) -> FloatArray:
+    """The navigation output's times at the study's decimation (those of every run)."""
+    section = scenario.monte_carlo
+    assert section is not None
+    count = scenario.sampling.sample_count
+    rate_hz = scenario.sampling.rate_hz
+    indices = np.arange(0, count, section.decimation)
+    times: FloatArray = indices / rate_hz
+    return times
+
+
+# ---------------------------------------------------------------------------------------------
+# Statistics
+
+
+def _moments(values: FloatArray, axis: int = 0) -> dict[str, Any]:
+    return {
+        "mean": np.mean(values, axis=axis),
+        "std": np.std(values, axis=axis, ddof=1)
+        if values.shape[axis] > 1
+        else np.zeros_like(np.mean(values, axis=axis)),
+        "rms": np.sqrt(np.mean(values**2, axis=axis)),
+        "p50": np.percentile(values, 50, axis=axis),
+        "p95": np.percentile(values, 95, axis=axis),
+        "p99": np.percentile(values, 99, axis=axis),
+    }
+
+
+def _final(values: FloatArray) -> dict[str, float]:
+    moments = _moments(values)
+    return {key: float(moments[key]) for key in ("mean", "std", "rms", "p50", "p95", "p99")}
+
+
+def statistics(store_path: Path) -> dict[str, Any]:
+    """The statistics of a store (runs not done are left out and counted): per level the final
+    error norms' ``{mean, std, rms, p50, p95, p99}``, horizontal CEP50/CEP95 and SEP50 of the
+    final position (m), and with budget cases the error budget of the final position; the
+    per-time-step statistics are written beside the store as ``statistics.nc``."""
+    import zarr
+
+    group: Any = zarr.open_group(str(store_path), mode="r")
+    attrs: dict[str, Any] = dict(group.attrs)
+    levels, cases = attrs["levels"], attrs["cases"]
+    done = np.asarray(group["done"][...])
+    t_s = np.asarray(group["t_s"][...])
+    summary: dict[str, Any] = {
+        "scenario": attrs["scenario"],
+        "scenario_digest": attrs["scenario_digest"],
+        "strapdown_version": attrs["strapdown_version"],
+        "seed": attrs["seed"],
+        "runs": attrs["runs"],
+        "runs_done": int(done[0].sum()),
+        "statistics": {},
+    }
+    complete = done[0]
+    per_time: dict[str, Any] = {}
+    for li, level in enumerate(levels):
+        level_stats: dict[str, Any] = {}
+        for short, variable in ERROR_SERIES.items():
+            series = np.asarray(group[variable][0, :, li])[complete]
+            norms = np.linalg.norm(series, axis=2)
+            level_stats[_FINAL_NAMES[short]] = _final(norms[:, -1])
+            for stat, value in _moments(norms).items():
+                per_time[f"{variable.replace('_error_', '_error_norm_')}_{stat}"] = (
+                    ("level", "time"),
+                    value,
+                    li,
+                )
+            for stat, value in _moments(series).items():
+                per_time[f"{variable}_{stat}"] = (("level", "time", "axis"), value, li)
+        final_position = np.asarray(group["final_position_error_m"][0, :, li])[complete]
+        horizontal = np.hypot(final_position[:, 0], final_position[:, 2])
+        spherical = np.linalg.norm(final_position, axis=1)
+        level_stats["cep50_m"] = float(np.percentile(horizontal, 50))
+        level_stats["cep95_m"] = float(np.percentile(horizontal, 95))
+        level_stats["sep50_m"] = float(np.percentile(spherical, 50))
+        summary["statistics"][level] = level_stats
+        if len(cases) > 1:
+            summary.setdefault("budget", {})[level] = _budget(group, cases, li, done)
+    _write_per_time(store_path.parent / "statistics.nc", per_time, levels, t_s)
+    return summary
+
+
+def _budget(group: Any, cases: list[str], li: int, done: Any) -> dict[str, Any]:
+    """Each source's RMS contribution to the final position error (its runs' final error minus
+    that of the error-free run, RMS over the runs), their RSS and the all-sources one."""
+    nominal = np.asarray(group["final_position_error_m"][cases.index("none"), 0, li])
+    rms: dict[str, float] = {}
+    for ci, case in enumerate(cases):
+        if case == "none":
+            continue
+        final = np.asarray(group["final_position_error_m"][ci, :, li])[done[ci]] - nominal
+        rms[case] = float(np.sqrt(np.mean(np.sum(final**2, axis=1)))) if len(final) else math.nan
+    sources = {case: value for case, value in rms.items() if case != "all"}
+    ranking = sorted(sources, key=lambda case: -sources[case])
+    return {
+        "rms_final_position_error_m": sources,
+        "rss_m": float(math.sqrt(sum(v * v for v in sources.values()))),
+        "all_sources_m": rms["all"],
+        "nominal_final_position_error_m": float(np.linalg.norm(nominal)),
+        "ranking": ranking,
+    }
+
+
+def _write_per_time(
+    path: Path, per_time: dict[str, Any], levels: list[str], t_s: FloatArray
+) -> None:
+    from strapdown.outputs import write_netcdf
+
+    arrays: dict[str, Any] = {}
+    for name, (dims, value, li) in per_time.items():
+        if name not in arrays:
+            arrays[name] = (dims, np.full((len(levels), *value.shape), np.nan))
+        arrays[name][1][li] = value
+    dataset = xr.Dataset(
+        arrays,
+        coords={"level": levels, "t_s": ("time", t_s, {"units": "s"}), "axis": ["x", "y", "z"]},
+    )
+    write_netcdf(dataset, path)

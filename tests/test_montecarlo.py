@@ -1,0 +1,289 @@
+"""Monte Carlo study (issue 14, :mod:`strapdown.montecarlo`): statistics against closed forms,
+reproducibility across threads, Dask workers and a resume, a killed worker, the command.
+
+Theory (static truth, Earth rotation off, ``naive`` level, where the reading of an
+accelerometer angle φ gives W_i = k_Y φ / (m L)):
+
+- a bias b on A1's angle gives an apparent-acceleration error δW = k_Y b / (m L) and a position
+  error ½ δW t²; with b ~ N(0, σ_b²) the final position error norm r has E[r²] = σ², σ =
+  ½ (k_Y / (m L)) σ_b t², so N·mean(r²)/σ² is χ²(N);
+- white noise σ_n per sample on every accelerometer angle gives a velocity random walk of
+  standard deviation (k_Y / (m L)) σ_n √(Δt · t) per axis; (N − 1) s² / σ² is χ²(N − 1).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import zarr
+from scipy.stats import chi2
+
+from strapdown import montecarlo as mc
+from strapdown import scenario as sc
+from strapdown import simulation
+from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.sensors import SensorBlock
+
+_BASE = (
+    sc.builtin_text("static")
+    .replace("duration_s = 60.0", "duration_s = 4.0")
+    .replace("rate_hz = 1000.0", "rate_hz = 100.0")
+    .replace("rotation = true", "rotation = false")
+)
+_ACCELEROMETER = SensorBlock.paper().accelerometers[0]
+_W_PER_RAD = _ACCELEROMETER.spring_rate_n_m_rad / (_ACCELEROMETER.mass_kg * _ACCELEROMETER.arm_m)
+
+
+def _scenario(table: str) -> sc.Scenario:
+    return sc.parse_scenario(_BASE + "\n[monte_carlo]\n" + table, "test scenario")
+
+
+def _chi2_interval(dof: int, probability: float = 0.999) -> tuple[float, float]:
+    tail = (1.0 - probability) / 2.0
+    return float(chi2.ppf(tail, dof)), float(chi2.ppf(1.0 - tail, dof))
+
+
+def test_bias_at_rest_gives_half_b_t_squared(tmp_path: Path) -> None:
+    sigma_b = 1e-5
+    study = _scenario(
+        f'runs = 500\nlevels = ["naive"]\ndecimation = 100\n'
+        f'[[monte_carlo.draws]]\ntarget = "A1.bias_rad"\nsigma = {sigma_b}\n'
+    )
+    result = mc.montecarlo(study, tmp_path, threads=2)
+    store: Any = zarr.open_group(str(result.store), mode="r")
+    # Minus the error-free run's own final error (the naive level's model error).
+    nominal = simulation.truth_comparison(study, levels=("naive",)).runs["naive"]
+    final = (
+        np.asarray(store["final_position_error_m"][0, :, 0])
+        - nominal["position_error_m"].to_numpy()[-1]
+    )
+    duration_s = 4.0
+    sigma_m = 0.5 * _W_PER_RAD * sigma_b * duration_s**2
+    statistic = np.sum(np.sum(final**2, axis=1)) / sigma_m**2
+    low, high = _chi2_interval(500)
+    assert low < statistic < high, (statistic, low, high)
+    # The drawn biases are stored; the error follows each one (to the small g-coupling).
+    biases = np.asarray(store["draws"][0, :, 0])
+    assert np.std(biases, ddof=1) == pytest.approx(sigma_b, rel=0.15)
+    norms = np.linalg.norm(final, axis=1)
+    np.testing.assert_allclose(norms, 0.5 * _W_PER_RAD * np.abs(biases) * duration_s**2, rtol=1e-3)
+
+
+def test_white_angle_noise_gives_a_random_walk(tmp_path: Path) -> None:
+    sigma_n = 1e-5
+    study = _scenario(
+        f'runs = 500\nlevels = ["naive"]\ndecimation = 100\n'
+        f"accelerometer_noise_std_rad = {sigma_n}\n"
+    )
+    result = mc.montecarlo(study, tmp_path, threads=2)
+    store: Any = zarr.open_group(str(result.store), mode="r")
+    nominal = simulation.truth_comparison(study, levels=("naive",)).runs["naive"]
+    velocity = (
+        np.asarray(store["velocity_error_m_s"][0, :, 0])
+        - nominal["velocity_error_m_s"].to_numpy()[::100]
+    )
+    t_s = np.asarray(store["t_s"][...])
+    low, high = _chi2_interval(499, 0.9999)
+    for k in range(1, len(t_s)):
+        sigma = _W_PER_RAD * sigma_n * np.sqrt(0.01 * t_s[k])
+        for axis in range(3):
+            statistic = 499 * np.var(velocity[:, k, axis], ddof=1) / sigma**2
+            assert low < statistic < high, (t_s[k], axis, statistic)
+
+
+_SMALL = (
+    'runs = 6\nlevels = ["naive", "full"]\ndecimation = 50\ngyro_noise_std_rad = 1e-7\n'
+    '[[monte_carlo.draws]]\ntarget = "gyros.angular_momentum_kg_m2_s"\nsigma = 1e-3\n'
+    'source = "H"\ncorrelated = "rotors"\ncorrelation = 0.8\n'
+    '[[monte_carlo.draws]]\ntarget = "A2.misalignment_rad"\ndistribution = "uniform"\n'
+    "sigma = 1e-4\n"
+)
+
+
+def _arrays(path: Path) -> dict[str, np.ndarray]:
+    store: Any = zarr.open_group(str(path), mode="r")
+    return {name: np.asarray(store[name][...]) for name in store.array_keys()}
+
+
+def _assert_identical(a: Path, b: Path) -> None:
+    first, second = _arrays(a), _arrays(b)
+    assert first.keys() == second.keys()
+    for name in first:
+        # Bit for bit, NaN fill values included.
+        assert first[name].tobytes() == second[name].tobytes(), name
+    assert dict(zarr.open_group(str(a)).attrs) == dict(zarr.open_group(str(b)).attrs)
+
+
+@pytest.fixture(scope="module")
+def reference_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("reference")
+    return mc.montecarlo(_scenario(_SMALL), folder, budget=True).store
+
+
+@pytest.mark.parametrize("threads", [2, 4])
+def test_same_store_on_any_thread_count(
+    reference_store: Path, tmp_path: Path, threads: int
+) -> None:
+    _assert_identical(
+        reference_store,
+        mc.montecarlo(_scenario(_SMALL), tmp_path, budget=True, threads=threads).store,
+    )
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_same_store_on_a_local_cluster(reference_store: Path, tmp_path: Path, workers: int) -> None:
+    _assert_identical(
+        reference_store,
+        mc.montecarlo(_scenario(_SMALL), tmp_path, budget=True, workers=workers).store,
+    )
+
+
+def test_a_killed_worker_loses_nothing(reference_store: Path, tmp_path: Path) -> None:
+    import distributed
+
+    engine: Any = distributed
+    cluster = engine.LocalCluster(
+        n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=50
+    )
+    try:
+        with engine.Client(cluster) as client:
+            pids = sorted(client.run(os.getpid).values())
+        killed: list[int] = []
+
+        def kill_a_worker(done: int, total: int) -> None:
+            if not killed and done == 3:
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(pids[0])
+
+        result = mc.montecarlo(
+            _scenario(_SMALL),
+            tmp_path,
+            budget=True,
+            scheduler=cluster.scheduler_address,
+            progress=kill_a_worker,
+        )
+    finally:
+        cluster.close()
+    assert killed
+    _assert_identical(reference_store, result.store)
+
+
+def test_resume_after_the_process_was_killed(reference_store: Path, tmp_path: Path) -> None:
+    scenario_file = tmp_path / "study.toml"
+    scenario_file.write_text(
+        _BASE.replace('name = "static"', 'name = "study"') + "\n[monte_carlo]\n" + _SMALL
+    )
+    out = tmp_path / "out"
+    command = [
+        sys.executable,
+        "-m",
+        "strapdown",
+        "montecarlo",
+        str(scenario_file),
+        "-o",
+        str(out),
+        "--budget",
+        "--no-figures",
+    ]
+    job = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    done_folder = out / "runs.zarr" / "done" / "c"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if done_folder.exists() and sum(1 for p in done_folder.rglob("*") if p.is_file()) >= 4:
+            break
+        time.sleep(0.05)
+    job.kill()
+    job.wait()
+    store: Any = zarr.open_group(str(out / "runs.zarr"), mode="r")
+    assert not np.asarray(store["done"][...]).all(), "the job finished before it was killed"
+    finished = subprocess.run([*command, "--resume"], capture_output=True, text=True)
+    assert finished.returncode == 0, finished.stderr
+    # The scenario's name differs from the reference's: compare the data only.
+    first, second = _arrays(reference_store), _arrays(out / "runs.zarr")
+    for name in first:
+        assert first[name].tobytes() == second[name].tobytes(), name
+
+
+def test_the_command_writes_the_summary_and_figures(tmp_path: Path) -> None:
+    scenario_file = tmp_path / "study.toml"
+    scenario_file.write_text(_BASE + "\n[monte_carlo]\n" + _SMALL)
+    out = tmp_path / "out"
+    finished = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "strapdown",
+            "montecarlo",
+            str(scenario_file),
+            "-o",
+            str(out),
+            "--runs",
+            "4",
+            "--budget",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert finished.returncode == 0, finished.stderr
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    for level in ("naive", "full"):
+        for name in (
+            "final_position_error_m",
+            "final_velocity_error_m_s",
+            "final_attitude_error_rad",
+        ):
+            entry = summary["statistics"][level][name]
+            assert set(entry) >= {"mean", "std", "p50", "p95", "p99"}
+            assert entry["p50"] <= entry["p95"] <= entry["p99"]
+    assert summary["budget"]["full"]["ranking"]
+    for name in (
+        "envelopes_naive.png",
+        "envelopes_full.png",
+        "final_position_ecdf.png",
+        "budget.png",
+    ):
+        assert (out / name).stat().st_size > 1000
+    assert "error budget" in finished.stdout
+
+
+def test_bad_input_is_refused_by_name(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match=r"monte_carlo.draws\[0\].target"):
+        mc.montecarlo(
+            _scenario('[[monte_carlo.draws]]\ntarget = "G7.bias_rad"\nsigma = 1\n'), tmp_path
+        )
+    with pytest.raises(InvalidInputError, match="runs must be"):
+        mc.montecarlo(_scenario("runs = 2\n"), tmp_path, runs=0)
+    mc.montecarlo(_scenario("runs = 2\n"), tmp_path / "a")
+    with pytest.raises(InvalidInputError, match="pass --resume"):
+        mc.montecarlo(_scenario("runs = 2\n"), tmp_path / "a")
+    with pytest.raises(InvalidInputError, match="cannot resume"):
+        mc.montecarlo(_scenario("runs = 2\n"), tmp_path / "a", seed=5, resume=True)
+    scenario_file = tmp_path / "bad.toml"
+    scenario_file.write_text(
+        _BASE + '\n[monte_carlo]\nruns = 2\n[[monte_carlo.draws]]\ntarget = "x"\nsigma = 1\n'
+    )
+    finished = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "strapdown",
+            "montecarlo",
+            str(scenario_file),
+            "-o",
+            str(tmp_path / "b"),
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert finished.returncode == 2
+    assert "monte_carlo.draws[0].target" in finished.stderr
