@@ -28,3 +28,9 @@ python-test:
 bench:
 	cargo bench -p strapdown-core
 	for script in benchmarks/bench_*.py; do $(PYTHON) "$$script" || exit 1; done
+
+# The worked Monte Carlo example of docs/results/montecarlo (issue 14; minutes on 2 cores).
+montecarlo-example:
+	rm -rf /tmp/strapdown-montecarlo-example
+	$(PYTHON) -m strapdown montecarlo docs/results/montecarlo/launch_budget.toml -o /tmp/strapdown-montecarlo-example --workers 2 --budget
+	cp /tmp/strapdown-montecarlo-example/summary.json /tmp/strapdown-montecarlo-example/*.png docs/results/montecarlo/
