@@ -1,7 +1,7 @@
 # One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
 PYTHON ?= python3
 
-.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check browser ffi
+.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check browser ffi montecarlo-example
 
 install:
 	$(PYTHON) -m pip install --quiet .
@@ -69,3 +69,9 @@ ffi:
 	cargo build --release -p strapdown-ffi
 	gcc -O2 -std=c11 -Wall -Wextra -I crates/strapdown-ffi/include examples/c/navigate.c \
 		target/release/libstrapdown.a -lm -lpthread -ldl -o target/release/navigate
+
+# The worked Monte Carlo example of docs/results/montecarlo (issue 14; minutes on 2 cores).
+montecarlo-example:
+	rm -rf /tmp/strapdown-montecarlo-example
+	$(PYTHON) -m strapdown montecarlo docs/results/montecarlo/launch_budget.toml -o /tmp/strapdown-montecarlo-example --workers 2 --budget
+	cp /tmp/strapdown-montecarlo-example/summary.json /tmp/strapdown-montecarlo-example/*.png docs/results/montecarlo/
