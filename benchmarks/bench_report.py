@@ -5,7 +5,9 @@ Usage: ``python benchmarks/bench_report.py [--repeat N]``. Runs ``strapdown run 
 1 kHz) once into a temporary folder, then writes the report N times in this process
 (:func:`strapdown.report.write_report`, reading ``trajectory.nc``) and opens it N times in a fresh
 chromium page. "Opens" is the time from the start of navigation until the last plot is drawn
-(Bokeh's document is idle), as the page's own ``performance.now()`` counts it. Prints a Markdown
+(Bokeh's document is idle), as the page's own ``performance.now()`` counts it, and the part of it
+the page's main thread was busy (the DevTools ``TaskDuration`` metric), which a loaded host
+inflates less than the wall time. Prints a Markdown
 table of the median and the best, as ``docs/benchmarks.md`` records it.
 """
 
@@ -25,7 +27,7 @@ _SIZE_TARGET_B = 5 * 1024 * 1024
 _OPEN_TARGET_S = 2.0
 
 
-def _open_seconds(page: Path) -> float:
+def _open_seconds(page: Path) -> tuple[float, float]:
     from selenium import webdriver
     from selenium.webdriver.chrome.service import Service
 
@@ -35,6 +37,7 @@ def _open_seconds(page: Path) -> float:
         options.add_argument(argument)
     driver = webdriver.Chrome(options=options, service=Service(shutil.which("chromedriver")))
     try:
+        driver.execute_cdp_cmd("Performance.enable", {})
         driver.get(page.as_uri())
         deadline = time.monotonic() + 60.0
         while not driver.execute_script(_IDLE):
@@ -43,7 +46,9 @@ def _open_seconds(page: Path) -> float:
             time.sleep(0.01)
         # The idle moment is noted by polling; Bokeh logs its own, which is at most this late.
         seconds: float = driver.execute_script("return performance.now() / 1000")
-        return seconds
+        metrics = driver.execute_cdp_cmd("Performance.getMetrics", {})["metrics"]
+        busy_s = sum(m["value"] for m in metrics if m["name"] == "TaskDuration")
+        return seconds, busy_s
     finally:
         driver.quit()
 
@@ -65,7 +70,9 @@ def main() -> None:
             start = time.perf_counter()
             page = report.write_report(folder)
             write_s.append(time.perf_counter() - start)
-        open_s = [_open_seconds(page) for _ in range(repeat)]
+        opened = [_open_seconds(page) for _ in range(repeat)]
+        open_s = [wall for wall, _ in opened]
+        busy_s = [busy for _, busy in opened]
         size_b = page.stat().st_size
     print("| measure | median | best | target |")
     print("|---|---|---|---|")
@@ -77,6 +84,10 @@ def main() -> None:
     print(
         f"| open in headless chromium, until drawn | {statistics.median(open_s):.2f} s "
         f"| {min(open_s):.2f} s | < {_OPEN_TARGET_S:g} s |"
+    )
+    print(
+        f"| of which the page's main thread busy (CDP TaskDuration) "
+        f"| {statistics.median(busy_s):.2f} s | {min(busy_s):.2f} s | |"
     )
 
 
