@@ -1,7 +1,8 @@
 //! Best-of-N timing of the navigation benchmarks' runs (the same functions criterion times in
-//! `navigation`), for a host whose load comes in bursts: criterion's estimate is a mean, which a
-//! burst pulls up, while the fastest of many runs is what the code costs when it has the core to
-//! itself. Prints, per case, the fastest and the median run in ns per sample; then how 8
+//! `navigation` and `compensation`), for a host whose load comes in bursts: criterion's estimate
+//! is a mean, which a burst pulls up, while the fastest of many runs is what the code costs when
+//! it has the core to itself. Prints, per case (the compensation at each level, the
+//! mechanization, the chain), the fastest and the median run in ns per sample; then how 8
 //! independent mechanization runs scale from one thread to two, beside the same for a plain
 //! arithmetic loop, the most any work can scale on the host (far below 2 for throughput-bound
 //! work where the two vCPUs share a physical core, or while the host keeps one of them busy).
@@ -13,6 +14,7 @@ mod chain;
 use chain::{ChainData, SAMPLES};
 use std::hint::black_box;
 use std::time::Instant;
+use strapdown_core::compensation::Level;
 
 fn per_sample_ns(runs: usize, mut run: impl FnMut()) -> (f64, f64) {
     run(); // warm-up
@@ -64,9 +66,15 @@ fn main() {
         .unwrap_or(300);
     let data = ChainData::new();
     println!("best of {runs} runs of {SAMPLES} samples at 1 kHz, ns per sample (fastest, median):");
-    let cases: [(&str, &dyn Fn()); 3] = [
+    let cases: [(&str, &dyn Fn()); 5] = [
         ("compensation, paper, streaming", &|| {
             data.compensation();
+        }),
+        ("compensation, full, streaming", &|| {
+            data.compensation_at(Level::Full);
+        }),
+        ("compensation, naive, streaming", &|| {
+            data.compensation_at(Level::Naive);
         }),
         ("mechanization step", &|| {
             data.mechanization();

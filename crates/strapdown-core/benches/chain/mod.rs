@@ -84,8 +84,13 @@ impl ChainData {
 
     /// The `paper` compensation alone, streaming; returns the last sample out.
     pub fn compensation(&self) -> Option<CompensatedSample> {
+        self.compensation_at(Level::Paper)
+    }
+
+    /// The compensation at `level` alone, streaming; returns the last sample out.
+    pub fn compensation_at(&self, level: Level) -> Option<CompensatedSample> {
         let mut compensator =
-            StreamingCompensator::new(&self.block, Level::Paper, 1.0 / RATE_HZ).expect("valid");
+            StreamingCompensator::new(&self.block, level, 1.0 / RATE_HZ).expect("valid");
         let mut last = None;
         for ((&t, beta), phi) in self.t_s.iter().zip(&self.beta_rad).zip(&self.phi_rad) {
             last = compensator
