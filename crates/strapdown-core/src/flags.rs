@@ -1,7 +1,9 @@
 //! Per-sample flags: one `u32` bit set shared by every block, so a sample's flags can be carried
 //! from the sensors through compensation and navigation to the output files unchanged.
 
-/// An angle was at an instrument's stop (forward model) or beyond it (inversion).
+/// An angle was at an instrument's stop (forward model), at it within
+/// `compensation::STOP_TOLERANCE` or beyond it (inversion), or the inversion's derivative
+/// stencils reached such a sample.
 pub const SATURATED: u32 = 1 << 0;
 /// The gyro system's determinant or the accelerometers' Δ was too close to zero.
 pub const SINGULAR: u32 = 1 << 1;

@@ -13,7 +13,7 @@
 //! three equations (at most 1.04 Q_co/(m L) on simulated stick-slip in the tests); the value
 //! given is the band's centre.
 
-use super::cross_coupled_solve;
+use super::{cross_coupled_solve, STOP_TOLERANCE};
 use crate::flags;
 use crate::math::fast_sin_cos;
 use crate::sensors::{input_and_third_axis, Level, SensorBlock, INSTRUMENT_OF_AXIS};
@@ -33,7 +33,8 @@ struct AccelerometerAxis {
     /// times Q_co/I, the jump of φ̈ when friction grips, about the error that jump puts into
     /// the stencil's φ̇ next to it; 0 without friction.
     stuck_rate: f64,
-    stop: f64,
+    /// |angle| (rad) from which it counts as at the stop: the stop less [`STOP_TOLERANCE`].
+    stop_threshold: f64,
 }
 
 /// The three accelerometers, by output axis.
@@ -69,18 +70,19 @@ impl Accelerometers {
                     damping: a.damping_n_m_s_rad,
                     friction: a.friction_n_m,
                     stuck_rate: node_spacing_s * a.friction_n_m / a.inertia_kg_m2,
-                    stop: a.stop_rad,
+                    stop_threshold: a.stop_rad * (1.0 - STOP_TOLERANCE),
                 }
             }),
         }
     }
 
-    /// Whether some angle of `phi_rad` (by body axis) is at or beyond its pendulum's stop.
+    /// Whether some angle of `phi_rad` (by body axis) is at its pendulum's stop (within
+    /// [`STOP_TOLERANCE`]) or beyond.
     #[inline(always)]
     pub(super) fn saturated(&self, phi_rad: &Vec3) -> bool {
         let mut saturated = false;
         for k in 0..3 {
-            saturated |= phi_rad[k].abs() >= self.axes[k].stop;
+            saturated |= phi_rad[k].abs() >= self.axes[k].stop_threshold;
         }
         saturated
     }

@@ -14,7 +14,10 @@
 //! product rule: δ̇ = J⁻¹ (B ω̈⁽⁰⁾ − J̇ δ), with J̇ in closed form from β̇ and ω̇⁽⁰⁾. Then
 //! ω̇ = ω̇⁽⁰⁾ + δ̇ and ω is the solution with B ω̇ ([`Gyros::final_rate`]).
 
-use super::{cross_coupled_solve, FINAL_TOLERANCE, MAX_NEWTON_ITERATIONS, PROVISIONAL_TOLERANCE};
+use super::{
+    cross_coupled_solve, FINAL_TOLERANCE, MAX_NEWTON_ITERATIONS, PROVISIONAL_TOLERANCE,
+    STOP_TOLERANCE,
+};
 use crate::flags;
 use crate::math::fast_sin_cos;
 use crate::sensors::{input_and_third_axis, SensorBlock, INSTRUMENT_OF_AXIS};
@@ -29,7 +32,8 @@ struct GyroAxis {
     inv_h: f64,
     spring: f64,
     damping: f64,
-    stop: f64,
+    /// |angle| (rad) from which it counts as at the stop: the stop less [`STOP_TOLERANCE`].
+    stop_threshold: f64,
 }
 
 /// The three gyros, by output axis.
@@ -97,7 +101,7 @@ impl Gyros {
                 inv_h: 1.0 / g.angular_momentum_kg_m2_s,
                 spring: g.spring_rate_n_m_rad,
                 damping: g.damping_n_m_s_rad,
-                stop: g.stop_rad,
+                stop_threshold: g.stop_rad * (1.0 - STOP_TOLERANCE),
             }
         });
         Self {
@@ -106,12 +110,13 @@ impl Gyros {
         }
     }
 
-    /// Whether some angle of `beta_rad` (by body axis) is at or beyond its gyro's stop.
+    /// Whether some angle of `beta_rad` (by body axis) is at its gyro's stop (within
+    /// [`STOP_TOLERANCE`]) or beyond.
     #[inline(always)]
     pub(super) fn saturated(&self, beta_rad: &Vec3) -> bool {
         let mut saturated = false;
         for k in 0..3 {
-            saturated |= beta_rad[k].abs() >= self.axes[k].stop;
+            saturated |= beta_rad[k].abs() >= self.axes[k].stop_threshold;
         }
         saturated
     }

@@ -40,7 +40,8 @@
 //! `EDGE_WINDOW`). The batch [`recover`] runs the streaming compensator, so both give the same
 //! numbers.
 //!
-//! **Flags.** `SATURATED` (an angle at or beyond its stop), `SINGULAR` (gyro determinant or Δ
+//! **Flags.** `SATURATED` (an angle within [`STOP_TOLERANCE`] of its stop or beyond, or one
+//! within the stencils' reach), `SINGULAR` (gyro determinant or Δ
 //! below [`SINGULARITY_TOLERANCE`]; outputs NaN), `NOT_CONVERGED` (Newton), `INVALID_INPUT`
 //! (a NaN angle or a bad time stamp in the stencil; outputs NaN), `FRICTION_BAND` (at `full`, a
 //! pendulum with Q_co > 0 stuck, |φ̇| below the node spacing times Q_co/I, or a stuck one within
@@ -74,6 +75,10 @@ pub const FINAL_TOLERANCE: f64 = 1e-14;
 pub const PROVISIONAL_TOLERANCE: f64 = 1e-12;
 /// Newton iterations allowed before a sample is flagged `NOT_CONVERGED`.
 pub const MAX_NEWTON_ITERATIONS: usize = 12;
+/// Relative distance from a stop within which an angle counts as at the stop (`SATURATED`): an
+/// angle held at the stop and read with noise stays flagged. 5e-5 rad on the paper's 0.5 rad
+/// gyro stops, 50 times the pick-off noise of `docs/results`' inaccurate instruments.
+pub const STOP_TOLERANCE: f64 = 1e-4;
 /// Relative tolerance on the sampling interval before a time stamp counts as uneven.
 pub const INTERVAL_TOLERANCE: f64 = 1e-6;
 

@@ -67,11 +67,15 @@ fn lagrange_derivative_weights(lo: i32, hi: i32) -> ([f64; WIDTH], [f64; WIDTH])
 }
 
 /// The marks a sample takes from every node of its stencil: its derivative rests on their values
-/// (`INVALID_INPUT`, `SINGULAR`, `EDGE_WINDOW`), or it lies within a stencil's reach of a
-/// pendulum stuck by friction, where the angle stencils straddle the jump in φ̈
-/// (`FRICTION_BAND`).
-const INHERITED: u32 =
-    flags::INVALID_INPUT | flags::SINGULAR | flags::EDGE_WINDOW | flags::FRICTION_BAND;
+/// (`INVALID_INPUT`, `SINGULAR`, `EDGE_WINDOW`, and `SATURATED`: an angle at its stop is not
+/// the motion's, so a derivative through it is off, by up to 2 m/s² in W and 0.09 rad/s in ω
+/// just before an element hits its stop), or it lies within a stencil's reach of a pendulum
+/// stuck by friction, where the angle stencils straddle the jump in φ̈ (`FRICTION_BAND`).
+const INHERITED: u32 = flags::INVALID_INPUT
+    | flags::SINGULAR
+    | flags::EDGE_WINDOW
+    | flags::FRICTION_BAND
+    | flags::SATURATED;
 
 /// A sample leaving a [`Differentiator`]: the payload and value pushed with it, the derivatives of
 /// the value, and its flags (with the [`INHERITED`] marks of any stencil node, and `EDGE_WINDOW`
@@ -334,6 +338,25 @@ mod tests {
         }
         while let Some(out) = d.drain() {
             marked[out.payload] = out.flags & flags::INVALID_INPUT != 0;
+        }
+        let expected: [bool; 12] = core::array::from_fn(|n| (4..=8).contains(&n));
+        assert_eq!(marked, expected);
+    }
+
+    /// A sample at a stop (issue 12): every derivative whose stencil reaches it rests on an angle
+    /// the instrument did not follow, so those samples are marked too.
+    #[test]
+    fn saturated_sample_marks_every_stencil_that_uses_it() {
+        let mut d = Differentiator::<usize, 1>::new(0.01, 1);
+        let mut marked = [false; 12];
+        for n in 0..12 {
+            let flags = if n == 6 { flags::SATURATED } else { 0 };
+            if let Some(out) = d.push(n, [n as f64], flags) {
+                marked[out.payload] = out.flags & flags::SATURATED != 0;
+            }
+        }
+        while let Some(out) = d.drain() {
+            marked[out.payload] = out.flags & flags::SATURATED != 0;
         }
         let expected: [bool; 12] = core::array::from_fn(|n| (4..=8).contains(&n));
         assert_eq!(marked, expected);

@@ -387,6 +387,46 @@ mod tests {
         }
     }
 
+    /// An angle held at its stop and read with noise just inside it (0.49999 rad on a 0.5 rad
+    /// gyro stop, 1.19999 on a 1.2 rad pendulum stop) is flagged `SATURATED` (issue 12), and so is
+    /// every sample whose stencils reach it: one stencil of ±2 samples at `paper`, the angle
+    /// stencil and the ω⁽⁰⁾ stencil, ±4 samples, at `full`.
+    #[test]
+    fn a_sample_at_a_stop_flags_the_samples_whose_stencils_reach_it() {
+        let block = SensorBlock::paper();
+        for (level, reach) in [(Level::Paper, 2), (Level::Full, 4)] {
+            for (gyro, angle) in [(true, 0.49999), (true, -0.5), (false, 1.19999)] {
+                let mut compensator = StreamingCompensator::new(&block, level, 1e-3).unwrap();
+                let mut saturated = [false; 40];
+                let mut index = 0;
+                let mut record = |sample: CompensatedSample| {
+                    saturated[index] = sample.flags & flags::SATURATED != 0;
+                    index += 1;
+                };
+                for n in 0..40 {
+                    let (mut beta, mut phi) = (Vec3::new(0.01, 0.02, 0.03), Vec3::repeat(0.01));
+                    if n == 20 {
+                        if gyro {
+                            beta.y = angle;
+                        } else {
+                            phi.z = angle;
+                        }
+                    }
+                    if let Some(sample) = compensator.push(n as f64 * 1e-3, &beta, &phi) {
+                        record(sample);
+                    }
+                }
+                while let Some(sample) = compensator.finish() {
+                    record(sample);
+                }
+                for (n, &flagged) in saturated.iter().enumerate() {
+                    let expected = (20 - reach..=20 + reach).contains(&n);
+                    assert_eq!(flagged, expected, "{level:?} {angle} sample {n}");
+                }
+            }
+        }
+    }
+
     /// A bad stamp flags its own sample and the samples whose stencils use it, not the rest of
     /// the run.
     #[test]
