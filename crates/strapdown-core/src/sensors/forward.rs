@@ -26,8 +26,7 @@
 //! invert: the steady state `K x = T` without the accelerometers' D-term, and `x = H ω_i / C`,
 //! `x = m L W_i / k_Y`.
 
-use super::{input_and_third_axis, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
-use crate::compensation::Level;
+use super::{input_and_third_axis, Level, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
 use crate::flags;
 use crate::math::{sin_cos, sqrt};
 use crate::Vec3;
