@@ -16,6 +16,7 @@ from ffi_support import assert_bit_identical, build_example, every_sample, state
 
 import strapdown
 from strapdown.compensation import paper_table2_angles
+from strapdown.sensors import CompensationLevel
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +44,9 @@ def _run_c(
 
 
 @pytest.mark.parametrize("level", ["naive", "paper", "full"])
-def test_paper_angles_give_the_python_numbers_bit_for_bit(navigate: Path, level: str) -> None:
+def test_paper_angles_give_the_python_numbers_bit_for_bit(
+    navigate: Path, level: CompensationLevel
+) -> None:
     t_s = np.arange(3000) / 1000.0
     beta, phi = paper_table2_angles(t_s)
     expected = strapdown.process_angles(t_s, beta, phi, None, level=level)

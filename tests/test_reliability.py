@@ -157,7 +157,7 @@ def test_the_final_sample_is_kept_whatever_the_decimation(decimation: int) -> No
     100000 gave 0.0 s). The first and final rows are the undecimated run's first and last."""
     t_s, omega, w = _rotating_inputs(1001)
     every = sd.navigate(t_s, omega, w)
-    kept = sd.navigate(t_s, omega, w, decimation=decimation)
+    kept = sd.navigate(t_s, omega, w, sd.NavigationConfig(decimation=decimation))
     picked = list(range(0, 1001, decimation))
     if picked[-1] != 1000:
         picked.append(1000)

@@ -329,7 +329,7 @@ def test_hover_shows_the_sample_under_the_pointer(browser: Any, folders: dict[st
     browser.execute_script(f"window.scrollTo(0, {y - 300})")
     scrolled = browser.execute_script("return window.scrollY")
     action = ActionBuilder(browser)
-    action.pointer_action.move_to_location(int(x), int(y - scrolled))
+    action.pointer_action.move_to_location(int(x), int(y - scrolled))  # type: ignore[no-untyped-call]
     action.perform()
     deadline = time.monotonic() + 10.0
     while "value:" not in (tip := browser.execute_script(_TOOLTIP_TEXT)):

@@ -672,6 +672,7 @@ def _show_warning(
     """A warning as one line, ``warning: <message>``, without the Python source line."""
     _print_error("warning", str(message), style="bold yellow")
 
+
 @app.command("montecarlo")
 def montecarlo(
     scenario: ScenarioArgument,

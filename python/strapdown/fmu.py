@@ -127,7 +127,7 @@ class _Library:
 def scenario_parameters(scenario: Any) -> dict[str, float]:
     """The FMU parameter values (names of the C library's table) of a
     :class:`strapdown.scenario.Scenario`."""
-    from strapdown import evaluation, sensors, simulation
+    from strapdown import sensors, simulation
 
     site = scenario.launch.site()
     values: dict[str, float] = {
@@ -144,16 +144,7 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
     if scenario.truth is not None:
         rate_hz = scenario.sampling.rate_hz
         # The truth's first state over the scenario's site and Earth, as `strapdown run` starts.
-        earth = {key: getattr(scenario.earth, key) for key in ("ellipsoid", "gravity_model")}
-        first = evaluation.sample_truth(
-            scenario.truth.trajectory(),
-            rate_hz=rate_hz,
-            duration_s=2.0 / rate_hz,
-            earth_rotation=scenario.earth.rotation,
-            parameters=scenario.truth.parameters,
-            launch_site=site,
-            **earth,
-        ).isel(time=0)
+        first = simulation.scenario_truth(scenario, duration_s=2.0 / rate_hz).isel(time=0)
         euler = [float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")]
         position = first["r_i_m"].to_numpy()
         velocity = first["v_i_m_s"].to_numpy()

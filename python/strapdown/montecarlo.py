@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from strapdown import __version__, evaluation, instruments
+from strapdown import __version__, evaluation, instruments, simulation
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.scenario import MonteCarloDraw, MonteCarloSection, Scenario
@@ -214,23 +214,13 @@ def _setup(scenario_json: str) -> tuple[Scenario, xr.Dataset, list[Slot]]:
     scenario = Scenario.model_validate(json.loads(scenario_json))
     assert scenario.truth is not None
     assert scenario.monte_carlo is not None
-    truth_dataset = evaluation.sample_truth(
-        scenario.truth.trajectory(),
-        rate_hz=scenario.sampling.rate_hz,
-        duration_s=scenario.sampling.duration_s,
-        launch_site=scenario.launch.site(),
-        ellipsoid=scenario.earth.ellipsoid,
-        gravity_model=scenario.earth.gravity_model,
-        earth_rotation=scenario.earth.rotation,
-        parameters=scenario.truth.parameters,
-    )
+    truth_dataset = simulation.scenario_truth(scenario)
     return scenario, truth_dataset, slots_of(scenario.monte_carlo)
 
 
 @functools.lru_cache(maxsize=4)
 def _ideal_readings(scenario_json: str) -> evaluation.Readings:
     """The nominal instruments' angles, shared by every run that does not change them."""
-    from strapdown import simulation
 
     scenario, truth_dataset, _ = _setup(scenario_json)
     return evaluation.sensor_readings(truth_dataset, true_block=simulation.sensor_block(scenario))
@@ -239,7 +229,6 @@ def _ideal_readings(scenario_json: str) -> evaluation.Readings:
 def run_case(context: _Context, case: int, run: int) -> dict[str, Any]:
     """Run ``run`` of case ``context.cases[case]``: the error series (level, time, axis) of
     :data:`ERROR_SERIES` at the stored times, the drawn values and the time stamps."""
-    from strapdown import simulation
 
     scenario, truth_dataset, slots = _setup(context.scenario_json)
     section = scenario.monte_carlo

@@ -116,6 +116,24 @@ def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:
     )
 
 
+def scenario_truth(scenario: Scenario, duration_s: float | None = None) -> xr.Dataset:
+    """The reference motion of a ``[truth]`` scenario, sampled at its ``rate_hz`` from 0 to
+    ``duration_s`` (default: the scenario's) over its launch site and Earth model: the Dataset of
+    :func:`strapdown.evaluation.sample_truth`."""
+    if scenario.truth is None:
+        raise ScenarioError(f"scenario {scenario.name!r} has no [truth] (it is an angles run)")
+    return evaluation.sample_truth(
+        scenario.truth.trajectory(),
+        rate_hz=scenario.sampling.rate_hz,
+        duration_s=scenario.sampling.duration_s if duration_s is None else duration_s,
+        launch_site=scenario.launch.site(),
+        ellipsoid=scenario.earth.ellipsoid,
+        gravity_model=scenario.earth.gravity_model,
+        earth_rotation=scenario.earth.rotation,
+        parameters=scenario.truth.parameters,
+    )
+
+
 def simulate(scenario: Scenario) -> xr.Dataset:
     """Run ``scenario`` at its compensation level.
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import subprocess
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -24,17 +25,7 @@ def angles(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """t_s, β, φ of the scenario's instruments on its truth (no instrument errors)."""
     loaded = scenario.load_scenario(name)
     assert loaded.truth is not None
-    truth_dataset = evaluation.sample_truth(
-        loaded.truth.trajectory(),
-        rate_hz=loaded.sampling.rate_hz,
-        duration_s=loaded.sampling.duration_s,
-        launch_latitude_deg=loaded.launch.latitude_deg,
-        launch_longitude_deg=loaded.launch.longitude_deg,
-        ellipsoid=loaded.earth.ellipsoid,
-        gravity_model=loaded.earth.gravity_model,
-        earth_rotation=loaded.earth.rotation,
-        parameters=loaded.truth.parameters,
-    )
+    truth_dataset = simulation.scenario_truth(loaded)
     readings = evaluation.sensor_readings(truth_dataset, true_block=simulation.sensor_block(loaded))
     return truth_dataset["t_s"].to_numpy(), readings.beta_rad, readings.phi_rad
 
@@ -43,7 +34,7 @@ def main() -> None:
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
     ).stdout.strip()
-    arrays: dict[str, np.ndarray] = {"commit": np.array(commit)}
+    arrays: dict[str, Any] = {"commit": np.array(commit)}
     for name, stride in STRIDE.items():
         t_s, beta_rad, phi_rad = angles(name)
         arrays[f"{name}_stride"] = np.array(stride)

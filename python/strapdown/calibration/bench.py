@@ -68,9 +68,8 @@ def c_bl_from_euler(yaw_rad: float, pitch_rad: float, roll_rad: float) -> FloatA
 
 def _site_frame(site: Site) -> tuple[FloatArray, FloatArray]:
     """(plumb-line gravity g_L (3,), m/s²; Earth rate Ω_L (3,), rad/s), both in L axes."""
-    latitude_rad = math.radians(site.latitude_deg)
-    longitude_rad = math.radians(site.longitude_deg)
-    frame = earth.launch_frame(latitude_rad, longitude_rad, site.ellipsoid)
+    launch_site = earth.LaunchSite.from_degrees(site.latitude_deg, site.longitude_deg)
+    frame = earth.launch_frame(launch_site, site.ellipsoid)
     r_o_p_m = np.asarray(frame.r_o_p_m, dtype=np.float64)
     m_lp = np.asarray(frame.m_lp, dtype=np.float64)
     omega_e_p = np.array([0.0, 0.0, earth.EARTH_RATE_RAD_S])
