@@ -8,7 +8,7 @@ install:
 
 test:
 	$(PYTHON) -m pip install --quiet ".[test]"
-	$(MAKE) lint rust-test browser python-test
+	$(MAKE) lint rust-test browser python-test docs citation-check wheel-check
 
 lint:
 	cargo fmt --all -- --check
@@ -29,12 +29,12 @@ bench:
 	cargo bench -p strapdown-core
 	for script in benchmarks/bench_*.py; do $(PYTHON) "$$script" || exit 1; done
 
-# The abi3 wheel as a user gets it: built by maturin, installed into a fresh venv with no Rust
-# toolchain on PATH, `strapdown run paper` run from it (tests/wheel_check.py).
+# The abi3 wheel as a user gets it: built through the project's build backend (maturin after the
+# C library the FMUs carry), installed into a fresh venv with no Rust toolchain on PATH,
+# `strapdown run paper` and `strapdown export-fmu` run from it (tests/wheel_check.py).
 wheel-check:
-	$(PYTHON) -m pip install --quiet "maturin>=1.9,<2"
 	rm -rf target/wheel-check
-	$(PYTHON) -m maturin build --release --out target/wheel-check
+	$(PYTHON) -m pip wheel --quiet --no-deps --wheel-dir target/wheel-check .
 	$(PYTHON) tests/wheel_check.py target/wheel-check
 
 # CITATION.cff validated against the Citation File Format schema by cffconvert, in a venv of its own

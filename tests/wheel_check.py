@@ -1,10 +1,12 @@
 """The built wheel checked as a user gets it (``make wheel-check``, issue 11 item 10): the abi3
-wheel that ``maturin build --release`` wrote is installed into a fresh venv, with every folder
+wheel that ``pip wheel .`` wrote through the project's build backend (maturin, after the C library
+of ``crates/strapdown-ffi``) is installed into a fresh venv, with every folder
 holding ``cargo``, ``rustc`` or ``maturin`` taken off ``PATH`` and only binary packages allowed
 (so nothing can be compiled), and ``strapdown run paper`` is run from outside the source tree.
 
 Checked: the wheel's tag is ``cp311-abi3`` (one wheel for every CPython from 3.11 on); it carries
-both license files and ``License-Expression: MIT OR Apache-2.0``; the installed package is the
+both license files, ``License-Expression: MIT OR Apache-2.0`` and the FMU binary
+``strapdown/_fmu/libstrapdown.so``; ``strapdown export-fmu`` works from it; the installed package is the
 venv's, not the source tree's; the run exits 0 and writes the trajectory (60 s at 1 kHz, every
 sample); its final state has the same digits as the same run of the build that ``make test``
 tested (``sys.executable``), so the wheel holds the code that was tested.
@@ -29,6 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 TOOLCHAIN = ("cargo", "rustc", "maturin")
 EXPECTED_TAG = "cp311-abi3"
 LICENSE_FILES = ("LICENSE-MIT", "LICENSE-APACHE")
+FMU_BINARY = "strapdown/_fmu/libstrapdown.so"
+"""The C library that ``strapdown export-fmu`` packs into an FMU (issue 16)."""
 PAPER_SAMPLES = 60 * 1000 + 1
 """``strapdown run paper`` writes 60 s at 1 kHz, both ends included (``paper.toml``)."""
 
@@ -59,6 +63,8 @@ def _the_wheel(folder: Path) -> Path:
     for license_file in LICENSE_FILES:
         if f"strapdown-{version}.dist-info/licenses/{license_file}" not in names:
             _fail(f"{wheel.name} lacks {license_file}")
+    if FMU_BINARY not in names:
+        _fail(f"{wheel.name} lacks {FMU_BINARY}, the binary of export-fmu's FMUs")
     if "License-Expression: MIT OR Apache-2.0" not in metadata.splitlines():
         _fail(f"{wheel.name}: METADATA lacks License-Expression: MIT OR Apache-2.0")
     return wheel
@@ -119,6 +125,11 @@ def main(folder: Path) -> None:
             samples = sum(1 for _ in csv.DictReader(handle))
         if samples != PAPER_SAMPLES:
             _fail(f"trajectory.csv has {samples} samples, expected {PAPER_SAMPLES}")
+        fmu = place / "navigation.fmu"
+        _run([strapdown, "export-fmu", "-o", str(fmu)], environment, place)
+        with zipfile.ZipFile(fmu) as archive:
+            if "modelDescription.xml" not in archive.namelist():
+                _fail(f"{fmu.name} from the wheel lacks modelDescription.xml")
         final = json.loads((out / "summary.json").read_text(encoding="utf-8"))["final_state"]
         tested = place / "tested"
         _run(
