@@ -169,9 +169,9 @@ def test_instruments_fmu_gives_the_forward_model_angles(tmp_path: Path) -> None:
     t_s = np.arange(501) / 1000.0
     motion = np.tile([0.3, -0.2, 0.5, 0.0, 0.0, 0.0, 2.0, 9.0, -1.0], (t_s.shape[0], 1))
     names = (
-        *(f"omega_{a}_rad_s" for a in "xyz"),
-        *(f"omega_dot_{a}_rad_s2" for a in "xyz"),
-        *(f"w_{a}_m_s2" for a in "xyz"),
+        *(f"omega_b_{a}_rad_s" for a in "xyz"),
+        *(f"omega_dot_b_{a}_rad_s2" for a in "xyz"),
+        *(f"w_b_{a}_m_s2" for a in "xyz"),
     )
     result = simulate_fmu(
         str(path),
