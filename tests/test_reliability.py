@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 from test_cli import assert_bad_input, strapdown
 
 import strapdown as sd
@@ -370,3 +371,45 @@ def test_kill_9_debris_is_removed_by_the_next_run(tmp_path: Path) -> None:
     again = strapdown("run", "paper", "-o", str(target), *SHORT_RUN)
     assert again.returncode == 0, again.stderr
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_flags_are_warned_about_with_count_and_first_time(tmp_path: Path) -> None:
+    """Defect 7: saturated samples appeared only in summary.json. With A1's stop at 0.5 rad,
+    φ_z = sin(0.6 t) is at its stop wherever |sin(0.6 t)| ≥ 0.5: counted here from the law."""
+    scenario = _paper_variant(tmp_path, "[instruments.A1]\n", "[instruments.A1]\nstop_rad = 0.5\n")
+    t_s = np.arange(201) / 100.0
+    at_stop = np.abs(np.sin(0.6 * t_s)) >= 0.5
+    process = strapdown(
+        "run", str(scenario), "-o", str(tmp_path / "out"), "--duration-s", "2", "--rate-hz", "100"
+    )
+    assert process.returncode == 0, process.stderr
+    assert (
+        f"warning: {int(at_stop.sum())} samples flagged saturated, the first at "
+        f"t = {t_s[at_stop][0]:g} s"
+    ) in process.stderr
+    assert "edge_window" not in process.stderr  # every run's stencil edges: not a warning
+
+
+def test_flagged_spans_are_the_runs_of_flagged_samples() -> None:
+    t_s = np.arange(8) * 0.5
+    flags = np.array([32, 1, 1, 0, 16, 0, 0, 1], dtype=np.uint32)  # 32 = edge_window: not shaded
+    assert outputs.flagged_spans(t_s, flags) == [(0.5, 1.0), (2.0, 2.0), (3.5, 3.5)]
+
+
+def test_flagged_spans_are_shaded_on_the_figures(tmp_path: Path) -> None:
+    """Defect 7: rates.png showed a spike with nothing marked."""
+    from matplotlib.figure import Figure
+
+    from strapdown import plots
+
+    t_s = np.arange(11) * 0.1
+    dataset = xr.Dataset(
+        {"flags": ("time", np.array([0, 0, 0, 1, 1, 1, 0, 0, 0, 0, 0], dtype=np.uint32))},
+        coords={"t_s": ("time", t_s)},
+    )
+    panel = Figure().subplots()
+    plots._shade_flagged(panel, dataset)
+    (patch,) = panel.patches
+    x_min, _, width, _ = patch.get_bbox().bounds
+    assert x_min == pytest.approx(0.25)  # half a step either side of samples 3 to 5
+    assert x_min + width == pytest.approx(0.55)

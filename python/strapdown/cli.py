@@ -313,6 +313,19 @@ def show(scenario: ScenarioArgument) -> None:
         typer.echo(builtin_text(scenario), nl=False)
 
 
+def _warn_about_flags(result: Any) -> None:
+    """One warning line per flag kind the run set: how many samples, and the first time."""
+    from strapdown import outputs
+
+    for name, (count, first_t_s) in outputs.flag_report(result).items():
+        _print_error(
+            "warning",
+            f"{count} samples flagged {name}, the first at t = {first_t_s:g} s (summary.json "
+            "flagged_samples; shaded on the figures)",
+            style="bold yellow",
+        )
+
+
 class StoppedRunError(Exception):
     """A run stopped by the numerics (exit code 3) after its samples so far were written."""
 
@@ -461,6 +474,8 @@ def run(
                 )
                 summary.update(_status(stop))
                 outputs.write_json(summary, staging / "summary.json")
+    if not quiet:
+        _warn_about_flags(result)
     if stop is not None:
         raise StoppedRunError(stop, summary["samples"], folder)
     if not quiet and scenario.truth is not None:

@@ -51,6 +51,8 @@ __all__ = [
     "ERROR_CSV_COLUMNS",
     "FLAG_BITS",
     "atomic_file",
+    "flag_report",
+    "flagged_spans",
     "output_directory",
     "summarize",
     "write_csv",
@@ -333,6 +335,37 @@ def _extremes(dataset: xr.Dataset) -> dict[str, Any]:
             "max": np.max(values, axis=0).tolist(),
         }
     return extremes
+
+
+NOTABLE_FLAGS = tuple(name for name in FLAG_BITS if name != "edge_window")
+"""The flags the command warns about and the figures shade: all but ``edge_window``, which marks
+the first and last few samples of every run (the derivative stencil's edges)."""
+
+
+def flag_report(dataset: xr.Dataset) -> dict[str, tuple[int, float]]:
+    """For each flag of :data:`NOTABLE_FLAGS` set in some sample of ``dataset``: the number of
+    samples with it and the time (s) of the first one."""
+    flags = dataset["flags"].values.astype(np.uint32)
+    t_s = dataset["t_s"].values
+    report: dict[str, tuple[int, float]] = {}
+    for name in NOTABLE_FLAGS:
+        bit = FLAG_BITS[name]
+        hit = np.flatnonzero(flags & np.uint32(1 << bit))
+        if hit.size:
+            report[name] = (int(hit.size), float(t_s[hit[0]]))
+    return report
+
+
+def flagged_spans(t_s: Any, flags: Any) -> list[tuple[float, float]]:
+    """The time spans (start, end) in s of consecutive samples with a flag of
+    :data:`NOTABLE_FLAGS` set."""
+    mask = np.uint32(sum(1 << FLAG_BITS[name] for name in NOTABLE_FLAGS))
+    hit = (np.asarray(flags).astype(np.uint32) & mask) != 0
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], hit, [False]]).astype(np.int8)))
+    times = np.asarray(t_s, dtype=np.float64)
+    return [
+        (float(times[a]), float(times[b - 1])) for a, b in zip(edges[::2], edges[1::2], strict=True)
+    ]
 
 
 def summarize(dataset: xr.Dataset, **metadata: Any) -> dict[str, Any]:

@@ -21,7 +21,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from strapdown._validation import FloatArray
-from strapdown.outputs import atomic_file
+from strapdown.outputs import atomic_file, flagged_spans
 
 __all__ = [
     "COMPARISON_FIGURES",
@@ -110,6 +110,30 @@ def _line(panel: Any, t_s: FloatArray, values: Any, **style: Any) -> None:
     panel.plot(t_s[kept], values[kept], linewidth=1.0, **style)
 
 
+_MAX_SPANS = 200
+"""At most this many flagged spans are shaded; the rest are merged into the last one."""
+
+
+def _shade_flagged(panel: Any, dataset: xr.Dataset) -> None:
+    """Shades the spans of samples with any flag set (saturation, friction band, ...), so that a
+    spike there is not read as the motion (issue 12, defect 7)."""
+    if "flags" not in dataset:
+        return
+    spans = flagged_spans(dataset["t_s"].values, dataset["flags"].values)
+    if len(spans) > _MAX_SPANS:
+        spans = [*spans[: _MAX_SPANS - 1], (spans[_MAX_SPANS - 1][0], spans[-1][1])]
+    step_s = float(np.median(np.diff(dataset["t_s"].values))) if dataset.sizes["time"] > 1 else 0
+    for index, (start_s, end_s) in enumerate(spans):
+        panel.axvspan(
+            start_s - step_s / 2,
+            end_s + step_s / 2,
+            color="tab:red",
+            alpha=0.15,
+            linewidth=0,
+            label="flagged samples" if index == 0 else None,
+        )
+
+
 def _time_s(dataset: xr.Dataset) -> FloatArray:
     return np.asarray(dataset["t_s"].values, dtype=np.float64)
 
@@ -123,6 +147,7 @@ def _components(dataset: xr.Dataset, variable: str, title: str, label: str, path
     values = dataset[variable].transpose("time", "axis").values
     for index, (panel, axis) in enumerate(zip(panels, _LAUNCH_AXES, strict=True)):
         _line(panel, t_s, values[:, index])
+        _shade_flagged(panel, dataset)
         panel.set_ylabel(label.format(axis))
         panel.grid(visible=True, alpha=0.3)
     panels[-1].set_xlabel("t, s")
@@ -171,6 +196,7 @@ def _pairs(
         values = dataset[variable].transpose("time", "axis").values
         for index, axis in enumerate(_BODY_AXES):
             _line(panel, t_s, values[:, index], label=f"body {axis}")
+        _shade_flagged(panel, dataset)
         panel.set_ylabel(label)
         panel.grid(visible=True, alpha=0.3)
     _legend_below(figure, panels[0])
