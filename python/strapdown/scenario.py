@@ -435,6 +435,31 @@ class Scenario(_Section):
         return self
 
     @model_validator(mode="after")
+    def _replay_matches_its_file(self) -> Scenario:
+        """A replay is flown at the file's own samples, never resampled: ``rate_hz`` must be the
+        file's rate and ``duration_s`` within its span (a shorter one cuts the file)."""
+        if self.truth is None or self.truth.kind != "replay" or self.truth.csv_path is None:
+            return self
+        try:
+            replay = truth.Replay.from_csv(self.truth.csv_path)
+        except InvalidInputError as error:
+            raise ValueError(f"truth.csv_path: {error}") from None
+        sampling = self.sampling
+        if abs(sampling.rate_hz - replay.rate_hz) > 1e-6 * replay.rate_hz:
+            raise ValueError(
+                f"sampling.rate_hz = {sampling.rate_hz:g}: the replayed file "
+                f"{self.truth.csv_path!r} is sampled at {replay.rate_hz:.9g} Hz; a replay is "
+                "flown at the file's samples, not resampled: set rate_hz to the file's rate"
+            )
+        if sampling.duration_s > replay.duration_s + 0.5 / replay.rate_hz:
+            raise ValueError(
+                f"sampling.duration_s = {sampling.duration_s:g}: the replayed file "
+                f"{self.truth.csv_path!r} spans only {replay.duration_s:.9g} s; give at most that "
+                "(a shorter duration replays the start of the file)"
+            )
+        return self
+
+    @model_validator(mode="after")
     def _angles_below_nyquist(self) -> Scenario:
         if self.angles is None:
             return self
@@ -547,7 +572,7 @@ def _validated(data: Any, source: str) -> Scenario:
 def parse_scenario(text: str, source: str = "scenario") -> Scenario:
     """The scenario in the TOML ``text``; ``source`` names it in error messages."""
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(text.removeprefix("\ufeff"))  # a UTF-8 byte-order mark is allowed
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError(f"{source} is not valid TOML: {error}") from None
     return _validated(data, source)

@@ -147,20 +147,97 @@ class Replay:
 
     @classmethod
     def from_csv(cls, path: str | Path) -> Replay:
-        """Reads a ``trajectory.csv`` (columns :data:`CSV_COLUMNS`, a header line, at least
-        3 rows with strictly increasing ``t_s``)."""
+        """Reads a ``trajectory.csv``: a header line naming at least the columns of
+        :data:`CSV_COLUMNS` (in any order; others are ignored), then at least 3 rows of numbers
+        with ``t_s`` evenly spaced and strictly increasing. A UTF-8 byte-order mark is accepted.
+        Bad content raises :class:`~strapdown.errors.InvalidInputError` naming the file, the row
+        (counted from 1 at the header, as an editor shows it) and the column."""
         path = Path(path)
         try:
-            with path.open(encoding="utf-8") as stream:
-                header = stream.readline().strip().split(",")
-                table = np.loadtxt(stream, delimiter=",", ndmin=2, dtype=np.float64)
-        except (OSError, ValueError) as error:
-            raise InvalidInputError(f"cannot read trajectory file {path}: {error}") from None
-        missing = [name for name in CSV_COLUMNS if name not in header]
-        if missing:
-            raise InvalidInputError(f"{path} lacks the columns {missing}")
-        columns = {name: table[:, header.index(name)] for name in CSV_COLUMNS}
+            text = path.read_text(encoding="utf-8-sig")
+        except (OSError, UnicodeDecodeError) as error:
+            reason = error.strerror if isinstance(error, OSError) else str(error)
+            raise InvalidInputError(
+                f"cannot read trajectory file {str(path)!r}: {reason}"
+            ) from None
+        columns = _csv_columns(text, str(path))
         return cls(_replay_dataset(columns, str(path)), str(path))
+
+    @property
+    def rate_hz(self) -> float:
+        """The file's sampling rate (Hz): one over its mean time step."""
+        t_s = self.dataset["t_s"].to_numpy()
+        return float((t_s.size - 1) / (t_s[-1] - t_s[0]))
+
+    @property
+    def duration_s(self) -> float:
+        """The time the file spans (s), from its first to its last row."""
+        t_s = self.dataset["t_s"].to_numpy()
+        return float(t_s[-1] - t_s[0])
+
+
+def _first_true(mask: Any) -> int | None:
+    hits = np.flatnonzero(mask)
+    return int(hits[0]) if hits.size else None
+
+
+def _csv_columns(text: str, source: str) -> dict[str, FloatArray]:
+    """The columns of :data:`CSV_COLUMNS` from the CSV ``text``, found by header name."""
+    lines = text.splitlines()
+    if not lines or not lines[0].strip():
+        raise InvalidInputError(f"{source}: the file is empty; a header line is needed")
+    header = [name.strip() for name in lines[0].split(",")]
+    missing = [name for name in CSV_COLUMNS if name not in header]
+    if missing:
+        raise InvalidInputError(
+            f"{source}, row 1 (the header): lacks the columns {missing}; a replay needs "
+            f"{list(CSV_COLUMNS)}"
+        )
+    repeated = sorted({name for name in header if header.count(name) > 1})
+    if repeated:
+        raise InvalidInputError(f"{source}, row 1 (the header): repeats the columns {repeated}")
+    rows = [(number, line) for number, line in enumerate(lines[1:], start=2) if line.strip()]
+    table = np.empty((len(rows), len(CSV_COLUMNS)))
+    wanted = [header.index(name) for name in CSV_COLUMNS]
+    for index, (number, line) in enumerate(rows):
+        fields = line.split(",")
+        if len(fields) != len(header):
+            raise InvalidInputError(
+                f"{source}, row {number}: {len(fields)} fields, the header has {len(header)}"
+            )
+        for position, field_index in enumerate(wanted):
+            try:
+                table[index, position] = float(fields[field_index])
+            except ValueError:
+                raise InvalidInputError(
+                    f"{source}, row {number}, column {CSV_COLUMNS[position]}: "
+                    f"{fields[field_index].strip()!r} is not a number"
+                ) from None
+    bad = np.argwhere(~np.isfinite(table))
+    if bad.size:
+        row, column = (int(k) for k in bad[0])
+        raise InvalidInputError(
+            f"{source}, row {rows[row][0]}, column {CSV_COLUMNS[column]}: {table[row, column]} "
+            "(every value must be finite)"
+        )
+    t_s = table[:, 0]
+    if t_s.size < 3:
+        raise InvalidInputError(f"{source}: {t_s.size} rows of samples; at least 3 are needed")
+    steps = np.diff(t_s)
+    k = _first_true(~(steps > 0.0))
+    if k is not None:
+        raise InvalidInputError(
+            f"{source}, row {rows[k + 1][0]}: t_s = {t_s[k + 1]} s does not follow {t_s[k]} s "
+            "(times must increase strictly)"
+        )
+    step_s = float(np.median(steps))
+    k = _first_true(np.abs(steps - step_s) > 1e-6 * step_s)
+    if k is not None:
+        raise InvalidInputError(
+            f"{source}, row {rows[k + 1][0]}: t_s = {t_s[k + 1]} s is {steps[k]:g} s after the "
+            f"row before; the file's step is {step_s:g} s (a gap, or uneven sampling)"
+        )
+    return {name: table[:, position] for position, name in enumerate(CSV_COLUMNS)}
 
 
 def _replay_dataset(columns: dict[str, FloatArray], source: str) -> xr.Dataset:
