@@ -306,20 +306,25 @@ def _started(target: Path, *options: str) -> subprocess.Popen[str]:
     return run
 
 
+@pytest.mark.parametrize("delay_s", [0.3, 1.5])
 @pytest.mark.parametrize("number", [signal.SIGTERM, signal.SIGINT])
-def test_a_signal_during_navigation_acts_at_once_and_leaves_nothing(
-    tmp_path: Path, number: int
+def test_a_signal_in_any_stage_acts_at_once_and_leaves_nothing(
+    tmp_path: Path, number: int, delay_s: float
 ) -> None:
     """Defect 6: SIGTERM left a hidden .NAME.XXXX.partial folder; SIGINT waited for the whole
-    navigation (up to 28 s). 140 s of the paper run navigate for several seconds."""
+    navigation (up to 28 s). 140 s of the paper run take seconds: the signal arrives during the
+    navigation or while the files and figures are written."""
     run = _started(tmp_path / "out", "--duration-s", "140")
-    time.sleep(0.5)
+    time.sleep(delay_s)
+    assert run.poll() is None, "the run ended before the signal"
     sent = time.monotonic()
     run.send_signal(number)
     _, stderr = run.communicate(timeout=60)
     elapsed_s = time.monotonic() - sent
     assert run.returncode == 128 + number, stderr
-    assert stderr == f"interrupted: {signal.Signals(number).name}; no output folder was written\n"
+    assert stderr.endswith(
+        f"interrupted: {signal.Signals(number).name}; no output folder was written\n"
+    )
     assert elapsed_s < 4.0
     assert list(tmp_path.iterdir()) == []
 

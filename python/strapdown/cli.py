@@ -191,12 +191,14 @@ def _die_with_parent(parent_pid: int) -> None:
 
 
 _PR_SET_PDEATHSIG = 1
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def _report_to(sender: Connection, action: Callable[[], object], parent_pid: int) -> None:
     _die_with_parent(parent_pid)
-    for number in (signal.SIGINT, signal.SIGTERM):  # the parent's handlers are not for the child
+    for number in _STOP_SIGNALS:  # the parent's handlers are not for the child
         signal.signal(number, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
     start = time.perf_counter()
     try:
         action()
@@ -223,7 +225,13 @@ class _Background:
             self._process = context.Process(
                 target=_report_to, args=(sender, action, os.getpid()), daemon=True
             )
-            self._process.start()
+            # No SIGINT/SIGTERM handler may run inside fork's hooks, which swallow exceptions:
+            # held back until the child exists (the child unblocks them for itself).
+            signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+            try:
+                self._process.start()
+            finally:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
             sender.close()
 
     def wait(self) -> float:
@@ -345,8 +353,20 @@ class Interrupted(BaseException):
         self.number = number
 
 
+_received: list[int] = []
+"""Signals received: raising from the handler can land in a place that swallows exceptions
+(a ``__del__``, an at-fork hook), so the run also checks this before it finishes."""
+
+
 def _on_signal(number: int, frame: object) -> None:
+    _received.append(number)
     raise Interrupted(number)
+
+
+def _check_interrupted() -> None:
+    """Raises :class:`Interrupted` if a signal arrived whose exception was swallowed."""
+    if _received:
+        raise Interrupted(_received[0])
 
 
 _T = TypeVar("_T")
@@ -468,12 +488,14 @@ def run(
                         outputs.write_errors_csv(result, staging / "errors.csv")
                 with stages.stage("figures_wait"):
                     stages.seconds["figures_in_parallel"] = round(figures.wait(), 4)
+            _check_interrupted()
             with stages.stage("summary"):
                 summary = outputs.summarize(
                     result, **_metadata(scenario, scenario_or_file, stages, started)
                 )
                 summary.update(_status(stop))
                 outputs.write_json(summary, staging / "summary.json")
+            _check_interrupted()  # the last moment before the folder appears
     if not quiet:
         _warn_about_flags(result)
     if stop is not None:
@@ -620,7 +642,7 @@ def main() -> None:
     """Entry point of the ``strapdown`` command; exit codes in the module note."""
     _tolerant_streams()
     warnings.showwarning = _show_warning
-    for number in (signal.SIGINT, signal.SIGTERM):
+    for number in _STOP_SIGNALS:
         signal.signal(number, _on_signal)
     try:
         app(standalone_mode=True)
