@@ -42,6 +42,16 @@ def test_a_run_into_a_folder_being_written_is_refused(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir()] == ["shared"]
 
 
+def test_a_missing_scenario_file_is_named_once(tmp_path: Path) -> None:
+    """Defect 4: the OS error's own text repeated the path ("[Errno 2] ...: 'x.toml'")."""
+    process = strapdown("run", str(tmp_path / "nowhere.toml"))
+    assert process.returncode == 2, process.stderr
+    assert process.stderr.strip() == (
+        f"error: cannot read scenario file {str(tmp_path / 'nowhere.toml')!r}: "
+        "No such file or directory"
+    )
+
+
 def test_the_same_folder_is_refused_in_process_too(tmp_path: Path) -> None:
     target = tmp_path / "shared"
     with outputs.output_directory(target) as staging:

@@ -614,5 +614,6 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
-        raise ScenarioError(f"cannot read scenario file {str(path)!r}: {error}") from None
+        reason = error.strerror if isinstance(error, OSError) and error.strerror else error
+        raise ScenarioError(f"cannot read scenario file {str(path)!r}: {reason}") from None
     return parse_scenario(text, f"scenario file {str(path)!r}")
