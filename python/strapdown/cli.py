@@ -191,12 +191,14 @@ def _die_with_parent(parent_pid: int) -> None:
 
 
 _PR_SET_PDEATHSIG = 1
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def _report_to(sender: Connection, action: Callable[[], object], parent_pid: int) -> None:
     _die_with_parent(parent_pid)
-    for number in (signal.SIGINT, signal.SIGTERM):  # the parent's handlers are not for the child
+    for number in _STOP_SIGNALS:  # the parent's handlers are not for the child
         signal.signal(number, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
     start = time.perf_counter()
     try:
         action()
@@ -223,7 +225,13 @@ class _Background:
             self._process = context.Process(
                 target=_report_to, args=(sender, action, os.getpid()), daemon=True
             )
-            self._process.start()
+            # No SIGINT/SIGTERM handler may run inside fork's hooks, which swallow exceptions:
+            # held back until the child exists (the child unblocks them for itself).
+            signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+            try:
+                self._process.start()
+            finally:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
             sender.close()
 
     def wait(self) -> float:
@@ -313,6 +321,19 @@ def show(scenario: ScenarioArgument) -> None:
         typer.echo(builtin_text(scenario), nl=False)
 
 
+def _warn_about_flags(result: Any) -> None:
+    """One warning line per flag kind the run set: how many samples, and the first time."""
+    from strapdown import outputs
+
+    for name, (count, first_t_s) in outputs.flag_report(result).items():
+        _print_error(
+            "warning",
+            f"{count} samples flagged {name}, the first at t = {first_t_s:g} s (summary.json "
+            "flagged_samples; shaded on the figures)",
+            style="bold yellow",
+        )
+
+
 class StoppedRunError(Exception):
     """A run stopped by the numerics (exit code 3) after its samples so far were written."""
 
@@ -332,8 +353,20 @@ class Interrupted(BaseException):
         self.number = number
 
 
+_received: list[int] = []
+"""Signals received: raising from the handler can land in a place that swallows exceptions
+(a ``__del__``, an at-fork hook), so the run also checks this before it finishes."""
+
+
 def _on_signal(number: int, frame: object) -> None:
+    _received.append(number)
     raise Interrupted(number)
+
+
+def _check_interrupted() -> None:
+    """Raises :class:`Interrupted` if a signal arrived whose exception was swallowed."""
+    if _received:
+        raise Interrupted(_received[0])
 
 
 _T = TypeVar("_T")
@@ -455,6 +488,7 @@ def run(
                         outputs.write_errors_csv(result, staging / "errors.csv")
                 with stages.stage("figures_wait"):
                     stages.seconds["figures_in_parallel"] = round(figures.wait(), 4)
+            _check_interrupted()
             with stages.stage("summary"):
                 summary = outputs.summarize(
                     result, **_metadata(scenario, scenario_or_file, stages, started)
@@ -464,7 +498,10 @@ def run(
             unreported = report.add_report(
                 staging, scenario_or_file, scenario, command="run", dataset=result
             )
+            _check_interrupted()  # the last moment before the folder appears
     _warn_unreported(unreported)
+    if not quiet:
+        _warn_about_flags(result)
     if stop is not None:
         raise StoppedRunError(stop, summary["samples"], folder)
     if not quiet and scenario.truth is not None:
@@ -713,7 +750,7 @@ def main() -> None:
     """Entry point of the ``strapdown`` command; exit codes in the module note."""
     _tolerant_streams()
     warnings.showwarning = _show_warning
-    for number in (signal.SIGINT, signal.SIGTERM):
+    for number in _STOP_SIGNALS:
         signal.signal(number, _on_signal)
     try:
         app(standalone_mode=True)
