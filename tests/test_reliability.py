@@ -214,6 +214,12 @@ def test_a_divergence_exits_3_and_writes_the_samples_before_it(tmp_path: Path) -
     assert summary["status"] == "stopped"
     assert "diverged" in summary["stop_reason"]["message"]
     samples = summary["samples"]
+    # 110 km below the surface at 50 km/s: about 2.2 s; the stopping sample is the first not kept.
+    reason = summary["stop_reason"]
+    assert reason["kind"] == "diverged"
+    assert reason["sample"] == samples
+    assert reason["time_s"] == pytest.approx(samples * 0.01)
+    assert 2.1 < reason["time_s"] < 2.4
     assert f"The {samples} samples before the stop are written to {folder}" in message
     lines = (folder / "trajectory.csv").read_text(encoding="ascii").splitlines()
     assert len(lines) == samples + 1

@@ -16,6 +16,7 @@ import ctypes
 import datetime
 import enum
 import io
+import math
 import multiprocessing
 import os
 import signal
@@ -412,12 +413,18 @@ def _simulate_or_stop(scenario: Scenario) -> tuple[Any, RunStoppedError | None]:
 
 
 def _status(stop: RunStoppedError | None) -> dict[str, Any]:
-    """``status`` of summary.json and, for a stopped run, the reason: ``kind``, the input
-    ``sample`` and ``time_s`` where it stopped (when the error carries them) and the message."""
+    """``status`` of summary.json and, for a stopped run, the reason: its ``kind``, the input
+    ``sample`` and ``time_s`` where it stopped (null where the error does not know them) and the
+    message."""
     if stop is None:
         return {"status": "complete"}
-    reason = {name: getattr(stop, name, None) for name in ("kind", "sample", "time_s")}
-    return {"status": "stopped", "stop_reason": {**reason, "message": str(stop)}}
+    reason = {
+        "kind": stop.kind or None,
+        "sample": stop.sample if stop.sample >= 0 else None,
+        "time_s": stop.time_s if math.isfinite(stop.time_s) else None,
+        "message": str(stop),
+    }
+    return {"status": "stopped", "stop_reason": reason}
 
 
 def _metadata(scenario: Scenario, source: str, stages: _Stages, started: float) -> dict[str, Any]:
