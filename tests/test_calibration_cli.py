@@ -61,6 +61,11 @@ def test_simulate_calibrate_run_round_trip(tmp_path: Path) -> None:
         "allan.png",
     ):
         assert (out / name).is_file(), name
+    # The folder's report (issue 17) holds the parameter table and the figures, inline.
+    page = (out / "report.html").read_text(encoding="utf-8")
+    header = (out / "parameters.csv").read_text(encoding="utf-8").splitlines()[0].split(",")
+    assert all(f">{column}<" in page for column in header)
+    assert page.count("data:image/png;base64,") >= 3
     report = json.loads((out / "calibration.json").read_text())
     # The written scenario's block is the calibrated one, and its ratios lie within 3σ of the
     # true block's.

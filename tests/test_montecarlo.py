@@ -253,6 +253,9 @@ def test_the_command_writes_the_summary_and_figures(tmp_path: Path) -> None:
         "budget.png",
     ):
         assert (out / name).stat().st_size > 1000
+    # The folder's report (issue 17) shows the study's figures inline.
+    page = (out / "report.html").read_text(encoding="utf-8")
+    assert page.count("data:image/png;base64,") >= 4
     assert "error budget" in finished.stdout
 
 

@@ -6,9 +6,9 @@ holding ``cargo``, ``rustc`` or ``maturin`` taken off ``PATH`` and only binary p
 
 Checked: the wheel's tag is ``cp311-abi3`` (one wheel for every CPython from 3.11 on); it carries
 both license files, ``License-Expression: MIT OR Apache-2.0`` and the FMU binary
-``strapdown/_fmu/libstrapdown.so``; ``strapdown export-fmu`` works from it; the installed package is the
-venv's, not the source tree's; the run exits 0 and writes the trajectory (60 s at 1 kHz, every
-sample); its final state has the same digits as the same run of the build that ``make test``
+``strapdown/_fmu/libstrapdown.so``; ``strapdown export-fmu`` works from it; the installed package
+is the venv's, not the source tree's; the run exits 0 and writes the trajectory (60 s at 1 kHz,
+every sample); its final state has the same digits as the same run of the build that ``make test``
 tested (``sys.executable``), so the wheel holds the code that was tested.
 
 Usage: ``python tests/wheel_check.py WHEEL_FOLDER`` (the folder holds exactly one wheel).

@@ -7,11 +7,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import typer
 from rich.console import Console
 from rich.table import Table
 
 from strapdown.montecarlo import montecarlo
 from strapdown.outputs import write_json
+from strapdown.report import report_or_warning
 from strapdown.scenario import load_scenario
 
 
@@ -48,6 +50,9 @@ def run_montecarlo(
         from strapdown.montecarlo_plots import figures as draw
 
         draw(result.store, summary, output)
+    unreported = report_or_warning(output)
+    if unreported is not None:
+        typer.echo(f"warning: {unreported}", err=True)
     table = Table(
         title=f"{summary['scenario']}: {summary['runs_done']} runs, seed {summary['seed']}"
     )

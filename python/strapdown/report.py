@@ -14,11 +14,12 @@ fallback instead: the folder's matplotlib PNG of the same quantity, inline as ba
 table of each curve's extrema.
 
 :func:`write_report` is the hook every command calls with its staging folder, before the folder is
-renamed into place (``run`` and ``compare`` today; ``process``, ``montecarlo`` and ``calibrate``
-are to call it the same way). :func:`add_report` is the commands' wrapper: it also keeps the
-scenario's text (``scenario.toml``) and, for a folder without ``summary.json``, the run's metadata
-(``metadata.json``), and turns a failure into a warning so that a report never costs a run its
-data. ``strapdown report DIR`` remakes the report of an existing folder from its files.
+renamed into place (``run``, ``compare`` and ``calibrate``; ``montecarlo`` on its resumable
+folder; ``process`` is to call it the same way), through :func:`report_or_warning`, which turns a
+failure into a warning so that a report never costs a run its data. :func:`add_report` is the
+wrapper of ``run`` and ``compare``: it also keeps the scenario's text (``scenario.toml``) and, for
+a folder without ``summary.json``, the run's metadata (``metadata.json``). ``strapdown report
+DIR`` remakes the report of an existing folder from its files.
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ __all__ = [
     "envelope",
     "flag_spans",
     "level_error_charts",
+    "report_or_warning",
     "run_charts",
     "write_report",
 ]
@@ -849,11 +851,30 @@ def add_report(
                 },
                 staging / "metadata.json",
             )
-        write_report(staging, dataset=dataset, charts=charts)
     except Exception as error:  # the report is derived; the run's data must survive it
-        (staging / REPORT_NAME).unlink(missing_ok=True)
-        return (
-            f"report.html not written ({type(error).__name__}: {error}); the other files are "
-            "complete, and `strapdown report DIR` makes the report again"
-        )
+        return _unreported(error)
+    return report_or_warning(staging, dataset=dataset, charts=charts)
+
+
+def report_or_warning(
+    folder: Path,
+    *,
+    dataset: xr.Dataset | None = None,
+    charts: Sequence[Chart] | None = None,
+) -> str | None:
+    """:func:`write_report`, for a command whose data files are complete: ``None`` on success,
+    else the one-line warning to print (nothing of a failed report is left in ``folder``).
+    ``montecarlo`` and ``calibrate`` call it on their folders (their tables and figures)."""
+    try:
+        write_report(folder, dataset=dataset, charts=charts)
+    except Exception as error:  # the report is derived; the run's data must survive it
+        (folder / REPORT_NAME).unlink(missing_ok=True)
+        return _unreported(error)
     return None
+
+
+def _unreported(error: Exception) -> str:
+    return (
+        f"report.html not written ({type(error).__name__}: {error}); the other files are "
+        "complete, and `strapdown report DIR` makes the report again"
+    )

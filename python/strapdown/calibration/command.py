@@ -154,6 +154,7 @@ def calibrate(
         toml_text,
     )
     from strapdown.calibration.simulate import read_recordings
+    from strapdown.report import report_or_warning
 
     plan = load_plan(plan_file)
     data = read_recordings(recordings, plan)
@@ -195,6 +196,9 @@ def calibrate(
             (staging / "instrument_errors.toml").write_text(
                 toml_text({"instrument_errors": noise}), encoding="utf-8"
             )
+        unreported = report_or_warning(staging)
+    if unreported is not None:
+        typer.echo(f"warning: {unreported}", err=True)
     if quiet:
         return
     table = Table(
