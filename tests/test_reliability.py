@@ -420,6 +420,7 @@ def test_flagged_spans_are_the_runs_of_flagged_samples() -> None:
 def test_flagged_spans_are_shaded_on_the_figures(tmp_path: Path) -> None:
     """Defect 7: rates.png showed a spike with nothing marked."""
     from matplotlib.figure import Figure
+    from matplotlib.patches import Rectangle
 
     from strapdown import plots
 
@@ -431,6 +432,7 @@ def test_flagged_spans_are_shaded_on_the_figures(tmp_path: Path) -> None:
     panel = Figure().subplots()
     plots._shade_flagged(panel, dataset)
     (patch,) = panel.patches
+    assert isinstance(patch, Rectangle)
     x_min, _, width, _ = patch.get_bbox().bounds
     assert x_min == pytest.approx(0.25)  # half a step either side of samples 3 to 5
     assert x_min + width == pytest.approx(0.55)

@@ -29,7 +29,7 @@ from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.instruments import PickoffErrors
 from strapdown.navigation import NavigationConfig, process_angles
-from strapdown.scenario import Level, Scenario
+from strapdown.scenario import InstrumentErrorsSection, Level, Scenario
 from strapdown.sensors import LEVELS, Accelerometer, Gyro, SensorBlock
 
 __all__ = [
@@ -212,7 +212,12 @@ def _with_provenance(result: xr.Dataset, scenario: Scenario, level: str) -> xr.D
 def instrument_errors(scenario: Scenario) -> evaluation.InstrumentErrors:
     """The :class:`strapdown.evaluation.InstrumentErrors` of the scenario's
     ``[instrument_errors]`` (none if the section is absent)."""
-    section = scenario.instrument_errors
+    return errors_of_section(scenario.instrument_errors)
+
+
+def errors_of_section(section: InstrumentErrorsSection | None) -> evaluation.InstrumentErrors:
+    """The :class:`strapdown.evaluation.InstrumentErrors` of an ``[instrument_errors]`` table
+    (a scenario's, or a calibration plan's ``errors``); none for ``None``."""
     if section is None:
         return evaluation.InstrumentErrors()
     settings = section.by_instrument()

@@ -22,13 +22,12 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from strapdown import instruments, sensors
+from strapdown import instruments, sensors, simulation
 from strapdown._validation import FloatArray
 from strapdown.calibration.bench import BenchMotion, segment_motion
 from strapdown.calibration.plan import Plan, PlanError
 from strapdown.errors import InvalidInputError
-from strapdown.instruments import PickoffErrors
-from strapdown.scenario import InstrumentErrorsSection, Instruments
+from strapdown.scenario import Instruments
 from strapdown.sensors import SensorBlock
 
 __all__ = [
@@ -133,29 +132,6 @@ def forward_angles(
     ]
 
 
-def _pickoff_and_misalignment(
-    section: InstrumentErrorsSection | None,
-) -> tuple[dict[str, PickoffErrors], dict[str, list[float]], int]:
-    if section is None:
-        return {}, {}, 0
-    settings = section.by_instrument()
-    pickoff = {
-        name: PickoffErrors(
-            noise_std_rad=entry.noise_std_rad,
-            bias_rad=entry.bias_rad,
-            scale_factor_error=entry.scale_factor_error,
-            quantization_rad=entry.quantization_rad,
-        )
-        for name, entry in settings.items()
-    }
-    misalignment = {
-        name: entry.misalignment_rad
-        for name, entry in settings.items()
-        if entry.misalignment_rad is not None
-    }
-    return pickoff, misalignment, section.seed
-
-
 class IdealRun(NamedTuple):
     """The true block's angles over a plan before the pick-off errors: the segments'
     ``motions``, the ``beta_rad`` and ``phi_rad`` (N, 3) of all segments one after another
@@ -171,7 +147,7 @@ def ideal_run(plan: Plan, max_step_s: float = sensors.DEFAULT_MAX_STEP_S) -> Ide
     """The angles of the plan's ``true`` block (default: the nominal one) under each segment's
     motion, with the misalignment of the plan's ``errors``, before the pick-off errors."""
     true_block = block_of(plan.true if plan.true is not None else plan.nominal)
-    _, misalignment, _ = _pickoff_and_misalignment(plan.errors)
+    misalignment = simulation.errors_of_section(plan.errors).misalignment_rad
     motions = plan_motions(plan)
     betas, phis, flags = [], [], []
     for motion in motions:
@@ -200,9 +176,9 @@ def read_with_errors(plan: Plan, run: IdealRun, seed: int | None = None) -> list
     """The recordings of ``run`` read with the plan's pick-off errors (noise drawn from
     ``seed``, default the plan's ``errors.seed``; the segments' samples drawn as one run,
     segment after segment)."""
-    pickoff, _, plan_seed = _pickoff_and_misalignment(plan.errors)
+    errors = simulation.errors_of_section(plan.errors)
     beta_all, phi_all = instruments.apply_pickoff_errors(
-        run.beta_rad, run.phi_rad, pickoff, plan_seed if seed is None else seed
+        run.beta_rad, run.phi_rad, errors.pickoff, errors.seed if seed is None else seed
     )
     bounds = np.cumsum([0, *(m.t_s.shape[0] for m in run.motions)])
     return [
