@@ -20,7 +20,7 @@ import xarray as xr
 from test_cli import assert_bad_input, strapdown
 
 import strapdown as sd
-from strapdown import outputs
+from strapdown import compensation, outputs
 from strapdown.errors import InvalidInputError
 from strapdown.scenario import builtin_text, load_scenario
 
@@ -396,10 +396,13 @@ def test_kill_9_debris_is_removed_by_the_next_run(tmp_path: Path) -> None:
 
 def test_flags_are_warned_about_with_count_and_first_time(tmp_path: Path) -> None:
     """Defect 7: saturated samples appeared only in summary.json. With A1's stop at 0.5 rad,
-    φ_z = sin(0.6 t) is at its stop wherever |sin(0.6 t)| ≥ 0.5: counted here from the law."""
+    φ_z = sin(0.6 t) is at its stop wherever |sin(0.6 t)| ≥ 0.5: counted here from the law, and
+    widened by the `paper` level's stencil half-width, whose derivatives use those samples."""
     scenario = _paper_variant(tmp_path, "[instruments.A1]\n", "[instruments.A1]\nstop_rad = 0.5\n")
     t_s = np.arange(201) / 100.0
-    at_stop = np.abs(np.sin(0.6 * t_s)) >= 0.5
+    reach = compensation.latency_samples("paper", 100.0)  # the centred stencil's half-width
+    at_stop_law = np.abs(np.sin(0.6 * t_s)) >= 0.5
+    at_stop = np.convolve(at_stop_law, np.ones(2 * reach + 1), mode="same") > 0
     process = strapdown(
         "run", str(scenario), "-o", str(tmp_path / "out"), "--duration-s", "2", "--rate-hz", "100"
     )

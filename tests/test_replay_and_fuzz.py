@@ -61,8 +61,8 @@ def replace_field(lines: list[str], row: int, column: int, value: str) -> list[s
         (lambda lines: lines[:1], "0 rows of samples; at least 3 are needed"),
         (lambda lines: [*lines[:5], lines[5] + ",1.0", *lines[6:]], "row 6: 24 fields, the "),
         (lambda lines: [*lines[:9], lines[9].rsplit(",", 1)[0], *lines[10:]], "row 10: 22 fields"),
-        (lambda lines: replace_field(lines, 17, 8, "nan"), "row 17, column r_y_m: nan (every"),
-        (lambda lines: replace_field(lines, 30, 3, "abc"), "row 30, column a_z_m_s2: 'abc' is "),
+        (lambda lines: replace_field(lines, 17, 8, "nan"), "row 17, column r_i_y_m: nan (every"),
+        (lambda lines: replace_field(lines, 30, 3, "abc"), "row 30, column a_i_z_m_s2: 'abc' is "),
         (
             lambda lines: [*lines[:40], lines[41], lines[40], *lines[42:]],
             "row 42: t_s = 0.39 s does not follow 0.4 s",
@@ -71,7 +71,7 @@ def replace_field(lines: list[str], row: int, column: int, value: str) -> list[s
             lambda lines: [*lines[:50], *lines[52:]],
             "row 51: t_s = 0.51 s is 0.03 s after the row before; the file's step is 0.01 s",
         ),
-        (lambda lines: [lines[0].replace("r_y_m", "r_why_m"), *lines[1:]], "lacks the columns"),
+        (lambda lines: [lines[0].replace("r_i_y_m", "r_i_why_m"), *lines[1:]], "lacks the columns"),
     ],
 )
 def test_bad_files_are_refused_naming_the_row(
