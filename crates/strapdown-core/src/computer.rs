@@ -484,7 +484,9 @@ impl NavigationComputer {
     }
 
     /// Writes the current state and its derived outputs into `row` (layout [`OUTPUT_FIELDS`]);
-    /// returns the sample's flags with [`flags::GIMBAL_LOCK`] added where it applies.
+    /// returns the sample's flags with [`flags::GIMBAL_LOCK`] added where it applies. Fails with
+    /// [`NavigationError::NonFiniteOutput`] if a column (but the geodetic ones on a triaxial
+    /// ellipsoid, NaN by design) is not finite: no row leaves non-finite numbers unflagged.
     pub fn write_output(&self, row: &mut OutputRow) -> Result<u32, NavigationError> {
         let out = self.output()?;
         let state = &self.state;
@@ -514,6 +516,7 @@ impl NavigationComputer {
         put(out.v_rel_p_m_s.as_slice());
         put(state.omega_b_rad_s.as_slice());
         put(state.w_b_m_s2.as_slice());
+        check_row_finite(state.t_s, row, self.earth.ellipsoid.is_biaxial())?;
         let gimbal = if out.euler.gimbal_lock {
             flags::GIMBAL_LOCK
         } else {
@@ -593,6 +596,23 @@ impl NavigationComputer {
         }
         Ok(())
     }
+}
+
+/// Fails with [`NavigationError::NonFiniteOutput`], naming the first column, unless every
+/// column of `row` is finite; the geodetic ones count only on a biaxial ellipsoid.
+fn check_row_finite(t_s: f64, row: &OutputRow, biaxial: bool) -> Result<(), NavigationError> {
+    let mut offset = 0;
+    for (column, width, ..) in OUTPUT_FIELDS {
+        let checked = biaxial || !column.starts_with("geodetic_");
+        if let Some(&value) = row[offset..offset + width]
+            .iter()
+            .find(|x| checked && !x.is_finite())
+        {
+            return Err(NavigationError::NonFiniteOutput { t_s, column, value });
+        }
+        offset += width;
+    }
+    Ok(())
 }
 
 /// Where a run writes its decimated output rows.
@@ -822,5 +842,133 @@ mod tests {
             decimator.unwritten_flags(),
             Some(flags::SATURATED | flags::FRICTION_BAND)
         );
+    }
+
+    /// Runs `samples` samples at 1 kHz of constant ω and W through a default computer; returns
+    /// the rows written, their flags and the stop.
+    fn run_constant(
+        config: &NavigationConfig,
+        omega_b_rad_s: [f64; 3],
+        w_b_m_s2: [f64; 3],
+        samples: usize,
+    ) -> (Vec<OutputRow>, Vec<u32>, Result<usize, RunError>) {
+        let t_s: Vec<f64> = (0..samples).map(|k| k as f64 * 1e-3).collect();
+        let mut computer = NavigationComputer::new(config).unwrap();
+        let mut rows = vec![[0.0; OUTPUT_WIDTH]; samples];
+        let mut row_flags = vec![0; samples];
+        let result = computer.run_rates(
+            &mut Decimator::new(1),
+            &t_s,
+            &vec![omega_b_rad_s; samples],
+            &vec![w_b_m_s2; samples],
+            &mut rows,
+            &mut row_flags,
+        );
+        (rows, row_flags, result)
+    }
+
+    /// The rows kept are finite but for the geodetic columns (NaN on the triaxial default).
+    fn assert_kept_rows_finite(rows: &[OutputRow], row_flags: &[u32], written: usize) {
+        let geodetic = column("geodetic_latitude_rad");
+        for (k, (row, flags)) in rows.iter().zip(row_flags).take(written).enumerate() {
+            let finite = row
+                .iter()
+                .enumerate()
+                .all(|(i, x)| i == geodetic || i == geodetic + 1 || x.is_finite());
+            assert!(
+                finite || *flags != 0,
+                "row {k} not finite, flags 0: {row:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_fuzzers_navigation_rates_finding_stops_with_finite_rows() {
+        // fuzz/artifacts/navigation_rates/crash-b21831c0…: W_z = -3.08e306 m/s² at the second
+        // sample took r to 7.7e299 m, whose |r|² overflowed: a_I came out NaN with flags 0.
+        let t_s = [0.0, 1e-3];
+        let omega = [
+            [
+                2.806762098644939e-202,
+                2.8177688404660883e-202,
+                2.8177690084182086e-202,
+            ],
+            [-4.746364294084124e-224; 3],
+        ];
+        let w = [
+            [
+                -1.2683645908298074e-30,
+                -1.2683645927082934e-30,
+                -4.862903353661005e-224,
+            ],
+            [
+                -4.746364294084124e-224,
+                -4.746364294084124e-224,
+                -3.084277437263777e+306,
+            ],
+        ];
+        let mut computer = NavigationComputer::new(&NavigationConfig::default()).unwrap();
+        let mut rows = [[0.0; OUTPUT_WIDTH]; 2];
+        let mut row_flags = [0; 2];
+        let result = computer.run_rates(
+            &mut Decimator::new(1),
+            &t_s,
+            &omega,
+            &w,
+            &mut rows,
+            &mut row_flags,
+        );
+        let stop = result.expect_err("the run must stop");
+        assert_eq!((stop.written, stop.sample), (1, 1), "{stop:?}");
+        assert!(
+            matches!(stop.error, NavigationError::Diverged { .. }),
+            "{stop:?}"
+        );
+        assert_kept_rows_finite(&rows, &row_flags, stop.written);
+    }
+
+    #[test]
+    fn leaving_the_earths_sphere_of_influence_stops_the_run() {
+        // W = 1e30 m/s² along x: after t seconds r ≈ W t²/2, past MAX_RADIUS_M within 1 ms.
+        let (rows, row_flags, result) =
+            run_constant(&NavigationConfig::default(), [0.0; 3], [1e30, 0.0, 0.0], 5);
+        let stop = result.expect_err("the run must stop");
+        let NavigationError::Diverged { radius_m, .. } = stop.error else {
+            panic!("{stop:?}")
+        };
+        assert!(radius_m > crate::navigation::MAX_RADIUS_M, "{radius_m}");
+        assert_kept_rows_finite(&rows, &row_flags, stop.written);
+        for row in rows.iter().take(stop.written) {
+            let r = Vec3::new(
+                row[column("r_i_m")],
+                row[column("r_i_m") + 1],
+                row[column("r_i_m") + 2],
+            );
+            assert!(r.norm() <= crate::navigation::MAX_RADIUS_M);
+        }
+    }
+
+    #[test]
+    fn a_specific_force_near_the_largest_f64_stops_with_a_named_error() {
+        // Yawed by 45° about y_L, C_IBᵀ W of x and z components near f64::MAX overflows in a_I although W
+        // itself is finite: the first row already.
+        let config = NavigationConfig {
+            initial_euler_rad: [core::f64::consts::FRAC_PI_4, 0.0, 0.0],
+            ..NavigationConfig::default()
+        };
+        let (rows, row_flags, result) = run_constant(&config, [0.0; 3], [1.7e308, 0.0, 1.7e308], 3);
+        let stop = result.expect_err("the run must stop");
+        assert_eq!(stop.sample, 0, "{stop:?}");
+        assert!(
+            matches!(
+                stop.error,
+                NavigationError::NonFiniteOutput {
+                    column: "a_i_m_s2",
+                    ..
+                }
+            ),
+            "{stop:?}"
+        );
+        assert_kept_rows_finite(&rows, &row_flags, stop.written);
     }
 }

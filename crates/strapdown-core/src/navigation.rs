@@ -43,8 +43,9 @@ pub enum NavigationError {
         /// The offending sample time (s).
         t_s: f64,
     },
-    /// The initial position is below the radius limit (inside the Earth).
-    #[error("initial_position_l_m is {radius_m} m from the Earth's centre, below the limit min_radius_m = {min_radius_m} m")]
+    /// The initial position is below the radius limit (inside the Earth) or beyond
+    /// [`MAX_RADIUS_M`].
+    #[error("initial_position_l_m is {radius_m} m from the Earth's centre, outside the valid range from min_radius_m = {min_radius_m} m to {max} m (the Earth's sphere of influence)", max = MAX_RADIUS_M)]
     InitialPositionInsideEarth {
         /// Its distance from the Earth's centre (m).
         radius_m: f64,
@@ -52,7 +53,7 @@ pub enum NavigationError {
         min_radius_m: f64,
     },
     /// The radius limit itself was not a positive finite length.
-    #[error("min_radius_m must be a positive finite length in metres, got {value_m} m")]
+    #[error("min_radius_m must be a positive length in metres below {max} m, got {value_m} m", max = MAX_RADIUS_M)]
     BadRadiusLimit {
         /// The offending limit (m).
         value_m: f64,
@@ -66,9 +67,22 @@ pub enum NavigationError {
         /// Its flags ([`crate::flags`]).
         flags: u32,
     },
-    /// The computed position went below the radius limit or stopped being finite: the run
+    /// An output of a sample (the total acceleration, the attitude, a coordinate) came out
+    /// non-finite although its inputs were finite: the body rate or specific force is beyond
+    /// what f64 arithmetic carries. The state is that of the sample; the rows before are valid.
+    #[error("the outputs at t = {t_s} s are not finite ({column} = {value}): the body rate or specific force is too large for f64 arithmetic; the samples before it are kept")]
+    NonFiniteOutput {
+        /// Time of the sample (s).
+        t_s: f64,
+        /// The first output column that is not finite.
+        column: &'static str,
+        /// Its first non-finite value.
+        value: f64,
+    },
+    /// The computed position went below the radius limit, beyond [`MAX_RADIUS_M`] or stopped
+    /// being finite: the run
     /// diverged. The state is that of the last good sample.
-    #[error("the run diverged at t = {t_s} s: the position is {radius_m} m from the Earth's centre, below min_radius_m = {min_radius_m} m (or not finite); the samples before it are kept")]
+    #[error("the run diverged at t = {t_s} s: the position is {radius_m} m from the Earth's centre, outside the valid range from min_radius_m = {min_radius_m} m to {max} m (the Earth's sphere of influence), or not finite; the samples before it are kept", max = MAX_RADIUS_M)]
     Diverged {
         /// Time of the sample that failed (s).
         t_s: f64,
@@ -106,6 +120,11 @@ pub struct EarthModel {
     r_o_i_m: Vec3,
 }
 
+/// Positions farther than this from the Earth's centre (m) stop the run as diverged: about the
+/// radius of the Earth's Hill sphere (1.5·10⁹ m), beyond which the Sun's pull dominates and a
+/// gravity model of the Earth alone is meaningless. It also keeps |r|² far from overflow.
+pub const MAX_RADIUS_M: f64 = 1.5e9;
+
 /// The default divergence limit: this far (m) below the ellipsoid's polar semi-axis.
 pub const DEFAULT_DEPTH_LIMIT_M: f64 = 100_000.0;
 
@@ -130,7 +149,7 @@ impl EarthModel {
             });
         }
         let min_radius_m = min_radius_m.unwrap_or(ellipsoid.c_m() - DEFAULT_DEPTH_LIMIT_M);
-        if !(min_radius_m.is_finite() && min_radius_m > 0.0) {
+        if !(min_radius_m > 0.0 && min_radius_m < MAX_RADIUS_M) {
             return Err(NavigationError::BadRadiusLimit {
                 value_m: min_radius_m,
             });
@@ -187,7 +206,7 @@ impl EarthModel {
     }
 
     /// Fails with [`NavigationError::Diverged`] unless the I-position `r_i_m` at `t_s` is finite
-    /// and at least `min_radius_m` from the centre.
+    /// and from `min_radius_m` to [`MAX_RADIUS_M`] from the centre.
     #[inline]
     pub fn check_radius(&self, r_i_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
         self.check_centre_distance(&(r_i_m + self.r_o_i_m), t_s)
@@ -195,8 +214,13 @@ impl EarthModel {
 
     #[inline]
     fn check_centre_distance(&self, from_centre_m: &Vec3, t_s: f64) -> Result<(), NavigationError> {
-        // Squared, to spare the square root on the hot path; written so that NaN fails too.
-        if from_centre_m.norm_squared() >= self.min_radius_m * self.min_radius_m {
+        // Squared, to spare the square root on the hot path; written so that NaN fails too. The
+        // upper bound keeps |r|² (and gravity's r⁻³) clear of overflow: without it a position
+        // beyond 1e154 m had |r|² = ∞, passed, and gave a NaN gravity in a row flagged 0.
+        let squared = from_centre_m.norm_squared();
+        if squared >= self.min_radius_m * self.min_radius_m
+            && squared <= MAX_RADIUS_M * MAX_RADIUS_M
+        {
             Ok(())
         } else {
             Err(NavigationError::Diverged {

@@ -87,9 +87,9 @@ fn navigation_class(error: &NavigationError) -> Class {
         | NavigationError::TimeNotIncreasing { .. }
         | NavigationError::InitialPositionInsideEarth { .. }
         | NavigationError::BadRadiusLimit { .. } => Class::Invalid,
-        NavigationError::Unrecoverable { .. } | NavigationError::Diverged { .. } => {
-            Class::Numerical
-        }
+        NavigationError::Unrecoverable { .. }
+        | NavigationError::Diverged { .. }
+        | NavigationError::NonFiniteOutput { .. } => Class::Numerical,
     }
 }
 
@@ -186,6 +186,7 @@ fn stop_reason(error: &NavigationError) -> (&'static str, f64) {
         NavigationError::BadRadiusLimit { .. } => ("bad-radius-limit", f64::NAN),
         NavigationError::Unrecoverable { t_s, .. } => ("unrecoverable", t_s),
         NavigationError::Diverged { t_s, .. } => ("diverged", t_s),
+        NavigationError::NonFiniteOutput { t_s, .. } => ("non-finite-output", t_s),
     }
 }
 

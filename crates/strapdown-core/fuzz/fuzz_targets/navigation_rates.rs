@@ -32,7 +32,7 @@ fuzz_target!(|data: &[u8]| {
     // The geodetic columns are NaN by design on the default triaxial ellipsoid: not checked.
     let mut checked = [true; OUTPUT_WIDTH];
     let mut offset = 0;
-    for (name, width) in OUTPUT_FIELDS {
+    for (name, width, ..) in OUTPUT_FIELDS {
         if name.starts_with("geodetic_") {
             checked[offset..offset + width].fill(false);
         }
