@@ -176,7 +176,7 @@ def test_free_fall_into_the_earth_stops_and_keeps_the_samples() -> None:
         ({"t": "repeat"}, r"t_s must increase strictly: t_s\[3\]"),
         ({"t": "short"}, r"omega_b_rad_s has 9 samples but t_s has 10"),
         ({"raw_config": {"launch_lat": 1.0}}, "config must be a strapdown.navigation.Navigation"),
-        ({"config": {"decimation": 0}}, "decimation must be an integer >= 1"),
+        ({"config": {"decimation": 0}}, "decimation must be an integer from 1 to"),
         ({"config": {"gravity_model": "flat"}}, "gravity_model must be one of"),
         ({"config": {"attitude_method": "euler"}}, "attitude_method must be one of"),
         ({"config": {"initial_euler_rad": (0.0, math.nan, 0.0)}}, r"initial_euler_rad\[1\]"),

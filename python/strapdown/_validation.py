@@ -15,10 +15,19 @@ FloatArray = npt.NDArray[np.float64]
 
 
 def _as_float_array(value: Any, name: str) -> FloatArray:
+    """``value`` as float64; complex input is refused rather than cast (numpy would drop the
+    imaginary part with only a warning)."""
     try:
-        array = np.asarray(value, dtype=np.float64)
+        raw = np.asarray(value)
+        complex_input = np.iscomplexobj(raw)
+        array = None if complex_input else np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError) as error:
         raise InvalidInputError(f"{name} must be an array of numbers: {error}") from None
+    if array is None:
+        raise InvalidInputError(
+            f"{name} must be real, got complex values (dtype {raw.dtype}); pass its .real "
+            "part explicitly if the imaginary part is meant to be dropped"
+        )
     return array
 
 

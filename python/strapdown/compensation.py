@@ -90,7 +90,8 @@ def recover(
     beta_rad, phi_rad
         Gyro angles (β_X, β_Y, β_Z) and accelerometer angles (φ_X, φ_Y, φ_Z), shape (N, 3), rad,
         by output (body) axis. A NaN sample is flagged ``INVALID_INPUT`` (with the samples whose
-        derivative stencils reach it) instead of refused.
+        derivative stencils reach it) instead of refused; :func:`strapdown.process_angles`,
+        which must navigate through every sample, refuses it.
     block
         The instruments.
     level

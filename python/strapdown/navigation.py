@@ -26,6 +26,7 @@ comes closer than this to the Earth's centre stops; default 100 km below the pol
 
 from __future__ import annotations
 
+import sys
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -120,9 +121,13 @@ class NavigationConfig:
         if (
             isinstance(self.decimation, bool)
             or not isinstance(self.decimation, int | np.integer)
-            or self.decimation < 1
+            or not 1 <= self.decimation <= sys.maxsize
         ):
-            raise InvalidInputError(f"decimation must be an integer >= 1, got {self.decimation!r}")
+            # The upper bound is the core's sample count type (usize): beyond it the conversion
+            # failed with an untyped OverflowError.
+            raise InvalidInputError(
+                f"decimation must be an integer from 1 to {sys.maxsize}, got {self.decimation!r}"
+            )
         set_(self, "decimation", int(self.decimation))
         if self.attitude_method not in get_args(AttitudeMethod):
             raise InvalidInputError(
@@ -435,6 +440,11 @@ def process_angles(
     ``SensorBlock.paper()``. The Dataset also holds the
     recovered ``omega_b_rad_s`` and ``w_b_m_s2``; ``flags`` carries the compensation's flags.
     ``config`` as for :func:`navigate`.
+
+    A NaN or infinite angle is refused (:class:`~strapdown.errors.InvalidInputError` naming
+    ``beta_rad[i, j]`` or ``phi_rad[i, j]``): navigation cannot go on through a sample without
+    ω and W. :func:`strapdown.compensation.recover`, which returns each sample on its own, flags
+    such a sample ``INVALID_INPUT`` instead (with the samples its stencils reach).
     """
     times = _increasing_times(t_s)
     interval_s = _core.sample_interval(times)

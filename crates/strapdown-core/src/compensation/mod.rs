@@ -129,7 +129,7 @@ pub enum CompensationError {
         previous_s: f64,
     },
     /// Time stamps that are not evenly spaced.
-    #[error("t_s must be evenly spaced: t_s[{index}] - t_s[{index} - 1] = {interval_s} s, the mean interval is {expected_s} s")]
+    #[error("t_s must be evenly spaced: t_s[{index}] - t_s[{previous}] = {interval_s} s, the mean interval is {expected_s} s", previous = .index.saturating_sub(1))]
     UnevenTime {
         /// Index of the sample.
         index: usize,
