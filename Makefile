@@ -78,9 +78,11 @@ montecarlo-example:
 
 # Fuzz targets of the core (crates/strapdown-core/fuzz, cargo-fuzz on the nightly toolchain), each
 # for FUZZ_SECONDS; not part of `make test`. Installs cargo-fuzz if it is missing. A target stops
-# at its first finding (fuzz/artifacts/<target>/crash-*). On 2026-12-15 both found, within seconds,
-# non-finite outputs without a flag (issue 12, defect 9: W near 1e300 m/s^2 gives a NaN a_I
-# unflagged): open.
+# at its first finding (fuzz/artifacts/<target>/crash-*). On 2026-12-15 navigation_rates found,
+# within seconds, W_z = -3.08e306 m/s^2 giving a NaN a_I unflagged (issue 12, defect 9; fixed by
+# the radius ceiling MAX_RADIUS_M and the output-row check, regression test in computer.rs). After
+# the fix, 60 s each: navigation_rates 983,946 runs (cov 215, ft 768), compensation_angles
+# 465,027 runs (cov 466, ft 1958), no finding.
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS = navigation_rates compensation_angles
 
