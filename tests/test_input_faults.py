@@ -11,7 +11,7 @@ import pytest
 
 import strapdown
 from strapdown.compensation import recover
-from strapdown.errors import InvalidInputError
+from strapdown.errors import InvalidInputError, RunStoppedError
 from strapdown.flags import Flag
 from strapdown.navigation import process_angles
 from strapdown.sensors import SensorBlock
@@ -70,3 +70,25 @@ def test_a_nan_angle_is_flagged_by_recover_and_refused_by_process_angles() -> No
     assert not recovered.flags[40] & Flag.INVALID_INPUT
     with pytest.raises(InvalidInputError, match=r"beta_rad\[50, 1\] is nan"):
         process_angles(T_S, beta_rad, ZEROS)
+
+
+def test_a_specific_force_that_leaves_the_earths_sphere_stops_as_diverged() -> None:
+    # W = 1e30 m/s² once ran on to r ≈ 4.9e30 m with flags 0; past MAX_RADIUS_M (1.5e9 m) the
+    # run now stops, the rows before it finite.
+    with pytest.raises(RunStoppedError) as caught:
+        strapdown.navigate(T_S, ZEROS, np.tile([1e30, 0.0, 0.0], (100, 1)))
+    assert caught.value.kind == "diverged"
+    assert "1500000000 m (the Earth's sphere of influence)" in str(caught.value)
+    partial = caught.value.partial
+    assert partial is not None
+    assert np.isfinite(partial["r_i_m"].values).all()
+    assert (np.linalg.norm(partial["r_i_m"].values, axis=1) < 1.5e9).all()
+
+
+def test_an_overflowing_total_acceleration_stops_naming_the_column() -> None:
+    # Yawed 45° about y_L, C_IBᵀ W of x and z components near f64::MAX overflows in a_I.
+    config = strapdown.NavigationConfig(initial_euler_rad=(np.pi / 4, 0.0, 0.0))
+    with pytest.raises(RunStoppedError) as caught:
+        strapdown.navigate(T_S, ZEROS, np.tile([1.7e308, 0.0, 1.7e308], (100, 1)), config=config)
+    assert (caught.value.kind, caught.value.sample) == ("non-finite-output", 0)
+    assert "a_i_m_s2 = inf" in str(caught.value)
