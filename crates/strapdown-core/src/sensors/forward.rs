@@ -625,8 +625,10 @@ impl SensorSimulator {
         for step in 0..steps {
             let t = t_start + step as f64 * h;
             let nodes = radau_nodes(motion, t, h);
+            // The fine steps' nodes, made by the first element that needs them and shared.
+            let mut fine_nodes = None;
             for e in 0..6 {
-                self.step(e, motion, t, h, &m0, &nodes);
+                self.step(e, motion, t, h, &m0, &nodes, &mut fine_nodes);
             }
             m0 = nodes[2];
         }
@@ -669,7 +671,9 @@ impl SensorSimulator {
 
     /// One sub-step of element `e` of length h from t (the motion at t and at the Radau nodes
     /// given); while the element's free motion from its start or its last event (leaving a stop
-    /// or the friction band, a reversal) has not died out, as [`FINE_STEPS`] shorter steps.
+    /// or the friction band, a reversal) has not died out, as [`FINE_STEPS`] shorter steps,
+    /// their nodes taken from `fine_nodes` (made there when `None`: the same for every element).
+    #[allow(clippy::too_many_arguments)]
     fn step<M: Fn(f64) -> Motion>(
         &mut self,
         e: usize,
@@ -678,17 +682,20 @@ impl SensorSimulator {
         h: f64,
         m0: &Motion,
         nodes: &[Motion; 3],
+        fine_nodes: &mut Option<[[Motion; 3]; FINE_STEPS]>,
     ) {
         if t >= self.fine_until_s[e] {
             self.free_step(e, motion, t, h, m0, nodes);
             return;
         }
         let fine = h / FINE_STEPS as f64;
+        let table = fine_nodes.get_or_insert_with(|| {
+            core::array::from_fn(|k| radau_nodes(motion, t + k as f64 * fine, fine))
+        });
         let mut m_start = *m0;
-        for k in 0..FINE_STEPS {
+        for (k, nodes_k) in table.iter().enumerate() {
             let t_k = t + k as f64 * fine;
-            let nodes_k = radau_nodes(motion, t_k, fine);
-            self.free_step(e, motion, t_k, fine, &m_start, &nodes_k);
+            self.free_step(e, motion, t_k, fine, &m_start, nodes_k);
             m_start = nodes_k[2];
         }
     }
@@ -850,6 +857,25 @@ fn radau_nodes<M: Fn(f64) -> Motion>(motion: &M, t: f64, h: f64) -> [Motion; 3] 
     ]
 }
 
+/// −1/3!, 1/5!, …, 1/11!: the Taylor coefficients of sin d beyond d.
+const SIN_TAYLOR: [f64; 5] = [
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+];
+
+/// −1/2!, 1/4!, …, 1/12!: those of cos d beyond 1.
+const COS_TAYLOR: [f64; 6] = [
+    -1.0 / 2.0,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 479_001_600.0,
+];
+
 /// sin and cos of x from those of a nearby x0 (`s0`, `c0`): by the Taylor series of the
 /// difference when it is below 0.05 rad (exact to rounding), else directly.
 #[inline]
@@ -859,17 +885,12 @@ fn sin_cos_near(x: f64, x0: f64, s0: f64, c0: f64) -> (f64, f64) {
         return sin_cos(x);
     }
     let d2 = d * d;
-    // sin d to d^11/11!, cos d to d^12/12!: the rest is below 1e-22 for |d| ≤ 0.05.
-    let sin_d = d
-        * (1.0
-            - d2 / 6.0
-                * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
-    let cos_d = 1.0
-        - d2 / 2.0
-            * (1.0
-                - d2 / 12.0
-                    * (1.0
-                        - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+    // sin d to d^11/11!, cos d to d^12/12!: the rest is below 1e-22 for |d| ≤ 0.05. Horner in
+    // d² with the coefficients ±1/n! as constants (no divisions).
+    let [s3, s5, s7, s9, s11] = SIN_TAYLOR;
+    let [c2, c4, c6, c8, c10, c12] = COS_TAYLOR;
+    let sin_d = d * (1.0 + d2 * (s3 + d2 * (s5 + d2 * (s7 + d2 * (s9 + d2 * s11)))));
+    let cos_d = 1.0 + d2 * (c2 + d2 * (c4 + d2 * (c6 + d2 * (c8 + d2 * (c10 + d2 * c12)))));
     (s0 * cos_d + c0 * sin_d, c0 * cos_d - s0 * sin_d)
 }
 
@@ -1034,13 +1055,16 @@ fn radau_newton(
     let mut accelerations = guess;
     let mut end = base;
     let mut end_slope = slope0;
-    for _ in 0..NEWTON_ITERATIONS {
+    for iteration in 0..NEWTON_ITERATIONS {
         let mut residual = [0.0; 3];
+        // Largest distance of a stage's stiffness K − T_x from the Newton matrix's.
+        let mut mismatch = 0.0_f64;
         for (i, r) in residual.iter_mut().enumerate() {
             let (xi, vi) = stage(&accelerations, i);
             let (si, ci) = sin_cos_near(xi, base.0, base.1, base.2);
             let (torque, slope) = element.torque_sc(&nodes[i], si, ci, true);
             *r = j * accelerations[i] - drive(torque, xi, vi);
+            mismatch = mismatch.max((k - slope - stiffness).abs());
             if i == 2 {
                 (end, end_slope) = ((xi, si, ci), slope);
             }
@@ -1054,7 +1078,14 @@ fn radau_newton(
         if !largest.is_finite() {
             break;
         }
-        if h2 * largest <= tolerance {
+        // After the first correction, also accept a priori: the error it leaves is at most
+        // θ/(1 − θ) times it.
+        let converged = h2 * largest <= tolerance
+            || (iteration == 0 && {
+                let theta = contraction_bound(element, nodes, h2, &inverse, mismatch, largest);
+                theta < 0.5 && h2 * largest * theta / (1.0 - theta) <= tolerance
+            });
+        if converged {
             let (x1, v1) = stage(&accelerations, 2);
             let [a1, a2, a3] = accelerations;
             let history = History {
@@ -1069,6 +1100,56 @@ fn radau_newton(
         }
     }
     Err(stage(&accelerations, 2))
+}
+
+/// ‖A·A‖∞ of the Radau coefficients.
+const RADAU_A2_NORM: f64 = row_sum_norm(&RADAU_A2);
+
+const fn row_sum_norm(m: &[[f64; 3]; 3]) -> f64 {
+    let mut largest = 0.0;
+    let mut i = 0;
+    while i < 3 {
+        let row = m[i][0].abs() + m[i][1].abs() + m[i][2].abs();
+        if row > largest {
+            largest = row;
+        }
+        i += 1;
+    }
+    largest
+}
+
+/// A bound θ on the contraction factor (∞-norm) of the simplified Newton iteration of a Radau
+/// step near its solution, from the first iteration: the stage equations' Jacobian is
+/// J·I + diag(K − T_x,i) h² A² + c h A, the Newton matrix M has one stiffness s for all, so the
+/// error contracts by at most ‖M⁻¹‖ h² ‖A²‖ (max_i |K − T_x,i − s| + |T_xx| h² ‖A²‖ · 2 `correction`),
+/// the second term the change of T_x over the remaining correction of the stage angles (taken
+/// as at most twice the last one, which holds whenever θ ≤ 1/2).
+/// |T_xx| ≤ |gain| (|u_i| + |u_j|) + 6 |Q| (ω_i² + ω_j²) at each node, u the gyro's ω or the
+/// pendulum's W.
+fn contraction_bound(
+    element: &Element,
+    nodes: &[Motion; 3],
+    h2: f64,
+    inverse: &[[f64; 3]; 3],
+    mismatch: f64,
+    correction: f64,
+) -> f64 {
+    let (i, j) = (element.input_axis, element.third_axis);
+    let mut curvature = 0.0_f64;
+    for node in nodes {
+        let omega = &node.omega_b_rad_s;
+        let input = if element.is_gyro {
+            omega
+        } else {
+            &node.w_b_m_s2
+        };
+        let bound = element.gain.abs() * (input[i].abs() + input[j].abs())
+            + 6.0 * element.centrifugal.abs() * (omega[i] * omega[i] + omega[j] * omega[j]);
+        curvature = curvature.max(bound);
+    }
+    let inverse_norm = row_sum_norm(inverse);
+    let stage_change = h2 * RADAU_A2_NORM * 2.0 * correction;
+    inverse_norm * h2 * RADAU_A2_NORM * (mismatch + curvature * stage_change)
 }
 
 /// The inverse of the Newton matrix J·I + s h² A² + c h A of a Radau step with stiffness s.
