@@ -51,7 +51,8 @@ class PaperMisprintWarning(UserWarning):
 
 class RunStoppedError(NumericalError):
     """A navigation run that could not go on. ``kind`` says why (``"diverged"``: the position
-    went below the radius limit; ``"unrecoverable"``: a sample could not be compensated),
+    left [``min_radius_m``, 1.5e9 m] from the Earth's centre; ``"unrecoverable"``: a sample could
+    not be compensated; ``"non-finite-output"``: an output overflowed, the message names it),
     ``sample`` is the index of the input sample where it stopped and ``time_s`` its time (s).
     ``partial`` holds what was computed before: an ``xarray.Dataset`` of the samples so far (a
     list of them for a batch). The compiled core raises it with ``partial`` still ``None``; the
