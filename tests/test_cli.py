@@ -119,7 +119,7 @@ def test_internal_error_exits_1(tmp_path: Path) -> None:
     inject = (
         "import strapdown.simulation as simulation\n"
         "from strapdown.errors import NumericalError\n"
-        "def fail(scenario):\n"
+        "def fail(scenario, **keywords):\n"
         "    raise NumericalError('navigation diverged at t = 1.0 s')\n"
         "simulation.simulate = fail\n"
         "from strapdown.cli import main\n"

@@ -230,12 +230,14 @@ def test_frequency_above_nyquist() -> None:
     assert "3141.59 rad/s" in message
 
 
-def test_too_many_samples() -> None:
-    message = rejected(paper_with("duration_s = 60.0", "duration_s = 1e6"))
+def test_too_few_samples() -> None:
+    # No upper cap any more (issue 12): the run streams, and its kept output is checked against
+    # memory and disk when it starts (tests/test_pipeline.py).
+    message = rejected(paper_with("duration_s = 60.0", "duration_s = 0.001"))
     # The table is named, not dumped into the message (issue 12, defect 9).
     assert "sampling: duration_s × rate_hz" in message
     assert "{'duration_s'" not in message
-    assert "duration_s × rate_hz gives 1000000001 samples; at most 20000000" in message
+    assert "duration_s × rate_hz gives 2 samples; at least 3 are needed" in message
 
 
 @pytest.mark.parametrize(

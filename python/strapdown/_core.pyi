@@ -126,6 +126,19 @@ def recover(
 def latency_samples(level: str, sample_interval_s: float) -> int: ...
 def sample_interval(t_s: _F) -> float: ...
 
+# The forward model in chunks (crates/strapdown-py/src/forward_stream.rs)
+@final
+class ForwardModel:
+    def __new__(
+        cls, block: _SensorBlock, physics: str, max_step_s: float, start_at_rest: bool
+    ) -> ForwardModel: ...
+    @property
+    def next_sample(self) -> int: ...
+    def feed(
+        self, t_s: _F, omega_b_rad_s: _F, omega_dot_b_rad_s2: _F, w_b_m_s2: _F
+    ) -> tuple[_F, _F, npt.NDArray[np.bool_], _U32]: ...
+    def finish(self) -> tuple[_F, _F, npt.NDArray[np.bool_], _U32]: ...
+
 # Navigation (crates/strapdown-py/src/navigation.rs)
 _RunOutcome = tuple[int, BaseException | None]
 

@@ -359,8 +359,13 @@ _received: list[int] = []
 (a ``__del__``, an at-fork hook), so the run also checks this before it finishes."""
 
 
+_stop_requested = threading.Event()
+"""Set by a signal: the run's worker thread stops at its next chunk (strapdown.pipeline)."""
+
+
 def _on_signal(number: int, frame: object) -> None:
     _received.append(number)
+    _stop_requested.set()
     raise Interrupted(number)
 
 
@@ -371,6 +376,7 @@ def _check_interrupted() -> None:
 
 
 _T = TypeVar("_T")
+_WORKER_GRACE_S = 0.5
 
 
 def _interruptible(action: Callable[[], _T]) -> _T:
@@ -387,8 +393,15 @@ def _interruptible(action: Callable[[], _T]) -> _T:
 
     worker = threading.Thread(target=work, name="strapdown-run", daemon=True)
     worker.start()
-    while worker.is_alive():
-        worker.join(0.1)
+    try:
+        while worker.is_alive():
+            worker.join(0.1)
+    except Interrupted:
+        # The pipeline sees the request between chunks (a fraction of a second): let it end
+        # before the folder is cleaned up, so that nothing writes into it afterwards.
+        _stop_requested.set()
+        worker.join(_WORKER_GRACE_S)
+        raise
     succeeded, value = outcome[0]
     if not succeeded:
         raise value
@@ -402,7 +415,9 @@ def _simulate_or_stop(scenario: Scenario) -> tuple[Any, RunStoppedError | None]:
     from strapdown import simulation
 
     try:
-        return _interruptible(lambda: simulation.simulate(scenario)), None
+        return _interruptible(
+            lambda: simulation.simulate(scenario, stop_event=_stop_requested)
+        ), None
     except RunStoppedError as error:
         partial: Any = error.partial
         if not hasattr(partial, "data_vars") or partial.sizes.get("time", 0) == 0:
@@ -427,8 +442,11 @@ def _status(stop: RunStoppedError | None) -> dict[str, Any]:
     return {"status": "stopped", "stop_reason": reason}
 
 
-def _metadata(scenario: Scenario, source: str, stages: _Stages, started: float) -> dict[str, Any]:
+def _metadata(
+    scenario: Scenario, source: str, stages: _Stages, started: float, plan: Any
+) -> dict[str, Any]:
     return {
+        "run_plan": plan.description(),
         "strapdown_version": __version__,
         "scenario": scenario.name,
         "scenario_source": source,
@@ -441,6 +459,17 @@ def _metadata(scenario: Scenario, source: str, stages: _Stages, started: float) 
         "stage_wall_time_s": dict(stages.seconds),
         "wall_time_s": round(time.perf_counter() - started, 4),
     }
+
+
+def _checked_plan(scenario: Scenario, folder: Path, *, every_level: bool = False) -> Any:
+    """The scenario's run plan, refused (exit 2) if its kept output cannot fit in memory or in
+    the free space of ``folder``'s file system."""
+    from strapdown import pipeline, simulation
+    from strapdown.sensors import LEVELS
+
+    plan = simulation.plan(scenario, levels=LEVELS if every_level else None)
+    pipeline.check_resources(plan, folder)
+    return plan
 
 
 @app.command("run")
@@ -470,6 +499,7 @@ def run(
         with stages.stage("scenario"):
             scenario = _load(scenario_or_file, level=level, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario)
+        plan = _checked_plan(scenario, folder)
         with outputs.output_directory(folder, force=force) as staging:
             with stages.stage("navigation"):
                 result, stop = _simulate_or_stop(scenario)
@@ -498,7 +528,7 @@ def run(
             _check_interrupted()
             with stages.stage("summary"):
                 summary = outputs.summarize(
-                    result, **_metadata(scenario, scenario_or_file, stages, started)
+                    result, **_metadata(scenario, scenario_or_file, stages, started, plan)
                 )
                 summary.update(_status(stop))
                 outputs.write_json(summary, staging / "summary.json")
@@ -552,6 +582,7 @@ def compare(
         with stages.stage("scenario"):
             scenario = _load(scenario_or_file, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario, "-compare")
+        _checked_plan(scenario, folder, every_level=True)
         if scenario.truth is not None:
             _compare_against_truth(
                 scenario, folder, stages, force=force, quiet=quiet, source=scenario_or_file

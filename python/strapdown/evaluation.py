@@ -244,9 +244,27 @@ def navigate_readings(
     """The navigation computer on ``readings`` at ``level`` with its sensor-block description
     ``block``, started from the truth's first state and configured like the truth (launch site,
     ellipsoid, gravity model, Earth rotation, from ``truth_dataset``'s attributes)."""
+    return process_angles(
+        truth_dataset["t_s"].to_numpy(),
+        readings.beta_rad,
+        readings.phi_rad,
+        block,
+        level=level,
+        config=truth_navigation_config(truth_dataset, decimation, attitude_method),
+    )
+
+
+def truth_navigation_config(
+    truth_dataset: xr.Dataset,
+    decimation: int = 1,
+    attitude_method: AttitudeMethod = "rotation-vector",
+) -> NavigationConfig:
+    """The navigation configuration of a run measured against ``truth_dataset``: started from
+    the truth's first state (Euler angles, position, velocity in I) over the truth's launch
+    site, ellipsoid, gravity model and Earth rotation (its attributes)."""
     first = truth_dataset.isel(time=0)
     attrs = truth_dataset.attrs
-    config = NavigationConfig(
+    return NavigationConfig(
         launch_site=earth.LaunchSite.from_attributes(attrs),
         ellipsoid=attrs["ellipsoid"],
         gravity_model=attrs["gravity_model"],
@@ -260,14 +278,6 @@ def navigate_readings(
         initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
         decimation=decimation,
         attitude_method=attitude_method,
-    )
-    return process_angles(
-        truth_dataset["t_s"].to_numpy(),
-        readings.beta_rad,
-        readings.phi_rad,
-        block,
-        level=level,
-        config=config,
     )
 
 
@@ -531,38 +541,23 @@ def compare_levels(
     LevelComparison
         ``runs`` (level → Dataset as :func:`evaluate` returns) and their summaries.
     """
-    if not levels or any(level not in LEVELS for level in levels):
-        raise InvalidInputError(
-            f"levels must be a non-empty subset of {list(LEVELS)}, got {levels}"
-        )
-    if not isinstance(errors, InstrumentErrors):
-        raise InvalidInputError(f"errors must be an InstrumentErrors, got {errors!r}")
-    instruments_block = _block(true_block, "true_block")
-    computer_block = instruments.with_parameter_errors(
-        instruments_block if block is None else _block(block, "block"), errors.parameter_errors
-    )
-    truth_dataset = sample_truth(
+    from strapdown.pipeline import RunPlan, run_plan
+
+    plan = RunPlan.of_truth(
         kind_or_trajectory,
         rate_hz=rate_hz,
         duration_s=duration_s,
+        levels=levels,
+        block=block,
+        true_block=true_block,
+        errors=errors,
+        decimation=decimation,
+        attitude_method=attitude_method,
+        max_step_s=max_step_s,
         launch_site=launch_site,
         ellipsoid=ellipsoid,
         gravity_model=gravity_model,
         earth_rotation=earth_rotation,
         parameters=parameters,
     )
-    readings = sensor_readings(
-        truth_dataset, true_block=instruments_block, errors=errors, max_step_s=max_step_s
-    )
-    runs: dict[str, xr.Dataset] = {}
-    for level in levels:
-        navigation = navigate_readings(
-            truth_dataset,
-            readings,
-            level=level,
-            block=computer_block,
-            decimation=decimation,
-            attitude_method=attitude_method,
-        )
-        runs[level] = _combined(navigation, truth_dataset, readings, errors)
-    return LevelComparison(runs, tuple(LevelErrors.of(level, run) for level, run in runs.items()))
+    return run_plan(plan)

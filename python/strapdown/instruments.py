@@ -105,6 +105,8 @@ def apply_pickoff_errors(
     phi_rad: Any,
     errors: Mapping[str, PickoffErrors],
     seed: int = 0,
+    *,
+    streams: Mapping[str, np.random.Generator] | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """The angle readings with pick-off errors.
 
@@ -117,6 +119,9 @@ def apply_pickoff_errors(
         read their angle exactly.
     seed
         Seed of the per-instrument random streams (see :func:`instrument_streams`).
+    streams
+        The streams to draw from instead (those of :func:`instrument_streams`, kept by a caller
+        that reads a run in chunks: the draws of consecutive chunks are those of one call).
 
     Returns
     -------
@@ -133,7 +138,8 @@ def apply_pickoff_errors(
         if not np.all(np.isfinite(value)):
             raise InvalidInputError(f"{name} holds NaN or infinite values")
     readings = {"G": beta.copy(), "A": phi.copy()}
-    streams = instrument_streams(seed)
+    if streams is None:
+        streams = instrument_streams(seed)
     for name, error in errors.items():
         _instrument(name, INSTRUMENTS, "errors")
         if not isinstance(error, PickoffErrors):
@@ -286,6 +292,14 @@ def _nested_with_errors(value: Any, relative_errors: dict[str, Any], prefix: str
                 )
             per_instrument[index][rest] = error
         else:
+            # Checked here, once, so that an unknown field is named as the user spelt it
+            # (``gyros.foo``), not by the first instrument's path (``gyros.0.foo``).
+            fields = [f.name for f in dataclasses.fields(value[0])]
+            if index_text not in fields:
+                raise InvalidInputError(
+                    f"unknown parameter {prefix + path!r} of {type(value[0]).__name__}; "
+                    f"fields: {fields}"
+                )
             errors = _per_instrument(error, len(value), prefix + path)
             for instrument, instrument_error in zip(per_instrument, errors, strict=True):
                 instrument[path] = instrument_error

@@ -80,9 +80,6 @@ __all__ = [
 Level = CompensationLevel
 """Compensation levels of spec section 4 (:data:`strapdown.sensors.CompensationLevel`)."""
 
-MAX_SAMPLES = 20_000_000
-"""Largest number of sensor samples a scenario may ask for (about 4 GB of results)."""
-
 _ANGLE_KEYS = ("beta_x", "beta_y", "beta_z", "phi_x", "phi_y", "phi_z")
 
 PositiveFloat = Annotated[float, Field(gt=0.0)]
@@ -274,12 +271,9 @@ class Sampling(_Section):
     rate_hz: Annotated[float, Field(ge=100.0, le=100_000.0)]
 
     @model_validator(mode="after")
-    def _not_too_many_samples(self) -> Sampling:
-        if self.sample_count > MAX_SAMPLES:
-            raise ValueError(
-                f"duration_s × rate_hz gives {self.sample_count} samples; at most {MAX_SAMPLES} "
-                "are allowed"
-            )
+    def _enough_samples(self) -> Sampling:
+        # No upper cap: a run streams in chunks, and what it keeps is checked against the free
+        # memory and disk before it starts (strapdown.pipeline.check_resources).
         if self.sample_count < 3:
             raise ValueError(
                 f"duration_s × rate_hz gives {self.sample_count} samples; at least 3 are needed"
@@ -512,6 +506,27 @@ class Scenario(_Section):
             raise ValueError(
                 f"sampling.duration_s = {self.sampling.duration_s}: the launch truth is defined "
                 f"on [0, {truth.DEFAULT_DURATION_S['launch']:g}] s only"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _waypoints_span_the_run(self) -> Scenario:
+        """A waypoints truth is defined from its first knot to its last: the run's samples,
+        t = 0 … ``duration_s``, must lie inside (the core would refuse the first sample
+        outside without naming a key)."""
+        if self.truth is None or self.truth.kind != "waypoints" or not self.truth.waypoints:
+            return self
+        first_s, last_s = self.truth.waypoints[0].t_s, self.truth.waypoints[-1].t_s
+        if first_s > 0.0:
+            raise ValueError(
+                f"truth.waypoints: the first knot is at t_s = {first_s:g} s; the run starts at "
+                "t = 0 s, so the first knot must be at t_s <= 0"
+            )
+        if self.sampling.duration_s > last_s:
+            raise ValueError(
+                f"sampling.duration_s = {self.sampling.duration_s:g}: the waypoints "
+                f"(truth.waypoints) end at t_s = {last_s:g} s; give a duration of at most that "
+                "or add a knot after it"
             )
         return self
 

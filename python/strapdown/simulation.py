@@ -1,8 +1,10 @@
 """Running a scenario: the sensor angles of its laws through the whole navigation computer
 (blocks 1–7, spec sections 4–8), at one compensation level or at all three (spec section 9).
 
-:func:`simulate` samples the angle laws (the paper's Table 2), builds the sensor block (the
-paper's Table 1 with the scenario's overrides) and calls :func:`strapdown.process_angles`; the
+:func:`plan` resolves the scenario into a :class:`strapdown.pipeline.RunPlan` (the angle laws of
+the paper's Table 2, the sensor block of its Table 1 with the scenario's overrides, every default
+filled in) and :func:`simulate` runs it chunk by chunk (:func:`strapdown.pipeline.run_plan`:
+the compensation and navigation of :func:`strapdown.process_angles`, in bounded memory); the
 result is the dataset of ``docs/architecture.md`` ("Results as xarray") with the sensor angles
 ``beta_rad`` and ``phi_rad`` (time, axis; rad) added. :func:`compare` runs ``naive``, ``paper`` and
 ``full`` on the same angles, and :func:`comparison_table` measures how far each level is from the
@@ -17,7 +19,7 @@ level with the ratios naive/paper and naive/full.
 from __future__ import annotations
 
 import dataclasses
-import math
+import threading
 from typing import Any, TypeVar
 
 import numpy as np
@@ -26,9 +28,9 @@ from pydantic import BaseModel
 
 from strapdown import __version__, earth, evaluation
 from strapdown._validation import FloatArray
-from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.errors import InvalidInputError, RunStoppedError, ScenarioError
 from strapdown.instruments import PickoffErrors
-from strapdown.navigation import NavigationConfig, process_angles
+from strapdown.pipeline import RunPlan, run_plan
 from strapdown.scenario import InstrumentErrorsSection, Level, Scenario
 from strapdown.sensors import LEVELS, Accelerometer, Gyro, SensorBlock
 
@@ -36,6 +38,7 @@ __all__ = [
     "LEVELS",
     "compare",
     "comparison_table",
+    "plan",
     "sensor_angles",
     "sensor_block",
     "simulate",
@@ -134,51 +137,49 @@ def scenario_truth(scenario: Scenario, duration_s: float | None = None) -> xr.Da
     )
 
 
-def simulate(scenario: Scenario) -> xr.Dataset:
-    """Run ``scenario`` at its compensation level.
+def plan(
+    scenario: Scenario,
+    *,
+    levels: tuple[Level, ...] | None = None,
+    errors: evaluation.InstrumentErrors | None = None,
+) -> RunPlan:
+    """The resolved :class:`strapdown.pipeline.RunPlan` of ``scenario`` at ``levels`` (default
+    its own level): every default filled in, validated once; ``errors`` replaces its
+    ``[instrument_errors]``."""
+    return RunPlan.of_scenario(scenario, levels=levels, errors=errors)
+
+
+def _run(
+    scenario: Scenario, run_plan_: RunPlan, stop_event: threading.Event | None
+) -> evaluation.LevelComparison:
+    """The plan's runs, each with the scenario's provenance; a stopped run's ``partial`` too."""
+    try:
+        comparison = run_plan(run_plan_, stop_event=stop_event)
+    except RunStoppedError as error:
+        if isinstance(error.partial, xr.Dataset):
+            _with_provenance(error.partial, scenario, run_plan_.levels[0])
+        raise
+    for level, run in comparison.runs.items():
+        _with_provenance(run, scenario, level)
+    return comparison
+
+
+def simulate(scenario: Scenario, *, stop_event: threading.Event | None = None) -> xr.Dataset:
+    """Run ``scenario`` at its compensation level, in chunks (:mod:`strapdown.pipeline`); a set
+    ``stop_event`` ends it between chunks with :class:`strapdown.pipeline.StopRequestedError`.
 
     Returns
     -------
     xarray.Dataset
         The navigation result of :func:`strapdown.process_angles` (dimensions ``time`` with
-        coordinate ``t_s`` in seconds and ``axis``), every ``outputs.decimation``-th sample, plus
-        ``beta_rad`` and ``phi_rad`` (time, axis; rad, body axes) and the attributes
-        ``scenario``, ``scenario_digest``, ``level`` and ``strapdown_version``.
+        coordinate ``t_s`` in seconds and ``axis``), every ``outputs.decimation``-th sample and
+        the last, plus ``beta_rad`` and ``phi_rad`` (time, axis; rad, body axes) and the
+        attributes ``scenario``, ``scenario_digest``, ``level`` and ``strapdown_version``; a
+        ``[truth]`` scenario also the truth and the errors against it
+        (:func:`truth_comparison`).
     """
-    if scenario.truth is not None:
-        return truth_comparison(scenario, levels=(scenario.compensation.level,)).runs[
-            scenario.compensation.level
-        ]
-    t_s, beta_rad, phi_rad = sensor_angles(scenario)
-    initial = scenario.initial
-    config = NavigationConfig(
-        launch_site=scenario.launch.site(),
-        ellipsoid=scenario.earth.ellipsoid,
-        gravity_model=scenario.earth.gravity_model,
-        earth_rotation=scenario.earth.rotation,
-        initial_euler_rad=(
-            math.radians(initial.yaw_deg),
-            math.radians(initial.pitch_deg),
-            math.radians(initial.roll_deg),
-        ),
-        initial_position_l_m=(
-            initial.position_l_m[0],
-            initial.position_l_m[1],
-            initial.position_l_m[2],
-        ),
-        initial_velocity_i_m_s=tuple(_initial_velocity_i_m_s(scenario)),
-        decimation=scenario.outputs.decimation,
-        attitude_method=scenario.navigation.attitude_method,
-    )
-    result = process_angles(
-        t_s,
-        beta_rad,
-        phi_rad,
-        sensor_block(scenario),
-        level=scenario.compensation.level,
-        config=config,
-    )
-    return _with_angles_and_provenance(result, scenario)
+    level = scenario.compensation.level
+    return _run(scenario, plan(scenario), stop_event).runs[level]
 
 
 def _with_angles_and_provenance(result: xr.Dataset, scenario: Scenario) -> xr.Dataset:
@@ -253,25 +254,7 @@ def truth_comparison(
     and the table of their errors. ``errors`` replaces the scenario's ``[instrument_errors]``."""
     if scenario.truth is None:
         raise ScenarioError(f"scenario {scenario.name!r} has no [truth] section")
-    sampling = scenario.sampling
-    comparison = evaluation.compare_levels(
-        scenario.truth.trajectory(),
-        rate_hz=sampling.rate_hz,
-        duration_s=sampling.duration_s,
-        levels=levels,
-        true_block=sensor_block(scenario),
-        errors=instrument_errors(scenario) if errors is None else errors,
-        decimation=scenario.outputs.decimation,
-        attitude_method=scenario.navigation.attitude_method,
-        launch_site=scenario.launch.site(),
-        ellipsoid=scenario.earth.ellipsoid,
-        gravity_model=scenario.earth.gravity_model,
-        earth_rotation=scenario.earth.rotation,
-        parameters=scenario.truth.parameters,
-    )
-    for level, run in comparison.runs.items():
-        _with_provenance(run, scenario, level)
-    return comparison
+    return _run(scenario, plan(scenario, levels=levels, errors=errors), None)
 
 
 def compare(scenario: Scenario) -> evaluation.LevelComparison:
@@ -285,10 +268,7 @@ def compare(scenario: Scenario) -> evaluation.LevelComparison:
         :meth:`~strapdown.evaluation.LevelComparison.stacked` Dataset has the dimension
         ``level`` and the sensor angles, equal for all levels, once.
     """
-    runs: dict[str, xr.Dataset] = {
-        level: simulate(scenario.with_overrides(level=level)) for level in LEVELS
-    }
-    return evaluation.LevelComparison(runs)
+    return _run(scenario, plan(scenario, levels=LEVELS), None)
 
 
 def comparison_table(

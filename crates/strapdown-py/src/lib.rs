@@ -9,6 +9,7 @@ mod arrays;
 mod boundary;
 mod earth;
 mod errors;
+mod forward_stream;
 mod navigation;
 mod sensors;
 mod truth;
@@ -19,6 +20,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
+    forward_stream::register(m)?;
     navigation::register(m)?;
     sensors::register(m)?;
     truth::register(m)?;

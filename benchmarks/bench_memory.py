@@ -1,0 +1,126 @@
+"""Peak memory of long runs (issue 12, "Long runs in bounded memory"): ``strapdown run static``
+at 1 kHz with ``decimation = 1000`` for several durations, each in a fresh process measured by
+GNU time (``/usr/bin/time -v``, "Maximum resident set size"; ``make gnu-time`` installs it).
+
+Usage: ``python benchmarks/bench_memory.py [--durations 600 6000 36000] [--decimation 1000]``.
+Prints a Markdown table of the peak RSS, the wall time and the time per sample, as
+``docs/benchmarks.md`` ("Long runs in bounded memory") records it; a flat RSS column is the
+claim (memory follows the kept output, not the duration). Also measures how long a SIGINT
+takes to end a run in its navigation stage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+GNU_TIME = "/usr/bin/time"
+
+
+def scenario_file(folder: Path, decimation: int) -> Path:
+    """The built-in ``static`` scenario with ``outputs.decimation`` set."""
+    from strapdown.scenario import builtin_text
+
+    text = builtin_text("static").replace("decimation = 1\n", f"decimation = {decimation}\n")
+    path = folder / "static_decimated.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, float]:
+    """(peak RSS in MB, wall time in s) of one ``strapdown run`` in a fresh process."""
+    command = [
+        GNU_TIME,
+        "-v",
+        sys.executable,
+        "-m",
+        "strapdown",
+        "run",
+        str(scenario),
+        "--duration-s",
+        f"{duration_s:g}",
+        "--rate-hz",
+        "1000",
+        "-o",
+        str(output),
+        "--quiet",
+    ]
+    start = time.perf_counter()
+    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    wall_s = time.perf_counter() - start
+    if done.returncode != 0:
+        raise SystemExit(f"the run failed ({done.returncode}):\n{done.stderr}")
+    match = re.search(r"Maximum resident set size \(kbytes\): (\d+)", done.stderr)
+    if match is None:
+        raise SystemExit(f"no peak RSS in GNU time's output:\n{done.stderr}")
+    return int(match.group(1)) / 1024.0, wall_s
+
+
+def interrupt_delay(scenario: Path, output: Path) -> float:
+    """Seconds from SIGINT (sent 3 s into a long run, during its navigation) to the exit."""
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "strapdown",
+            "run",
+            str(scenario),
+            "--duration-s",
+            "3600",
+            "--rate-hz",
+            "1000",
+            "-o",
+            str(output),
+            "--quiet",
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(3.0)
+    sent = time.perf_counter()
+    process.send_signal(signal.SIGINT)
+    process.communicate(timeout=120)
+    return time.perf_counter() - sent
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--durations", type=float, nargs="+", default=[600.0, 6000.0, 36000.0])
+    parser.add_argument("--decimation", type=int, default=1000)
+    parser.add_argument("--interrupts", type=int, default=3)
+    arguments = parser.parse_args()
+    if not Path(GNU_TIME).exists():
+        raise SystemExit(f"{GNU_TIME} is missing: `make gnu-time` installs GNU time")
+    print(f"load average: {os.getloadavg()}")
+    print("| duration_s | samples | kept rows | peak RSS, MB | wall, s | µs per sample |")
+    print("|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as temporary:
+        folder = Path(temporary)
+        scenario = scenario_file(folder, arguments.decimation)
+        for duration_s in arguments.durations:
+            output = folder / f"run-{duration_s:g}"
+            rss_mb, wall_s = peak_rss(scenario, duration_s, output)
+            samples = int(duration_s * 1000) + 1
+            kept = -(-samples // arguments.decimation) + 1
+            print(
+                f"| {duration_s:g} | {samples} | {kept} | {rss_mb:.0f} | {wall_s:.1f} | "
+                f"{wall_s / samples * 1e6:.2f} |"
+            )
+            shutil.rmtree(output)
+        delays = [
+            interrupt_delay(scenario, folder / f"interrupted-{k}")
+            for k in range(arguments.interrupts)
+        ]
+        print(f"SIGINT to exit during navigation: {', '.join(f'{d:.2f}' for d in delays)} s")
+
+
+if __name__ == "__main__":
+    main()
