@@ -277,7 +277,7 @@ def test_scenario_seed_reproduces_and_changes_the_noise() -> None:
 def test_scenario_refuses_unknown_parameters_and_errors_without_truth() -> None:
     with pytest.raises(ScenarioError, match=r"truth.parameters.speed: not a parameter of kind"):
         parse_scenario(builtin_text("manoeuvre").replace("speed_m_s", "speed"), "bad")
-    with pytest.raises(ScenarioError, match=r"unknown parameter 'gyros.0.mass_kg' of Gyro"):
+    with pytest.raises(ScenarioError, match=r"unknown parameter 'gyros.mass_kg' of Gyro"):
         parse_scenario(
             builtin_text("static")
             + '\n[instrument_errors.parameter_errors]\n"gyros.mass_kg" = 0.1\n',

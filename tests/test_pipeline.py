@@ -8,6 +8,7 @@ whole run (``strapdown._core.deflection_angles``, ``truth.sample`` on every time
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from strapdown.scenario import builtin_text, load_scenario, parse_scenario
 from strapdown.sensors import SensorBlock
 
 
-def _motion(kind: str, rate_hz: float, duration_s: float) -> xr.Dataset:
+def _motion(kind: truth.TrajectoryKind, rate_hz: float, duration_s: float) -> xr.Dataset:
     return evaluation.sample_truth(kind, rate_hz=rate_hz, duration_s=duration_s)
 
 
@@ -56,11 +57,15 @@ def test_the_forward_model_in_chunks_is_the_one_shot_model_bit_for_bit(
     against one ``deflection_angles`` call over the whole run."""
     block = SensorBlock.paper(friction_n_m=2e-6)
     motion = _motion("launch", 1000.0, 0.6)
-    arrays = [
-        motion[name].to_numpy() for name in ("omega_b_rad_s", "omega_dot_b_rad_s2", "w_b_m_s2")
-    ]
     one_shot = _core.deflection_angles(
-        motion["t_s"].to_numpy(), *arrays, block, physics, sensors.DEFAULT_MAX_STEP_S, False
+        motion["t_s"].to_numpy(),
+        motion["omega_b_rad_s"].to_numpy(),
+        motion["omega_dot_b_rad_s2"].to_numpy(),
+        motion["w_b_m_s2"].to_numpy(),
+        block,
+        physics,
+        sensors.DEFAULT_MAX_STEP_S,
+        False,
     )
     chunked = _chunked_forward(motion, block, physics, sizes)
     assert one_shot[3].any() if physics == "full" else True  # friction flags do occur
@@ -114,7 +119,9 @@ ERRORS = InstrumentErrors(
 )
 
 
-def _one_shot(kind: str, rate_hz: float, duration_s: float, decimation: int) -> xr.Dataset:
+def _one_shot(
+    kind: truth.TrajectoryKind, rate_hz: float, duration_s: float, decimation: int
+) -> xr.Dataset:
     """The stages on the whole run at once, the way a single call computes them."""
     truth_dataset = evaluation.sample_truth(kind, rate_hz=rate_hz, duration_s=duration_s)
     readings = evaluation.sensor_readings(truth_dataset, errors=ERRORS)
@@ -199,7 +206,7 @@ def test_a_run_larger_than_the_free_disk_is_refused(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
     plan = simulation.plan(load_scenario("static"))
-    monkeypatch.setattr(pipeline.shutil, "disk_usage", lambda path: type("U", (), {"free": 1000}))
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: type("U", (), {"free": 1000}))
     with pytest.raises(InvalidInputError, match=r"GB free; raise outputs.decimation"):
         pipeline.check_resources(plan, tmp_path / "out")
 

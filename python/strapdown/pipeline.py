@@ -52,9 +52,9 @@ __all__ = [
     "run_plan",
 ]
 
-CHUNK_SAMPLES = 50_000
+CHUNK_SAMPLES = 20_000
 """Input samples per chunk: large enough that the per-chunk overhead is small, small enough that
-a chunk's arrays (about 25 MB of truth at this size) stay well below the kept output of a long
+a chunk's arrays (about 10 MB of truth at this size) stay well below the kept output of a long
 run, and that a stop request is seen within a fraction of a second."""
 
 _TIME_TOLERANCE_S = 1e-9
@@ -244,9 +244,9 @@ class RunPlan:
             instruments_block if block is None else _block(block, "block"),
             errors.parameter_errors,
         )
-        # The span and the first state, checked once: the first two samples of the truth.
-        head = (
-            sample_truth(
+        # The span and the first state, checked once.
+        if isinstance(trajectory, truth.Replay):
+            head = sample_truth(
                 trajectory,
                 rate_hz=rate_hz,
                 duration_s=duration_s,
@@ -256,10 +256,6 @@ class RunPlan:
                 earth_rotation=earth_rotation,
                 parameters=parameters,
             )
-            if isinstance(trajectory, truth.Replay)
-            else None
-        )
-        if head is not None:
             # Flown at the file's own samples, cut at duration_s: the plan holds the cut.
             trajectory = truth.Replay(head, trajectory.source)
             file_t_s = head["t_s"].to_numpy()
@@ -350,7 +346,9 @@ class RunPlan:
     def times(self, start: int, stop: int) -> FloatArray:
         """The sample times (s) of samples ``start`` to ``stop`` (exclusive)."""
         if isinstance(self.trajectory, truth.Replay):
-            file_t_s: FloatArray = self.trajectory.dataset["t_s"].to_numpy()[start:stop]
+            file_t_s: FloatArray = np.ascontiguousarray(
+                self.trajectory.dataset["t_s"].to_numpy()[start:stop]
+            )
             return file_t_s
         return np.arange(start, stop, dtype=np.float64) / self.rate_hz
 
@@ -519,15 +517,18 @@ class _Forward:
         self._t_s = t_s
         self.finishing = chunk is None
         empty = np.zeros((0, 3))
-        inputs = (
+        omega, omega_dot, w = (
             (empty, empty, empty)
             if chunk is None
-            else tuple(
-                chunk[name].to_numpy()
-                for name in ("omega_b_rad_s", "omega_dot_b_rad_s2", "w_b_m_s2")
+            else (
+                chunk["omega_b_rad_s"].to_numpy(),
+                chunk["omega_dot_b_rad_s2"].to_numpy(),
+                chunk["w_b_m_s2"].to_numpy(),
             )
         )
-        beta_rad, phi_rad = instruments.misaligned_angles(self, *inputs, errors.misalignment_rad)
+        beta_rad, phi_rad = instruments.misaligned_angles(
+            self, omega, omega_dot, w, errors.misalignment_rad
+        )
         beta_rad, phi_rad = instruments.apply_pickoff_errors(
             beta_rad, phi_rad, errors.pickoff, errors.seed, streams=streams
         )
@@ -641,7 +642,9 @@ def run_plan(
         if plan.source == "truth" and kept.truth:
             error.partial = _with_truth(plan, error.partial, kept, truth_attrs)
         raise
-    runs = {level: navigator.result() for level, navigator in navigators.items()}
+    runs: dict[str, xr.Dataset] = {
+        level: navigator.result() for level, navigator in navigators.items()
+    }
     if forward is None:
         readings = kept.readings()
         return LevelComparison({level: _with_angles(run, readings) for level, run in runs.items()})

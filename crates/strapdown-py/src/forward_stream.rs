@@ -280,7 +280,7 @@ impl ForwardModel {
         let mut previous = self.t_s.last().copied();
         for (index, &t) in times.iter().enumerate() {
             if let Some(before) = previous {
-                if !(t > before) {
+                if t <= before {
                     return Err(CoreError::from(SensorError::NotIncreasing {
                         index: self.fed() + index,
                         t_s: t,
