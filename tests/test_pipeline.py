@@ -9,6 +9,10 @@ whole run (``strapdown._core.deflection_angles``, ``truth.sample`` on every time
 from __future__ import annotations
 
 import shutil
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +25,8 @@ from strapdown.evaluation import InstrumentErrors
 from strapdown.instruments import PickoffErrors
 from strapdown.scenario import builtin_text, load_scenario, parse_scenario
 from strapdown.sensors import SensorBlock
+
+STRAPDOWN = (sys.executable, "-m", "strapdown")
 
 
 def _motion(kind: truth.TrajectoryKind, rate_hz: float, duration_s: float) -> xr.Dataset:
@@ -247,3 +253,33 @@ def test_a_run_past_the_last_waypoint_names_the_key_and_the_file(tmp_path: Path)
     parse_scenario(
         path.read_text(encoding="utf-8").replace("duration_s = 60.0", "duration_s = 10.0")
     )
+
+
+@pytest.mark.parametrize("number", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_a_long_run_ends_it_at_once(tmp_path: Path, number: int) -> None:
+    """Issue 12, defect 6: Ctrl-C (and SIGTERM) acted after 1.17-1.35 s, most of it the
+    interpreter's teardown with the run still computing. The bound here is loose for a loaded
+    host (5 s); docs/benchmarks.md gives the figure measured."""
+    target = tmp_path / "out"
+    run = subprocess.Popen(
+        [*STRAPDOWN, "run", "static", "--duration-s", "3600", "-o", str(target), "--quiet"],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    lock = tmp_path / ".out.lock"
+    deadline = time.monotonic() + 300
+    while not lock.exists():  # the folder is claimed just before the navigation starts
+        assert run.poll() is None, run.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    time.sleep(0.5)
+    sent = time.monotonic()
+    run.send_signal(number)
+    _, stderr = run.communicate(timeout=60)
+    elapsed_s = time.monotonic() - sent
+    assert run.returncode == 128 + number, stderr
+    assert stderr.endswith(
+        f"interrupted: {signal.Signals(number).name}; no output folder was written\n"
+    )
+    assert elapsed_s < 5.0
+    assert list(tmp_path.iterdir()) == []

@@ -376,7 +376,7 @@ def _check_interrupted() -> None:
 
 
 _T = TypeVar("_T")
-_WORKER_GRACE_S = 0.5
+_WORKER_GRACE_S = 0.1
 
 
 def _interruptible(action: Callable[[], _T]) -> _T:
@@ -784,6 +784,16 @@ def montecarlo(
     )
 
 
+def _exit_now(code: int) -> None:
+    """Ends the process at once with ``code``, the output folder already removed: a normal exit
+    would first tear down the interpreter, which with the run's worker thread still inside the
+    core took a second or more (issue 12, defect 6: act on Ctrl-C within 1 s)."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):
+            stream.flush()
+    os._exit(code)
+
+
 def main() -> None:
     """Entry point of the ``strapdown`` command; exit codes in the module note."""
     _tolerant_streams()
@@ -794,7 +804,7 @@ def main() -> None:
         app(standalone_mode=True)
     except Interrupted as interruption:
         _print_error("interrupted", f"{interruption}; no output folder was written")
-        sys.exit(128 + interruption.number)
+        _exit_now(128 + interruption.number)
     except InvalidInputError as error:
         _print_error("error", error)
         sys.exit(2)
