@@ -1,7 +1,7 @@
 # One task runner for people and CI. `make test` is the README's test command and what .ci/run calls.
 PYTHON ?= python3
 
-.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check browser ffi montecarlo-example fuzz
+.PHONY: install test lint rust-test python-test bench docs citation-check wheel-check browser ffi montecarlo-example fuzz gnu-time
 
 install:
 	$(PYTHON) -m pip install --quiet .
@@ -91,3 +91,14 @@ fuzz:
 	cd crates/strapdown-core && for target in $(FUZZ_TARGETS); do \
 		cargo +nightly fuzz run $$target -- -max_total_time=$(FUZZ_SECONDS) || exit 1; \
 	done
+
+# GNU time (/usr/bin/time -v: peak RSS) for benchmarks/bench_memory.py, installed through apt when
+# missing (as root); not part of `make test` (the memory figures are a benchmark, not a test).
+gnu-time:
+	@if [ ! -x /usr/bin/time ]; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq time >/dev/null; \
+	  else \
+	    echo "make gnu-time: /usr/bin/time missing and not root"; exit 1; \
+	  fi; \
+	fi

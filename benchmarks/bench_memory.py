@@ -12,6 +12,7 @@ takes to end a run in its navigation stage.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import shutil
@@ -35,8 +36,10 @@ def scenario_file(folder: Path, decimation: int) -> Path:
     return path
 
 
-def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, float]:
-    """(peak RSS in MB, wall time in s) of one ``strapdown run`` in a fresh process."""
+def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, float, str]:
+    """(peak RSS in MB, wall time in s, how it ended) of one ``strapdown run`` in a fresh
+    process. A run stopped by its numerics (exit 3: the unaided vertical channel of a long
+    static run diverges, spec section 8) has still streamed every sample up to the stop."""
     command = [
         GNU_TIME,
         "-v",
@@ -56,12 +59,16 @@ def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, fl
     start = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, check=False)
     wall_s = time.perf_counter() - start
-    if done.returncode != 0:
+    if done.returncode not in (0, 3):
         raise SystemExit(f"the run failed ({done.returncode}):\n{done.stderr}")
+    ended = "complete"
+    if done.returncode == 3:
+        summary = json.loads((output / "summary.json").read_text(encoding="utf-8"))
+        ended = f"stopped at t = {summary['stop_reason']['time_s']:.0f} s"
     match = re.search(r"Maximum resident set size \(kbytes\): (\d+)", done.stderr)
     if match is None:
         raise SystemExit(f"no peak RSS in GNU time's output:\n{done.stderr}")
-    return int(match.group(1)) / 1024.0, wall_s
+    return int(match.group(1)) / 1024.0, wall_s, ended
 
 
 def interrupt_delay(scenario: Path, output: Path) -> float:
@@ -100,19 +107,21 @@ def main() -> None:
     if not Path(GNU_TIME).exists():
         raise SystemExit(f"{GNU_TIME} is missing: `make gnu-time` installs GNU time")
     print(f"load average: {os.getloadavg()}")
-    print("| duration_s | samples | kept rows | peak RSS, MB | wall, s | µs per sample |")
-    print("|---|---|---|---|---|---|")
+    print("| duration_s | samples | kept rows | peak RSS, MB | wall, s | µs per sample | run |")
+    print("|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as temporary:
         folder = Path(temporary)
         scenario = scenario_file(folder, arguments.decimation)
         for duration_s in arguments.durations:
             output = folder / f"run-{duration_s:g}"
-            rss_mb, wall_s = peak_rss(scenario, duration_s, output)
+            rss_mb, wall_s, ended = peak_rss(scenario, duration_s, output)
             samples = int(duration_s * 1000) + 1
-            kept = -(-samples // arguments.decimation) + 1
+            kept = -(-samples // arguments.decimation) + (
+                1 if (samples - 1) % arguments.decimation else 0
+            )
             print(
                 f"| {duration_s:g} | {samples} | {kept} | {rss_mb:.0f} | {wall_s:.1f} | "
-                f"{wall_s / samples * 1e6:.2f} |"
+                f"{wall_s / samples * 1e6:.2f} | {ended} |"
             )
             shutil.rmtree(output)
         delays = [
