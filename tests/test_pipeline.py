@@ -8,6 +8,7 @@ whole run (``strapdown._core.deflection_angles``, ``truth.sample`` on every time
 
 from __future__ import annotations
 
+import json
 import shutil
 import signal
 import subprocess
@@ -283,3 +284,34 @@ def test_a_signal_during_a_long_run_ends_it_at_once(tmp_path: Path, number: int)
     )
     assert elapsed_s < 5.0
     assert list(tmp_path.iterdir()) == []
+
+
+def test_summary_json_records_the_run_plan(tmp_path: Path) -> None:
+    """The values in force are written from the plan the run used, defaults included."""
+    target = tmp_path / "out"
+    done = subprocess.run(
+        [
+            *STRAPDOWN,
+            "run",
+            "static",
+            "--duration-s",
+            "0.05",
+            "--rate-hz",
+            "100",
+            "-o",
+            str(target),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((target / "summary.json").read_text(encoding="utf-8"))
+    recorded = summary["metadata"]["run_plan"]
+    expected = simulation.plan(
+        load_scenario("static").with_overrides(duration_s=0.05, rate_hz=100.0)
+    ).description()
+    assert recorded == json.loads(json.dumps(expected))
+    assert recorded["sample_count"] == summary["samples"] == 6
