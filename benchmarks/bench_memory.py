@@ -6,7 +6,7 @@ Usage: ``python benchmarks/bench_memory.py [--durations 600 6000 36000] [--decim
 Prints a Markdown table of the peak RSS, the wall time and the time per sample, as
 ``docs/benchmarks.md`` ("Long runs in bounded memory") records it; a flat RSS column is the
 claim (memory follows the kept output, not the duration). Also measures how long a SIGINT
-takes to end a run in its navigation stage.
+takes to end a run in its navigation stage (issue 12, defect 6: within 1 s).
 """
 
 from __future__ import annotations
@@ -72,7 +72,8 @@ def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, fl
 
 
 def interrupt_delay(scenario: Path, output: Path) -> float:
-    """Seconds from SIGINT (sent 3 s into a long run, during its navigation) to the exit."""
+    """Seconds from SIGINT (sent 2 s into the navigation of a long run: the run has claimed its
+    folder) to the exit."""
     process = subprocess.Popen(
         [
             sys.executable,
@@ -91,7 +92,12 @@ def interrupt_delay(scenario: Path, output: Path) -> float:
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(3.0)
+    lock = output.parent / f".{output.name}.lock"
+    while not lock.exists():
+        if process.poll() is not None:
+            raise SystemExit(f"the run ended before the signal: {process.communicate()}")
+        time.sleep(0.02)
+    time.sleep(2.0)
     sent = time.perf_counter()
     process.send_signal(signal.SIGINT)
     process.communicate(timeout=120)
