@@ -260,3 +260,59 @@ def test_csv_round_trips_every_float(tmp_path: Path, positions_m: np.ndarray) ->
     outputs.write_csv(dataset, tmp_path / "trajectory.csv")
     _, table = read_csv(tmp_path / "trajectory.csv")
     np.testing.assert_array_equal(table[:, 7:10], positions_m)
+
+
+def test_csv_writes_each_float_as_its_shortest_round_trip_decimal(tmp_path: Path) -> None:
+    """Each number of the CSV is the shortest decimal that reads back as the same float64, the
+    one Python's ``repr`` gives (Python's float repr is that shortest decimal, David Gay's
+    algorithm; the writer is Rust's): ``0.003``, not ``0.0030000000000000001``. Signed zeros,
+    NaN and infinities survive, and the flags stay integers."""
+    from decimal import Decimal
+
+    dataset = result_dataset(samples=4)
+    special = np.array(
+        [[0.003, 0.1 + 0.2, -0.0], [1e-7, 6.02214076e23, 5e-324], [np.nan, np.inf, -np.inf]]
+    )
+    dataset["r_i_m"] = (("time", "axis"), np.vstack([special, [[1.0, 2.0**60, -123.456]]]))
+    outputs.write_csv(dataset, tmp_path / "trajectory.csv")
+    lines = (tmp_path / "trajectory.csv").read_text(encoding="ascii").splitlines()
+    assert lines[0].split(",") == ISSUE_5_COLUMNS
+    fields = [line.split(",") for line in lines[1:]]
+    r_columns = slice(ISSUE_5_COLUMNS.index("r_i_x_m"), ISSUE_5_COLUMNS.index("r_i_z_m") + 1)
+    assert fields[0][r_columns] == ["0.003", "0.30000000000000004", "-0.0"]
+    numbers, flags = outputs._csv_table(dataset)
+    for row, values, flag in zip(fields, numbers, flags, strict=True):
+        assert row[-1] == str(int(flag))
+        for text, value in zip(row[:-1], values, strict=True):
+            read = float(text)
+            if np.isnan(value):
+                assert np.isnan(read)
+                continue
+            assert np.float64(read).tobytes() == np.float64(value).tobytes(), text
+            if np.isfinite(value):
+                assert Decimal(text) == Decimal(repr(float(value))), (text, repr(float(value)))
+
+
+def test_errors_csv_round_trips_bit_for_bit_in_short_text(tmp_path: Path) -> None:
+    """errors.csv through the same writer: every number reads back bit for bit, and a number
+    with three decimals is written with those three (17 significant digits wrote 0.123 as
+    0.12300000000000000)."""
+    dataset = result_dataset(samples=6)
+    rng = np.random.default_rng(7)
+    for name, unit in (
+        ("attitude_error", "rad"),
+        ("velocity_error", "m_s"),
+        ("position_error", "m"),
+    ):
+        vectors = np.round(rng.normal(size=(6, 3)), 3)
+        dataset[f"{name}_{unit}"] = (("time", "axis"), vectors)
+        dataset[f"{name}_norm_{unit}"] = ("time", np.linalg.norm(vectors, axis=1))
+    outputs.write_errors_csv(dataset, tmp_path / "errors.csv")
+    header, table = read_csv(tmp_path / "errors.csv")
+    assert header == list(outputs.ERROR_CSV_COLUMNS)
+    np.testing.assert_array_equal(table[:, 0], dataset["t_s"].values)
+    np.testing.assert_array_equal(table[:, 1:4], dataset["attitude_error_rad"].values)
+    np.testing.assert_array_equal(table[:, 12], dataset["position_error_norm_m"].values)
+    first_row = (tmp_path / "errors.csv").read_text(encoding="ascii").splitlines()[1].split(",")
+    assert first_row[1:4] == [repr(float(v)) for v in dataset["attitude_error_rad"].values[0]]
+    assert all(len(field.lstrip("-")) <= 5 for field in first_row[1:4]), first_row

@@ -7,8 +7,10 @@ order: ``t_s``, the total acceleration ``a_i_{x,y,z}_m_s2``, the velocity ``v_i_
 position ``r_i_{x,y,z}_m`` in the launch-centred inertial frame I (x north, y up, z east at
 launch; spec section 1), ``yaw_rad pitch_rad roll_rad``, ``latitude_rad longitude_rad height_m``
 (planetocentric), the body rate ``omega_b_{x,y,z}_rad_s`` and apparent acceleration
-``w_b_{x,y,z}_m_s2`` in body axes B, and ``flags``. Floats are written with
-17 significant digits, so the CSV, MAT and NetCDF files hold the same float64 numbers.
+``w_b_{x,y,z}_m_s2`` in body axes B, and ``flags``. Each float is written as the shortest decimal
+that reads back as the same float64 (``0.003``, not ``0.0030000000000000001``; formatted by the
+compiled core, :func:`strapdown._core.csv_rows`, a chunk of rows at a time), so the CSV, MAT and
+NetCDF files hold the same float64 numbers.
 
 Every file is written to a temporary name and moved into place with :func:`os.replace`; a whole
 run is written into a temporary folder that is renamed when complete (:func:`output_directory`),
@@ -37,6 +39,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from strapdown import _core
 from strapdown._layout import AXES as _AXES
 from strapdown._layout import CSV_COLUMNS
 from strapdown._layout import CSV_GROUPS as _CSV_GROUPS
@@ -267,19 +270,34 @@ def _csv_table(dataset: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[An
     return np.hstack(blocks).astype(np.float64), dataset["flags"].values.astype(np.uint32)
 
 
+_CSV_CHUNK_ROWS = 16384
+"""Rows formatted at a time: the text of one chunk (about 7 MB for the trajectory's 23 columns)
+is all the CSV writer holds beside the numbers."""
+
+
+def _write_numeric_csv(
+    path: Path,
+    header: tuple[str, ...],
+    numbers: np.ndarray[Any, Any],
+    flags: np.ndarray[Any, Any] | None = None,
+) -> None:
+    """``numbers`` (N, K) as CSV rows under ``header``, each float as its shortest round-trip
+    decimal, with ``flags`` (N,) as an integer last column when given."""
+    table = np.ascontiguousarray(numbers, dtype=np.float64)
+    bits = None if flags is None else np.ascontiguousarray(flags, dtype=np.uint32)
+    with atomic_file(path) as temporary, temporary.open("wb") as stream:
+        stream.write((",".join(header) + "\n").encode("ascii"))
+        for start in range(0, table.shape[0], _CSV_CHUNK_ROWS):
+            stop = start + _CSV_CHUNK_ROWS
+            stream.write(
+                _core.csv_rows(table[start:stop], None if bits is None else bits[start:stop])
+            )
+
+
 def write_csv(dataset: xr.Dataset, path: Path) -> None:
     """``trajectory.csv``: one row per sample, the columns of :data:`CSV_COLUMNS`."""
     numbers, flags = _csv_table(dataset)
-    with atomic_file(path) as temporary:
-        np.savetxt(
-            temporary,
-            np.column_stack([numbers, flags]),
-            fmt=["%.17g"] * numbers.shape[1] + ["%d"],
-            delimiter=",",
-            header=",".join(CSV_COLUMNS),
-            comments="",
-            encoding="ascii",
-        )
+    _write_numeric_csv(path, CSV_COLUMNS, numbers, flags)
 
 
 def _mat_name(name: str) -> str:
@@ -300,9 +318,22 @@ def write_mat(dataset: xr.Dataset, path: Path) -> None:
 
 
 def write_netcdf(dataset: xr.Dataset, path: Path) -> None:
-    """``trajectory.nc``: the dataset as NetCDF-4 (xarray with h5netcdf)."""
+    """``trajectory.nc``: the dataset as NetCDF-4 (xarray's h5netcdf store).
+
+    The same file as ``dataset.to_netcdf(path, engine="h5netcdf")``, written through the store
+    with the HDF5 lock given: ``to_netcdf`` asks dask which scheduler is active (for its lock and
+    for closing files between chunks), and importing dask and dask.distributed to learn that
+    there is none costs more than writing the file. The dataset holds numpy arrays only.
+    """
+    from xarray.backends import H5NetCDFStore
+    from xarray.backends.locks import HDF5_LOCK
+
     with atomic_file(path) as temporary:
-        dataset.to_netcdf(temporary, engine="h5netcdf")
+        store = H5NetCDFStore.open(str(temporary), mode="w", lock=HDF5_LOCK)
+        try:
+            dataset.dump_to_store(store)
+        finally:
+            store.close()
 
 
 def write_json(document: Any, path: Path) -> None:
@@ -380,8 +411,8 @@ def summarize(dataset: xr.Dataset, **metadata: Any) -> dict[str, Any]:
 
 
 def write_table_csv(rows: list[dict[str, Any]], path: Path) -> None:
-    """``rows`` (dicts with the same keys) as a CSV file with a header line; floats with 17
-    significant digits."""
+    """``rows`` (dicts with the same keys) as a CSV file with a header line; floats as their
+    shortest round-trip decimal (Python's ``repr``)."""
     if not rows:
         raise InvalidInputError("a table to write needs at least one row")
     columns = list(rows[0])
@@ -389,8 +420,7 @@ def write_table_csv(rows: list[dict[str, Any]], path: Path) -> None:
     for row in rows:
         lines.append(
             ",".join(
-                f"{value:.17g}" if isinstance(value, float) else str(value)
-                for value in row.values()
+                repr(value) if isinstance(value, float) else str(value) for value in row.values()
             )
         )
     with atomic_file(path) as temporary:
@@ -418,17 +448,8 @@ ERROR_CSV_COLUMNS = _error_columns()
 
 def write_errors_csv(dataset: xr.Dataset, path: Path) -> None:
     """``errors.csv`` of an evaluated truth run (:func:`strapdown.evaluation.evaluate`): one row
-    per output sample, the columns of :data:`ERROR_CSV_COLUMNS`, 17 significant digits."""
+    per output sample, the columns of :data:`ERROR_CSV_COLUMNS`, floats as in ``trajectory.csv``."""
     blocks: list[np.ndarray[Any, Any]] = [dataset["t_s"].values[:, np.newaxis]]
     for vector, norm in _ERROR_GROUPS:
         blocks += [dataset[vector].transpose("time", "axis").values, dataset[norm].values[:, None]]
-    with atomic_file(path) as temporary:
-        np.savetxt(
-            temporary,
-            np.hstack(blocks).astype(np.float64),
-            fmt="%.17g",
-            delimiter=",",
-            header=",".join(ERROR_CSV_COLUMNS),
-            comments="",
-            encoding="ascii",
-        )
+    _write_numeric_csv(path, ERROR_CSV_COLUMNS, np.hstack(blocks))

@@ -11,6 +11,7 @@ mod earth;
 mod errors;
 mod navigation;
 mod sensors;
+mod text;
 mod truth;
 
 use pyo3::prelude::*;
@@ -21,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     earth::register(m)?;
     navigation::register(m)?;
     sensors::register(m)?;
+    text::register(m)?;
     truth::register(m)?;
     Ok(())
 }
