@@ -5,7 +5,11 @@ assumptions, the per-sample flags of ``docs/architecture.md`` with their counts 
 interactive time-series plots (zoom, pan, values on hover; flagged spans shaded), the folder's
 tables (``comparison.csv``, error statistics of ``errors.csv``, and any other small CSV table such
 as calibration estimates or an error budget) and the scenario's text. It makes no network request:
-the plotting library (Bokeh's ``bokeh.min.js``), the data and the images are inline.
+the plotting library (BokehJS: ``bokeh.min.js`` and its JavaScript plotting API
+``bokeh-api.min.js``, from the installed bokeh package), the data and the images are inline. The
+page builds its plots itself, in the browser, from the envelope's samples (exact float64, base64)
+and a short description of each chart: building them as Bokeh's Python models took seconds per
+report, in the browser it takes milliseconds.
 
 The plots are decimated for display by a min/max envelope (:func:`envelope`): in each run of
 samples, the smallest and the largest are kept in time order, so every peak and the global
@@ -27,6 +31,7 @@ from __future__ import annotations
 import base64
 import datetime
 import html
+import importlib.util
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -461,89 +466,131 @@ def _assumptions(text: str | None) -> list[str]:
 # --- the page --------------------------------------------------------------------------------
 
 
-def _bokeh_layout(chart: Chart, spans: dict[str, list[tuple[float, float, int]]]) -> Any:
-    from bokeh.layouts import gridplot
-    from bokeh.models import ColumnDataSource, HoverTool
-    from bokeh.models.annotations.geometry import BoxAnnotation
-    from bokeh.models.renderers import DataRenderer
-    from bokeh.plotting import figure
+_PALETTE = ("#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd")
 
-    palette = ("#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd")
+
+def _floats(values: Any) -> str:
+    """Float64 values as base64 of their little-endian bytes: exact, and decoded by the page into
+    a ``Float64Array`` without parsing text."""
+    raw = np.ascontiguousarray(values, dtype="<f8").tobytes()
+    return base64.b64encode(raw).decode("ascii")
+
+
+def _chart_spec(chart: Chart, spans: dict[str, list[tuple[float, float, int]]]) -> dict[str, Any]:
+    """What the page's script needs to build one chart with BokehJS: the title, the panels with
+    their curves (each a column of the display envelope, named for the hover box by the panel's
+    axis and the curve), and the flagged spans to shade (widened by half a sample period each
+    side, so that a span of one sample still gets the width of one period)."""
     kept = envelope(np.column_stack([v for p in chart.panels for _, v in p.curves]))
-    columns: dict[str, Any] = {"t_s": chart.t_s[kept]}
-    plots = []
-    x_range = None
-    for p_index, panel in enumerate(chart.panels):
-        plot = figure(
-            height=190 if len(chart.panels) > 1 else 320,
-            sizing_mode="stretch_width",
-            tools="xpan,xwheel_zoom,box_zoom,reset,save",
-            active_drag="box_zoom",
-            y_axis_label=panel.y_label,
-            y_axis_type="log" if panel.log_y else "linear",
-            output_backend="canvas",
-            min_border_left=80,
-            title=chart.title if p_index == 0 else None,
-        )
-        if x_range is None:
-            x_range = plot.x_range
-        else:
-            plot.x_range = x_range
-        if p_index == len(chart.panels) - 1:
-            plot.xaxis.axis_label = "t, s"
-        renderers = []
+    columns: dict[str, str] = {}
+    panels = []
+    for panel in chart.panels:
+        curves = []
         for c_index, (label, values) in enumerate(panel.curves):
-            # The column's name is what the hover box shows: the panel's axis and the curve.
             key = f"{panel.y_label} · {label}"
             shown = np.asarray(values, dtype=np.float64)[kept]
             if panel.log_y:
                 shown = np.where(shown > 0.0, shown, np.nan)
-            columns[key] = shown
-            renderers.append((key, label, palette[c_index % len(palette)]))
-        plots.append((plot, renderers))
-    source = ColumnDataSource(columns)
+            columns[key] = _floats(shown)
+            curves.append({"key": key, "label": label, "colour": _PALETTE[c_index % len(_PALETTE)]})
+        panels.append({"y_label": panel.y_label, "log_y": panel.log_y, "curves": curves})
     period = float(np.median(np.diff(chart.t_s))) if len(chart.t_s) > 1 else 0.0
-    for plot, renderers in plots:
-        lines: list[DataRenderer] = []
-        for key, label, colour in renderers:
-            legend: dict[str, Any] = {"legend_label": label} if len(renderers) > 1 else {}
-            line = plot.line(
-                "t_s", key, source=source, line_width=1.2, color=colour, name=key, **legend
-            )
-            lines.append(line)
-        plot.add_tools(
-            HoverTool(
-                renderers=lines,
-                tooltips=[("", "$name"), ("t, s", "@t_s{%.9g}"), ("value", "@$name{%.9g}")],
-                formatters={"@t_s": "printf", "@$name": "printf"},
-                line_policy="nearest",
-            )
-        )
-        if len(renderers) > 1:
-            # Beside the frame, where it hides no data; a click on an entry hides its curve.
-            names = plot.legend[0]
-            names.click_policy = "hide"
-            names.label_text_font_size = "8pt"
-            plot.add_layout(names, "right")
-        for name, runs in spans.items():
-            for first_s, last_s, _ in runs:
-                # A span of one sample still gets the width of one sample period.
-                plot.add_layout(
-                    BoxAnnotation(
-                        left=first_s - period / 2,
-                        right=last_s + period / 2,
-                        fill_color=FLAG_COLOURS[name],
-                        fill_alpha=FLAG_ALPHA,
-                        line_alpha=0.0,
-                        name=f"flag-{name}",
-                    )
-                )
-    return gridplot(
-        [[p] for p, _ in plots],
-        sizing_mode="stretch_width",
-        merge_tools=True,
-        toolbar_location="right",
+    shaded = [
+        [name, first_s - period / 2, last_s + period / 2, FLAG_COLOURS[name]]
+        for name, runs in spans.items()
+        for first_s, last_s, _ in runs
+    ]
+    return {
+        "title": chart.title,
+        "t_s": _floats(chart.t_s[kept]),
+        "columns": columns,
+        "panels": panels,
+        "spans": shaded,
+    }
+
+
+_BUILD_CHARTS = """
+(function () {
+  "use strict";
+  const page = JSON.parse(document.getElementById("report-charts").textContent);
+  function floats(text) {
+    const bytes = Uint8Array.from(atob(text), (c) => c.charCodeAt(0));
+    return new Float64Array(bytes.buffer);
+  }
+  const doc = new Bokeh.Document();
+  const targets = [];
+  page.charts.forEach((spec, index) => {
+    const data = {t_s: floats(spec.t_s)};
+    for (const [key, text] of Object.entries(spec.columns)) data[key] = floats(text);
+    const source = new Bokeh.ColumnDataSource({data: data});
+    const plots = [];
+    let x_range = null;
+    spec.panels.forEach((panel, p_index) => {
+      const options = {
+        height: spec.panels.length > 1 ? 190 : 320,
+        sizing_mode: "stretch_width",
+        // The first drag tool is the active one: a merged toolbar takes no per-plot choice.
+        tools: "box_zoom,xpan,xwheel_zoom,reset,save",
+        y_axis_label: panel.y_label,
+        y_axis_type: panel.log_y ? "log" : "linear",
+        output_backend: "canvas",
+        min_border_left: 80,
+      };
+      if (p_index === 0) options.title = spec.title;
+      if (p_index === spec.panels.length - 1) options.x_axis_label = "t, s";
+      if (x_range !== null) options.x_range = x_range;
+      const plot = Bokeh.Plotting.figure(options);
+      x_range = plot.x_range;
+      const lines = panel.curves.map((curve) => plot.line(
+        {field: "t_s"}, {field: curve.key},
+        {source: source, line_width: 1.2, color: curve.colour, name: curve.key}));
+      plot.add_tools(new Bokeh.HoverTool({
+        renderers: lines,
+        tooltips: [["", "$name"], ["t, s", "@t_s{%.9g}"], ["value", "@$name{%.9g}"]],
+        formatters: {"@t_s": "printf", "@$name": "printf"},
+        line_policy: "nearest",
+      }));
+      if (lines.length > 1) {
+        // Beside the frame, where it hides no data; a click on an entry hides its curve.
+        const items = panel.curves.map((curve, i) =>
+          new Bokeh.LegendItem({label: curve.label, renderers: [lines[i]]}));
+        const legend = new Bokeh.Legend(
+          {items: items, click_policy: "hide", label_text_font_size: "8pt"});
+        plot.add_layout(legend, "right");
+      }
+      for (const [name, left, right, colour] of spec.spans) {
+        plot.add_layout(new Bokeh.BoxAnnotation({
+          left: left, right: right, fill_color: colour, fill_alpha: page.flag_alpha,
+          line_alpha: 0.0, name: "flag-" + name,
+        }));
+      }
+      plots.push([plot]);
+    });
+    doc.add_root(Bokeh.Plotting.gridplot(
+      plots, {sizing_mode: "stretch_width", merge_tools: true, toolbar_location: "right"}));
+    targets.push(document.getElementById("chart-" + index));
+  });
+  Bokeh.embed.add_document_standalone(doc, document.body, targets);
+})();
+"""
+
+
+def _bokeh_js() -> str:
+    """BokehJS and its JavaScript plotting API, read from the installed bokeh package (which is
+    not imported: building the plots' models in Python took seconds, in the page milliseconds)."""
+    spec = importlib.util.find_spec("bokeh")
+    if spec is None or not spec.submodule_search_locations:
+        raise InvalidInputError("the bokeh package is not installed; report.html needs its BokehJS")
+    static = Path(next(iter(spec.submodule_search_locations))) / "server" / "static" / "js"
+    return "\n".join(
+        f"/* BEGIN {name} */\n{(static / name).read_text(encoding='utf-8')}\n/* END {name} */"
+        for name in ("bokeh.min.js", "bokeh-api.min.js")
     )
+
+
+def _script_json(document: Any) -> str:
+    """``document`` as JSON that can sit inside a ``<script>`` element (no ``</`` in it)."""
+    return json.dumps(document, separators=(",", ":")).replace("</", "<\\/")
 
 
 def _esc(value: Any) -> str:
@@ -710,21 +757,17 @@ def _summary_section(
 
 
 def _page(folder: _Folder, charts: Sequence[Chart], data: Mapping[str, Any] | None) -> str:
-    from bokeh.embed import components
-    from bokeh.resources import Resources
-
     spans: dict[str, list[tuple[float, float, int]]] = {}
     if data is not None and "flags" in data:
         spans = flag_spans(data["t_s"], data["flags"])
-    layouts = [_bokeh_layout(c, spans if c.flags is not None else {}) for c in charts]
-    script, divs = components(layouts) if layouts else ("", ())
+    specs = [_chart_spec(c, spans if c.flags is not None else {}) for c in charts]
     shown_pngs = {c.fallback_png for c in charts}
     title = folder.metadata.get("scenario") or folder.path.name
     parts = [
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
         f"<title>strapdown report: {_esc(title)}</title><style>{_STYLE}</style>",
-        Resources(mode="inline", components=["bokeh"]).render_js() if layouts else "",
+        f"<script>{_bokeh_js()}</script>" if specs else "",
         "</head><body>",
         f"<h1>strapdown report: {_esc(title)}</h1>",
         '<nav><a href="#summary">summary</a><a href="#figures">figures</a>'
@@ -737,9 +780,10 @@ def _page(folder: _Folder, charts: Sequence[Chart], data: Mapping[str, Any] | No
         if charts
         else "",
     ]
-    for index, (chart, div) in enumerate(zip(charts, divs, strict=True)):
+    for index, chart in enumerate(charts):
         parts.append(
-            f'<div class="figure" id="figure-{index}" data-title="{_esc(chart.title)}">{div}'
+            f'<div class="figure" id="figure-{index}" data-title="{_esc(chart.title)}">'
+            f'<div id="chart-{index}" style="display: contents;"></div>'
             f"<noscript>{_fallback(chart, folder.path)}</noscript></div>"
         )
     for png in sorted(folder.path.glob("*.png")):
@@ -769,7 +813,12 @@ def _page(folder: _Folder, charts: Sequence[Chart], data: Mapping[str, Any] | No
             ("file", "bytes"), [(p.name, p.stat().st_size) for p in files if p.name != REPORT_NAME]
         )
     )
-    parts.append(script)
+    if specs:
+        document = {"flag_alpha": FLAG_ALPHA, "charts": specs}
+        parts.append(
+            f'<script type="application/json" id="report-charts">{_script_json(document)}</script>'
+        )
+        parts.append(f"<script>{_BUILD_CHARTS}</script>")
     parts.append("</body></html>\n")
     return "\n".join(parts)
 
