@@ -28,12 +28,11 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from typing import Any, NamedTuple, TypedDict, Unpack
+from typing import TYPE_CHECKING, Any, NamedTuple, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
 import xarray as xr
-from scipy.spatial.transform import Rotation
 
 from strapdown import earth, instruments, sensors, truth
 from strapdown._validation import FloatArray, finite_scalar
@@ -41,6 +40,9 @@ from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError
 from strapdown.navigation import AttitudeMethod, NavigationConfig, process_angles
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 __all__ = [
     "ERROR_VARIABLES",
@@ -278,6 +280,9 @@ def _truth_at(truth_dataset: xr.Dataset, t_s: FloatArray) -> xr.Dataset:
 
 
 def _scalar_first_to_rotation(q: FloatArray) -> Rotation:
+    # Imported here: scipy.spatial costs every command its import, and only errors need it.
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_quat(q[:, [1, 2, 3, 0]])
 
 
