@@ -134,15 +134,44 @@ def _shade_flagged(panel: Any, dataset: xr.Dataset) -> None:
         )
 
 
+class _Layouts:
+    """Figures of 8 × 6.5 inches with ``rows`` panels over a shared time axis, one per layout,
+    drawn again for every figure of that layout: the curves, shading, labels, titles and
+    legends of the previous figure are removed first, and the axes, ticks and their text are
+    kept. Matplotlib spends most of a figure's time making axes and ticks, not drawing the
+    curves; the paper run's six figures use two layouts."""
+
+    def __init__(self) -> None:
+        self._made: dict[int, tuple[Figure, Any]] = {}
+
+    def figure(self, rows: int) -> tuple[Figure, Any]:
+        if rows not in self._made:
+            figure = Figure(figsize=(8.0, 6.5))
+            self._made[rows] = (figure, figure.subplots(rows, 1, sharex=True))
+            return self._made[rows]
+        figure, panels = self._made[rows]
+        for panel in panels:
+            for artist in [*panel.lines, *panel.patches, *panel.collections, *panel.texts]:
+                artist.remove()
+            panel.relim()  # the data limits of no curve: the next curves set them afresh
+            panel.set_prop_cycle(None)  # colours start again from the first
+            panel.set_xlabel("")
+            panel.set_ylabel("")
+        for legend in list(figure.legends):
+            legend.remove()
+        return figure, panels
+
+
 def _time_s(dataset: xr.Dataset) -> FloatArray:
     return np.asarray(dataset["t_s"].values, dtype=np.float64)
 
 
-def _components(dataset: xr.Dataset, variable: str, title: str, label: str, path: Path) -> None:
+def _components(
+    dataset: xr.Dataset, variable: str, title: str, label: str, path: Path, layouts: _Layouts
+) -> None:
     """One panel per component x, y, z (north, up, east at launch) of the I-frame ``variable``
     against time."""
-    figure = Figure(figsize=(8.0, 6.5))
-    panels = figure.subplots(3, 1, sharex=True)
+    figure, panels = layouts.figure(3)
     t_s = _time_s(dataset)
     values = dataset[variable].transpose("time", "axis").values
     for index, (panel, axis) in enumerate(zip(panels, _LAUNCH_AXES, strict=True)):
@@ -163,9 +192,8 @@ def _broken_at_wraps(angle_rad: Any) -> FloatArray:
     return angle
 
 
-def _attitude(dataset: xr.Dataset, path: Path) -> None:
-    figure = Figure(figsize=(8.0, 6.5))
-    panels = figure.subplots(3, 1, sharex=True)
+def _attitude(dataset: xr.Dataset, path: Path, layouts: _Layouts) -> None:
+    figure, panels = layouts.figure(3)
     t_s = _time_s(dataset)
     for panel, name, label in zip(
         panels,
@@ -187,10 +215,10 @@ def _pairs(
     labels: tuple[str, str],
     title: str,
     path: Path,
+    layouts: _Layouts,
 ) -> None:
     """Two panels, each with the three components of one body-axis variable."""
-    figure = Figure(figsize=(8.0, 6.5))
-    panels = figure.subplots(2, 1, sharex=True)
+    figure, panels = layouts.figure(2)
     t_s = _time_s(dataset)
     for panel, variable, label in zip(panels, variables, labels, strict=True):
         values = dataset[variable].transpose("time", "axis").values
@@ -208,15 +236,17 @@ def _pairs(
 def run_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
     """Write :data:`RUN_FIGURES` into ``directory`` from a result dataset (with the sensor angles
     ``beta_rad`` and ``phi_rad`` that :func:`strapdown.simulate` adds); the paths written."""
+    layouts = _Layouts()
     for name, (variable, title, label) in _VECTOR_FIGURES.items():
-        _components(dataset, variable, title, label, directory / name)
-    _attitude(dataset, directory / "attitude.png")
+        _components(dataset, variable, title, label, directory / name, layouts)
+    _attitude(dataset, directory / "attitude.png", layouts)
     _pairs(
         dataset,
         ("omega_b_rad_s", "w_b_m_s2"),
         ("ω, rad/s", "W, m/s²"),
         "recovered body rate ω and apparent acceleration W",
         directory / "rates.png",
+        layouts,
     )
     if "beta_rad" not in dataset:  # a truth run stopped before its readings were attached
         return [directory / name for name in RUN_FIGURES if name != "angles.png"]
@@ -226,6 +256,7 @@ def run_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
         ("gyro angle β, rad", "accelerometer angle φ, rad"),
         "sensor deflection angles",
         directory / "angles.png",
+        layouts,
     )
     return [directory / name for name in RUN_FIGURES]
 
@@ -277,9 +308,9 @@ def error_figures(dataset: xr.Dataset, directory: Path) -> list[Path]:
     the attitude error (body axes) and the velocity and position errors (I axes) against time;
     the paths written."""
     t_s = _time_s(dataset)
+    layouts = _Layouts()
     for name, (variable, what, label) in _ERRORS.items():
-        figure = Figure(figsize=(8.0, 6.5))
-        panels = figure.subplots(3, 1, sharex=True)
+        figure, panels = layouts.figure(3)
         values = dataset[variable].transpose("time", "axis").values
         axes = _BODY_AXES if variable == "attitude_error_rad" else _LAUNCH_AXES
         for index, (panel, axis) in enumerate(zip(panels, axes, strict=True)):
