@@ -15,6 +15,7 @@ import contextlib
 import ctypes
 import datetime
 import enum
+import importlib
 import io
 import math
 import multiprocessing
@@ -270,6 +271,27 @@ def _draw_run_figures(result: Any, folder: Path, *, with_errors: bool = False) -
         plots.error_figures(result, folder)
 
 
+_PRELOADED = ("dask.array", "h5netcdf", "scipy.io", "strapdown.plots")
+"""Modules of the output stage (dask.array is what xarray imports to check every new
+variable) that a run imports while it navigates: see :func:`_preload`."""
+
+
+def _preload() -> threading.Thread:
+    """Import :data:`_PRELOADED` in a thread while the navigation runs in compiled code without
+    the GIL, on the other core; about half a second of imports leaves the run's critical path.
+    Joined before the figures process is forked (a fork must not copy a running thread). A
+    module that fails to import here fails again, with its message, where it is used."""
+
+    def load() -> None:
+        for name in _PRELOADED:
+            with contextlib.suppress(Exception):
+                importlib.import_module(name)
+
+    thread = threading.Thread(target=load, name="strapdown-preload", daemon=True)
+    thread.start()
+    return thread
+
+
 @contextlib.contextmanager
 def _in_background(action: Callable[[], object]) -> Iterator[_Background]:
     background = _Background(action)
@@ -472,7 +494,9 @@ def run(
         folder = output if output is not None else _default_folder(scenario)
         with outputs.output_directory(folder, force=force) as staging:
             with stages.stage("navigation"):
+                preloading = _preload()
                 result, stop = _simulate_or_stop(scenario)
+                preloading.join()
             wanted = scenario.outputs
             is_truth = scenario.truth is not None and stop is None
             draw: Callable[[], object] = (
