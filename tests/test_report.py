@@ -227,3 +227,46 @@ def test_report_command(tmp_path: Path, result: xr.Dataset) -> None:
     assert "nowhere" in missing.stderr
     assert "does not exist" in " ".join(missing.stderr.split())
     assert "Traceback" not in missing.stderr
+
+
+def test_report_of_a_process_folder_shows_its_log_config_and_defaults(
+    tmp_path: Path, result: xr.Dataset
+) -> None:
+    """The files `strapdown process` writes (issue 13: those of `run`, with config.toml instead of
+    scenario.toml and the log, the configuration and the defaults in force in summary.json's
+    metadata): `strapdown report DIR` and the command's hook (report_or_warning) both make the
+    page, with the figures of the trajectory, the configuration's text and the defaults."""
+    folder = tmp_path / "process"
+    folder.mkdir()
+    outputs.write_csv(result, folder / "trajectory.csv")
+    outputs.write_netcdf(result, folder / "trajectory.nc")
+    metadata = {
+        "command": "process",
+        "scenario": "bench-imu",
+        "log": "logs/imu & gps.parquet",
+        "config_source": "imu.toml",
+        "input": "imu",
+        "rows_read": 2001,
+        "gap_policy": "stop",
+        "defaults": {"earth.gravity_model": "wgs84-normal", "earth.rotation": True},
+    }
+    outputs.write_json(outputs.summarize(result, **metadata), folder / "summary.json")
+    config = '[input]\nkind = "imu"\n# <configuration> & comments\n'
+    (folder / "config.toml").write_text(config, encoding="utf-8")
+    assert report.report_or_warning(folder, dataset=result) is None
+    from_hook = _page(folder / report.REPORT_NAME)
+    done = subprocess.run(
+        [sys.executable, "-m", "strapdown", "report", str(folder)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    for page in (from_hook, _page(folder / report.REPORT_NAME)):
+        assert page.count('class="figure"') == 6, "a_I, V_I, r_I, attitude, ω and W, β and φ"
+        assert "<p>config.toml, as given:</p>" in page
+        assert html.escape(config) in page
+        assert f'<td class="text">{html.escape("logs/imu & gps.parquet")}</td>' in page
+        assert '<th class="key">earth.gravity_model</th><td class="text">wgs84-normal</td>' in page
+        assert '<th class="key">earth.rotation</th><td class="text">True</td>' in page
+        assert '<td class="text">process</td>' in page

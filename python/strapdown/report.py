@@ -89,6 +89,9 @@ FLAG_ALPHA = 0.2
 """The opacity of a flagged span's shading."""
 
 _SPANS_LISTED = 20
+_SCENARIO_FILES = ("scenario.toml", "config.toml")
+"""The text shown as the run's scenario: ``scenario.toml`` (``run``, ``compare``, ...) or the
+configuration of ``strapdown process`` (``config.toml``), the first that the folder holds."""
 _SMALL_TABLE_ROWS = 200
 _LAUNCH_AXES = ("x (north)", "y (up)", "z (east)")
 _BODY_AXES = ("x (longitudinal)", "y (normal)", "z (transverse)")
@@ -125,6 +128,7 @@ class _Folder:
     metadata: dict[str, Any] = field(default_factory=dict)
     summary: dict[str, Any] | None = None
     scenario_text: str | None = None
+    scenario_file: str = "scenario.toml"
     tables: list[tuple[str, list[str], list[list[str]]]] = field(default_factory=list)
 
 
@@ -435,13 +439,14 @@ def _read_folder(path: Path) -> _Folder:
         folder.metadata = dict(metadata) if isinstance(metadata, dict) else {}
     elif (path / "metadata.json").exists():
         folder.metadata = _read_json(path / "metadata.json")
-    if (path / "scenario.toml").exists():
-        try:
-            folder.scenario_text = (path / "scenario.toml").read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            raise InvalidInputError(
-                f"cannot read {str(path / 'scenario.toml')!r}: {error}"
-            ) from None
+    for name in _SCENARIO_FILES:
+        if (path / name).exists():
+            try:
+                folder.scenario_text = (path / name).read_text(encoding="utf-8")
+            except (OSError, UnicodeDecodeError) as error:
+                raise InvalidInputError(f"cannot read {str(path / name)!r}: {error}") from None
+            folder.scenario_file = name
+            break
     for csv in sorted(path.glob("*.csv")):
         if csv.name in ("trajectory.csv", "errors.csv"):
             continue
@@ -703,6 +708,12 @@ def _summary_section(
         ("scenario", meta.get("scenario", "")),
         ("scenario source", meta.get("scenario_source", "")),
         ("scenario digest (SHA-256)", meta.get("scenario_digest", "")),
+        ("log processed", meta.get("log", "")),
+        ("configuration file", meta.get("config_source", "")),
+        ("input", meta.get("input", "")),
+        ("log rows read", meta.get("rows_read", "")),
+        ("gap policy", meta.get("gap_policy", "")),
+        ("segment", meta.get("segment", "")),
         ("strapdown version of the run", meta.get("strapdown_version", "")),
         ("command", meta.get("command", "run" if folder.summary is not None else "")),
         ("compensation level", meta.get("level", "")),
@@ -717,9 +728,18 @@ def _summary_section(
     parts += [
         f'<tr><th class="key">{_esc(k)}</th><td class="text">{_esc(v)}</td></tr>'
         for k, v in rows
-        if v != ""
+        if v not in ("", None)
     ]
     parts.append("</table>")
+    defaults = meta.get("defaults")
+    if isinstance(defaults, dict) and defaults:
+        # strapdown process: every configuration key left out, with the value the run used.
+        parts.append('<h3 id="defaults">Defaults in force</h3><table class="data defaults">')
+        parts += [
+            f'<tr><th class="key">{_esc(k)}</th><td class="text">{_esc(_values(v))}</td></tr>'
+            for k, v in defaults.items()
+        ]
+        parts.append("</table>")
     assumptions = _assumptions(folder.scenario_text)
     parts.append("<h3>Assumptions</h3>")
     if assumptions:
@@ -803,9 +823,11 @@ def _page(folder: _Folder, charts: Sequence[Chart], data: Mapping[str, Any] | No
     parts.append("".join(t for t in tables if t) or "<p>This folder has no tables.</p>")
     parts.append('<h2 id="scenario">Scenario</h2>')
     if folder.scenario_text is not None:
-        parts.append(f"<p>scenario.toml, as given:</p><pre>{_esc(folder.scenario_text)}</pre>")
+        parts.append(
+            f"<p>{_esc(folder.scenario_file)}, as given:</p><pre>{_esc(folder.scenario_text)}</pre>"
+        )
     else:
-        parts.append("<p>The folder holds no scenario.toml.</p>")
+        parts.append("<p>The folder holds no scenario.toml (nor a process config.toml).</p>")
     files = sorted(p for p in folder.path.iterdir() if p.is_file() and not p.name.startswith("."))
     parts.append('<h2 id="files">Files</h2>')
     parts.append(
