@@ -12,6 +12,7 @@ mod errors;
 mod forward_stream;
 mod navigation;
 mod sensors;
+mod text;
 mod truth;
 
 use pyo3::prelude::*;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     forward_stream::register(m)?;
     navigation::register(m)?;
     sensors::register(m)?;
+    text::register(m)?;
     truth::register(m)?;
     Ok(())
 }
