@@ -463,7 +463,8 @@ def _metadata(
 
 def _checked_plan(scenario: Scenario, folder: Path, *, every_level: bool = False) -> Any:
     """The scenario's run plan, refused (exit 2) if its kept output cannot fit in memory or in
-    the free space of ``folder``'s file system."""
+    the free space of ``folder``'s file system (the claimed staging folder: a path that cannot
+    be used is reported first, by the output folder's own check)."""
     from strapdown import pipeline, simulation
     from strapdown.sensors import LEVELS
 
@@ -499,8 +500,8 @@ def run(
         with stages.stage("scenario"):
             scenario = _load(scenario_or_file, level=level, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario)
-        plan = _checked_plan(scenario, folder)
         with outputs.output_directory(folder, force=force) as staging:
+            plan = _checked_plan(scenario, staging)
             with stages.stage("navigation"):
                 result, stop = _simulate_or_stop(scenario)
             wanted = scenario.outputs
@@ -582,13 +583,13 @@ def compare(
         with stages.stage("scenario"):
             scenario = _load(scenario_or_file, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario, "-compare")
-        _checked_plan(scenario, folder, every_level=True)
         if scenario.truth is not None:
             _compare_against_truth(
                 scenario, folder, stages, force=force, quiet=quiet, source=scenario_or_file
             )
             return
         with outputs.output_directory(folder, force=force) as staging:
+            _checked_plan(scenario, staging, every_level=True)
             with stages.stage("navigation"):
                 runs = simulation.compare(scenario)
                 stacked = runs.stacked()
@@ -640,6 +641,7 @@ def _compare_against_truth(
     from strapdown import outputs, plots, report, simulation
 
     with outputs.output_directory(folder, force=force) as staging:
+        _checked_plan(scenario, staging, every_level=True)
         with stages.stage("navigation"):
             comparison = simulation.truth_comparison(scenario)
         rows = comparison.table()

@@ -394,7 +394,7 @@ def check_resources(plan: RunPlan, folder: Path | None = None) -> None:
     rows = plan.kept_rows * len(plan.levels)
     needed_memory = rows * _OUTPUT_ROW_BYTES
     available = _available_memory_bytes()
-    keys = "sampling.duration_s, sampling.rate_hz or outputs.decimation"
+    keys = "sampling.duration_s or sampling.rate_hz"
     if available is not None and needed_memory > available:
         raise InvalidInputError(
             f"the run keeps {rows} output rows (sample_count {plan.sample_count} / decimation "
@@ -404,10 +404,14 @@ def check_resources(plan: RunPlan, folder: Path | None = None) -> None:
     if folder is None:
         return
     needed_disk = rows * _FILE_ROW_BYTES
-    probe = Path(folder).absolute()
-    while not probe.exists() and probe != probe.parent:
-        probe = probe.parent
-    free = shutil.disk_usage(probe).free
+    try:
+        probe = Path(folder).absolute()
+        while not probe.exists() and probe != probe.parent:
+            probe = probe.parent
+        free = shutil.disk_usage(probe).free
+    except OSError:
+        return  # a path that cannot be used: the output folder's own check names it
+
     if needed_disk > free:
         raise InvalidInputError(
             f"the result files of {rows} output rows need about {needed_disk / 1e9:.3g} GB, but "
