@@ -11,31 +11,16 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from strapdown import _core
 from strapdown.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 LIBRARY = ROOT / "target" / "release" / "libstrapdown.a"
 HEADER_DIR = ROOT / "crates" / "strapdown-ffi" / "include"
 
-# The doubles of StrapdownState in order, as Dataset variables (vectors by axis).
-STATE_VARIABLES = (
-    "t_s",
-    "a_i_m_s2",
-    "v_i_m_s",
-    "r_i_m",
-    "q_ib",
-    "yaw_rad",
-    "pitch_rad",
-    "roll_rad",
-    "latitude_rad",
-    "longitude_rad",
-    "height_m",
-    "geodetic_latitude_rad",
-    "geodetic_height_m",
-    "v_rel_p_m_s",
-    "omega_b_rad_s",
-    "w_b_m_s2",
-)
+# The doubles of StrapdownState in order, as Dataset variables (vectors by axis): the core's
+# output fields.
+STATE_VARIABLES = tuple(name for name, *_ in _core.output_fields())
 
 
 def build_library() -> None:
@@ -82,8 +67,8 @@ def every_sample(scenario: Scenario) -> Scenario:
 
 
 def state_rows(result: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any]]:
-    """The (N, 31) doubles and (N,) flags of ``result`` in the order of ``StrapdownState``;
-    geodetic columns NaN where the Dataset has none (a triaxial ellipsoid)."""
+    """The (N, OUTPUT_WIDTH) doubles and (N,) flags of ``result`` in the order of
+    ``StrapdownState``; biaxial-only columns NaN where the Dataset has none (triaxial)."""
     n = result.sizes["time"]
     blocks = []
     for name in STATE_VARIABLES:

@@ -106,5 +106,13 @@ def test_levels_are_the_cores() -> None:
 def test_output_widths_are_computed_from_the_fields() -> None:
     fields = _core.output_fields()
     assert sum(width for _, width, _, _, _ in fields) == _core.OUTPUT_WIDTH
-    assert {frame for _, _, _, frame, _ in fields} == {"", "I", "I to B", "P", "B"}
+    assert {frame for _, _, _, frame, _ in fields} == {
+        "",
+        "I",
+        "I to B",
+        "P",
+        "B",
+        "NED",
+        "NED to FRD",
+    }
     assert navigation.NavigationConfig().launch_site.latitude_deg == pytest.approx(50.0, abs=1e-12)

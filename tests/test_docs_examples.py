@@ -21,3 +21,24 @@ def test_the_page_has_its_examples() -> None:
 def test_example_runs(code: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     exec(compile(code, str(PAGE), "exec"), {"__name__": "docs_example"})
+
+
+CONVENTIONS = PAGE.with_name("conventions.md")
+CONVENTION_BLOCKS = re.findall(
+    r"^```python\n(.*?)^```", CONVENTIONS.read_text(encoding="utf-8"), flags=re.S | re.M
+)
+
+
+def test_the_conventions_page_has_its_worked_example() -> None:
+    # "A NED/FRD dataset into strapdown" (issue 13): a pyins-style start and FRD samples.
+    assert any('body_axes="frd"' in block for block in CONVENTION_BLOCKS)
+
+
+@pytest.mark.parametrize(
+    "code", CONVENTION_BLOCKS, ids=[f"conventions-{i}" for i in range(len(CONVENTION_BLOCKS))]
+)
+def test_conventions_example_runs(
+    code: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, str(CONVENTIONS), "exec"), {"__name__": "docs_example"})

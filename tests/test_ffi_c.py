@@ -62,6 +62,7 @@ def test_paper_angles_give_the_python_numbers_bit_for_bit(
 def test_launch_truth_scenario_gives_the_python_numbers_bit_for_bit(navigate: Path) -> None:
     scenario = every_sample(strapdown.load_scenario("launch").with_overrides(duration_s=2.0))
     run: xr.Dataset = strapdown.simulate(scenario)
+    assert scenario.launch is not None
     first = run.isel(time=0)
     t_s = run["t_s"].to_numpy()
     initial = {

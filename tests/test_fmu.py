@@ -21,18 +21,18 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 import strapdown
-from strapdown import fmu
+from strapdown import _core, fmu
 from strapdown.compensation import paper_table2_angles
 from strapdown.outputs import CSV_COLUMNS
 from strapdown.sensors import SensorBlock, deflection_angles
 
 ANGLE_INPUTS = ("beta_x_rad", "beta_y_rad", "beta_z_rad", "phi_x_rad", "phi_y_rad", "phi_z_rad")
 RELATIVE_TOLERANCE = 1e-12
-VECTOR_SUFFIXES = ("_i_m_s2", "_i_m_s", "_i_m", "_p_m_s", "_b_rad_s", "_b_m_s2")
+VECTOR_SUFFIXES = ("_i_m_s2", "_i_m_s", "_i_m", "_p_m_s", "_p_m", "_b_rad_s", "_b_m_s2")
 
 
 def _state_output_names(path: Path) -> list[str]:
-    """The FMU's names of the 31 doubles of a state: its real outputs in value-reference order
+    """The FMU's names of the doubles of a state: its real outputs in value-reference order
     (the library numbers them 2000 + column of the core's output row)."""
     outputs = [
         v
@@ -40,7 +40,7 @@ def _state_output_names(path: Path) -> list[str]:
         if v.causality == "output" and v.type == "Real"
     ]
     names = [v.name for v in sorted(outputs, key=lambda v: v.valueReference)]
-    assert len(names) == len(STATE_VARIABLES) + 15  # 16 fields, 31 doubles
+    assert len(names) == _core.OUTPUT_WIDTH  # one per double of the output row
     return names
 
 

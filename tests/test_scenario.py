@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from strapdown import InvalidInputError
 from strapdown.errors import ScenarioError
 from strapdown.scenario import (
+    InitialState,
     Scenario,
     builtin_scenarios,
     builtin_text,
@@ -81,6 +82,7 @@ def test_paper_table_2_angle_laws() -> None:
 
 def test_paper_section_9_defaults() -> None:
     scenario = load_scenario("paper")
+    assert scenario.launch is not None
     assert (scenario.launch.latitude_deg, scenario.launch.longitude_deg) == (50.0, 36.25)
     assert scenario.earth.ellipsoid == "krasovsky_triaxial"
     assert scenario.earth.gravity_model == "maccullagh"
@@ -89,6 +91,7 @@ def test_paper_section_9_defaults() -> None:
     assert scenario.sampling.sample_count == 60_001
     assert scenario.compensation.level == "paper"
     initial = scenario.initial
+    assert isinstance(initial, InitialState)
     assert (initial.yaw_deg, initial.pitch_deg, initial.roll_deg) == (0.0, 0.0, 0.0)
     assert initial.position_l_m == initial.velocity_l_m_s == [0.0, 0.0, 0.0]
 
@@ -324,7 +327,9 @@ def test_latitude_accepted_exactly_in_range(latitude_deg: float) -> None:
     data = tomllib.loads(PAPER_TEXT)
     data["launch"]["latitude_deg"] = latitude_deg
     if -90.0 <= latitude_deg <= 90.0:
-        assert Scenario.model_validate(data).launch.latitude_deg == latitude_deg
+        launch = Scenario.model_validate(data).launch
+        assert launch is not None
+        assert launch.latitude_deg == latitude_deg
     else:
         with pytest.raises(ValueError, match="latitude_deg"):
             Scenario.model_validate(data)

@@ -6,7 +6,7 @@ through the core's tables ``GYRO_PARAMETERS`` and ``ACCELEROMETER_PARAMETERS``.
 """
 
 from collections.abc import Sequence
-from typing import Protocol, final
+from typing import Any, Protocol, final
 
 import numpy as np
 import numpy.typing as npt
@@ -137,6 +137,13 @@ DEFAULT_GRAVITY_MODEL: str
 DEFAULT_ATTITUDE_METHOD: str
 
 def output_fields() -> list[tuple[str, int, str, str, str]]: ...
+def body_axes_matrix(name: str) -> list[list[float]]: ...
+def c_frd_ned(heading_rad: float, pitch_rad: float, roll_rad: float) -> list[list[float]]: ...
+def heading_pitch_roll(c_frd_ned: Any) -> tuple[float, float, float]: ...
+def c_ecef_ned(latitude_rad: float, longitude_rad: float) -> list[list[float]]: ...
+
+BODY_AXES: list[str]
+BIAXIAL_ONLY_FIELDS: list[str]
 
 @final
 class Navigator:

@@ -6,6 +6,8 @@ so neither imports the other and the numerical modules load no file writers.
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 AXES = ("x", "y", "z")
 """The vector components, in order."""
 
@@ -27,7 +29,26 @@ keeps its own name as its column. A vector's prefix is its quantity and frame, s
 column names both: ``a_i_x_m_s2`` is the x component of a_I in m/s², ``omega_b_x_rad_s`` that
 of ω_B in rad/s (``<quantity>_<frame>_<axis>_<unit>``)."""
 
-_PREFIX_AND_UNIT = {variable: (prefix, unit) for variable, prefix, unit in CSV_GROUPS if prefix}
+EXTRA_CSV_GROUPS: tuple[tuple[str, str, str], ...] = (
+    ("r_p_m", "r_p", "m"),
+    ("v_rel_p_m_s", "v_rel_p", "m_s"),
+    ("geodetic_latitude_rad", "", ""),
+    ("geodetic_longitude_rad", "", ""),
+    ("geodetic_height_m", "", ""),
+    ("v_north_m_s", "", ""),
+    ("v_east_m_s", "", ""),
+    ("v_down_m_s", "", ""),
+    ("local_heading_rad", "", ""),
+    ("local_pitch_rad", "", ""),
+    ("local_roll_rad", "", ""),
+)
+"""Columns written after :data:`CSV_GROUPS` (before ``flags``) when the result has the variable:
+the Earth-fixed position and velocity (P = ECEF) always, the geodetic and local-level (NED)
+ones on a biaxial ellipsoid only (``docs/conventions.md``)."""
+
+_PREFIX_AND_UNIT = {
+    variable: (prefix, unit) for variable, prefix, unit in CSV_GROUPS + EXTRA_CSV_GROUPS if prefix
+}
 
 
 def component_column(variable: str, axis: str) -> str:
@@ -37,9 +58,9 @@ def component_column(variable: str, axis: str) -> str:
     return f"{prefix}_{axis}_{unit}"
 
 
-def _csv_columns() -> tuple[str, ...]:
+def _csv_columns(groups: tuple[tuple[str, str, str], ...] = CSV_GROUPS) -> tuple[str, ...]:
     columns = ["t_s"]
-    for variable, prefix, _ in CSV_GROUPS:
+    for variable, prefix, _ in groups:
         if prefix:
             columns.extend(component_column(variable, axis) for axis in AXES)
         else:
@@ -49,4 +70,16 @@ def _csv_columns() -> tuple[str, ...]:
 
 
 CSV_COLUMNS = _csv_columns()
-"""The columns of ``trajectory.csv``, in order."""
+"""The columns every ``trajectory.csv`` has, in order (:func:`csv_groups` adds those of
+:data:`EXTRA_CSV_GROUPS` the result holds before ``flags``)."""
+
+
+def csv_groups(variables: Collection[str]) -> tuple[tuple[str, str, str], ...]:
+    """The groups of a ``trajectory.csv`` of a result with ``variables``: :data:`CSV_GROUPS`, then
+    those of :data:`EXTRA_CSV_GROUPS` among the variables."""
+    return CSV_GROUPS + tuple(group for group in EXTRA_CSV_GROUPS if group[0] in variables)
+
+
+def csv_columns(variables: Collection[str]) -> tuple[str, ...]:
+    """The columns of the ``trajectory.csv`` of a result with ``variables``, in order."""
+    return _csv_columns(csv_groups(variables))

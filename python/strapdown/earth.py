@@ -1,11 +1,14 @@
 """The Earth model: ellipsoids, gravity, planetocentric and geodetic coordinates, and the launch,
 inertial and planetocentric frames (blocks 5, 6 and 7 of the paper; spec sections 1, 7 and 8).
 
-Frames (spec section 1): **P** planetocentric, Earth-fixed (X_P to longitude 0 in the equator,
-Z_P to the north pole); **L** launch frame at the launch point O on the ellipsoid (x north, y up
-along the geocentric radius, z east); **I** L frozen in inertial space at t = 0. Latitudes are
-geocentric unless a function says geodetic. Every function takes whole arrays: positions of shape
-(N, 3) (a single (3,) vector gives a single result) and angles and heights of shape (N,).
+Frames (spec section 1, ``docs/conventions.md``): **P** planetocentric, Earth-fixed (ECEF: X_P to
+longitude 0 in the equator, Z_P to the north pole); **L** launch frame at the launch point O
+(x north, y up, z east); **I** L frozen in inertial space at t = 0. The launch point is a
+:class:`LaunchSite` (the paper's: planetocentric latitude, O on the ellipsoid, "up" along the
+geocentric radius) or a :class:`GeodeticSite` (geodetic latitude, longitude and height on a
+biaxial ellipsoid, "up" along the ellipsoid normal, x at a launch azimuth). Latitudes are
+geocentric unless a function or site says geodetic. Every function takes whole arrays: positions
+of shape (N, 3) (a single (3,) vector gives a single result) and angles and heights of shape (N,).
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Literal, NamedTuple, get_args
+from typing import Any, ClassVar, Literal, NamedTuple, TypeAlias, get_args
 
 import numpy as np
 
@@ -31,10 +34,12 @@ __all__ = [
     "WGS84",
     "Coordinates",
     "Ellipsoid",
+    "GeodeticSite",
     "GravityModelName",
     "LatitudeKind",
     "LaunchFrame",
     "LaunchSite",
+    "Site",
     "earth_relative_velocity",
     "ellipsoid_named",
     "from_geodetic",
@@ -48,6 +53,8 @@ __all__ = [
     "planetocentric",
     "planetocentric_to_inertial",
     "planetocentric_to_launch",
+    "site_and_shape",
+    "site_from_attributes",
     "surface_radius",
 ]
 
@@ -125,8 +132,25 @@ LatitudeKind = Literal["planetocentric"]
 """How a launch site's latitude is measured: planetocentric (geocentric) today."""
 
 
+class _InDegrees:
+    """``latitude_deg`` and ``longitude_deg`` of a site's radians."""
+
+    latitude_rad: float
+    longitude_rad: float
+
+    @property
+    def latitude_deg(self) -> float:
+        """The latitude (of the site's kind) in degrees."""
+        return math.degrees(self.latitude_rad)
+
+    @property
+    def longitude_deg(self) -> float:
+        """The east longitude in degrees."""
+        return math.degrees(self.longitude_rad)
+
+
 @dataclass(frozen=True)
-class LaunchSite:
+class LaunchSite(_InDegrees):
     """The launch point O: ``latitude_rad`` and east ``longitude_rad`` (rad) on the ellipsoid's
     surface, the latitude of kind ``latitude_kind`` (``"planetocentric"``, the only kind today).
 
@@ -187,25 +211,132 @@ class LaunchSite:
             attrs.get("launch_latitude_kind", "planetocentric"),
         )
 
-    @property
-    def latitude_deg(self) -> float:
-        """The latitude in degrees."""
-        return math.degrees(self.latitude_rad)
-
-    @property
-    def longitude_deg(self) -> float:
-        """The east longitude in degrees."""
-        return math.degrees(self.longitude_rad)
-
 
 KHARKIV = LaunchSite(_core.DEFAULT_LAUNCH_LATITUDE_RAD, _core.DEFAULT_LAUNCH_LONGITUDE_RAD)
 """The paper's launch point, Kharkiv (50.0° N, 36.25° E, planetocentric; the core's default)."""
 
 
-def _launch_site(value: LaunchSite) -> LaunchSite:
-    if not isinstance(value, LaunchSite):
-        raise InvalidInputError(f"site must be a strapdown.earth.LaunchSite, got {value!r}")
+@dataclass(frozen=True)
+class GeodeticSite(_InDegrees):
+    """A launch point given as a navigation engineer gives it: geodetic ``latitude_rad``, east
+    ``longitude_rad`` (rad) and ``height_m`` (m, along the ellipsoid normal) on the biaxial
+    ``ellipsoid`` (an :class:`Ellipsoid` or a preset name; default WGS-84), and the launch azimuth
+    ``azimuth_rad`` (rad) of the launch frame.
+
+    Its launch frame L has y ("up") along the ellipsoid normal at the point, the geodetic
+    vertical, and x horizontal at ``azimuth_rad`` clockwise from north (seen from above), z = x × y
+    (east for azimuth 0): at azimuth 0, L is north-up-east. The triaxial Krasovsky ellipsoid has
+    no geodetic latitude here: use :class:`LaunchSite` for it. Build one from degrees with
+    :meth:`from_degrees`. A non-finite value, a latitude outside [−π/2, π/2] or a triaxial
+    ellipsoid raises :class:`~strapdown.errors.InvalidInputError` naming the field.
+    """
+
+    latitude_rad: float
+    longitude_rad: float
+    height_m: float = 0.0
+    ellipsoid: Ellipsoid | str = "wgs84"
+    azimuth_rad: float = 0.0
+
+    latitude_kind: ClassVar[Literal["geodetic"]] = "geodetic"
+    """How the latitude is measured (read by the core to tell the two site kinds apart)."""
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        latitude_rad = finite_scalar(self.latitude_rad, "launch_site.latitude_rad")
+        if abs(latitude_rad) > math.pi / 2:
+            raise InvalidInputError(
+                f"launch_site.latitude_rad must be within [-pi/2, pi/2] rad, got {latitude_rad}"
+            )
+        set_(self, "latitude_rad", latitude_rad)
+        for key in ("longitude_rad", "height_m", "azimuth_rad"):
+            set_(self, key, finite_scalar(getattr(self, key), f"launch_site.{key}"))
+        shape = _ellipsoid(self.ellipsoid)
+        if not shape.is_biaxial:
+            raise InvalidInputError(
+                f"launch_site.ellipsoid must be biaxial (a = b) for a geodetic site, got "
+                f"{shape.name!r} (a = {shape.a_m} m, b = {shape.b_m} m); use "
+                "strapdown.earth.LaunchSite (planetocentric) on a triaxial ellipsoid"
+            )
+        set_(self, "ellipsoid", shape)
+
+    @classmethod
+    def from_degrees(
+        cls,
+        latitude_deg: float,
+        longitude_deg: float,
+        height_m: float = 0.0,
+        ellipsoid: Ellipsoid | str = "wgs84",
+        azimuth_deg: float = 0.0,
+    ) -> GeodeticSite:
+        """The site at geodetic ``latitude_deg``, east ``longitude_deg`` (degrees) and
+        ``height_m`` (m), launch azimuth ``azimuth_deg`` (degrees, clockwise from north)."""
+        return cls(
+            math.radians(finite_scalar(latitude_deg, "launch_site.latitude_deg")),
+            math.radians(finite_scalar(longitude_deg, "launch_site.longitude_deg")),
+            height_m,
+            ellipsoid,
+            math.radians(finite_scalar(azimuth_deg, "launch_site.azimuth_deg")),
+        )
+
+    @property
+    def shape(self) -> Ellipsoid:
+        """The ellipsoid (a preset name resolved)."""
+        assert isinstance(self.ellipsoid, Ellipsoid)
+        return self.ellipsoid
+
+    def attributes(self) -> dict[str, float | str]:
+        """The site as Dataset attributes: ``launch_latitude_rad``, ``launch_longitude_rad``,
+        ``launch_latitude_kind`` (``"geodetic"``), ``launch_height_m``, ``launch_azimuth_rad``,
+        ``launch_ellipsoid``."""
+        return {
+            "launch_latitude_rad": self.latitude_rad,
+            "launch_longitude_rad": self.longitude_rad,
+            "launch_latitude_kind": self.latitude_kind,
+            "launch_height_m": self.height_m,
+            "launch_azimuth_rad": self.azimuth_rad,
+            "launch_ellipsoid": self.shape.name,
+        }
+
+
+Site: TypeAlias = LaunchSite | GeodeticSite
+"""A launch point of either kind."""
+
+
+def site_from_attributes(attrs: Mapping[str, Any]) -> Site:
+    """The site of Dataset attributes written by :meth:`LaunchSite.attributes` or
+    :meth:`GeodeticSite.attributes` (a custom ellipsoid of a geodetic site is not restored by
+    name: its ``launch_ellipsoid`` must be a preset)."""
+    if attrs.get("launch_latitude_kind") == "geodetic":
+        return GeodeticSite(
+            float(attrs["launch_latitude_rad"]),
+            float(attrs["launch_longitude_rad"]),
+            float(attrs["launch_height_m"]),
+            str(attrs["launch_ellipsoid"]),
+            float(attrs["launch_azimuth_rad"]),
+        )
+    return LaunchSite.from_attributes(attrs)
+
+
+def _launch_site(value: Site) -> Site:
+    if not isinstance(value, LaunchSite | GeodeticSite):
+        raise InvalidInputError(
+            "site must be a strapdown.earth.LaunchSite or GeodeticSite, got " + repr(value)
+        )
     return value
+
+
+def site_and_shape(site: Site, ellipsoid: Ellipsoid | str | None) -> tuple[Site, Ellipsoid]:
+    """The site checked and the ellipsoid it is on: ``ellipsoid`` if given (it must be a geodetic
+    site's own), else the geodetic site's, else the paper's triaxial Krasovsky."""
+    site = _launch_site(site)
+    if isinstance(site, GeodeticSite):
+        if ellipsoid is not None and _ellipsoid(ellipsoid) != site.shape:
+            raise InvalidInputError(
+                f"ellipsoid {_ellipsoid(ellipsoid).name!r} differs from the geodetic launch "
+                f"site's {site.shape.name!r}; give one (GeodeticSite.ellipsoid) or the same"
+            )
+        return site, site.shape
+    return site, _ellipsoid(KRASOVSKY_TRIAXIAL if ellipsoid is None else ellipsoid)
 
 
 class Coordinates(NamedTuple):
@@ -341,41 +472,40 @@ def from_geodetic(
     return _single(rows, single)
 
 
-def launch_frame(site: LaunchSite, ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL) -> LaunchFrame:
-    """The launch point and launch-frame axes for a launch at ``site`` on the ellipsoid's
-    surface."""
-    r_o, m_lp = _core.launch_site(_launch_site(site), _ellipsoid(ellipsoid))
+def launch_frame(site: Site, ellipsoid: Ellipsoid | str | None = None) -> LaunchFrame:
+    """The launch point and launch-frame axes for a launch at ``site`` (on the ellipsoid's
+    surface for a :class:`LaunchSite`; ``ellipsoid`` defaults to the site's, or the paper's
+    triaxial Krasovsky for a :class:`LaunchSite`)."""
+    r_o, m_lp = _core.launch_site(*site_and_shape(site, ellipsoid))
     return LaunchFrame(r_o[0], m_lp)
 
 
 def launch_to_planetocentric(
     r_l_m: Any,
-    site: LaunchSite,
-    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    site: Site,
+    ellipsoid: Ellipsoid | str | None = None,
 ) -> FloatArray:
     """Planetocentric positions (N, 3) or (3,), metres, of launch-frame coordinates ``r_l_m``
     (north, up, east at the launch point; metres): r_P = r_O + M_LP x_L (the paper's eq. 16)."""
     rows, single = rows3(r_l_m, "r_l_m")
     result = _core.launch_to_planetocentric(
         rows,
-        _launch_site(site),
-        _ellipsoid(ellipsoid),
+        *site_and_shape(site, ellipsoid),
     )
     return _single(result, single)
 
 
 def planetocentric_to_launch(
     r_p_m: Any,
-    site: LaunchSite,
-    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    site: Site,
+    ellipsoid: Ellipsoid | str | None = None,
 ) -> FloatArray:
     """Launch-frame coordinates (N, 3) or (3,), metres, of planetocentric positions ``r_p_m``;
     inverse of :func:`launch_to_planetocentric`."""
     rows, single = rows3(r_p_m, "r_p_m")
     result = _core.planetocentric_to_launch(
         rows,
-        _launch_site(site),
-        _ellipsoid(ellipsoid),
+        *site_and_shape(site, ellipsoid),
     )
     return _single(result, single)
 
@@ -388,8 +518,8 @@ def _times(t_s: Any, n: int) -> FloatArray:
 def inertial_to_planetocentric(
     r_i_m: Any,
     t_s: Any,
-    site: LaunchSite,
-    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    site: Site,
+    ellipsoid: Ellipsoid | str | None = None,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
     """Planetocentric positions (N, 3) or (3,), metres, at times ``t_s`` (N,) or scalar, seconds,
@@ -399,8 +529,7 @@ def inertial_to_planetocentric(
     result = _core.inertial_to_planetocentric(
         rows,
         _times(t_s, rows.shape[0]),
-        _launch_site(site),
-        _ellipsoid(ellipsoid),
+        *site_and_shape(site, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
@@ -409,8 +538,8 @@ def inertial_to_planetocentric(
 def planetocentric_to_inertial(
     r_p_m: Any,
     t_s: Any,
-    site: LaunchSite,
-    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    site: Site,
+    ellipsoid: Ellipsoid | str | None = None,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
     """Launch-centred inertial coordinates (N, 3) or (3,), metres, of planetocentric positions
@@ -419,8 +548,7 @@ def planetocentric_to_inertial(
     result = _core.planetocentric_to_inertial(
         rows,
         _times(t_s, rows.shape[0]),
-        _launch_site(site),
-        _ellipsoid(ellipsoid),
+        *site_and_shape(site, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
@@ -430,8 +558,8 @@ def earth_relative_velocity(
     r_i_m: Any,
     v_i_m_s: Any,
     t_s: Any,
-    site: LaunchSite,
-    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    site: Site,
+    ellipsoid: Ellipsoid | str | None = None,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
     """Earth-relative velocity in P (N, 3) or (3,), m/s, of points with inertial position
@@ -443,8 +571,7 @@ def earth_relative_velocity(
         positions,
         velocities,
         _times(t_s, positions.shape[0]),
-        _launch_site(site),
-        _ellipsoid(ellipsoid),
+        *site_and_shape(site, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     return _single(result, single)
@@ -452,8 +579,8 @@ def earth_relative_velocity(
 
 def ground_velocity(
     r_l_m: Any,
-    site: LaunchSite,
-    ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    site: Site,
+    ellipsoid: Ellipsoid | str | None = None,
     earth_rate_rad_s: float = EARTH_RATE_RAD_S,
 ) -> FloatArray:
     """Inertial velocity (3,), m/s, I axes, of a point at rest on the rotating Earth at
@@ -463,8 +590,7 @@ def ground_velocity(
         raise InvalidInputError(f"r_l_m must be one 3-vector, got shape {rows.shape}")
     result = _core.ground_velocity(
         tuple(rows[0]),
-        _launch_site(site),
-        _ellipsoid(ellipsoid),
+        *site_and_shape(site, ellipsoid),
         finite_scalar(earth_rate_rad_s, "earth_rate_rad_s"),
     )
     velocity: FloatArray = result[0]

@@ -131,7 +131,7 @@ def sample_truth(
     *,
     rate_hz: float,
     duration_s: float | None = None,
-    launch_site: earth.LaunchSite = earth.KHARKIV,
+    launch_site: earth.Site = earth.KHARKIV,
     ellipsoid: str = "krasovsky_triaxial",  # a preset name: the navigation reads it back
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,
@@ -247,7 +247,7 @@ def navigate_readings(
     first = truth_dataset.isel(time=0)
     attrs = truth_dataset.attrs
     config = NavigationConfig(
-        launch_site=earth.LaunchSite.from_attributes(attrs),
+        launch_site=earth.site_from_attributes(attrs),
         ellipsoid=attrs["ellipsoid"],
         gravity_model=attrs["gravity_model"],
         earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
@@ -362,7 +362,7 @@ class RunKeywords(TypedDict, total=False):
     decimation: int
     attitude_method: AttitudeMethod
     max_step_s: float
-    launch_site: earth.LaunchSite
+    launch_site: earth.Site
     ellipsoid: str
     gravity_model: GravityModelName
     earth_rotation: bool
@@ -493,7 +493,7 @@ def compare_levels(
     decimation: int = 1,
     attitude_method: AttitudeMethod = "rotation-vector",
     max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
-    launch_site: earth.LaunchSite = earth.KHARKIV,
+    launch_site: earth.Site = earth.KHARKIV,
     ellipsoid: str = "krasovsky_triaxial",
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,

@@ -128,7 +128,15 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
     """The FMU parameter values (names of the C library's table) of a
     :class:`strapdown.scenario.Scenario`."""
     from strapdown import sensors, simulation
+    from strapdown.errors import ScenarioError
+    from strapdown.scenario import InitialState
 
+    if not isinstance(scenario.initial, InitialState) or scenario.launch is None:
+        raise ScenarioError(
+            f"scenario {scenario.name!r}: the FMU's parameters take a planetocentric [launch] "
+            "site and the launch-frame [initial] keys; the geodetic [initial] form is not "
+            "exported"
+        )
     site = scenario.launch.site()
     values: dict[str, float] = {
         "level": _LEVELS.index(scenario.compensation.level),

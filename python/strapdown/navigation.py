@@ -14,14 +14,23 @@ Every run releases the GIL. Results are ``xarray.Dataset`` objects with dims ``t
 ``units`` and ``frame`` attributes (see ``docs/architecture.md``, "Results as xarray").
 
 A run is configured by one :class:`NavigationConfig` (every field optional): ``launch_site`` (a
-:class:`~strapdown.earth.LaunchSite`; default :data:`~strapdown.earth.KHARKIV`, 50.0° N 36.25° E),
-``ellipsoid`` (an :class:`~strapdown.earth.Ellipsoid` or a preset name, default
+:class:`~strapdown.earth.LaunchSite`, planetocentric, default :data:`~strapdown.earth.KHARKIV`,
+50.0° N 36.25° E; or a :class:`~strapdown.earth.GeodeticSite`), ``ellipsoid`` (an
+:class:`~strapdown.earth.Ellipsoid` or a preset name; default the geodetic site's, else
 ``"krasovsky_triaxial"``), ``gravity_model`` (default ``"maccullagh"``), ``earth_rotation``
-(default False, as in the paper), ``initial_euler_rad`` ((yaw, pitch, roll), default zeros),
-``initial_position_l_m`` (default zeros), ``initial_velocity_i_m_s`` (default None: at rest on
-the ground), ``decimation`` (every n-th sample is output, default 1), ``attitude_method``
-(``"rotation-vector"``, default, or ``"poisson"``) and ``min_radius_m`` (a run whose position
-comes closer than this to the Earth's centre stops; default 100 km below the polar semi-axis).
+(default False, as in the paper), the initial attitude as ``initial_euler_rad`` ((yaw, pitch,
+roll) of section 1 relative to the launch frame, yaw positive towards west; default zeros) or
+``initial_attitude_local_rad`` ((heading, pitch, roll) of the forward-right-down axes relative to
+local level NED, heading clockwise from north), ``initial_position_l_m`` (default zeros), the
+initial velocity as at most one of ``initial_velocity_i_m_s`` (inertial, I axes),
+``initial_velocity_ned_m_s``, ``initial_velocity_enu_m_s`` or ``initial_velocity_ecef_m_s``
+(Earth-relative; default none of them: at rest on the ground), ``body_axes`` (``"paper"``,
+default, ``"frd"`` or ``"flu"``: the axes of the rate and specific-force input, turned to the
+paper's once at input; :mod:`strapdown.frames`), ``decimation`` (every n-th sample is output,
+default 1), ``attitude_method`` (``"rotation-vector"``, default, or ``"poisson"``) and
+``min_radius_m`` (a run whose position comes closer than this to the Earth's centre stops;
+default 100 km below the polar semi-axis). The local-level forms (NED, ENU, heading) need a
+biaxial ellipsoid. See ``docs/conventions.md`` for every frame and sign.
 """
 
 from __future__ import annotations
@@ -39,8 +48,17 @@ from numpy.typing import ArrayLike
 
 from strapdown import _core
 from strapdown._validation import FloatArray, column, finite_scalar, rows3
-from strapdown.earth import KHARKIV, Ellipsoid, GravityModelName, LaunchSite, ellipsoid_named
+from strapdown.earth import (
+    KHARKIV,
+    Ellipsoid,
+    GeodeticSite,
+    GravityModelName,
+    LaunchSite,
+    Site,
+    site_and_shape,
+)
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
+from strapdown.frames import BODY_AXES, BodyAxesName, body_axes_matrix
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 __all__ = [
@@ -59,7 +77,14 @@ AttitudeMethod = Literal["rotation-vector", "poisson"]
 
 _FlagArray = npt.NDArray[np.uint32]
 
-_GEODETIC = ("geodetic_latitude_rad", "geodetic_height_m")
+_BIAXIAL_ONLY = frozenset(_core.BIAXIAL_ONLY_FIELDS)
+"""Output columns defined only on a biaxial ellipsoid (left out of a triaxial run's Dataset)."""
+_VELOCITY_FIELDS = (
+    "initial_velocity_i_m_s",
+    "initial_velocity_ned_m_s",
+    "initial_velocity_enu_m_s",
+    "initial_velocity_ecef_m_s",
+)
 _FIELDS: list[tuple[str, int, str, str, str]] = _core.output_fields()
 """The core's output columns: (name, width, units, frame, meaning), in row order."""
 _WIDTH: int = _core.OUTPUT_WIDTH
@@ -73,8 +98,8 @@ _DEFAULT_ATTITUDE_METHOD = cast(AttitudeMethod, _core.DEFAULT_ATTITUDE_METHOD)
 class NavigationConfig:
     """Everything a navigation run is configured by (see the module note for each key)."""
 
-    launch_site: LaunchSite = KHARKIV
-    ellipsoid: Ellipsoid | str = "krasovsky_triaxial"
+    launch_site: Site = KHARKIV
+    ellipsoid: Ellipsoid | str | None = None
     gravity_model: GravityModelName = _DEFAULT_GRAVITY_MODEL
     earth_rotation: bool = False
     initial_euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -83,19 +108,24 @@ class NavigationConfig:
     decimation: int = 1
     attitude_method: AttitudeMethod = _DEFAULT_ATTITUDE_METHOD
     min_radius_m: float | None = None
+    initial_attitude_local_rad: tuple[float, float, float] | None = None
+    initial_velocity_ned_m_s: tuple[float, float, float] | None = None
+    initial_velocity_enu_m_s: tuple[float, float, float] | None = None
+    initial_velocity_ecef_m_s: tuple[float, float, float] | None = None
+    body_axes: BodyAxesName = "paper"
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        if not isinstance(self.launch_site, LaunchSite):
+        if not isinstance(self.launch_site, LaunchSite | GeodeticSite):
             raise InvalidInputError(
-                f"launch_site must be a strapdown.earth.LaunchSite, got {self.launch_site!r}"
+                "launch_site must be a strapdown.earth.LaunchSite or GeodeticSite, got "
+                f"{self.launch_site!r}"
             )
-        if isinstance(self.ellipsoid, str):
-            set_(self, "ellipsoid", ellipsoid_named(self.ellipsoid))
-        elif not isinstance(self.ellipsoid, Ellipsoid):
+        if not isinstance(self.ellipsoid, Ellipsoid | str | None):
             raise InvalidInputError(
                 f"ellipsoid must be an Ellipsoid or a preset name, got {self.ellipsoid!r}"
             )
+        set_(self, "ellipsoid", site_and_shape(self.launch_site, self.ellipsoid)[1])
         if self.gravity_model not in get_args(GravityModelName):
             raise InvalidInputError(
                 f"gravity_model must be one of {list(get_args(GravityModelName))}, "
@@ -112,11 +142,22 @@ class NavigationConfig:
             "initial_position_l_m",
             _vector3(self.initial_position_l_m, "initial_position_l_m"),
         )
-        if self.initial_velocity_i_m_s is not None:
-            set_(
-                self,
-                "initial_velocity_i_m_s",
-                _vector3(self.initial_velocity_i_m_s, "initial_velocity_i_m_s"),
+        given = [key for key in _VELOCITY_FIELDS if getattr(self, key) is not None]
+        if len(given) > 1:
+            raise InvalidInputError(
+                f"give at most one initial velocity: {given[0]} and {given[1]} are both set"
+            )
+        for key in (*given, "initial_attitude_local_rad"):
+            if getattr(self, key) is not None:
+                set_(self, key, _vector3(getattr(self, key), key))
+        if self.initial_attitude_local_rad is not None and any(self.initial_euler_rad):
+            raise InvalidInputError(
+                "give at most one initial attitude: initial_euler_rad (launch frame) and "
+                "initial_attitude_local_rad (local level) are both set"
+            )
+        if self.body_axes not in BODY_AXES:
+            raise InvalidInputError(
+                f"body_axes must be one of {list(BODY_AXES)}, got {self.body_axes!r}"
             )
         if (
             isinstance(self.decimation, bool)
@@ -155,8 +196,12 @@ class NavigationConfig:
             "decimation": self.decimation,
             "attitude_method": self.attitude_method,
         }
-        if self.initial_velocity_i_m_s is not None:
-            attrs["initial_velocity_i_m_s"] = list(self.initial_velocity_i_m_s)
+        for key in (*_VELOCITY_FIELDS, "initial_attitude_local_rad"):
+            value = getattr(self, key)
+            if value is not None:
+                attrs[key] = list(value)
+        if self.body_axes != "paper":
+            attrs["body_axes"] = self.body_axes
         if self.min_radius_m is not None:
             attrs["min_radius_m"] = self.min_radius_m
         return attrs
@@ -235,12 +280,15 @@ class Navigator:
         if self._stopped is not None:
             raise InvalidInputError(f"this run has stopped ({self._stopped}); start a new one")
         times = _increasing_times(t_s)
-        a = _finite_rows(first, self._first_name)
-        b = _finite_rows(second, self._second_name)
+        a = self._to_paper_axes(_finite_rows(first, self._first_name))
+        b = self._to_paper_axes(_finite_rows(second, self._second_name))
         capacity = self._core.output_capacity(times.shape[0])
         return self._collect(
             *self._buffers(capacity), lambda r, f: self._core.feed(times, a, b, r, f)
         )
+
+    def _to_paper_axes(self, rows: FloatArray) -> FloatArray:
+        return _to_paper_axes(rows, self.config.body_axes)
 
     @staticmethod
     def _buffers(capacity: int) -> tuple[FloatArray, _FlagArray]:
@@ -305,7 +353,15 @@ class AngleNavigator(Navigator):
         self._finished = False
         super().__init__(config)
 
+    def _to_paper_axes(self, rows: FloatArray) -> FloatArray:
+        return rows  # the instruments' angles are about the paper's axes by construction
+
     def _make_core(self) -> _core.Navigator:
+        if self.config.body_axes != "paper":
+            raise InvalidInputError(
+                f"body_axes = {self.config.body_axes!r} applies to rates in only; the sensor "
+                "block's angles are about the paper's body axes (body_axes = 'paper')"
+            )
         angles = (self.block, self.level, self.sample_interval_s)
         return _core.Navigator(self.config, self.config.decimation, angles)
 
@@ -327,6 +383,13 @@ class AngleNavigator(Navigator):
             capacity = self._core.output_capacity(self._core.latency_samples)
             self._collect(*self._buffers(capacity), self._core.finish)
         return self._dataset(with_final=True)
+
+
+def _to_paper_axes(rows: FloatArray, body_axes: BodyAxesName) -> FloatArray:
+    """Rows (N, 3) in ``body_axes`` turned to the paper's body axes, once at input (exact)."""
+    if body_axes == "paper":
+        return rows
+    return np.ascontiguousarray(rows @ body_axes_matrix(body_axes).T)
 
 
 def _config(config: NavigationConfig | None) -> NavigationConfig:
@@ -359,7 +422,7 @@ def _to_dataset(
     for name, width, units, frame, long_name in _FIELDS:
         block = rows[:, offset : offset + width]
         offset += width
-        if name == "t_s" or (name in _GEODETIC and not biaxial):
+        if name == "t_s" or (name in _BIAXIAL_ONLY and not biaxial):
             continue
         dims: tuple[str, ...]
         if width == 1:
@@ -477,8 +540,10 @@ def navigate_batch(
         inputs.append(
             (
                 times,
-                _finite_rows(omega, f"runs[{index}].omega_b_rad_s"),
-                _finite_rows(w, f"runs[{index}].w_b_m_s2"),
+                _to_paper_axes(
+                    _finite_rows(omega, f"runs[{index}].omega_b_rad_s"), settings.body_axes
+                ),
+                _to_paper_axes(_finite_rows(w, f"runs[{index}].w_b_m_s2"), settings.body_axes),
             )
         )
         capacity = -(-times.shape[0] // settings.decimation) + 1  # and the final state

@@ -7,8 +7,13 @@ order: ``t_s``, the total acceleration ``a_i_{x,y,z}_m_s2``, the velocity ``v_i_
 position ``r_i_{x,y,z}_m`` in the launch-centred inertial frame I (x north, y up, z east at
 launch; spec section 1), ``yaw_rad pitch_rad roll_rad``, ``latitude_rad longitude_rad height_m``
 (planetocentric), the body rate ``omega_b_{x,y,z}_rad_s`` and apparent acceleration
-``w_b_{x,y,z}_m_s2`` in body axes B, and ``flags``. Floats are written with
-17 significant digits, so the CSV, MAT and NetCDF files hold the same float64 numbers.
+``w_b_{x,y,z}_m_s2`` in body axes B, then the Earth-fixed position ``r_p_{x,y,z}_m`` and
+Earth-relative velocity ``v_rel_p_{x,y,z}_m_s`` (P = ECEF), on a biaxial ellipsoid the geodetic
+``geodetic_latitude_rad geodetic_longitude_rad geodetic_height_m``, the NED velocity
+``v_north_m_s v_east_m_s v_down_m_s`` and ``local_heading_rad local_pitch_rad local_roll_rad``
+(:data:`strapdown._layout.EXTRA_CSV_GROUPS`, written when the result has them), and ``flags``.
+Floats are written with 17 significant digits, so the CSV, MAT and NetCDF files hold the same
+float64 numbers.
 
 Every file is written to a temporary name and moved into place with :func:`os.replace`; a whole
 run is written into a temporary folder that is renamed when complete (:func:`output_directory`),
@@ -38,7 +43,7 @@ import numpy as np
 import xarray as xr
 
 from strapdown._layout import AXES as _AXES
-from strapdown._layout import CSV_COLUMNS
+from strapdown._layout import CSV_COLUMNS, csv_columns, csv_groups
 from strapdown._layout import CSV_GROUPS as _CSV_GROUPS
 from strapdown.errors import InvalidInputError, OutputError, StrapdownError
 from strapdown.flags import Flag
@@ -261,14 +266,15 @@ def output_directory(target: Path, *, force: bool = False) -> Iterator[Path]:
 
 def _csv_table(dataset: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any]]:
     blocks: list[np.ndarray[Any, Any]] = [dataset["t_s"].values[:, np.newaxis]]
-    for variable, prefix, _ in _CSV_GROUPS:
+    for variable, prefix, _ in csv_groups(set(map(str, dataset.data_vars))):
         values = dataset[variable].transpose("time", ...).values
         blocks.append(values if prefix else values[:, np.newaxis])
     return np.hstack(blocks).astype(np.float64), dataset["flags"].values.astype(np.uint32)
 
 
 def write_csv(dataset: xr.Dataset, path: Path) -> None:
-    """``trajectory.csv``: one row per sample, the columns of :data:`CSV_COLUMNS`."""
+    """``trajectory.csv``: one row per sample, the columns of :data:`CSV_COLUMNS` and those of
+    :data:`strapdown._layout.EXTRA_CSV_GROUPS` that ``dataset`` has."""
     numbers, flags = _csv_table(dataset)
     with atomic_file(path) as temporary:
         np.savetxt(
@@ -276,7 +282,7 @@ def write_csv(dataset: xr.Dataset, path: Path) -> None:
             np.column_stack([numbers, flags]),
             fmt=["%.17g"] * numbers.shape[1] + ["%d"],
             delimiter=",",
-            header=",".join(CSV_COLUMNS),
+            header=",".join(csv_columns(set(map(str, dataset.data_vars)))),
             comments="",
             encoding="ascii",
         )

@@ -39,7 +39,9 @@ import numpy as np
 from pydantic import (
     BaseModel,
     ConfigDict,
+    Discriminator,
     Field,
+    Tag,
     ValidationError,
     create_model,
     field_validator,
@@ -47,6 +49,7 @@ from pydantic import (
 )
 
 from strapdown import _core, earth, truth
+from strapdown.earth import Site
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.navigation import AttitudeMethod
 from strapdown.sensors import CompensationLevel
@@ -57,6 +60,7 @@ __all__ = [
     "AngleLaws",
     "Compensation",
     "EarthModel",
+    "GeodeticInitial",
     "GyroParameters",
     "InitialState",
     "InstrumentErrorSettings",
@@ -235,6 +239,93 @@ class InitialState(_Section):
                 f"point, at most {MAX_INITIAL_DISTANCE_M:g} m is allowed"
             )
         return self
+
+
+class GeodeticInitial(_Section):
+    """The ``[initial]`` table in the field's own terms (the form ``strapdown process`` and a
+    scenario without ``[launch]`` use): the start at geodetic ``latitude_deg``, east
+    ``longitude_deg`` (degrees) and ``height_m`` (m, along the normal) on the biaxial preset
+    ``ellipsoid`` (default ``"wgs84"``), the Earth-relative ``velocity_ned_m_s`` (north, east,
+    down; default at rest), and ``heading_deg`` (clockwise from north), ``pitch_deg`` and
+    ``roll_deg`` of the vehicle's forward-right-down axes relative to local level (aerospace
+    z-y-x angles). ``launch_azimuth_deg`` turns the launch frame's x axis from north (default 0:
+    the launch frame is north-up-east, up along the ellipsoid normal).
+
+    :meth:`site` gives the :class:`~strapdown.earth.GeodeticSite`, :meth:`navigation_fields`
+    the :class:`~strapdown.navigation.NavigationConfig` fields it sets.
+    """
+
+    latitude_deg: Annotated[float, Field(ge=-90.0, le=90.0)]
+    longitude_deg: Annotated[float, Field(ge=-180.0, le=360.0)]
+    height_m: Annotated[float, Field(ge=-100_000.0, le=MAX_INITIAL_DISTANCE_M)] = 0.0
+    ellipsoid: str = "wgs84"
+    launch_azimuth_deg: Annotated[float, Field(ge=-360.0, le=360.0)] = 0.0
+    velocity_ned_m_s: Vector3 | None = None
+    heading_deg: Annotated[float, Field(ge=-360.0, le=360.0)] = 0.0
+    pitch_deg: Annotated[float, Field(ge=-90.0, le=90.0)] = 0.0
+    roll_deg: Annotated[float, Field(ge=-180.0, le=360.0)] = 0.0
+
+    @field_validator("ellipsoid")
+    @classmethod
+    def _biaxial_preset(cls, value: str) -> str:
+        biaxial = sorted(name for name, shape in earth.ELLIPSOIDS.items() if shape.is_biaxial)
+        if value not in biaxial:
+            raise ValueError(
+                f"must be one of {biaxial} (biaxial: geodetic latitude and height need a = b)"
+            )
+        return value
+
+    @model_validator(mode="after")
+    def _slow_enough(self) -> GeodeticInitial:
+        if self.velocity_ned_m_s is not None:
+            speed_m_s = math.hypot(*self.velocity_ned_m_s)
+            if speed_m_s > MAX_INITIAL_SPEED_M_S:
+                raise ValueError(
+                    f"initial.velocity_ned_m_s = {self.velocity_ned_m_s}: speed {speed_m_s:g} m/s, "
+                    f"at most {MAX_INITIAL_SPEED_M_S:g} m/s is allowed (the model is of flight "
+                    "near the Earth)"
+                )
+        return self
+
+    def site(self) -> earth.GeodeticSite:
+        """The launch site: the start point, its launch frame at ``launch_azimuth_deg``."""
+        return earth.GeodeticSite.from_degrees(
+            self.latitude_deg,
+            self.longitude_deg,
+            self.height_m,
+            self.ellipsoid,
+            self.launch_azimuth_deg,
+        )
+
+    def navigation_fields(self) -> dict[str, Any]:
+        """The :class:`~strapdown.navigation.NavigationConfig` fields of this table:
+        ``launch_site``, ``ellipsoid``, ``initial_attitude_local_rad`` and
+        ``initial_velocity_ned_m_s`` (left out when at rest, the default)."""
+        fields: dict[str, Any] = {
+            "launch_site": self.site(),
+            "ellipsoid": self.ellipsoid,
+            "initial_attitude_local_rad": (
+                math.radians(self.heading_deg),
+                math.radians(self.pitch_deg),
+                math.radians(self.roll_deg),
+            ),
+        }
+        if self.velocity_ned_m_s is not None:
+            fields["initial_velocity_ned_m_s"] = tuple(self.velocity_ned_m_s)
+        return fields
+
+
+_GEODETIC_ONLY_KEYS = frozenset(GeodeticInitial.model_fields) - frozenset(("pitch_deg", "roll_deg"))
+"""Keys that make an ``[initial]`` table the geodetic form."""
+
+
+def _initial_form(value: Any) -> str:
+    """The tag of the ``[initial]`` form: geodetic when it has any key only that form has."""
+    if isinstance(value, dict):
+        geodetic = bool(_GEODETIC_ONLY_KEYS & set(value))
+    else:
+        geodetic = isinstance(value, GeodeticInitial)
+    return "initial[geodetic]" if geodetic else "initial[launch-frame]"
 
 
 class LaunchSection(_Section):
@@ -482,9 +573,13 @@ class Scenario(_Section):
     assumptions: list[str] = Field(default_factory=list)
     sampling: Sampling
     compensation: Compensation = Field(default_factory=Compensation)
-    launch: LaunchSection
+    launch: LaunchSection | None = None
     earth: EarthModel = Field(default_factory=EarthModel)
-    initial: InitialState = Field(default_factory=InitialState)
+    initial: Annotated[
+        Annotated[InitialState, Tag("initial[launch-frame]")]
+        | Annotated[GeodeticInitial, Tag("initial[geodetic]")],
+        Discriminator(_initial_form),
+    ] = Field(default_factory=InitialState)
     instruments: Instruments = Field(default_factory=Instruments)
     angles: AngleLaws | None = None
     navigation: Navigation = Field(default_factory=Navigation)
@@ -492,6 +587,44 @@ class Scenario(_Section):
     truth: TruthMotion | None = None
     instrument_errors: InstrumentErrorsSection | None = None
     monte_carlo: MonteCarloSection | None = None
+
+    @model_validator(mode="after")
+    def _one_launch_site(self) -> Scenario:
+        if isinstance(self.initial, GeodeticInitial):
+            if self.launch is not None:
+                raise ValueError(
+                    "[launch] and [initial] latitude_deg/longitude_deg both give the launch "
+                    "site: give [launch] (planetocentric, launch-frame [initial] keys) or the "
+                    "geodetic [initial] keys, not both"
+                )
+            if (
+                "ellipsoid" in self.earth.model_fields_set
+                and self.earth.ellipsoid != self.initial.ellipsoid
+            ):
+                raise ValueError(
+                    f"earth.ellipsoid = {self.earth.ellipsoid!r} differs from initial.ellipsoid = "
+                    f"{self.initial.ellipsoid!r}; give the ellipsoid once (initial.ellipsoid)"
+                )
+        elif self.launch is None:
+            raise ValueError(
+                "launch: required table is missing (or give the geodetic [initial] keys "
+                "latitude_deg, longitude_deg, height_m, ellipsoid)"
+            )
+        return self
+
+    @property
+    def ellipsoid(self) -> str:
+        """The preset ellipsoid in force: the geodetic ``[initial]``'s, else ``[earth]``'s."""
+        if isinstance(self.initial, GeodeticInitial):
+            return self.initial.ellipsoid
+        return self.earth.ellipsoid
+
+    def launch_site(self) -> Site:
+        """The launch site: ``[launch]`` (planetocentric) or the geodetic ``[initial]``'s."""
+        if isinstance(self.initial, GeodeticInitial):
+            return self.initial.site()
+        assert self.launch is not None  # checked by the validator
+        return self.launch.site()
 
     @model_validator(mode="after")
     def _one_source_of_motion(self) -> Scenario:
@@ -579,8 +712,9 @@ class Scenario(_Section):
         return _validated(data, f"scenario {self.name!r} with command-line overrides")
 
 
-def _allowed_keys(location: tuple[int | str, ...]) -> list[str]:
-    """The keys the schema allows in the table that holds the key at ``location``."""
+def _allowed_keys(location: tuple[int | str, ...], form: str | None = None) -> list[str]:
+    """The keys the schema allows in the table that holds the key at ``location`` (``form``:
+    the tag of the ``[initial]`` form pydantic chose, if the key is in that table)."""
     model: type[BaseModel] = Scenario
     for part in location[:-1]:
         field = model.model_fields.get(str(part))
@@ -590,12 +724,17 @@ def _allowed_keys(location: tuple[int | str, ...]) -> list[str]:
                 None,
             )
         annotation = field.annotation if field is not None else None
-        # An optional section (``X | None``) lists the keys of X.
-        candidates = (annotation, *get_args(annotation))
+        # An optional section (``X | None``) lists the keys of X; a union of two forms
+        # (``[initial]``) the keys of the form the table's keys chose.
+        candidates = [annotation, *get_args(annotation)]
+        for candidate in list(candidates):
+            candidates.extend(get_args(candidate))  # the members of Annotated[...] tags
         sections = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
         if not sections:
             return []
         model = sections[0]
+        if part == "initial" and form is not None:
+            model = GeodeticInitial if form == "initial[geodetic]" else InitialState
     return sorted(field.alias or name for name, field in model.model_fields.items())
 
 
@@ -610,7 +749,10 @@ def _describe(error: Any) -> str:
     path = ".".join(str(part) for part in location)
     kind = error["type"]
     if kind == "extra_forbidden":
-        allowed = ", ".join(_allowed_keys(location)) or "none"
+        form = next(
+            (p for p in error["loc"] if isinstance(p, str) and p.startswith("initial[")), None
+        )
+        allowed = ", ".join(_allowed_keys(location, form)) or "none"
         return f"{path}: unknown key (value {error['input']!r}); allowed keys here: {allowed}"
     if kind == "missing":
         return f"{path}: required key is missing"

@@ -29,7 +29,13 @@ from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.instruments import PickoffErrors
 from strapdown.navigation import NavigationConfig, process_angles
-from strapdown.scenario import InstrumentErrorsSection, Level, Scenario
+from strapdown.scenario import (
+    GeodeticInitial,
+    InitialState,
+    InstrumentErrorsSection,
+    Level,
+    Scenario,
+)
 from strapdown.sensors import LEVELS, Accelerometer, Gyro, SensorBlock
 
 __all__ = [
@@ -106,14 +112,38 @@ def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:
     """Inertial velocity at t = 0: the Earth-relative velocity plus the ground's own velocity when
     the Earth rotates (I and L coincide at t = 0)."""
     initial = scenario.initial
+    assert isinstance(initial, InitialState)  # the launch-frame form
     velocity = np.asarray(initial.velocity_l_m_s, dtype=np.float64)
     if not scenario.earth.rotation:
         return velocity
     return velocity + earth.ground_velocity(
         np.asarray(initial.position_l_m, dtype=np.float64),
-        scenario.launch.site(),
-        scenario.earth.ellipsoid,
+        scenario.launch_site(),
+        scenario.ellipsoid,
     )
+
+
+def _initial_fields(scenario: Scenario) -> dict[str, Any]:
+    """The launch site, ellipsoid and initial state of ``scenario`` as NavigationConfig fields:
+    the geodetic ``[initial]``'s (local level), or ``[launch]`` with the launch-frame ones."""
+    initial = scenario.initial
+    if isinstance(initial, GeodeticInitial):
+        return initial.navigation_fields()
+    return {
+        "launch_site": scenario.launch_site(),
+        "ellipsoid": scenario.ellipsoid,
+        "initial_euler_rad": (
+            math.radians(initial.yaw_deg),
+            math.radians(initial.pitch_deg),
+            math.radians(initial.roll_deg),
+        ),
+        "initial_position_l_m": (
+            initial.position_l_m[0],
+            initial.position_l_m[1],
+            initial.position_l_m[2],
+        ),
+        "initial_velocity_i_m_s": tuple(_initial_velocity_i_m_s(scenario)),
+    }
 
 
 def scenario_truth(scenario: Scenario, duration_s: float | None = None) -> xr.Dataset:
@@ -126,8 +156,8 @@ def scenario_truth(scenario: Scenario, duration_s: float | None = None) -> xr.Da
         scenario.truth.trajectory(),
         rate_hz=scenario.sampling.rate_hz,
         duration_s=scenario.sampling.duration_s if duration_s is None else duration_s,
-        launch_site=scenario.launch.site(),
-        ellipsoid=scenario.earth.ellipsoid,
+        launch_site=scenario.launch_site(),
+        ellipsoid=scenario.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
         earth_rotation=scenario.earth.rotation,
         parameters=scenario.truth.parameters,
@@ -150,23 +180,10 @@ def simulate(scenario: Scenario) -> xr.Dataset:
             scenario.compensation.level
         ]
     t_s, beta_rad, phi_rad = sensor_angles(scenario)
-    initial = scenario.initial
     config = NavigationConfig(
-        launch_site=scenario.launch.site(),
-        ellipsoid=scenario.earth.ellipsoid,
+        **_initial_fields(scenario),
         gravity_model=scenario.earth.gravity_model,
         earth_rotation=scenario.earth.rotation,
-        initial_euler_rad=(
-            math.radians(initial.yaw_deg),
-            math.radians(initial.pitch_deg),
-            math.radians(initial.roll_deg),
-        ),
-        initial_position_l_m=(
-            initial.position_l_m[0],
-            initial.position_l_m[1],
-            initial.position_l_m[2],
-        ),
-        initial_velocity_i_m_s=tuple(_initial_velocity_i_m_s(scenario)),
         decimation=scenario.outputs.decimation,
         attitude_method=scenario.navigation.attitude_method,
     )
@@ -263,8 +280,8 @@ def truth_comparison(
         errors=instrument_errors(scenario) if errors is None else errors,
         decimation=scenario.outputs.decimation,
         attitude_method=scenario.navigation.attitude_method,
-        launch_site=scenario.launch.site(),
-        ellipsoid=scenario.earth.ellipsoid,
+        launch_site=scenario.launch_site(),
+        ellipsoid=scenario.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
         earth_rotation=scenario.earth.rotation,
         parameters=scenario.truth.parameters,

@@ -302,7 +302,7 @@ def sample(
     kind_or_trajectory: TrajectoryKind | Waypoints | Replay,
     t_s: Any = None,
     *,
-    launch_site: earth.LaunchSite = earth.KHARKIV,
+    launch_site: earth.Site = earth.KHARKIV,
     ellipsoid: earth.Ellipsoid | str = earth.KRASOVSKY_TRIAXIAL,
     gravity_model: earth.GravityModelName = "maccullagh",
     earth_rotation: bool = False,

@@ -22,7 +22,7 @@
 //! are not separable; there roll is reported as 0, yaw carries their sum (or difference) and the
 //! sample is flagged [`crate::flags::GIMBAL_LOCK`].
 
-use crate::math::{fast_atan2, sin_cos, sqrt};
+use crate::math::{atan2, fast_atan2, sin_cos, sqrt};
 use crate::{Mat3, Vec3};
 use nalgebra::{Quaternion, UnitQuaternion};
 
@@ -93,6 +93,87 @@ pub fn c_ib_from_euler(yaw_rad: f64, pitch_rad: f64, roll_rad: f64) -> Mat3 {
         -s_gamma * c_theta,
         c_gamma * c_psi - s_gamma * s_psi * s_theta,
     )
+}
+
+/// The body-axis conventions of input data. Every one has x forward (the paper's longitudinal
+/// axis); they differ in the other two.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyAxes {
+    /// The paper's: x longitudinal (forward), y normal (up when level), z transverse (right).
+    Paper,
+    /// Forward, right, down (aerospace; pyins and most IMU data sheets).
+    Frd,
+    /// Forward, left, up (ROS REP 103 and ENU-based tools).
+    Flu,
+}
+
+impl BodyAxes {
+    /// Every convention, in the order of [`Self::name`]'s list.
+    pub const ALL: [Self; 3] = [Self::Paper, Self::Frd, Self::Flu];
+
+    /// The convention's name: `paper`, `frd` or `flu`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Frd => "frd",
+            Self::Flu => "flu",
+        }
+    }
+
+    /// The convention called `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|axes| axes.name() == name)
+    }
+
+    /// Maps components in these axes to components in the paper's body axes (x forward, y up,
+    /// z right): a proper rotation whose entries are 0 and ±1, so applying it is exact.
+    pub fn c_paper_body(self) -> Mat3 {
+        match self {
+            Self::Paper => Mat3::identity(),
+            // up = −down, right = right.
+            Self::Frd => Mat3::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0),
+            // up = up, right = −left.
+            Self::Flu => Mat3::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0),
+        }
+    }
+}
+
+/// `C_FRD,NED` (NED components to forward-right-down body components) of the aerospace z-y-x
+/// angles: heading ψ about down (clockwise from north seen from above), then pitch θ about the new
+/// right axis (nose up positive), then roll φ about forward (right side down positive):
+/// `C = R1(φ) R2(θ) R3(ψ)` with passive elementary rotations.
+pub fn c_frd_ned_from_heading_pitch_roll(heading_rad: f64, pitch_rad: f64, roll_rad: f64) -> Mat3 {
+    let (s_psi, c_psi) = sin_cos(heading_rad);
+    let (s_theta, c_theta) = sin_cos(pitch_rad);
+    let (s_phi, c_phi) = sin_cos(roll_rad);
+    Mat3::new(
+        c_theta * c_psi,
+        c_theta * s_psi,
+        -s_theta,
+        s_phi * s_theta * c_psi - c_phi * s_psi,
+        s_phi * s_theta * s_psi + c_phi * c_psi,
+        s_phi * c_theta,
+        c_phi * s_theta * c_psi + s_phi * s_psi,
+        c_phi * s_theta * s_psi - s_phi * c_psi,
+        c_phi * c_theta,
+    )
+}
+
+/// Heading in [0, 2π), pitch in [−π/2, π/2] and roll in (−π, π] (rad) of an orthonormal
+/// `C_FRD,NED`; inverse of [`c_frd_ned_from_heading_pitch_roll`] away from pitch ±90°.
+pub fn heading_pitch_roll_from_c_frd_ned(c_frd_ned: &Mat3) -> (f64, f64, f64) {
+    let c = c_frd_ned;
+    let horizontal = sqrt(c[(0, 0)] * c[(0, 0)] + c[(0, 1)] * c[(0, 1)]);
+    let pitch_rad = atan2(-c[(0, 2)], horizontal);
+    let mut heading_rad = atan2(c[(0, 1)], c[(0, 0)]);
+    if heading_rad < 0.0 {
+        heading_rad += core::f64::consts::TAU;
+        if heading_rad >= core::f64::consts::TAU {
+            heading_rad = 0.0;
+        }
+    }
+    let roll_rad = atan2(c[(1, 2)], c[(2, 2)]);
+    (heading_rad, pitch_rad, roll_rad)
 }
 
 /// The Euler angles of section 1 of an orthonormal `c_ib` (I to body).

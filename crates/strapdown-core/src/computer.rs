@@ -22,9 +22,13 @@
 use nalgebra::UnitQuaternion;
 use thiserror::Error;
 
-use crate::attitude::{c_ib_from_euler, euler_from_c_ib, AttitudeIntegrator, AttitudeMethod};
+use crate::attitude::{
+    c_frd_ned_from_heading_pitch_roll, c_ib_from_euler, euler_from_c_ib,
+    heading_pitch_roll_from_c_frd_ned, AttitudeIntegrator, AttitudeMethod, BodyAxes,
+};
 use crate::compensation::{CompensatedSample, CompensationError, Level, StreamingCompensator};
-use crate::earth::{EarthRotation, Ellipsoid, GravityModel};
+use crate::earth::frames::m_ned_to_p;
+use crate::earth::{EarthRotation, Ellipsoid, GravityModel, LaunchSite};
 use crate::flags;
 use crate::navigation::{
     check_finite_vec, specific_force_increment_b, EarthModel, NavigationError, Translation,
@@ -32,25 +36,74 @@ use crate::navigation::{
 use crate::sensors::SensorBlock;
 use crate::{Mat3, Vec3};
 
+/// What kind of launch point `launch_latitude_rad`, `launch_longitude_rad` give.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LaunchKind {
+    /// The paper's: geocentric latitude, O on the ellipsoid's surface, y_L along the geocentric
+    /// radius, x_L north ([`LaunchSite::new`]).
+    Planetocentric,
+    /// Geodetic latitude on a biaxial ellipsoid, O at `height_m` (m) along the normal, y_L along
+    /// the normal, x_L at `azimuth_rad` clockwise from north ([`LaunchSite::geodetic`]).
+    Geodetic {
+        /// Height of O along the ellipsoid normal (m).
+        height_m: f64,
+        /// Launch azimuth of x_L, clockwise from north (rad).
+        azimuth_rad: f64,
+    },
+}
+
+/// An initial velocity relative to the Earth (m/s), in the named axes at the initial position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EarthVelocity {
+    /// North, east, down (m/s).
+    Ned(Vec3),
+    /// East, north, up (m/s).
+    Enu(Vec3),
+    /// Planetocentric (ECEF) axes P (m/s).
+    Ecef(Vec3),
+}
+
+impl EarthVelocity {
+    /// The name of the configuration field it comes from.
+    pub fn argument(&self) -> &'static str {
+        match self {
+            Self::Ned(_) => "initial_velocity_ned_m_s",
+            Self::Enu(_) => "initial_velocity_enu_m_s",
+            Self::Ecef(_) => "initial_velocity_ecef_m_s",
+        }
+    }
+}
+
 /// Everything a run is configured by.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavigationConfig {
-    /// Geocentric latitude of the launch point (rad).
+    /// Latitude of the launch point (rad): geocentric, or geodetic for [`LaunchKind::Geodetic`].
     pub launch_latitude_rad: f64,
     /// East longitude of the launch point (rad).
     pub launch_longitude_rad: f64,
+    /// Planetocentric (the paper's) or geodetic launch point.
+    pub launch_kind: LaunchKind,
     /// Figure of the Earth.
     pub ellipsoid: Ellipsoid,
     /// Gravity model.
     pub gravity_model: GravityModel,
     /// Rotation of the Earth relative to I ([`EarthRotation::OFF`] as in the paper).
     pub earth_rotation: EarthRotation,
-    /// Initial (yaw ψ, pitch ϑ, roll γ) of section 1 (rad).
+    /// Initial (yaw ψ, pitch ϑ, roll γ) of section 1 (rad), relative to L; not used when
+    /// `initial_attitude_local_rad` is given.
     pub initial_euler_rad: [f64; 3],
+    /// Initial (heading, pitch, roll) of the vehicle's forward-right-down axes relative to local
+    /// level (NED) at the initial position (rad): aerospace z-y-x angles, heading clockwise from
+    /// north. Biaxial ellipsoids only. Takes the place of `initial_euler_rad`.
+    pub initial_attitude_local_rad: Option<[f64; 3]>,
     /// Initial position in L (= I at t = 0), m.
     pub initial_position_l_m: Vec3,
-    /// Initial velocity in I (m/s); `None` for a vehicle at rest on the ground.
+    /// Initial velocity in I (m/s); `None` for a vehicle at rest on the ground (or moving at
+    /// `initial_velocity_earth`).
     pub initial_velocity_i_m_s: Option<Vec3>,
+    /// Initial velocity relative to the Earth (NED and ENU on biaxial ellipsoids only); at most
+    /// one of it and `initial_velocity_i_m_s`.
+    pub initial_velocity_earth: Option<EarthVelocity>,
     /// Attitude integrator.
     pub attitude_method: AttitudeMethod,
     /// Divergence limit (m from the Earth's centre); `None` for the default of
@@ -65,12 +118,15 @@ impl Default for NavigationConfig {
         Self {
             launch_latitude_rad: 50.0_f64.to_radians(),
             launch_longitude_rad: 36.25_f64.to_radians(),
+            launch_kind: LaunchKind::Planetocentric,
             ellipsoid: Ellipsoid::krasovsky_triaxial(),
             gravity_model: GravityModel::MacCullagh,
             earth_rotation: EarthRotation::OFF,
             initial_euler_rad: [0.0; 3],
+            initial_attitude_local_rad: None,
             initial_position_l_m: Vec3::zeros(),
             initial_velocity_i_m_s: None,
+            initial_velocity_earth: None,
             attitude_method: AttitudeMethod::RotationVector,
             min_radius_m: None,
         }
@@ -111,12 +167,29 @@ pub struct NavOutput {
     pub geodetic: Option<crate::earth::Geodetic>,
     /// Earth-relative velocity (m/s, P axes): `R3(ω_e t) M_LP V_I − ω_e × r_P`.
     pub v_rel_p_m_s: Vec3,
+    /// Position in P (ECEF), m.
+    pub r_p_m: Vec3,
+    /// Velocity and attitude relative to local level; `None` on a triaxial ellipsoid.
+    pub local: Option<LocalLevel>,
+}
+
+/// Earth-relative velocity and attitude in the local-level (NED) frame at the current position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalLevel {
+    /// Earth-relative velocity, north, east, down (m/s).
+    pub v_ned_m_s: Vec3,
+    /// Heading of the forward axis, clockwise from north, in [0, 2π) (rad).
+    pub heading_rad: f64,
+    /// Pitch of the forward axis above the horizontal, in [−π/2, π/2] (rad).
+    pub pitch_rad: f64,
+    /// Roll about the forward axis, right wing down positive, in (−π, π] (rad).
+    pub roll_rad: f64,
 }
 
 /// The columns of one output row: (name, width, units, frame, meaning), units in the UDUNITS
 /// spelling of the result files. Vectors are (x, y, z), the quaternion (w, x, y, z); geodetic
 /// columns are NaN on a triaxial ellipsoid.
-pub const OUTPUT_FIELDS: [(&str, usize, &str, &str, &str); 16] = [
+pub const OUTPUT_FIELDS: [(&str, usize, &str, &str, &str); 24] = [
     ("t_s", 1, "s", "", "sample time"),
     (
         "a_i_m_s2",
@@ -205,7 +278,93 @@ pub const OUTPUT_FIELDS: [(&str, usize, &str, &str, &str); 16] = [
         "B",
         "specific force the navigation used",
     ),
+    (
+        "geodetic_longitude_rad",
+        1,
+        "rad",
+        "P",
+        "east longitude (biaxial ellipsoids only)",
+    ),
+    (
+        "r_p_m",
+        3,
+        "m",
+        "P",
+        "position in the Earth-fixed frame P (ECEF)",
+    ),
+    (
+        "v_north_m_s",
+        1,
+        "m s-1",
+        "NED",
+        "Earth-relative velocity, north (biaxial only)",
+    ),
+    (
+        "v_east_m_s",
+        1,
+        "m s-1",
+        "NED",
+        "Earth-relative velocity, east (biaxial only)",
+    ),
+    (
+        "v_down_m_s",
+        1,
+        "m s-1",
+        "NED",
+        "Earth-relative velocity, down (biaxial only)",
+    ),
+    (
+        "local_heading_rad",
+        1,
+        "rad",
+        "NED to FRD",
+        "heading of the forward axis clockwise from north, [0, 2 pi) (biaxial only)",
+    ),
+    (
+        "local_pitch_rad",
+        1,
+        "rad",
+        "NED to FRD",
+        "pitch of the forward axis above local level (biaxial only)",
+    ),
+    (
+        "local_roll_rad",
+        1,
+        "rad",
+        "NED to FRD",
+        "roll about the forward axis, right side down positive (biaxial only)",
+    ),
 ];
+
+/// The columns of [`OUTPUT_FIELDS`] defined only on a biaxial ellipsoid (NaN on a triaxial one).
+pub const BIAXIAL_ONLY_FIELDS: [&str; 9] = [
+    "geodetic_latitude_rad",
+    "geodetic_height_m",
+    "geodetic_longitude_rad",
+    "v_north_m_s",
+    "v_east_m_s",
+    "v_down_m_s",
+    "local_heading_rad",
+    "local_pitch_rad",
+    "local_roll_rad",
+];
+
+/// The offset in an output row of the first value of the field `name`, if there is one.
+pub fn output_column(name: &str) -> Option<usize> {
+    let mut offset = 0;
+    for (field, width, ..) in OUTPUT_FIELDS {
+        if field == name {
+            return Some(offset);
+        }
+        offset += width;
+    }
+    None
+}
+
+/// True when `column` is one of [`BIAXIAL_ONLY_FIELDS`].
+pub fn biaxial_only(column: &str) -> bool {
+    BIAXIAL_ONLY_FIELDS.contains(&column)
+}
 
 /// The number of `f64` in one output row: the widths of [`OUTPUT_FIELDS`] summed.
 pub const OUTPUT_WIDTH: usize = {
@@ -304,30 +463,34 @@ impl NavigationComputer {
     /// A computer configured by `config`; fails on a bad launch site, ellipsoid, radius limit or
     /// initial state (non-finite, or inside the Earth).
     pub fn new(config: &NavigationConfig) -> Result<Self, NavigationError> {
-        let earth = EarthModel::new(
-            config.launch_latitude_rad,
-            config.launch_longitude_rad,
+        let site = match config.launch_kind {
+            LaunchKind::Planetocentric => LaunchSite::new(
+                config.launch_latitude_rad,
+                config.launch_longitude_rad,
+                &config.ellipsoid,
+            )?,
+            LaunchKind::Geodetic {
+                height_m,
+                azimuth_rad,
+            } => LaunchSite::geodetic(
+                config.launch_latitude_rad,
+                config.launch_longitude_rad,
+                height_m,
+                azimuth_rad,
+                &config.ellipsoid,
+            )?,
+        };
+        let earth = EarthModel::at_site(
+            site,
             config.ellipsoid,
             config.gravity_model,
             config.earth_rotation,
             config.min_radius_m,
         )?;
-        let [yaw, pitch, roll] = config.initial_euler_rad;
-        for (argument, value) in [
-            ("initial_euler_rad[0] (yaw)", yaw),
-            ("initial_euler_rad[1] (pitch)", pitch),
-            ("initial_euler_rad[2] (roll)", roll),
-        ] {
-            if !value.is_finite() {
-                return Err(NavigationError::NonFinite { argument, value });
-            }
-        }
-        let c_ib = c_ib_from_euler(yaw, pitch, roll);
         let r_i_m = config.initial_position_l_m;
         check_finite_vec("initial_position_l_m", &r_i_m)?;
-        let v_i_m_s = config
-            .initial_velocity_i_m_s
-            .unwrap_or_else(|| earth.rotation.ground_velocity_i_m_s(&earth.site, &r_i_m));
+        let c_ib = initial_c_ib(config, &earth, &r_i_m)?;
+        let v_i_m_s = initial_velocity_i_m_s(config, &earth, &r_i_m)?;
         let translation = Translation::new(&earth, &r_i_m, &v_i_m_s, 0.0)?;
         Ok(Self {
             earth,
@@ -473,6 +636,19 @@ impl NavigationComputer {
         // `EarthRotation::earth_relative_velocity_p_m_s`, with the turn and r_P already at hand.
         let v_rel_p_m_s = turn * (self.earth.site.m_lp * state.v_i_m_s)
             - self.earth.rotation.omega_p_rad_s().cross(&r_p_m);
+        let local = geodetic.map(|g| {
+            let m_ned_p = m_ned_to_p(g.latitude_rad, g.longitude_rad);
+            // NED components to FRD body ones: NED → P → I → paper body → FRD.
+            let c_i_ned = self.earth.site.m_lp.tr_mul(&turn.tr_mul(&m_ned_p));
+            let c_frd_ned = BodyAxes::Frd.c_paper_body().tr_mul(&(state.c_ib * c_i_ned));
+            let (heading_rad, pitch_rad, roll_rad) = heading_pitch_roll_from_c_frd_ned(&c_frd_ned);
+            LocalLevel {
+                v_ned_m_s: m_ned_p.tr_mul(&v_rel_p_m_s),
+                heading_rad,
+                pitch_rad,
+                roll_rad,
+            }
+        });
         Ok(NavOutput {
             a_i_m_s2,
             q_ib: self.attitude.q_ib(),
@@ -480,6 +656,8 @@ impl NavigationComputer {
             planetocentric,
             geodetic,
             v_rel_p_m_s,
+            r_p_m,
+            local,
         })
     }
 
@@ -491,9 +669,20 @@ impl NavigationComputer {
         let out = self.output()?;
         let state = &self.state;
         let q = out.q_ib.into_inner();
-        let (geodetic_latitude_rad, geodetic_height_m) = out
-            .geodetic
-            .map_or((f64::NAN, f64::NAN), |g| (g.latitude_rad, g.height_m));
+        let (geodetic_latitude_rad, geodetic_longitude_rad, geodetic_height_m) =
+            out.geodetic.map_or((f64::NAN, f64::NAN, f64::NAN), |g| {
+                (g.latitude_rad, g.longitude_rad, g.height_m)
+            });
+        let local = out.local.map_or([f64::NAN; 6], |l| {
+            [
+                l.v_ned_m_s.x,
+                l.v_ned_m_s.y,
+                l.v_ned_m_s.z,
+                l.heading_rad,
+                l.pitch_rad,
+                l.roll_rad,
+            ]
+        });
         let mut columns = row.iter_mut();
         let mut put = |values: &[f64]| {
             // `values` leads the zip so that it does not swallow a column when it runs out.
@@ -516,6 +705,9 @@ impl NavigationComputer {
         put(out.v_rel_p_m_s.as_slice());
         put(state.omega_b_rad_s.as_slice());
         put(state.w_b_m_s2.as_slice());
+        put(&[geodetic_longitude_rad]);
+        put(out.r_p_m.as_slice());
+        put(&local);
         check_row_finite(state.t_s, row, self.earth.ellipsoid.is_biaxial())?;
         let gimbal = if out.euler.gimbal_lock {
             flags::GIMBAL_LOCK
@@ -598,12 +790,119 @@ impl NavigationComputer {
     }
 }
 
+/// The local-level (NED) axes at the point `r_i_m` of I at t = 0, as a map of NED components to
+/// P components; fails unless the ellipsoid is biaxial (`argument` names what needed it).
+fn m_ned_p_at(
+    earth: &EarthModel,
+    r_i_m: &Vec3,
+    argument: &'static str,
+) -> Result<Mat3, NavigationError> {
+    if !earth.ellipsoid.is_biaxial() {
+        return Err(NavigationError::LocalLevelUndefined {
+            argument,
+            a_m: earth.ellipsoid.a_m(),
+            b_m: earth.ellipsoid.b_m(),
+        });
+    }
+    let g = earth
+        .ellipsoid
+        .geodetic(&earth.site.launch_to_planetocentric(r_i_m))?;
+    Ok(m_ned_to_p(g.latitude_rad, g.longitude_rad))
+}
+
+fn check_finite_angles(
+    argument: [&'static str; 3],
+    angles: [f64; 3],
+) -> Result<(), NavigationError> {
+    for (argument, value) in argument.into_iter().zip(angles) {
+        if !value.is_finite() {
+            return Err(NavigationError::NonFinite { argument, value });
+        }
+    }
+    Ok(())
+}
+
+/// The initial `C_IB`: from the section-1 Euler angles in L, or from heading, pitch and roll
+/// relative to NED at the initial position `r_i_m` (I = L at t = 0).
+fn initial_c_ib(
+    config: &NavigationConfig,
+    earth: &EarthModel,
+    r_i_m: &Vec3,
+) -> Result<Mat3, NavigationError> {
+    let Some(angles) = config.initial_attitude_local_rad else {
+        let [yaw, pitch, roll] = config.initial_euler_rad;
+        check_finite_angles(
+            [
+                "initial_euler_rad[0] (yaw)",
+                "initial_euler_rad[1] (pitch)",
+                "initial_euler_rad[2] (roll)",
+            ],
+            [yaw, pitch, roll],
+        )?;
+        return Ok(c_ib_from_euler(yaw, pitch, roll));
+    };
+    check_finite_angles(
+        [
+            "initial_attitude_local_rad[0] (heading)",
+            "initial_attitude_local_rad[1] (pitch)",
+            "initial_attitude_local_rad[2] (roll)",
+        ],
+        angles,
+    )?;
+    let m_ned_p = m_ned_p_at(earth, r_i_m, "initial_attitude_local_rad")?;
+    let [heading, pitch, roll] = angles;
+    // I components → P (M_LP at t = 0) → NED → FRD body → paper body.
+    let c_frd_i =
+        c_frd_ned_from_heading_pitch_roll(heading, pitch, roll) * m_ned_p.tr_mul(&earth.site.m_lp);
+    Ok(BodyAxes::Frd.c_paper_body() * c_frd_i)
+}
+
+/// The initial velocity in I: given in I, given relative to the Earth (plus the Earth's rotation
+/// at the initial position), or that of a vehicle at rest on the ground.
+fn initial_velocity_i_m_s(
+    config: &NavigationConfig,
+    earth: &EarthModel,
+    r_i_m: &Vec3,
+) -> Result<Vec3, NavigationError> {
+    let Some(relative) = config.initial_velocity_earth else {
+        return Ok(config
+            .initial_velocity_i_m_s
+            .unwrap_or_else(|| earth.rotation.ground_velocity_i_m_s(&earth.site, r_i_m)));
+    };
+    let argument = relative.argument();
+    if config.initial_velocity_i_m_s.is_some() {
+        return Err(NavigationError::Conflicting {
+            first: "initial_velocity_i_m_s",
+            second: argument,
+        });
+    }
+    let v_rel_p_m_s = match relative {
+        EarthVelocity::Ecef(v) => {
+            check_finite_vec(argument, &v)?;
+            v
+        }
+        EarthVelocity::Ned(v) => {
+            check_finite_vec(argument, &v)?;
+            m_ned_p_at(earth, r_i_m, argument)? * v
+        }
+        EarthVelocity::Enu(v) => {
+            check_finite_vec(argument, &v)?;
+            m_ned_p_at(earth, r_i_m, argument)? * Vec3::new(v.y, v.x, -v.z)
+        }
+    };
+    let r_p_m = earth.site.launch_to_planetocentric(r_i_m);
+    Ok(earth
+        .site
+        .m_lp
+        .tr_mul(&(v_rel_p_m_s + earth.rotation.omega_p_rad_s().cross(&r_p_m))))
+}
+
 /// Fails with [`NavigationError::NonFiniteOutput`], naming the first column, unless every
 /// column of `row` is finite; the geodetic ones count only on a biaxial ellipsoid.
 fn check_row_finite(t_s: f64, row: &OutputRow, biaxial: bool) -> Result<(), NavigationError> {
     let mut offset = 0;
     for (column, width, ..) in OUTPUT_FIELDS {
-        let checked = biaxial || !column.starts_with("geodetic_");
+        let checked = biaxial || !biaxial_only(column);
         if let Some(&value) = row[offset..offset + width]
             .iter()
             .find(|x| checked && !x.is_finite())
@@ -760,19 +1059,12 @@ mod tests {
     use super::*;
 
     fn column(name: &str) -> usize {
-        let mut offset = 0;
-        for (field, width, ..) in OUTPUT_FIELDS {
-            if field == name {
-                return offset;
-            }
-            offset += width;
-        }
-        panic!("no column {name}")
+        output_column(name).expect("an output field")
     }
 
     #[test]
     fn output_rows_hold_each_field_at_its_offset() {
-        assert_eq!(OUTPUT_WIDTH, 31);
+        assert_eq!(OUTPUT_WIDTH, 41);
         let config = NavigationConfig {
             ellipsoid: Ellipsoid::wgs84(),
             initial_euler_rad: [0.3, -0.2, 0.1],
@@ -869,12 +1161,15 @@ mod tests {
 
     /// The rows kept are finite but for the geodetic columns (NaN on the triaxial default).
     fn assert_kept_rows_finite(rows: &[OutputRow], row_flags: &[u32], written: usize) {
-        let geodetic = column("geodetic_latitude_rad");
+        let mut nan_allowed = [false; OUTPUT_WIDTH];
+        for name in BIAXIAL_ONLY_FIELDS {
+            nan_allowed[column(name)] = true;
+        }
         for (k, (row, flags)) in rows.iter().zip(row_flags).take(written).enumerate() {
             let finite = row
                 .iter()
                 .enumerate()
-                .all(|(i, x)| i == geodetic || i == geodetic + 1 || x.is_finite());
+                .all(|(i, x)| nan_allowed[i] || x.is_finite());
             assert!(
                 finite || *flags != 0,
                 "row {k} not finite, flags 0: {row:?}"

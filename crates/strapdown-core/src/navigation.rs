@@ -79,6 +79,25 @@ pub enum NavigationError {
         /// Its first non-finite value.
         value: f64,
     },
+    /// A quantity relative to local level (NED, ENU) was asked of a triaxial ellipsoid, where
+    /// this crate defines no geodetic vertical.
+    #[error("{argument} is relative to local level (north, east, down), defined here only on a biaxial ellipsoid (a = b); this one has a = {a_m} m, b = {b_m} m: choose a biaxial ellipsoid such as wgs84, or give the attitude and velocity in the launch and inertial frames")]
+    LocalLevelUndefined {
+        /// The configuration field that needed local level.
+        argument: &'static str,
+        /// Equatorial semi-axis a (m).
+        a_m: f64,
+        /// Equatorial semi-axis b (m).
+        b_m: f64,
+    },
+    /// Two configuration fields that say the same thing were both given.
+    #[error("give at most one of {first} and {second}")]
+    Conflicting {
+        /// One field.
+        first: &'static str,
+        /// The other field.
+        second: &'static str,
+    },
     /// The computed position went below the radius limit, beyond [`MAX_RADIUS_M`] or stopped
     /// being finite: the run
     /// diverged. The state is that of the last good sample.
@@ -142,6 +161,18 @@ impl EarthModel {
         min_radius_m: Option<f64>,
     ) -> Result<Self, NavigationError> {
         let site = LaunchSite::new(launch_latitude_rad, launch_longitude_rad, &ellipsoid)?;
+        Self::at_site(site, ellipsoid, model, rotation, min_radius_m)
+    }
+
+    /// The Earth model of a launch at `site` (planetocentric or geodetic, built on `ellipsoid`),
+    /// otherwise as [`Self::new`].
+    pub fn at_site(
+        site: LaunchSite,
+        ellipsoid: Ellipsoid,
+        model: GravityModel,
+        rotation: EarthRotation,
+        min_radius_m: Option<f64>,
+    ) -> Result<Self, NavigationError> {
         if !rotation.rate_rad_s.is_finite() {
             return Err(NavigationError::NonFinite {
                 argument: "earth_rate_rad_s",

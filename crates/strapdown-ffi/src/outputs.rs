@@ -42,6 +42,23 @@ pub struct StrapdownState {
     pub omega_b_rad_s: [f64; 3],
     /// Apparent acceleration W (m/s², body axes).
     pub w_b_m_s2: [f64; 3],
+    /// Geodetic (= planetocentric) east longitude (rad); NaN on a triaxial ellipsoid.
+    pub geodetic_longitude_rad: f64,
+    /// Position in the Earth-fixed frame P (ECEF), m.
+    pub r_p_m: [f64; 3],
+    /// Earth-relative velocity north (m/s); NaN on a triaxial ellipsoid.
+    pub v_north_m_s: f64,
+    /// Earth-relative velocity east (m/s); NaN on a triaxial ellipsoid.
+    pub v_east_m_s: f64,
+    /// Earth-relative velocity down (m/s); NaN on a triaxial ellipsoid.
+    pub v_down_m_s: f64,
+    /// Heading of the forward axis clockwise from north, [0, 2π) (rad); NaN on a triaxial
+    /// ellipsoid.
+    pub local_heading_rad: f64,
+    /// Pitch of the forward axis above local level (rad); NaN on a triaxial ellipsoid.
+    pub local_pitch_rad: f64,
+    /// Roll about the forward axis, right side down positive (rad); NaN on a triaxial ellipsoid.
+    pub local_roll_rad: f64,
     /// Per-sample flags (bits of `docs/architecture.md`).
     pub flags: u32,
 }
@@ -68,6 +85,14 @@ impl StrapdownState {
             v_rel_p_m_s: three(22),
             omega_b_rad_s: three(25),
             w_b_m_s2: three(28),
+            geodetic_longitude_rad: row[31],
+            r_p_m: three(32),
+            v_north_m_s: row[35],
+            v_east_m_s: row[36],
+            v_down_m_s: row[37],
+            local_heading_rad: row[38],
+            local_pitch_rad: row[39],
+            local_roll_rad: row[40],
             flags,
         }
     }
@@ -162,6 +187,23 @@ mod tests {
             ("v_rel_p_m_s", offset_of!(StrapdownState, v_rel_p_m_s)),
             ("omega_b_rad_s", offset_of!(StrapdownState, omega_b_rad_s)),
             ("w_b_m_s2", offset_of!(StrapdownState, w_b_m_s2)),
+            (
+                "geodetic_longitude_rad",
+                offset_of!(StrapdownState, geodetic_longitude_rad),
+            ),
+            ("r_p_m", offset_of!(StrapdownState, r_p_m)),
+            ("v_north_m_s", offset_of!(StrapdownState, v_north_m_s)),
+            ("v_east_m_s", offset_of!(StrapdownState, v_east_m_s)),
+            ("v_down_m_s", offset_of!(StrapdownState, v_down_m_s)),
+            (
+                "local_heading_rad",
+                offset_of!(StrapdownState, local_heading_rad),
+            ),
+            (
+                "local_pitch_rad",
+                offset_of!(StrapdownState, local_pitch_rad),
+            ),
+            ("local_roll_rad", offset_of!(StrapdownState, local_roll_rad)),
         ];
         let mut column = 0;
         for ((field, width, ..), (name, offset)) in OUTPUT_FIELDS.iter().zip(offsets) {

@@ -9,7 +9,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use strapdown_core::attitude::AttitudeMethod;
-use strapdown_core::computer::NavigationConfig;
+use strapdown_core::computer::{EarthVelocity, LaunchKind, NavigationConfig};
 use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityModel, LaunchSite};
 use strapdown_core::sensors::{Accelerometer, Gyro, Parameter, SensorBlock};
 use strapdown_core::Vec3;
@@ -128,34 +128,80 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Shape {
     }
 }
 
-/// A launch point read from the attributes `latitude_rad`, `longitude_rad` and `latitude_kind`
-/// (`strapdown.earth.LaunchSite`). Only planetocentric latitudes exist today; another kind is
-/// refused by name so that a later geodetic site cannot be read as planetocentric.
+/// The latitude and longitude of a launch point (`strapdown.earth.LaunchSite` or
+/// `GeodeticSite`).
 #[derive(FromPyObject, Clone, Copy)]
+struct SiteAngles {
+    #[pyo3(attribute)]
+    latitude_rad: f64,
+    #[pyo3(attribute)]
+    longitude_rad: f64,
+}
+
+/// The height and launch azimuth of a `strapdown.earth.GeodeticSite`.
+#[derive(FromPyObject, Clone, Copy)]
+struct GeodeticExtras {
+    #[pyo3(attribute)]
+    height_m: f64,
+    #[pyo3(attribute)]
+    azimuth_rad: f64,
+}
+
+/// A launch point read by attribute: `latitude_kind` says which (`"planetocentric"`:
+/// `strapdown.earth.LaunchSite`, on the surface along the geocentric radius; `"geodetic"`:
+/// `strapdown.earth.GeodeticSite`, with `height_m` and `azimuth_rad`); another kind is refused
+/// by name so that no site is read as the wrong kind.
+#[derive(Clone, Copy)]
 pub struct Site {
-    #[pyo3(attribute)]
     pub latitude_rad: f64,
-    #[pyo3(attribute)]
     pub longitude_rad: f64,
+    pub kind: LaunchKind,
 }
 
 impl Site {
     fn read(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
         let kind: String = obj.getattr("latitude_kind")?.extract()?;
-        if kind != "planetocentric" {
-            return Err(invalid(format!(
-                "launch_site.latitude_kind must be 'planetocentric', got {kind:?}"
-            )));
-        }
-        obj.extract()
+        let angles: SiteAngles = obj.extract()?;
+        let kind = match kind.as_str() {
+            "planetocentric" => LaunchKind::Planetocentric,
+            "geodetic" => {
+                let extras: GeodeticExtras = obj.extract()?;
+                LaunchKind::Geodetic {
+                    height_m: extras.height_m,
+                    azimuth_rad: extras.azimuth_rad,
+                }
+            }
+            _ => {
+                return Err(invalid(format!(
+                    "launch_site.latitude_kind must be 'planetocentric' or 'geodetic', got {kind:?}"
+                )))
+            }
+        };
+        Ok(Self {
+            latitude_rad: angles.latitude_rad,
+            longitude_rad: angles.longitude_rad,
+            kind,
+        })
     }
 
     /// The core's launch site on `shape`.
     pub fn on(self, shape: &Ellipsoid) -> PyResult<LaunchSite> {
-        Ok(
-            LaunchSite::new(self.latitude_rad, self.longitude_rad, shape)
-                .map_err(CoreError::from)?,
-        )
+        let site = match self.kind {
+            LaunchKind::Planetocentric => {
+                LaunchSite::new(self.latitude_rad, self.longitude_rad, shape)
+            }
+            LaunchKind::Geodetic {
+                height_m,
+                azimuth_rad,
+            } => LaunchSite::geodetic(
+                self.latitude_rad,
+                self.longitude_rad,
+                height_m,
+                azimuth_rad,
+                shape,
+            ),
+        };
+        Ok(site.map_err(CoreError::from)?)
     }
 }
 
@@ -197,6 +243,14 @@ struct ConfigAttributes<'py> {
     #[pyo3(attribute)]
     initial_velocity_i_m_s: Option<[f64; 3]>,
     #[pyo3(attribute)]
+    initial_attitude_local_rad: Option<[f64; 3]>,
+    #[pyo3(attribute)]
+    initial_velocity_ned_m_s: Option<[f64; 3]>,
+    #[pyo3(attribute)]
+    initial_velocity_enu_m_s: Option<[f64; 3]>,
+    #[pyo3(attribute)]
+    initial_velocity_ecef_m_s: Option<[f64; 3]>,
+    #[pyo3(attribute)]
     attitude_method: String,
     #[pyo3(attribute)]
     min_radius_m: Option<f64>,
@@ -217,9 +271,28 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Config {
                 c.attitude_method
             ))
         })?;
+        let relative: Vec<EarthVelocity> = [
+            c.initial_velocity_ned_m_s
+                .map(|v| EarthVelocity::Ned(Vec3::from(v))),
+            c.initial_velocity_enu_m_s
+                .map(|v| EarthVelocity::Enu(Vec3::from(v))),
+            c.initial_velocity_ecef_m_s
+                .map(|v| EarthVelocity::Ecef(Vec3::from(v))),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if let [first, second, ..] = relative.as_slice() {
+            return Err(invalid(format!(
+                "give at most one of {} and {}",
+                first.argument(),
+                second.argument()
+            )));
+        }
         Ok(Self(NavigationConfig {
             launch_latitude_rad: site.latitude_rad,
             launch_longitude_rad: site.longitude_rad,
+            launch_kind: site.kind,
             ellipsoid: c.ellipsoid.0,
             gravity_model: gravity_model_named("gravity_model", &c.gravity_model)?,
             earth_rotation: if c.earth_rotation {
@@ -230,6 +303,8 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Config {
             initial_euler_rad: c.initial_euler_rad,
             initial_position_l_m: Vec3::from(c.initial_position_l_m),
             initial_velocity_i_m_s: c.initial_velocity_i_m_s.map(Vec3::from),
+            initial_attitude_local_rad: c.initial_attitude_local_rad,
+            initial_velocity_earth: relative.first().copied(),
             attitude_method,
             min_radius_m: c.min_radius_m,
         }))

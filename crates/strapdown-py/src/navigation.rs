@@ -11,13 +11,18 @@ use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteAr
 use pyo3::exceptions::PyBaseException;
 use pyo3::prelude::*;
 use rayon::prelude::*;
+use strapdown_core::attitude::{
+    c_frd_ned_from_heading_pitch_roll, heading_pitch_roll_from_c_frd_ned, BodyAxes,
+};
 use strapdown_core::compensation::Level;
 use strapdown_core::computer::{
     AnglesComputer, Decimator, NavigationComputer, NavigationConfig, OutputRow, RunError,
-    OUTPUT_FIELDS, OUTPUT_WIDTH,
+    BIAXIAL_ONLY_FIELDS, OUTPUT_FIELDS, OUTPUT_WIDTH,
 };
+use strapdown_core::earth::frames::m_ned_to_p;
 use strapdown_core::flags;
 use strapdown_core::sensors::SensorBlock;
+use strapdown_core::Mat3;
 
 use crate::arrays::{column, rows3, same_length};
 use crate::boundary::{Block, Config};
@@ -243,6 +248,44 @@ fn output_fields() -> Vec<OutputField> {
     OUTPUT_FIELDS.to_vec()
 }
 
+/// The 3×3 matrix (rows of the result) that maps components in the body axes `name` (`paper`,
+/// `frd`, `flu`) to the paper's body axes.
+#[pyfunction]
+fn body_axes_matrix(name: &str) -> PyResult<[[f64; 3]; 3]> {
+    let axes = BodyAxes::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = BodyAxes::ALL.iter().map(|a| a.name()).collect();
+        invalid(format!("body_axes must be one of {names:?}, got {name:?}"))
+    })?;
+    Ok(rows_of(&axes.c_paper_body()))
+}
+
+fn rows_of(m: &Mat3) -> [[f64; 3]; 3] {
+    core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]))
+}
+
+/// `C_FRD,NED` (rows) of heading, pitch, roll (rad; aerospace z-y-x).
+#[pyfunction]
+fn c_frd_ned(heading_rad: f64, pitch_rad: f64, roll_rad: f64) -> [[f64; 3]; 3] {
+    rows_of(&c_frd_ned_from_heading_pitch_roll(
+        heading_rad,
+        pitch_rad,
+        roll_rad,
+    ))
+}
+
+/// (heading in [0, 2π), pitch, roll) (rad) of a `C_FRD,NED` given by rows.
+#[pyfunction]
+fn heading_pitch_roll(c_frd_ned: [[f64; 3]; 3]) -> (f64, f64, f64) {
+    heading_pitch_roll_from_c_frd_ned(&Mat3::from_fn(|i, j| c_frd_ned[i][j]))
+}
+
+/// The matrix (rows) mapping NED components to ECEF (P) ones at geodetic latitude and longitude
+/// (rad).
+#[pyfunction]
+fn c_ecef_ned(latitude_rad: f64, longitude_rad: f64) -> [[f64; 3]; 3] {
+    rows_of(&m_ned_to_p(latitude_rad, longitude_rad))
+}
+
 /// Independent rates-in runs, in parallel threads: `runs` is a list of (t_s (N,), ω (N, 3),
 /// W (N, 3)), `outputs` a list of (rows (M, OUTPUT_WIDTH), flags (M,)) with M the run's
 /// capacity at `decimation`. Returns each run's outcome.
@@ -334,6 +377,15 @@ const FLAGS: [(&str, u32); 8] = [
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Navigator>()?;
     m.add_function(wrap_pyfunction!(output_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(body_axes_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(c_frd_ned, m)?)?;
+    m.add_function(wrap_pyfunction!(heading_pitch_roll, m)?)?;
+    m.add_function(wrap_pyfunction!(c_ecef_ned, m)?)?;
+    m.add(
+        "BODY_AXES",
+        BodyAxes::ALL.iter().map(|a| a.name()).collect::<Vec<_>>(),
+    )?;
+    m.add("BIAXIAL_ONLY_FIELDS", BIAXIAL_ONLY_FIELDS.to_vec())?;
     m.add_function(wrap_pyfunction!(navigate_batch, m)?)?;
     m.add("OUTPUT_WIDTH", OUTPUT_WIDTH)?;
     m.add("FLAGS", FLAGS.to_vec())?;

@@ -1,15 +1,19 @@
 //! Block 5: the launch frame L, the launch-centred inertial frame I and the planetocentric frame P
 //! (spec section 1).
 //!
-//! L has its origin at the launch point O on the ellipsoid, x_L north (horizontal, normal to the
-//! geocentric radius), y_L up along the geocentric radius, z_L east. `m_lp` has as columns north,
-//! up and east in P, so `r_P = r_O + m_lp x_L` (the paper's eq. 16). I is L frozen at t = 0; with
+//! L has its origin at the launch point O. For the paper's planetocentric site ([`LaunchSite::new`])
+//! O is on the ellipsoid, x_L north (horizontal, normal to the geocentric radius), y_L up along the
+//! geocentric radius, z_L east. For a geodetic site ([`LaunchSite::geodetic`], biaxial ellipsoids)
+//! O is at geodetic latitude, longitude and height, y_L is up along the ellipsoid normal (the
+//! geodetic vertical) and x_L is horizontal at the launch azimuth A, clockwise from north seen from
+//! above: x_L = cos A north + sin A east, z_L = x_L × y_L = −sin A north + cos A east. `m_lp` has
+//! x_L, y_L, z_L in P as columns, so `r_P = r_O + m_lp x_L` (the paper's eq. 16). I is L frozen at t = 0; with
 //! Earth rotation at rate ω_e about Z_P a point of I-coordinates x_I is at
 //! `r_P(t) = R3(ω_e t) (r_O + m_lp x_I)`, with `R3(α) = [[cos α, sin α, 0], [−sin α, cos α, 0],
 //! [0, 0, 1]]`.
 
 use super::ellipsoid::direction_p;
-use super::{check_finite, check_latitude, EarthError, Ellipsoid};
+use super::{check_finite, check_latitude, EarthError, Ellipsoid, Geodetic};
 use crate::math::sin_cos;
 use crate::{Mat3, Vec3};
 
@@ -34,6 +38,33 @@ pub fn m_local_to_p(latitude_rad: f64, longitude_rad: f64) -> Mat3 {
     )
 }
 
+/// Columns north, east, down (in P) of the local-level (NED) frame at geodetic latitude φ and east
+/// longitude λ; maps NED components to planetocentric (ECEF) ones.
+pub fn m_ned_to_p(latitude_rad: f64, longitude_rad: f64) -> Mat3 {
+    let (s_lat, c_lat) = sin_cos(latitude_rad);
+    let (s_lon, c_lon) = sin_cos(longitude_rad);
+    Mat3::new(
+        -s_lat * c_lon,
+        -s_lon,
+        -c_lat * c_lon,
+        -s_lat * s_lon,
+        c_lon,
+        -c_lat * s_lon,
+        c_lat,
+        0.0,
+        -s_lat,
+    )
+}
+
+/// How a launch site's latitude is measured, and so which vertical its launch frame's y_L is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LatitudeKind {
+    /// Geocentric latitude; y_L along the geocentric radius (the paper's).
+    Planetocentric,
+    /// Geodetic latitude on a biaxial ellipsoid; y_L along the ellipsoid normal.
+    Geodetic,
+}
+
 /// The elementary rotation R3(α) about the third axis, as in spec section 1: it maps
 /// inertial-fixed coordinates to those of axes turned by α about Z.
 pub fn r3(angle_rad: f64) -> Mat3 {
@@ -44,13 +75,20 @@ pub fn r3(angle_rad: f64) -> Mat3 {
 /// The launch point O and the launch frame L attached to it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaunchSite {
-    /// Geocentric latitude φc of O (rad).
+    /// Latitude of O (rad), of kind [`Self::kind`].
     pub latitude_rad: f64,
-    /// East longitude λc of O (rad).
+    /// East longitude of O (rad).
     pub longitude_rad: f64,
-    /// O in planetocentric axes (m): `r_s(φc, λc) · up`.
+    /// Geodetic height of O (m); 0 for a planetocentric site (O on the surface).
+    pub height_m: f64,
+    /// Launch azimuth A of x_L, clockwise from north (rad); 0 for a planetocentric site.
+    pub azimuth_rad: f64,
+    /// Planetocentric (the paper's) or geodetic.
+    pub kind: LatitudeKind,
+    /// O in planetocentric axes (m): `r_s(φc, λc) · up` for a planetocentric site.
     pub r_o_p_m: Vec3,
-    /// Maps launch-frame components to planetocentric ones (columns north, up, east).
+    /// Maps launch-frame components to planetocentric ones (columns x_L, y_L, z_L in P; north, up,
+    /// east for azimuth 0).
     pub m_lp: Mat3,
 }
 
@@ -68,8 +106,44 @@ impl LaunchSite {
         Ok(Self {
             latitude_rad,
             longitude_rad,
+            height_m: 0.0,
+            azimuth_rad: 0.0,
+            kind: LatitudeKind::Planetocentric,
             r_o_p_m: up_p * ellipsoid.surface_radius_along_m(&up_p),
             m_lp: m_local_to_p(latitude_rad, longitude_rad),
+        })
+    }
+
+    /// The launch site at geodetic latitude `latitude_rad`, east longitude `longitude_rad` and
+    /// height `height_m` (m, along the normal) on the biaxial `ellipsoid`, its x_L at launch
+    /// azimuth `azimuth_rad` (clockwise from north) and y_L up along the ellipsoid normal.
+    pub fn geodetic(
+        latitude_rad: f64,
+        longitude_rad: f64,
+        height_m: f64,
+        azimuth_rad: f64,
+        ellipsoid: &Ellipsoid,
+    ) -> Result<Self, EarthError> {
+        check_latitude("launch_latitude_rad", latitude_rad)?;
+        check_finite("launch_longitude_rad", longitude_rad)?;
+        check_finite("launch_height_m", height_m)?;
+        check_finite("launch_azimuth_rad", azimuth_rad)?;
+        let r_o_p_m = ellipsoid.from_geodetic(&Geodetic {
+            latitude_rad,
+            longitude_rad,
+            height_m,
+        })?;
+        // (north, up, east) components of x_L, y_L, z_L: the azimuth turns x_L and z_L about up.
+        let (s_az, c_az) = sin_cos(azimuth_rad);
+        let m_local_l = Mat3::new(c_az, 0.0, -s_az, 0.0, 1.0, 0.0, s_az, 0.0, c_az);
+        Ok(Self {
+            latitude_rad,
+            longitude_rad,
+            height_m,
+            azimuth_rad,
+            kind: LatitudeKind::Geodetic,
+            r_o_p_m,
+            m_lp: m_local_to_p(latitude_rad, longitude_rad) * m_local_l,
         })
     }
 

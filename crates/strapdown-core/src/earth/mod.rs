@@ -6,7 +6,7 @@ pub mod frames;
 pub mod gravity;
 
 pub use ellipsoid::{Ellipsoid, Geodetic, Planetocentric};
-pub use frames::{EarthRotation, LaunchSite, EARTH_RATE_RAD_S};
+pub use frames::{EarthRotation, LatitudeKind, LaunchSite, EARTH_RATE_RAD_S};
 pub use gravity::{GravityField, GravityModel};
 
 use thiserror::Error;
