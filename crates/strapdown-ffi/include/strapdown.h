@@ -142,6 +142,23 @@ typedef struct StrapdownState {
   double omega_b_rad_s[3];
   // Apparent acceleration W (m/s², body axes).
   double w_b_m_s2[3];
+  // Geodetic (= planetocentric) east longitude (rad); NaN on a triaxial ellipsoid.
+  double geodetic_longitude_rad;
+  // Position in the Earth-fixed frame P (ECEF), m.
+  double r_p_m[3];
+  // Earth-relative velocity north (m/s); NaN on a triaxial ellipsoid.
+  double v_north_m_s;
+  // Earth-relative velocity east (m/s); NaN on a triaxial ellipsoid.
+  double v_east_m_s;
+  // Earth-relative velocity down (m/s); NaN on a triaxial ellipsoid.
+  double v_down_m_s;
+  // Heading of the forward axis clockwise from north, [0, 2π) (rad); NaN on a triaxial
+  // ellipsoid.
+  double local_heading_rad;
+  // Pitch of the forward axis above local level (rad); NaN on a triaxial ellipsoid.
+  double local_pitch_rad;
+  // Roll about the forward axis, right side down positive (rad); NaN on a triaxial ellipsoid.
+  double local_roll_rad;
   // Per-sample flags (bits of `docs/architecture.md`).
   uint32_t flags;
 } StrapdownState;
