@@ -158,31 +158,18 @@ class RunPlan:
                 errors=simulation.instrument_errors(scenario) if errors is None else errors,
                 decimation=scenario.outputs.decimation,
                 attitude_method=scenario.navigation.attitude_method,
-                launch_site=scenario.launch.site(),
-                ellipsoid=scenario.earth.ellipsoid,
+                launch_site=scenario.launch_site(),
+                ellipsoid=scenario.ellipsoid,
                 gravity_model=scenario.earth.gravity_model,
                 earth_rotation=scenario.earth.rotation,
                 parameters=scenario.truth.parameters,
                 chunk_samples=chunk_samples,
                 provenance=provenance,
             )
-        initial = scenario.initial
         navigation = NavigationConfig(
-            launch_site=scenario.launch.site(),
-            ellipsoid=scenario.earth.ellipsoid,
+            **simulation.initial_fields(scenario),
             gravity_model=scenario.earth.gravity_model,
             earth_rotation=scenario.earth.rotation,
-            initial_euler_rad=(
-                math.radians(initial.yaw_deg),
-                math.radians(initial.pitch_deg),
-                math.radians(initial.roll_deg),
-            ),
-            initial_position_l_m=(
-                initial.position_l_m[0],
-                initial.position_l_m[1],
-                initial.position_l_m[2],
-            ),
-            initial_velocity_i_m_s=tuple(simulation._initial_velocity_i_m_s(scenario)),
             decimation=scenario.outputs.decimation,
             attitude_method=scenario.navigation.attitude_method,
         )
