@@ -119,6 +119,7 @@ def deflection_angles(
     physics: str,
     max_step_s: float,
     start_at_rest: bool,
+    turns: Sequence[Sequence[Sequence[float]] | None],
 ) -> tuple[_F, _F, npt.NDArray[np.bool_], _U32]: ...
 def recover(
     t_s: _F, beta_rad: _F, phi_rad: _F, block: _SensorBlock, level: str

@@ -206,28 +206,20 @@ def sensor_readings(
     misaligned instrument on its own turned inputs, then the pick-off errors drawn from
     ``errors.seed``."""
     block = _block(true_block, "true_block")
-    t_s = truth_dataset["t_s"].to_numpy()
-    flags = np.zeros(t_s.shape[0], dtype=np.uint32)
-
-    def forward(
-        omega_b_rad_s: FloatArray, omega_dot_b_rad_s2: FloatArray, w_b_m_s2: FloatArray
-    ) -> tuple[FloatArray, FloatArray]:
-        nonlocal flags
-        angles = sensors.deflection_angles(
-            t_s, omega_b_rad_s, omega_dot_b_rad_s2, w_b_m_s2, block, physics, max_step_s
-        )
-        flags = flags | angles.flags
-        return angles.beta_rad, angles.phi_rad
-
-    beta_rad, phi_rad = instruments.misaligned_angles(
-        forward,
+    # One forward run, each misaligned instrument on its own turned inputs.
+    angles = sensors.deflection_angles(
+        truth_dataset["t_s"].to_numpy(),
         truth_dataset["omega_b_rad_s"].to_numpy(),
         truth_dataset["omega_dot_b_rad_s2"].to_numpy(),
         truth_dataset["w_b_m_s2"].to_numpy(),
-        errors.misalignment_rad,
+        block,
+        physics,
+        max_step_s,
+        misalignment_rad=errors.misalignment_rad,
     )
+    flags = angles.flags
     beta_rad, phi_rad = instruments.apply_pickoff_errors(
-        beta_rad, phi_rad, errors.pickoff, errors.seed
+        angles.beta_rad, angles.phi_rad, errors.pickoff, errors.seed
     )
     return Readings(beta_rad, phi_rad, flags)
 

@@ -39,6 +39,7 @@ __all__ = [
     "INSTRUMENTS",
     "PickoffErrors",
     "apply_pickoff_errors",
+    "element_turns",
     "instrument_streams",
     "misaligned_angles",
     "with_parameter_errors",
@@ -157,6 +158,25 @@ def _misalignment(value: Any, name: str) -> FloatArray:
         )
     rotation_vector: FloatArray = rows[0]
     return rotation_vector
+
+
+def element_turns(misalignment_rad: Mapping[str, Any]) -> list[list[list[float]] | None]:
+    """The forward model's per-element turns of a block whose instruments are misaligned.
+
+    ``misalignment_rad``: rotation vector δ (3,) in rad, body axes, by instrument name (the
+    instrument's axes are the body axes turned by δ; instruments not named are aligned).
+    Returns, per element of the forward model (gyros by the body axis of their output axis,
+    then accelerometers), the matrix C = R(δ)ᵀ (rows) that turns body components into the
+    instrument's, or None: what :func:`misaligned_angles` does with one forward run per
+    misaligned instrument, in one run.
+    """
+    turns: list[list[list[float]] | None] = [None] * 6
+    for name, value in misalignment_rad.items():
+        _instrument(name, INSTRUMENTS, "misalignment_rad")
+        element = ANGLE_COLUMN[name] + (0 if name[0] == "G" else 3)
+        matrix = Rotation.from_rotvec(_misalignment(value, name)).inv().as_matrix()
+        turns[element] = matrix.tolist()
+    return turns
 
 
 def misaligned_angles(

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, NamedTuple, get_args
 
@@ -232,6 +233,8 @@ def deflection_angles(
     physics: CompensationLevel = "full",
     max_step_s: float = DEFAULT_MAX_STEP_S,
     start: StartName = "steady-state",
+    *,
+    misalignment_rad: Mapping[str, Any] | None = None,
 ) -> DeflectionAngles:
     """The deflection angles of the six instruments of ``block`` at the times ``t_s``.
 
@@ -253,6 +256,10 @@ def deflection_angles(
     start
         ``"steady-state"`` (default): start on the slow manifold of the initial motion, without
         a start-up transient. ``"rest"``: start at zero deflection and rate.
+    misalignment_rad
+        Rotation vector δ (3,), rad, body axes, by instrument name (``"G1"`` … ``"A3"``): that
+        instrument's axes are the body axes turned by δ and it feels the motion's components
+        in them (see :func:`strapdown.instruments.element_turns`); the others are aligned.
 
     Returns
     -------
@@ -277,6 +284,9 @@ def deflection_angles(
     if not isinstance(block, SensorBlock):
         raise InvalidInputError(f"block must be a SensorBlock, got {block!r}")
     times, _ = column(t_s, "t_s")
+    from strapdown.instruments import element_turns
+
+    turns = element_turns(misalignment_rad or {})
     beta, phi, saturated, flags = _core.deflection_angles(
         times,
         rows3_only(omega_b_rad_s, "omega_b_rad_s"),
@@ -286,5 +296,6 @@ def deflection_angles(
         physics,
         max_step_s,
         start == "rest",
+        turns,
     )
     return DeflectionAngles(beta, phi, saturated, flags)

@@ -84,7 +84,8 @@ fn check_sensor_block(block: Block) {
 
 /// The deflection angles at `t_s` (N,) of the motion sampled there: `omega_b_rad_s`,
 /// `omega_dot_b_rad_s2`, `w_b_m_s2` (N, 3). Returns `beta_rad`, `phi_rad` (N, 3, by body axis),
-/// `saturated` (N, 6) and `flags` (N,).
+/// `saturated` (N, 6) and `flags` (N,). `turns`: per element (gyros by body axis, then
+/// accelerometers) the 3×3 matrix that turns body components into its misaligned axes, or None.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 fn deflection_angles<'py>(
@@ -97,8 +98,15 @@ fn deflection_angles<'py>(
     physics: &str,
     max_step_s: f64,
     start_at_rest: bool,
+    turns: Vec<Option<[[f64; 3]; 3]>>,
 ) -> PyResult<AnglesResult<'py>> {
     let block = block.0;
+    let turns: sensors::Turns = turns.try_into().map_err(|turns: Vec<_>| {
+        invalid(format!(
+            "turns must have one entry per element (6), got {}",
+            turns.len()
+        ))
+    })?;
     let physics = to_level(physics, "physics")?;
     let t = column(&t_s, "t_s")?;
     let omega = rows3(&omega_b_rad_s, "omega_b_rad_s")?;
@@ -121,13 +129,14 @@ fn deflection_angles<'py>(
     let mut flags = vec![0_u32; n];
     detached(py, || {
         let motion = SampledMotion::new(t, omega, omega_dot, w)?;
-        sensors::deflection_angles(
+        sensors::deflection_angles_turned(
             &block,
             physics,
             &|time| motion.at(time),
             t,
             max_step_s,
             start,
+            &turns,
             AngleSlices {
                 beta_rad: &mut beta,
                 phi_rad: &mut phi,

@@ -143,11 +143,18 @@ impl<'a> SampledMotion<'a> {
         if i < n - 1 && (i == 0 || self.t_s[i] <= t_s) && (i == n - 2 || t_s < self.t_s[i + 1]) {
             return cached;
         }
-        let index = self
-            .t_s
-            .partition_point(|&t| t <= t_s)
-            .saturating_sub(1)
-            .min(n - 2);
+        // The forward model walks the grid forward: the next interval is the likely one.
+        let next = i.wrapping_add(1);
+        let index =
+            if next < n - 1 && self.t_s[next] <= t_s && (next == n - 2 || t_s < self.t_s[next + 1])
+            {
+                next
+            } else {
+                self.t_s
+                    .partition_point(|&t| t <= t_s)
+                    .saturating_sub(1)
+                    .min(n - 2)
+            };
         let first = index.saturating_sub(1).min(n.saturating_sub(4));
         let last = (first + 3).min(n - 1);
         let mut inverse_denominator = [0.0; 4];
@@ -228,6 +235,29 @@ impl<'a> SampledMotion<'a> {
             w_b_m_s2: w,
         }
     }
+}
+
+/// Each turn's entries finite and its rows orthonormal within 1e-9 (a rotation's matrix).
+fn check_turns(turns: &Turns) -> Result<(), SensorError> {
+    for c in turns.iter().flatten() {
+        for (r, row) in c.iter().enumerate() {
+            for (q, other) in c.iter().enumerate() {
+                let dot = row[0] * other[0] + row[1] * other[1] + row[2] * other[2];
+                let expected = if r == q { 1.0 } else { 0.0 };
+                // Not close also for a NaN entry.
+                let close = (dot - expected).abs() <= 1e-9;
+                if !close {
+                    return Err(SensorError::BadArgument {
+                        argument: "turns",
+                        requirement: "rotation matrices (finite, orthonormal rows within 1e-9)",
+                        value: dot,
+                        unit: "(a row's dot product)",
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_times(t_s: &[f64]) -> Result<(), SensorError> {
@@ -416,6 +446,46 @@ pub struct SensorSimulator {
     fine_until_s: [f64; 6],
     /// Each element's settling time (s): its free motion decays by 1e-12 (infinite undamped).
     settling_s: [f64; 6],
+    /// Each element's misalignment: the matrix C that turns body components into the
+    /// instrument's (v_instrument = C v_body), `None` when aligned.
+    turns: Turns,
+}
+
+/// Per element (gyros by body axis X, Y, Z, then accelerometers), the matrix C (rows) that
+/// turns the body motion's components into those of the instrument's misaligned axes, or
+/// `None` for an aligned element.
+pub type Turns = [Option<[[f64; 3]; 3]>; 6];
+
+/// No misalignment.
+pub const ALIGNED: Turns = [None; 6];
+
+/// C v for the rows of C.
+#[inline]
+fn turn_vector(c: &[[f64; 3]; 3], v: &Vec3) -> Vec3 {
+    Vec3::new(
+        c[0][0] * v[0] + c[0][1] * v[1] + c[0][2] * v[2],
+        c[1][0] * v[0] + c[1][1] * v[1] + c[1][2] * v[2],
+        c[2][0] * v[0] + c[2][1] * v[1] + c[2][2] * v[2],
+    )
+}
+
+/// The motion in the axes turned by C: ω, ω̇ and W each C v.
+#[inline]
+fn turned(c: &[[f64; 3]; 3], motion: &Motion) -> Motion {
+    Motion {
+        omega_b_rad_s: turn_vector(c, &motion.omega_b_rad_s),
+        omega_dot_b_rad_s2: turn_vector(c, &motion.omega_dot_b_rad_s2),
+        w_b_m_s2: turn_vector(c, &motion.w_b_m_s2),
+    }
+}
+
+/// The motion element `e` feels.
+#[inline]
+fn felt(turns: &Turns, e: usize, motion: &Motion) -> Motion {
+    match &turns[e] {
+        Some(c) => turned(c, motion),
+        None => *motion,
+    }
 }
 
 /// Steps a step is cut into while an element's free motion (a start-up transient, the
@@ -501,7 +571,21 @@ impl SensorSimulator {
         max_step_s: f64,
         start: Start,
     ) -> Result<Self, SensorError> {
+        Self::new_turned(block, motion, t0_s, max_step_s, start, &ALIGNED)
+    }
+
+    /// As [`SensorSimulator::new`], each element feeling the motion in its own misaligned axes
+    /// `turns` (see [`Turns`]).
+    pub fn new_turned<M: Fn(f64) -> Motion>(
+        block: &SensorBlock,
+        motion: &M,
+        t0_s: f64,
+        max_step_s: f64,
+        start: Start,
+        turns: &Turns,
+    ) -> Result<Self, SensorError> {
         block.validate()?;
+        check_turns(turns)?;
         if !(max_step_s.is_finite() && max_step_s > 0.0) {
             return Err(SensorError::BadArgument {
                 argument: "max_step_s",
@@ -524,7 +608,12 @@ impl SensorSimulator {
             let m0 = motion(t0_s);
             let m1 = motion(t0_s + delta_s);
             let m2 = motion(t0_s + 2.0 * delta_s);
-            for (state, element) in states.iter_mut().zip(&elements) {
+            for (e, (state, element)) in states.iter_mut().zip(&elements).enumerate() {
+                let (m0, m1, m2) = (
+                    felt(turns, e, &m0),
+                    felt(turns, e, &m1),
+                    felt(turns, e, &m2),
+                );
                 let (x0, saturated) = element.steady_angle(&m0, true);
                 if saturated {
                     let side = x0.signum();
@@ -575,12 +664,14 @@ impl SensorSimulator {
             history: [None; 6],
             fine_until_s: [f64::NEG_INFINITY; 6],
             settling_s: elements.map(|element| element.settling_s()),
+            turns: *turns,
         };
         for e in 0..6 {
             simulator.fine_until_s[e] = t0_s + simulator.settling_s[e];
         }
+        let m0 = motion(t0_s);
         for e in 0..6 {
-            simulator.settle(e, &motion(t0_s));
+            simulator.settle(e, &felt(turns, e, &m0));
         }
         Ok(simulator)
     }
@@ -625,10 +716,18 @@ impl SensorSimulator {
         for step in 0..steps {
             let t = t_start + step as f64 * h;
             let nodes = radau_nodes(motion, t, h);
-            // The fine steps' nodes, made by the first element that needs them and shared.
+            // The fine steps' nodes, made by the first element that needs them and shared
+            // by the aligned ones.
             let mut fine_nodes = None;
             for e in 0..6 {
-                self.step(e, motion, t, h, &m0, &nodes, &mut fine_nodes);
+                match self.turns[e] {
+                    None => self.step(e, motion, t, h, &m0, &nodes, &mut fine_nodes),
+                    Some(c) => {
+                        let motion_e = |time: f64| turned(&c, &motion(time));
+                        let nodes_e = nodes.map(|node| turned(&c, &node));
+                        self.step(e, &motion_e, t, h, &turned(&c, &m0), &nodes_e, &mut None);
+                    }
+                }
             }
             m0 = nodes[2];
         }
@@ -876,6 +975,9 @@ const COS_TAYLOR: [f64; 6] = [
     1.0 / 479_001_600.0,
 ];
 
+/// Largest |x − x0| (rad) for which [`sin_cos_near`] takes the short series.
+const SHORT_TAYLOR_RAD: f64 = 1e-3;
+
 /// sin and cos of x from those of a nearby x0 (`s0`, `c0`): by the Taylor series of the
 /// difference when it is below 0.05 rad (exact to rounding), else directly.
 #[inline]
@@ -885,12 +987,23 @@ fn sin_cos_near(x: f64, x0: f64, s0: f64, c0: f64) -> (f64, f64) {
         return sin_cos(x);
     }
     let d2 = d * d;
-    // sin d to d^11/11!, cos d to d^12/12!: the rest is below 1e-22 for |d| ≤ 0.05. Horner in
-    // d² with the coefficients ±1/n! as constants (no divisions).
+    // Horner in d² with the coefficients ±1/n! as constants (no divisions).
     let [s3, s5, s7, s9, s11] = SIN_TAYLOR;
     let [c2, c4, c6, c8, c10, c12] = COS_TAYLOR;
-    let sin_d = d * (1.0 + d2 * (s3 + d2 * (s5 + d2 * (s7 + d2 * (s9 + d2 * s11)))));
-    let cos_d = 1.0 + d2 * (c2 + d2 * (c4 + d2 * (c6 + d2 * (c8 + d2 * (c10 + d2 * c12)))));
+    let (sin_d, cos_d) = if d.abs() <= SHORT_TAYLOR_RAD {
+        // The usual case, a change within one step: sin d to d^5/5!, cos d to d^6/6!; the
+        // rest is below 2e-25 for |d| ≤ 1e-3.
+        (
+            d * (1.0 + d2 * (s3 + d2 * s5)),
+            1.0 + d2 * (c2 + d2 * (c4 + d2 * c6)),
+        )
+    } else {
+        // sin d to d^11/11!, cos d to d^12/12!: the rest is below 1e-22 for |d| ≤ 0.05.
+        (
+            d * (1.0 + d2 * (s3 + d2 * (s5 + d2 * (s7 + d2 * (s9 + d2 * s11))))),
+            1.0 + d2 * (c2 + d2 * (c4 + d2 * (c6 + d2 * (c8 + d2 * (c10 + d2 * c12))))),
+        )
+    };
     (s0 * cos_d + c0 * sin_d, c0 * cos_d - s0 * sin_d)
 }
 
@@ -1055,16 +1168,13 @@ fn radau_newton(
     let mut accelerations = guess;
     let mut end = base;
     let mut end_slope = slope0;
-    for iteration in 0..NEWTON_ITERATIONS {
+    for _ in 0..NEWTON_ITERATIONS {
         let mut residual = [0.0; 3];
-        // Largest distance of a stage's stiffness K − T_x from the Newton matrix's.
-        let mut mismatch = 0.0_f64;
         for (i, r) in residual.iter_mut().enumerate() {
             let (xi, vi) = stage(&accelerations, i);
             let (si, ci) = sin_cos_near(xi, base.0, base.1, base.2);
             let (torque, slope) = element.torque_sc(&nodes[i], si, ci, true);
             *r = j * accelerations[i] - drive(torque, xi, vi);
-            mismatch = mismatch.max((k - slope - stiffness).abs());
             if i == 2 {
                 (end, end_slope) = ((xi, si, ci), slope);
             }
@@ -1078,13 +1188,7 @@ fn radau_newton(
         if !largest.is_finite() {
             break;
         }
-        // After the first correction, also accept a priori: the error it leaves is at most
-        // θ/(1 − θ) times it.
-        let converged = h2 * largest <= tolerance
-            || (iteration == 0 && {
-                let theta = contraction_bound(element, nodes, h2, &inverse, mismatch, largest);
-                theta < 0.5 && h2 * largest * theta / (1.0 - theta) <= tolerance
-            });
+        let converged = h2 * largest <= tolerance;
         if converged {
             let (x1, v1) = stage(&accelerations, 2);
             let [a1, a2, a3] = accelerations;
@@ -1100,56 +1204,6 @@ fn radau_newton(
         }
     }
     Err(stage(&accelerations, 2))
-}
-
-/// ‖A·A‖∞ of the Radau coefficients.
-const RADAU_A2_NORM: f64 = row_sum_norm(&RADAU_A2);
-
-const fn row_sum_norm(m: &[[f64; 3]; 3]) -> f64 {
-    let mut largest = 0.0;
-    let mut i = 0;
-    while i < 3 {
-        let row = m[i][0].abs() + m[i][1].abs() + m[i][2].abs();
-        if row > largest {
-            largest = row;
-        }
-        i += 1;
-    }
-    largest
-}
-
-/// A bound θ on the contraction factor (∞-norm) of the simplified Newton iteration of a Radau
-/// step near its solution, from the first iteration: the stage equations' Jacobian is
-/// J·I + diag(K − T_x,i) h² A² + c h A, the Newton matrix M has one stiffness s for all, so the
-/// error contracts by at most ‖M⁻¹‖ h² ‖A²‖ (max_i |K − T_x,i − s| + |T_xx| h² ‖A²‖ · 2 `correction`),
-/// the second term the change of T_x over the remaining correction of the stage angles (taken
-/// as at most twice the last one, which holds whenever θ ≤ 1/2).
-/// |T_xx| ≤ |gain| (|u_i| + |u_j|) + 6 |Q| (ω_i² + ω_j²) at each node, u the gyro's ω or the
-/// pendulum's W.
-fn contraction_bound(
-    element: &Element,
-    nodes: &[Motion; 3],
-    h2: f64,
-    inverse: &[[f64; 3]; 3],
-    mismatch: f64,
-    correction: f64,
-) -> f64 {
-    let (i, j) = (element.input_axis, element.third_axis);
-    let mut curvature = 0.0_f64;
-    for node in nodes {
-        let omega = &node.omega_b_rad_s;
-        let input = if element.is_gyro {
-            omega
-        } else {
-            &node.w_b_m_s2
-        };
-        let bound = element.gain.abs() * (input[i].abs() + input[j].abs())
-            + 6.0 * element.centrifugal.abs() * (omega[i] * omega[i] + omega[j] * omega[j]);
-        curvature = curvature.max(bound);
-    }
-    let inverse_norm = row_sum_norm(inverse);
-    let stage_change = h2 * RADAU_A2_NORM * 2.0 * correction;
-    inverse_norm * h2 * RADAU_A2_NORM * (mismatch + curvature * stage_change)
 }
 
 /// The inverse of the Newton matrix J·I + s h² A² + c h A of a Radau step with stiffness s.
@@ -1221,8 +1275,27 @@ pub fn deflection_angles<M: Fn(f64) -> Motion>(
     start: Start,
     out: AngleSlices<'_>,
 ) -> Result<(), SensorError> {
+    deflection_angles_turned(
+        block, physics, motion, t_s, max_step_s, start, &ALIGNED, out,
+    )
+}
+
+/// As [`deflection_angles`], each element feeling the motion in its own misaligned axes
+/// `turns` (see [`Turns`]): one run for a block of misaligned instruments.
+#[allow(clippy::too_many_arguments)]
+pub fn deflection_angles_turned<M: Fn(f64) -> Motion>(
+    block: &SensorBlock,
+    physics: Physics,
+    motion: &M,
+    t_s: &[f64],
+    max_step_s: f64,
+    start: Start,
+    turns: &Turns,
+    out: AngleSlices<'_>,
+) -> Result<(), SensorError> {
     block.validate()?;
     check_times(t_s)?;
+    check_turns(turns)?;
     let n = t_s.len();
     for (argument, len) in [
         ("beta_rad", out.beta_rad.len()),
@@ -1258,7 +1331,8 @@ pub fn deflection_angles<M: Fn(f64) -> Motion>(
                     unit: "s",
                 });
             }
-            let mut simulator = SensorSimulator::new(block, motion, t0, max_step_s, start)?;
+            let mut simulator =
+                SensorSimulator::new_turned(block, motion, t0, max_step_s, start, turns)?;
             write(0, simulator.reading());
             for (index, &t) in t_s.iter().enumerate().skip(1) {
                 write(index, simulator.advance_to(motion, t));
@@ -1267,7 +1341,10 @@ pub fn deflection_angles<M: Fn(f64) -> Motion>(
         Level::Paper | Level::Naive => {
             let elements = elements_of(block);
             for (index, &t) in t_s.iter().enumerate() {
-                write(index, algebraic_reading(&elements, &motion(t), physics));
+                write(
+                    index,
+                    algebraic_reading(&elements, &motion(t), physics, turns),
+                );
             }
         }
     }
@@ -1282,9 +1359,15 @@ pub fn deflection_angles<M: Fn(f64) -> Motion>(
     }
 }
 
-fn algebraic_reading(elements: &[Element; 6], motion: &Motion, physics: Physics) -> Reading {
+fn algebraic_reading(
+    elements: &[Element; 6],
+    body_motion: &Motion,
+    physics: Physics,
+    turns: &Turns,
+) -> Reading {
     let mut reading = Reading::default();
     for (e, element) in elements.iter().enumerate() {
+        let motion = &felt(turns, e, body_motion);
         let (x, saturated) = if physics == Level::Paper {
             element.steady_angle(motion, element.is_gyro)
         } else {

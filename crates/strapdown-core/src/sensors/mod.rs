@@ -11,8 +11,8 @@
 pub mod forward;
 
 pub use forward::{
-    deflection_angles, AngleSlices, Motion, Physics, Reading, SampledMotion, SensorSimulator,
-    Start, DEFAULT_MAX_STEP_S,
+    deflection_angles, deflection_angles_turned, AngleSlices, Motion, Physics, Reading,
+    SampledMotion, SensorSimulator, Start, Turns, ALIGNED, DEFAULT_MAX_STEP_S,
 };
 
 use crate::math::sqrt;
