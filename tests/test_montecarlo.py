@@ -13,6 +13,7 @@ accelerometer angle φ gives W_i = k_Y φ / (m L)):
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -290,3 +291,128 @@ def test_bad_input_is_refused_by_name(tmp_path: Path) -> None:
     )
     assert finished.returncode == 2
     assert "monte_carlo.draws[0].target" in finished.stderr
+
+
+def test_draws_declared_inside_instrument_errors(tmp_path: Path) -> None:
+    """``[[instrument_errors.draws]]``, the same schema as ``[[monte_carlo.draws]]``: a uniform
+    bias of half-width a on A1, A2's in the same group (ρ = 1, the same draw). Each run's final
+    position error is ½ (k_Y / (m L)) b t² (the closed form); over the runs E[r²] = (½ (k_Y /
+    (m L)) t²)² a²/3 within 4 standard errors of the mean of r² (σ(b²) = 2 a² / √45)."""
+    half_width = 2e-5
+    runs = 200
+    study = sc.parse_scenario(
+        _BASE + '\n[[instrument_errors.draws]]\ntarget = "A1.bias_rad"\n'
+        f'distribution = "uniform"\nsigma = {half_width}\ncorrelated = "pendulums"\n'
+        '[[instrument_errors.draws]]\ntarget = "A2.bias_rad"\ndistribution = "uniform"\n'
+        f'sigma = {half_width}\ncorrelated = "pendulums"\n'
+        f'\n[monte_carlo]\nruns = {runs}\nlevels = ["naive"]\ndecimation = 100\n',
+        "test scenario",
+    )
+    result = mc.montecarlo(study, tmp_path, threads=2)
+    store: Any = zarr.open_group(str(result.store), mode="r")
+    assert list(store.attrs["draws"]) == ["A1.bias_rad", "A2.bias_rad"]
+    biases = np.asarray(store["draws"][0])
+    np.testing.assert_array_equal(biases[:, 0], biases[:, 1])
+    assert np.all(np.abs(biases) <= half_width)
+    assert biases.max() > 0.9 * half_width
+    assert biases.min() < -0.9 * half_width
+    nominal = simulation.truth_comparison(study, levels=("naive",)).runs["naive"]
+    final = (
+        np.asarray(store["final_position_error_m"][0, :, 0])
+        - nominal["position_error_m"].to_numpy()[-1]
+    )
+    duration_s = 4.0
+    # Two pendulums with the same bias: two axes of ½ δW t² each.
+    per_run_m = 0.5 * _W_PER_RAD * np.abs(biases[:, 0]) * duration_s**2 * np.sqrt(2.0)
+    np.testing.assert_allclose(np.linalg.norm(final, axis=1), per_run_m, rtol=1e-3)
+    expected_m2 = 2.0 * (0.5 * _W_PER_RAD * duration_s**2) ** 2 * half_width**2 / 3.0
+    ratio = np.mean(np.sum(final**2, axis=1)) / expected_m2
+    assert abs(ratio - 1.0) < 4.0 * 3.0 * (2.0 / np.sqrt(45.0)) / np.sqrt(runs), ratio
+
+
+def test_draws_of_both_tables_are_checked_by_key(tmp_path: Path) -> None:
+    # The built-in scenario declares [instrument_errors] (its seed) already.
+    errors_table = '\n[[instrument_errors.draws]]\ntarget = "{}"\nsigma = 1\n'
+    with pytest.raises(ScenarioError, match=r"instrument_errors.draws\[0\].target = 'G7.bias_rad'"):
+        mc.montecarlo(
+            sc.parse_scenario(
+                _BASE + errors_table.format("G7.bias_rad") + "\n[monte_carlo]\nruns = 2\n", "t"
+            ),
+            tmp_path / "a",
+        )
+    with pytest.raises(
+        ScenarioError, match=r"drawn more than once \(also by monte_carlo.draws\[0\]"
+    ):
+        mc.montecarlo(
+            sc.parse_scenario(
+                _BASE
+                + errors_table.format("G1.bias_rad")
+                + '\n[monte_carlo]\nruns = 2\n[[monte_carlo.draws]]\ntarget = "gyros.bias_rad"\n'
+                "sigma = 1\n",
+                "t",
+            ),
+            tmp_path / "b",
+        )
+    with pytest.raises(ScenarioError, match="fixed errors of \\[instrument_errors\\]"):
+        mc.montecarlo(
+            sc.parse_scenario(
+                _BASE + "\n[instrument_errors.G1]\nbias_rad = 1e-6\n\n[monte_carlo]\nruns = 2\n",
+                "t",
+            ),
+            tmp_path / "c",
+        )
+
+
+def test_runs_that_keep_the_true_instruments_share_one_forward_run(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Only bias and noise drawn: the forward model runs once for all runs (in this process),
+    and each run's readings are those of the unshared path (the forward run with the run's
+    pick-off errors), bit for bit."""
+    from strapdown import evaluation, instruments
+
+    study = _scenario(
+        'runs = 5\nlevels = ["naive"]\ndecimation = 100\naccelerometer_noise_std_rad = 1e-6\n'
+        '[[monte_carlo.draws]]\ntarget = "gyros.bias_rad"\nsigma = 1e-6\n'
+    )
+    calls = []
+    original = evaluation.sensor_readings
+
+    def counted(*args: Any, **kwargs: Any) -> evaluation.Readings:
+        calls.append(kwargs.get("errors"))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(evaluation, "sensor_readings", counted)
+    mc._ideal_readings.cache_clear()
+    mc.montecarlo(study, tmp_path, threads=1)
+    assert len(calls) == 1
+    assert calls[0] is None
+    shared: list[Any] = []
+
+    class CaughtError(Exception):
+        pass
+
+    def catch(truth_dataset: Any, readings: evaluation.Readings, **_: Any) -> Any:
+        shared.append(readings)
+        raise CaughtError
+
+    monkeypatch.setattr(evaluation, "navigate_readings", catch)
+    context = mc._Context(json.dumps(study.model_dump(mode="json", by_alias=True)), ("all",))
+    with pytest.raises(CaughtError):
+        mc.run_case(context, 0, 3)
+    _, truth_dataset, slots = mc._setup(context.scenario_json)
+    draw = mc._draw(0, 3, slots)
+    pickoff = {
+        n: instruments.PickoffErrors(
+            bias_rad=float(draw.true_values[k]) if k < 3 else 0.0,
+            noise_std_rad=0.0 if k < 3 else 1e-6,
+        )
+        for k, n in enumerate(instruments.INSTRUMENTS)
+    }
+    unshared = original(
+        truth_dataset,
+        true_block=simulation.sensor_block(study),
+        errors=evaluation.InstrumentErrors(pickoff=pickoff, seed=draw.noise_seed),
+    )
+    assert shared[0].beta_rad.tobytes() == unshared.beta_rad.tobytes()
+    assert shared[0].phi_rad.tobytes() == unshared.phi_rad.tobytes()

@@ -44,7 +44,12 @@ import xarray as xr
 from strapdown import __version__, evaluation, instruments, simulation
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
-from strapdown.scenario import MonteCarloDraw, MonteCarloSection, Scenario
+from strapdown.scenario import (
+    InstrumentErrorsSection,
+    MonteCarloDraw,
+    MonteCarloSection,
+    Scenario,
+)
 
 __all__ = [
     "ERROR_SERIES",
@@ -96,8 +101,7 @@ class Slot:
     correlation: float
 
 
-def _expand(draw: MonteCarloDraw, index: int) -> list[Slot]:
-    location = f"monte_carlo.draws[{index}].target"
+def _expand(draw: MonteCarloDraw, location: str) -> list[Slot]:
     head, _, rest = draw.target.partition(".")
     source = draw.source or draw.target.rsplit(".", 1)[-1]
 
@@ -114,7 +118,8 @@ def _expand(draw: MonteCarloDraw, index: int) -> list[Slot]:
             draw.correlation,
         )
 
-    if head in _PARAMETER_GROUPS:
+    # "gyros.bias_rad" is a pick-off error of every gyro, not a parameter.
+    if head in _PARAMETER_GROUPS and rest not in _PICKOFF_KINDS:
         index_text, _, field_name = rest.partition(".")
         paths = (
             [f"{head}.{index_text}.{field_name}"]
@@ -141,13 +146,28 @@ def _expand(draw: MonteCarloDraw, index: int) -> list[Slot]:
     return [slot(f"{n}.{rest}", rest, n) for n in who]
 
 
-def slots_of(section: MonteCarloSection) -> list[Slot]:
-    """The scalar draws of ``section`` in a fixed order; a name drawn twice is refused."""
-    slots = [slot for index, draw in enumerate(section.draws) for slot in _expand(draw, index)]
-    names = [slot.name for slot in slots]
-    for name in names:
-        if names.count(name) > 1:
-            raise ScenarioError(f"monte_carlo.draws: {name!r} is drawn more than once")
+def slots_of(
+    section: MonteCarloSection, errors: InstrumentErrorsSection | None = None
+) -> list[Slot]:
+    """The scalar draws of ``section`` and then of ``errors`` (a scenario's
+    ``[instrument_errors]``, whose ``draws`` have the same schema) in a fixed order; a name
+    drawn twice is refused, naming both tables' keys."""
+    located = [(f"monte_carlo.draws[{index}]", draw) for index, draw in enumerate(section.draws)]
+    if errors is not None:
+        located += [
+            (f"instrument_errors.draws[{index}]", draw) for index, draw in enumerate(errors.draws)
+        ]
+    slots: list[Slot] = []
+    where: dict[str, str] = {}
+    for location, draw in located:
+        for slot in _expand(draw, f"{location}.target"):
+            if slot.name in where:
+                raise ScenarioError(
+                    f"{location}.target = {draw.target!r}: {slot.name!r} is drawn more than "
+                    f"once (also by {where[slot.name]})"
+                )
+            where[slot.name] = location
+            slots.append(slot)
     return slots
 
 
@@ -215,7 +235,7 @@ def _setup(scenario_json: str) -> tuple[Scenario, xr.Dataset, list[Slot]]:
     assert scenario.truth is not None
     assert scenario.monte_carlo is not None
     truth_dataset = simulation.scenario_truth(scenario)
-    return scenario, truth_dataset, slots_of(scenario.monte_carlo)
+    return scenario, truth_dataset, slots_of(scenario.monte_carlo, scenario.instrument_errors)
 
 
 @functools.lru_cache(maxsize=4)
@@ -321,7 +341,7 @@ def _open_store(
 
     section = scenario.monte_carlo
     assert section is not None
-    slots = slots_of(section)
+    slots = slots_of(section, scenario.instrument_errors)
     attributes = {
         "scenario": scenario.name,
         "scenario_digest": scenario.digest,
@@ -439,11 +459,13 @@ def _dask(
 
 @dataclass
 class MonteCarloResult:
-    """A finished study: the store's path and the statistics of :func:`statistics`."""
+    """A finished study: the store's path, the statistics of :func:`statistics` (the summary
+    and the per-time-step Dataset ``per_time``) and the count of runs computed now."""
 
     store: Path
     summary: dict[str, Any] = field(default_factory=dict)
     computed: int = 0
+    per_time: xr.Dataset | None = None
 
 
 def _validated(scenario: Scenario) -> MonteCarloSection:
@@ -461,8 +483,9 @@ def _validated(scenario: Scenario) -> MonteCarloSection:
         )
     ):
         raise ScenarioError(
-            f"scenario {scenario.name!r}: declare the Monte Carlo errors in [monte_carlo], not "
-            "in [instrument_errors] (which must leave every error off)"
+            f"scenario {scenario.name!r}: a Monte Carlo study draws its errors "
+            "([[monte_carlo.draws]] or [[instrument_errors.draws]]); the fixed errors of "
+            "[instrument_errors] (parameter_errors, G1 … A3) must be left off"
         )
     return section
 
@@ -525,7 +548,7 @@ def montecarlo(
         data["monte_carlo"].update(overrides)
         scenario = Scenario.model_validate(data)
         section = _validated(scenario)
-    slots = slots_of(section)
+    slots = slots_of(section, scenario.instrument_errors)
     cases = ("all", *(("none", *_sources(section, slots)) if budget else ()))
     scenario_json = json.dumps(scenario.model_dump(mode="json", by_alias=True))
     context = _Context(scenario_json, cases)
@@ -551,8 +574,8 @@ def montecarlo(
         _write(group, result)
         if progress is not None:
             progress(count, len(tasks))
-    summary = statistics(store_path)
-    return MonteCarloResult(store_path, summary, len(tasks))
+    summary, per_time = statistics(store_path)
+    return MonteCarloResult(store_path, summary, len(tasks), per_time)
 
 
 def _stored_times(scenario: Scenario) -> FloatArray:
@@ -588,11 +611,12 @@ def _final(values: FloatArray) -> dict[str, float]:
     return {key: float(moments[key]) for key in ("mean", "std", "rms", "p50", "p95", "p99")}
 
 
-def statistics(store_path: Path) -> dict[str, Any]:
-    """The statistics of a store (runs not done are left out and counted): per level the final
-    error norms' ``{mean, std, rms, p50, p95, p99}``, horizontal CEP50/CEP95 and SEP50 of the
-    final position (m), and with budget cases the error budget of the final position; the
-    per-time-step statistics are written beside the store as ``statistics.nc``."""
+def statistics(store_path: Path) -> tuple[dict[str, Any], xr.Dataset]:
+    """The statistics of a store (runs not done are left out and counted): the summary, per
+    level the final error norms' ``{mean, std, rms, p50, p95, p99}``, horizontal CEP50/CEP95
+    and SEP50 of the final position (m), and with budget cases the error budget of the final
+    position; and the per-time-step statistics (level, time[, axis]) as a Dataset (the command
+    writes it as ``statistics.nc``: this numerical module writes no result file)."""
     import zarr
 
     group: Any = zarr.open_group(str(store_path), mode="r")
@@ -634,8 +658,7 @@ def statistics(store_path: Path) -> dict[str, Any]:
         summary["statistics"][level] = level_stats
         if len(cases) > 1:
             summary.setdefault("budget", {})[level] = _budget(group, cases, li, done)
-    _write_per_time(store_path.parent / "statistics.nc", per_time, levels, t_s)
-    return summary
+    return summary, _per_time_dataset(per_time, levels, t_s)
 
 
 def _budget(group: Any, cases: list[str], li: int, done: Any) -> dict[str, Any]:
@@ -659,18 +682,13 @@ def _budget(group: Any, cases: list[str], li: int, done: Any) -> dict[str, Any]:
     }
 
 
-def _write_per_time(
-    path: Path, per_time: dict[str, Any], levels: list[str], t_s: FloatArray
-) -> None:
-    from strapdown.outputs import write_netcdf
-
+def _per_time_dataset(per_time: dict[str, Any], levels: list[str], t_s: FloatArray) -> xr.Dataset:
     arrays: dict[str, Any] = {}
     for name, (dims, value, li) in per_time.items():
         if name not in arrays:
             arrays[name] = (dims, np.full((len(levels), *value.shape), np.nan))
         arrays[name][1][li] = value
-    dataset = xr.Dataset(
+    return xr.Dataset(
         arrays,
         coords={"level": levels, "t_s": ("time", t_s, {"units": "s"}), "axis": ["x", "y", "z"]},
     )
-    write_netcdf(dataset, path)

@@ -1,6 +1,7 @@
 """The body of ``strapdown montecarlo`` (issue 14): run the study of a scenario's
-``[monte_carlo]`` table (:func:`strapdown.montecarlo.montecarlo`), write ``DIR/summary.json``,
-draw the figures and print the statistics as a table."""
+``[monte_carlo]`` table (:func:`strapdown.montecarlo.montecarlo`), write ``DIR/summary.json``
+and the per-time-step statistics ``DIR/statistics.nc``, draw the figures and print the
+statistics as a table."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from rich.console import Console
 from rich.table import Table
 
 from strapdown.montecarlo import montecarlo
-from strapdown.outputs import write_json
+from strapdown.outputs import write_json, write_netcdf
 from strapdown.report import report_or_warning
 from strapdown.scenario import load_scenario
 
@@ -46,6 +47,8 @@ def run_montecarlo(
     )
     summary = result.summary
     write_json(summary, output / "summary.json")
+    if result.per_time is not None:
+        write_netcdf(result.per_time, output / "statistics.nc")
     if figures:
         from strapdown.montecarlo_plots import figures as draw
 

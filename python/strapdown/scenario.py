@@ -396,40 +396,6 @@ class InstrumentErrorSettings(_Section):
     misalignment_rad: Vector3 | None = None
 
 
-class InstrumentErrorsSection(_Section):
-    """The errors of the real sensor block (truth scenarios only): the ``seed`` of the noise,
-    each instrument's errors by its paper name, and relative errors of the navigation computer's
-    parameters against the instruments' true ones (keys of
-    :func:`strapdown.instruments.with_parameter_errors`)."""
-
-    model_config = ConfigDict(populate_by_name=True)
-
-    seed: Annotated[int, Field(ge=0)] = 0
-    g1: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G1")
-    g2: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G2")
-    g3: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G3")
-    a1: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A1")
-    a2: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A2")
-    a3: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A3")
-    parameter_errors: dict[str, Annotated[float, Field(gt=-1.0)]] = Field(default_factory=dict)
-
-    @field_validator("parameter_errors")
-    @classmethod
-    def _known_parameter_paths(cls, value: dict[str, float]) -> dict[str, float]:
-        from strapdown.instruments import with_parameter_errors
-        from strapdown.sensors import SensorBlock
-
-        try:
-            with_parameter_errors(SensorBlock.paper(), value)
-        except InvalidInputError as error:
-            raise ValueError(str(error)) from None
-        return value
-
-    def by_instrument(self) -> dict[str, InstrumentErrorSettings]:
-        """Each instrument's settings by its paper name, G1 … A3."""
-        return {name: getattr(self, name.lower()) for name in ("G1", "G2", "G3", "A1", "A2", "A3")}
-
-
 class MonteCarloDraw(_Section):
     """One drawn error of a Monte Carlo study (issue 14; see :mod:`strapdown.montecarlo`).
 
@@ -450,6 +416,46 @@ class MonteCarloDraw(_Section):
     source: str | None = None
     correlated: str | None = None
     correlation: Annotated[float, Field(ge=-1.0, le=1.0)] = 1.0
+
+
+class InstrumentErrorsSection(_Section):
+    """The errors of the real sensor block (truth scenarios only): the ``seed`` of the noise,
+    each instrument's errors by its paper name, and relative errors of the navigation computer's
+    parameters against the instruments' true ones (keys of
+    :func:`strapdown.instruments.with_parameter_errors`).
+
+    ``draws`` (``[[instrument_errors.draws]]``): errors drawn per run by ``strapdown
+    montecarlo``, σ (normal) or half-width (uniform) and correlated groups, in the schema of
+    :class:`MonteCarloDraw` (the same as ``[[monte_carlo.draws]]``; both lists are drawn). A
+    single run (``strapdown run``) uses the fixed values above, the draws' centre."""
+
+    model_config = ConfigDict(populate_by_name=True)
+
+    seed: Annotated[int, Field(ge=0)] = 0
+    g1: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G1")
+    g2: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G2")
+    g3: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="G3")
+    a1: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A1")
+    a2: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A2")
+    a3: InstrumentErrorSettings = Field(default_factory=InstrumentErrorSettings, alias="A3")
+    parameter_errors: dict[str, Annotated[float, Field(gt=-1.0)]] = Field(default_factory=dict)
+    draws: list[MonteCarloDraw] = Field(default_factory=list)
+
+    @field_validator("parameter_errors")
+    @classmethod
+    def _known_parameter_paths(cls, value: dict[str, float]) -> dict[str, float]:
+        from strapdown.instruments import with_parameter_errors
+        from strapdown.sensors import SensorBlock
+
+        try:
+            with_parameter_errors(SensorBlock.paper(), value)
+        except InvalidInputError as error:
+            raise ValueError(str(error)) from None
+        return value
+
+    def by_instrument(self) -> dict[str, InstrumentErrorSettings]:
+        """Each instrument's settings by its paper name, G1 … A3."""
+        return {name: getattr(self, name.lower()) for name in ("G1", "G2", "G3", "A1", "A2", "A3")}
 
 
 class MonteCarloSection(_Section):
