@@ -1,8 +1,9 @@
 """Monte Carlo error budget of a ``[truth]`` scenario (issue 14): many runs of the evaluation
 chain (:mod:`strapdown.evaluation`: truth → the true instruments' forward model → pick-off errors
 → the navigation computer at each compensation level → errors against the truth), each with its
-own draw of the instruments' errors from the scenario's ``[monte_carlo]`` table
-(:class:`strapdown.scenario.MonteCarloSection`).
+own draw of the instruments' errors from the scenario's ``[[monte_carlo.draws]]`` and
+``[[instrument_errors.draws]]`` (one schema, :class:`strapdown.scenario.MonteCarloDraw`) and the
+``[monte_carlo]`` table's noise and quantization (:class:`strapdown.scenario.MonteCarloSection`).
 
 - **Draws.** Each run i draws from its own stream ``numpy.random.SeedSequence(seed,
   spawn_key=(i,))`` (the i-th child of ``SeedSequence(seed).spawn``): standard normal and uniform
@@ -24,7 +25,8 @@ own draw of the instruments' errors from the scenario's ``[monte_carlo]`` table
   CEP95 (north and east of the launch frame I) and the SEP50; the budget: each source's RMS final
   error, their root-sum-square against the all-sources run, and a ranking.
 - **Sharing.** When a case draws neither instrument parameters nor misalignments, the ideal
-  forward angles are the same in every run: computed once per process and reused.
+  forward angles are the same in every run: computed once per process and reused. A run with
+  misalignments is one forward run too (each misaligned instrument on its own turned inputs).
 """
 
 from __future__ import annotations

@@ -8,12 +8,17 @@
 //!
 //! The goal: `full_physics` at most 5× `chain_full` per sample.
 //! `cargo bench -p strapdown-core --bench forward`.
+//!
+//! Both are timed in the thread's CPU time where Linux gives it (`/proc/thread-self/schedstat`,
+//! ns), else in wall time: on a host shared with other jobs the thread's own time is what the
+//! ratio means, the wall time also counts the time the thread waited for a core.
 
 mod chain;
 
 use chain::{ChainData, RATE_HZ, SAMPLES};
 use core::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use std::time::{Duration, Instant};
 use strapdown_core::compensation::Level;
 use strapdown_core::computer::AnglesComputer;
 use strapdown_core::sensors::SampledMotion;
@@ -66,6 +71,24 @@ fn chain_full(data: &ChainData, beta: &[[f64; 3]], phi: &[[f64; 3]]) -> f64 {
     height_sum_m
 }
 
+/// This thread's CPU time (ns) so far, if the system gives it.
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// The time of `iterations` calls of `work`: thread CPU time, else wall time.
+fn timed<T>(iterations: u64, work: impl Fn() -> T) -> Duration {
+    let (cpu_start, wall_start) = (thread_cpu_ns(), Instant::now());
+    for _ in 0..iterations {
+        black_box(work());
+    }
+    match (cpu_start, thread_cpu_ns()) {
+        (Some(start), Some(end)) => Duration::from_nanos(end.saturating_sub(start)),
+        _ => wall_start.elapsed(),
+    }
+}
+
 fn forward_beside_chain(c: &mut Criterion) {
     let data = ChainData::new();
     let samples = Samples::new(&data.t_s);
@@ -73,10 +96,10 @@ fn forward_beside_chain(c: &mut Criterion) {
     let mut group = c.benchmark_group("forward");
     group.throughput(Throughput::Elements(SAMPLES as u64));
     group.bench_function("full_physics", |b| {
-        b.iter(|| black_box(forward(&data, &samples)))
+        b.iter_custom(|iterations| timed(iterations, || forward(&data, &samples)))
     });
     group.bench_function("chain_full", |b| {
-        b.iter(|| black_box(chain_full(&data, &beta, &phi)))
+        b.iter_custom(|iterations| timed(iterations, || chain_full(&data, &beta, &phi)))
     });
     group.finish();
 }

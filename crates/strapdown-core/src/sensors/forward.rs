@@ -489,8 +489,10 @@ fn felt(turns: &Turns, e: usize, motion: &Motion) -> Motion {
 }
 
 /// Steps a step is cut into while an element's free motion (a start-up transient, the
-/// release from a stop or the friction band) has not died out.
-pub const FINE_STEPS: usize = 16;
+/// release from a stop or the friction band) has not died out. 12 keeps `launch` and
+/// `manoeuvre` within 2.4e-14 and 6.7e-16 rad of the reference (the same as 16) and the
+/// start-up transient from rest within the accuracy tests' 1e-11 rad of `solve_ivp`.
+pub const FINE_STEPS: usize = 12;
 
 /// What one Radau step leaves for the next: its length, the accelerations ẍ at its start and
 /// its three nodes (to predict the next step's), the last stage angle at its end with its sine,
