@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import platform
 import time
 from importlib import resources
@@ -52,18 +53,34 @@ def speed() -> None:
     recordings = simulate.simulate_plan(bench)
     simulated_s = time.perf_counter() - start
     samples = sum(r.t_s.shape[0] for r in recordings)
+    load_before = os.getloadavg()[0]
+    # The reference, in the same run: one forward run of the nominal block over the whole plan
+    # with the fit's sub-steps, on one thread (what one Gauss-Newton evaluation costs).
+    motions = simulate.plan_motions(bench)
+    steps = estimation.segment_steps_s(bench, simulate.block_of(bench.nominal))
+    start, cpu_start = time.perf_counter(), time.process_time()
+    for motion, step in zip(motions, steps, strict=True):
+        simulate.forward_angles([motion], simulate.block_of(bench.nominal), step)
+    reference_s = time.perf_counter() - start
+    reference_cpu_s = time.process_time() - cpu_start
     start, cpu_start = time.perf_counter(), time.process_time()
     calibration = estimation.estimate(bench, recordings)
     elapsed_s = time.perf_counter() - start
     cpu_s = time.process_time() - cpu_start
+    load_after = os.getloadavg()[0]
     z = (calibration.estimate - truth(bench)) / calibration.sigma
     machine = platform.processor() or platform.machine()
     print(
-        f"30-minute plan at 1 kHz ({samples} samples per instrument; {machine}):\n"
+        f"30-minute plan at 1 kHz ({samples} samples per instrument; {machine}, "
+        f"{os.cpu_count()} cores, load average {load_before:.1f} -> {load_after:.1f}):\n"
         f"  bench simulation {simulated_s:.1f} s (not part of the target)\n"
+        f"  reference: one full-length forward run (fit sub-steps, no static shortcut) "
+        f"{reference_s:.2f} s wall, {reference_cpu_s:.2f} s CPU\n"
         f"  calibration {elapsed_s:.1f} s wall, {cpu_s:.1f} s CPU (two threads), "
-        f"{calibration.forward_runs} forward runs "
-        f"(target < 60 s: {'met' if elapsed_s < 60 else 'NOT met'})\n"
+        f"{calibration.forward_runs} forward runs; "
+        f"{elapsed_s / reference_s:.1f} x the reference's wall, "
+        f"{cpu_s / reference_cpu_s:.1f} x its CPU "
+        f"(target < 60 s wall: {'met' if elapsed_s < 60 else 'NOT met'})\n"
         f"  largest |estimate - truth| / sigma = {np.max(np.abs(z)):.2f}; warnings: "
         f"{calibration.warnings or 'none'}"
     )

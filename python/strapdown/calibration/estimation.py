@@ -34,6 +34,7 @@ import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -83,6 +84,11 @@ _OUTLIER_SIGMAS = 5.0
 _AXES = {"G1": (2, 0, 1), "G2": (0, 1, 2), "G3": (1, 2, 0)}  # (k, i, j) of each output axis
 _AXES.update({"A" + name[1]: axes for name, axes in _AXES.items()})
 _RATIOS = PARAMETERS_PER_INSTRUMENT - 1
+_STATIC_SAMPLES = 4  # samples of a static segment the forward model is run on
+_START_PASSES = 3  # equation-error solves, each with the bias of the one before removed
+_REFRESH_RATIO = 0.25  # a held Jacobian is made anew when a step exceeds this part of the last
+_STOP_SIGMAS = 1e-2  # Gauss-Newton stops when the point is this many σ from the fixed point
+_JACOBIAN_REUSE = 1e-3  # largest move (normalised units) after which the Jacobian is made anew
 
 
 def segment_steps_s(plan: Plan, block: SensorBlock) -> list[float]:
@@ -102,34 +108,63 @@ def segment_steps_s(plan: Plan, block: SensorBlock) -> list[float]:
 
 
 class _Model:
-    """The output-error model: the six predicted readings of every segment for a parameter
-    vector, with the Jacobian by ratio kind."""
+    """The output-error model: the six predicted readings over the samples used (``masks``, one
+    (N, 6) array per segment) for a parameter vector, with the Jacobian by ratio kind."""
 
-    def __init__(self, plan: Plan, motions: Sequence[BenchMotion], nominal: SensorBlock) -> None:
+    def __init__(
+        self,
+        plan: Plan,
+        motions: Sequence[BenchMotion],
+        nominal: SensorBlock,
+        masks: Sequence[np.ndarray] | None = None,
+    ) -> None:
         self.motions = list(motions)
         self.nominal = nominal
         self.table = parameter_table(nominal)
         self.scales = np.array([p.scale for p in self.table])
         self.values0 = nominal_vector(self.table)
         self.steps = segment_steps_s(plan, nominal)
+        self.static = [segment.kind == "static" for segment in plan.segments]
+        if masks is None:
+            masks = [np.ones((m.t_s.shape[0], 6), dtype=bool) for m in self.motions]
+        self.masks = list(masks)
+        # Per segment and reading: None when every sample is used (no copy through a mask).
+        self._kept = [
+            [None if mask[:, c].all() else np.ascontiguousarray(mask[:, c]) for c in range(6)]
+            for mask in self.masks
+        ]
         self.forward_runs = 0
 
     def values(self, x: FloatArray) -> FloatArray:
         return self.values0 + self.scales * x
 
-    def _angles(self, values: FloatArray, index: int) -> FloatArray:
+    def _angles(self, values: FloatArray, index: int) -> list[FloatArray]:
+        """The six readings of segment ``index`` over its used samples, without the biases."""
         block = block_with(self.nominal, values)
-        angles = forward_angles([self.motions[index]], block, self.steps[index])[0]
-        columns = []
-        for name in INSTRUMENTS:
+        motion = self.motions[index]
+        count = motion.t_s.shape[0]
+        short = self.static[index] and count > _STATIC_SAMPLES
+        if short:
+            # Constant inputs from a start on the slow manifold: the model's angles are the
+            # steady state at every sample, so a few samples give them all.
+            motion = BenchMotion(*(array[:_STATIC_SAMPLES] for array in motion))
+        angles = forward_angles([motion], block, self.steps[index])[0]
+        readings = []
+        for c, name in enumerate(INSTRUMENTS):
             kind, column = channel_of(name)
-            source = angles.beta_rad if kind == "beta" else angles.phi_rad
-            columns.append(source[:, column])
-        return np.column_stack(columns)
+            source = (angles.beta_rad if kind == "beta" else angles.phi_rad)[:, column]
+            kept = self._kept[index][c]
+            if short:
+                used = count if kept is None else int(kept.sum())
+                readings.append(np.full(used, source[-1]))
+            else:
+                readings.append(np.ascontiguousarray(source if kept is None else source[kept]))
+        return readings
 
     def predict_many(self, vectors: Sequence[FloatArray]) -> list[list[FloatArray]]:
-        """For each parameter vector (physical units) the (N, 6) readings of every segment,
-        biases included; the forward runs go to two threads (the core releases the GIL)."""
+        """For each parameter vector (physical units) the six readings, biases included, over
+        the used samples of all segments one after another; the forward runs go to two threads
+        (the core releases the GIL)."""
         jobs = [(v, i) for v in vectors for i in range(len(self.motions))]
         for values, _ in jobs:
             # The ratios must describe a valid block; the error names the instrument.
@@ -141,7 +176,8 @@ class _Model:
         count = len(self.motions)
         for n, values in enumerate(vectors):
             biases = values.reshape(6, PARAMETERS_PER_INSTRUMENT)[:, -1]
-            out.append([angles + biases for angles in results[n * count : (n + 1) * count]])
+            segments = results[n * count : (n + 1) * count]
+            out.append([np.concatenate([seg[c] for seg in segments]) + biases[c] for c in range(6)])
         return out
 
 
@@ -201,16 +237,8 @@ def _noise_from_plan(plan: Plan) -> FloatArray:
     return noise
 
 
-def _selected(run: Sequence[FloatArray], masks: Sequence[np.ndarray], c: int) -> FloatArray:
-    """Reading ``c`` of a forward run over the samples its masks keep, segments joined."""
-    return np.concatenate([seg[m[:, c], c] for seg, m in zip(run, masks, strict=True)])
-
-
 def _jacobian_blocks(
-    model: _Model,
-    x: FloatArray,
-    masks: Sequence[np.ndarray],
-    base_run: list[FloatArray] | None = None,
+    model: _Model, x: FloatArray, base_run: list[FloatArray] | None = None
 ) -> tuple[list[FloatArray], list[FloatArray]]:
     """(prediction per instrument over the used samples, Jacobian block (n_c, 5) per instrument,
     d prediction / d x in rad per normalised unit). ``base_run``, the forward run at ``x`` if
@@ -225,8 +253,8 @@ def _jacobian_blocks(
         runs.insert(0, base_run)
     predictions, blocks = [], []
     for c in range(6):
-        base_c = _selected(runs[0], masks, c)
-        columns = [(_selected(runs[1 + k], masks, c) - base_c) / _STEP for k in range(_RATIOS)]
+        base_c = runs[0][c]
+        columns = [(runs[1 + k][c] - base_c) / _STEP for k in range(_RATIOS)]
         columns.append(np.full(base_c.shape, model.scales[c * PARAMETERS_PER_INSTRUMENT + 4]))
         predictions.append(base_c)
         blocks.append(np.column_stack(columns))
@@ -268,8 +296,7 @@ def check_plan(plan: Plan, noise_std_rad: float | None = None) -> FisherCheck:
     or ``noise_std_rad`` (rad per sample) for every reading."""
     model = _Model(plan, plan_motions(plan), block_of(plan.nominal))
     noise = _noise_from_plan(plan) if noise_std_rad is None else np.full(6, noise_std_rad)
-    masks = [np.ones((m.t_s.shape[0], 6), dtype=bool) for m in model.motions]
-    _, blocks = _jacobian_blocks(model, np.zeros(len(model.table)), masks)
+    _, blocks = _jacobian_blocks(model, np.zeros(len(model.table)))
     sigma, relative = _fisher(model, blocks, noise)
     unobservable, weak = _classify(model.table, relative)
     return FisherCheck(model.table, sigma, relative, unobservable, weak, noise)
@@ -306,72 +333,109 @@ def _equation_error_start(
     masks: Sequence[np.ndarray],
     rate_hz: float,
 ) -> FloatArray:
-    """Start values (normalised x) from the equation error, instrument by instrument."""
+    """Start values (normalised x) from the equation error, instrument by instrument.
+
+    The angle and its first two derivatives come from a quintic Savitzky–Golay fit over about
+    10 ms (a cubic one flattens a 12 Hz oscillation's β̈ at 1 kHz enough to leave B/H 3 % off).
+    The bias enters the trigonometric and cross terms too, not only the spring term, so the
+    solve is repeated with the readings corrected by the bias found (:data:`_START_PASSES`)."""
     window = max(7, 2 * round(0.01 * rate_hz) + 1)
     dt = 1.0 / rate_hz
     x0 = np.zeros(len(model.table))
     ratios = ratios_of(model.nominal)
-    for c, name in enumerate(INSTRUMENTS):
-        k, i, j = _AXES[name]
-        rows, targets = [], []
-        for motion, reading, mask in zip(model.motions, readings, masks, strict=True):
-            if reading.shape[0] < window + 2:
-                continue
-            angle = savgol_filter(reading[:, c], window, 3, deriv=0, delta=dt)
-            rate = savgol_filter(reading[:, c], window, 3, deriv=1, delta=dt)
-            accel = savgol_filter(reading[:, c], window, 3, deriv=2, delta=dt)
-            w_i = motion.omega_b_rad_s[:, i]
-            w_j = motion.omega_b_rad_s[:, j]
-            sine, cosine = np.sin(angle), np.cos(angle)
-            if name.startswith("G"):
-                target = w_i * cosine + w_j * sine
-                cross = -((w_i**2 - w_j**2) * sine * cosine - w_i * w_j * np.cos(2 * angle))
-            else:
-                target = (
-                    motion.w_b_m_s2[:, i] * cosine
-                    + motion.w_b_m_s2[:, j] * sine
-                    - ratios_of_friction(model.nominal, c) * np.sign(rate)
-                )
-                cross = -((w_j**2 - w_i**2) * sine * cosine + w_i * w_j * np.cos(2 * angle))
-            inertial = accel + motion.omega_dot_b_rad_s2[:, k]
-            keep = mask[:, c].copy()
-            keep[: window // 2 + 1] = False
-            keep[-(window // 2 + 1) :] = False
-            # Unknowns: ratio0 (spring), ratio1 (inertia), ratio2 (damping), ratio3 (cross),
-            # and c0 = −ratio0 · bias (the bias enters through the spring term).
-            rows.append(np.column_stack([angle, inertial, rate, cross, np.ones_like(angle)])[keep])
-            targets.append(target[keep])
-        if not rows:
-            continue
-        design = np.concatenate(rows)
-        target_all = np.concatenate(targets)
-        scale = np.abs(ratios[c]).copy()
-        scale[scale == 0.0] = abs(ratios[c, 1])
-        column_scale = np.append(scale, 1.0)
-        scaled = design * column_scale
-        norms = np.linalg.norm(scaled, axis=0)
-        prior_weight = 1e-6 * max(float(norms.max()), 1e-300)
-        prior_rows = prior_weight * np.eye(5)[:4]
-        prior_targets = prior_weight * (ratios[c] / column_scale[:4])
-        solution, *_ = np.linalg.lstsq(
-            np.vstack([scaled, prior_rows]),
-            np.concatenate([target_all, prior_targets]),
-            rcond=None,
+    derivatives = [
+        tuple(
+            savgol_filter(reading, window, 5, deriv=n, delta=dt, axis=0, mode="nearest")
+            for n in range(3)
         )
-        estimate = solution * column_scale
-        spring = estimate[0]
-        bias = -estimate[4] / spring if spring > 0.0 else 0.0
-        start = np.append(estimate[:4], bias)
+        for reading in readings
+    ]
+    for c, name in enumerate(INSTRUMENTS):
         offset = c * PARAMETERS_PER_INSTRUMENT
-        x = (start - model.values0[offset : offset + 5]) / model.scales[offset : offset + 5]
-        # Keep the start a valid block: spring and inertia > 0, damping ≥ 0.
-        lower = -model.values0[offset : offset + 5] / model.scales[offset : offset + 5]
-        for n in (0, 1, 2):
-            if not np.isfinite(x[n]) or x[n] <= 0.5 * lower[n]:
-                x[n] = 0.0
-        x[3] = x[3] if np.isfinite(x[3]) and abs(x[3]) < 1.0 else 0.0
-        x0[offset : offset + 5] = x
+        bias = 0.0
+        for _ in range(_START_PASSES):
+            start = _equation_error_solve(
+                model, derivatives, masks, window, c, ratios[c], bias, name
+            )
+            if start is None:
+                break
+            bias = float(start[4])
+            x = (start - model.values0[offset : offset + 5]) / model.scales[offset : offset + 5]
+        else:
+            # Keep the start a valid block: spring and inertia > 0, damping ≥ 0.
+            lower = -model.values0[offset : offset + 5] / model.scales[offset : offset + 5]
+            for n in (0, 1, 2):
+                if not np.isfinite(x[n]) or x[n] <= 0.5 * lower[n]:
+                    x[n] = 0.0
+            x[3] = x[3] if np.isfinite(x[3]) and abs(x[3]) < 1.0 else 0.0
+            x[4] = x[4] if np.isfinite(x[4]) else 0.0
+            x0[offset : offset + 5] = x
     return x0
+
+
+def _equation_error_solve(
+    model: _Model,
+    derivatives: Sequence[tuple[FloatArray, FloatArray, FloatArray]],
+    masks: Sequence[np.ndarray],
+    window: int,
+    c: int,
+    nominal_ratios: FloatArray,
+    bias_rad: float,
+    name: str,
+) -> FloatArray | None:
+    """One linear solve of instrument ``c``'s equation error with the readings less
+    ``bias_rad``: its four ratios and bias (physical units), or None without usable samples."""
+    k, i, j = _AXES[name]
+    rows, targets = [], []
+    for motion, (smoothed, rate_all, accel_all), mask in zip(
+        model.motions, derivatives, masks, strict=True
+    ):
+        if smoothed.shape[0] < window + 2:
+            continue
+        angle = smoothed[:, c] - bias_rad
+        rate = rate_all[:, c]
+        w_i = motion.omega_b_rad_s[:, i]
+        w_j = motion.omega_b_rad_s[:, j]
+        sine, cosine = np.sin(angle), np.cos(angle)
+        if name.startswith("G"):
+            target = w_i * cosine + w_j * sine
+            cross = -((w_i**2 - w_j**2) * sine * cosine - w_i * w_j * np.cos(2 * angle))
+        else:
+            target = (
+                motion.w_b_m_s2[:, i] * cosine
+                + motion.w_b_m_s2[:, j] * sine
+                - ratios_of_friction(model.nominal, c) * np.sign(rate)
+            )
+            cross = -((w_j**2 - w_i**2) * sine * cosine + w_i * w_j * np.cos(2 * angle))
+        inertial = accel_all[:, c] + motion.omega_dot_b_rad_s2[:, k]
+        keep = mask[:, c].copy()
+        keep[: window // 2 + 1] = False
+        keep[-(window // 2 + 1) :] = False
+        # Unknowns: ratio0 (spring), ratio1 (inertia), ratio2 (damping), ratio3 (cross),
+        # and c0 = −ratio0 · (bias left in the angle): it enters through the spring term.
+        rows.append(np.column_stack([angle, inertial, rate, cross, np.ones_like(angle)])[keep])
+        targets.append(target[keep])
+    if not rows:
+        return None
+    design = np.concatenate(rows)
+    target_all = np.concatenate(targets)
+    scale = np.abs(nominal_ratios).copy()
+    scale[scale == 0.0] = abs(nominal_ratios[1])
+    column_scale = np.append(scale, 1.0)
+    scaled = design * column_scale
+    gram = scaled.T @ scaled
+    prior_weight = 1e-6 * max(math.sqrt(float(np.max(np.diag(gram)))), 1e-300)
+    prior_rows = prior_weight * np.eye(5)[:4]
+    prior_targets = prior_weight * (nominal_ratios / column_scale[:4])
+    # The normal equations (5 × 5): a tall lstsq of a 30-minute plan costs ten times more, and
+    # the columns, each scaled by its nominal ratio, are far from collinear.
+    normal = gram + prior_rows.T @ prior_rows
+    right = scaled.T @ target_all + prior_rows.T @ prior_targets
+    solution, *_ = np.linalg.lstsq(normal, right, rcond=None)
+    estimate = solution * column_scale
+    spring = estimate[0]
+    bias = bias_rad - estimate[4] / spring if spring > 0.0 else bias_rad
+    return np.append(estimate[:4], bias)
 
 
 def ratios_of_friction(block: SensorBlock, channel: int) -> float:
@@ -403,20 +467,26 @@ def _gauss_newton(
     model: _Model,
     x0: FloatArray,
     free: np.ndarray,
-    masks: Sequence[np.ndarray],
     targets: Sequence[FloatArray],
     noise: FloatArray,
     max_iterations: int,
     start: tuple[list[FloatArray], list[FloatArray]],
-) -> tuple[FloatArray, int, bool, list[FloatArray] | None]:
+) -> _Solution:
     """Robust Gauss–Newton on the output error, instrument by instrument on shared forward runs
     (the Jacobian is block diagonal: each reading depends on its own instrument's parameters).
 
-    Each iteration solves, per instrument, the weighted linear least-squares step with the
-    weights of the ``soft_l1`` loss at 5σ (iteratively reweighted least squares) by
-    :func:`numpy.linalg.lstsq`, halves a step that raises the robust cost (at most 8 times) and
-    keeps every ratio in its valid range. It stops when no step moves a parameter by more than
-    1 % of its σ.
+    Each iteration solves, per instrument, the normal equations of the weighted linear
+    least-squares step with the weights of the ``soft_l1`` loss at 5σ (iteratively reweighted
+    least squares), halves a step that raises the robust cost (at most 8 times) and keeps every
+    ratio in its valid range. It stops when no step moves a parameter by more than 1 % of its
+    σ, or when the contraction of the last two steps says the point reached is that close to
+    the fixed point.
+
+    The Jacobian is held between iterations (the chord method: one forward run per iteration
+    instead of five) and made anew at the current point only when the steps stop shrinking
+    fast (a step over :data:`_REFRESH_RATIO` of the one before): from the equation-error start
+    the held Jacobian differs from the exact one by a few per cent, which slows the convergence
+    only a little, and the fixed point is the same because every residual is the full model's.
 
     Why not :func:`scipy.optimize.least_squares`: the joint Jacobian of a 30-minute plan at 1 kHz
     is 10.8 million rows by 30 columns, 2.6 GB dense, so only its sparse ``lsmr`` trust-region
@@ -436,6 +506,8 @@ def _gauss_newton(
 
     cost = costs(predictions)
     lower = _lower_bounds(model.table)
+    previous = math.inf
+    jacobian_x = x0
     for iteration in range(1, max_iterations + 1):
         step = np.zeros_like(x)
         largest = 0.0
@@ -443,29 +515,50 @@ def _gauss_newton(
             offset = c * PARAMETERS_PER_INSTRUMENT
             free_c = free[offset : offset + PARAMETERS_PER_INSTRUMENT]
             r = targets[c] - predictions[c]
-            weight = 1.0 / np.sqrt(np.sqrt(1.0 + (r / (_OUTLIER_SIGMAS * noise[c])) ** 2))
-            design = blocks[c][:, free_c] * weight[:, None]
-            solution, *_ = np.linalg.lstsq(design, r * weight, rcond=None)
+            weight = 1.0 / np.sqrt(1.0 + (r / (_OUTLIER_SIGMAS * noise[c])) ** 2)
+            design = blocks[c][:, free_c]
+            weighted = design * weight[:, None]
+            inverse = np.linalg.pinv(weighted.T @ design, hermitian=True)
+            solution = inverse @ (weighted.T @ r)
             step[offset + np.flatnonzero(free_c)] = solution
-            covariance = np.linalg.pinv(design.T @ design, hermitian=True) * noise[c] ** 2
-            sigma = np.sqrt(np.maximum(np.diag(covariance), 1e-300))
+            sigma = np.sqrt(np.maximum(np.diag(inverse), 1e-300)) * noise[c]
             largest = max(largest, float(np.max(np.abs(solution) / sigma)))
         fraction = np.ones(6)
         for _ in range(8):
             trial = np.maximum(x + np.repeat(fraction, PARAMETERS_PER_INSTRUMENT) * step, lower)
             trial_run = model.predict_many([model.values(trial)])[0]
-            trial_predictions = [_selected(trial_run, masks, c) for c in range(6)]
+            trial_predictions = trial_run
             trial_cost = costs(trial_predictions)
             # A step may raise the cost by rounding only; more than that, halve it.
             worse = trial_cost > cost * (1.0 + 1e-9) + 1e-9
             if not np.any(worse):
                 break
             fraction[worse] *= 0.5
-        x, cost, last_run = trial, trial_cost, trial_run
-        if largest < 1e-2:
-            return x, iteration, True, last_run
-        predictions, blocks = _jacobian_blocks(model, x, masks, base_run=trial_run)
-    return x, max_iterations, False, last_run
+        x, cost, last_run, predictions = trial, trial_cost, trial_run, trial_predictions
+        # The chord iteration contracts by about ρ = this step / the last one, so the point
+        # just reached is about ρ times this step from the fixed point (a full step only).
+        full_step = np.all(fraction == 1.0) and math.isfinite(previous)
+        contraction = largest / previous if full_step else 1.0
+        if largest < _STOP_SIGMAS or (contraction < 0.5 and contraction * largest < _STOP_SIGMAS):
+            return _Solution(x, iteration, True, last_run, blocks, jacobian_x)
+        if largest > _REFRESH_RATIO * previous or np.any(fraction < 1.0):
+            predictions, blocks = _jacobian_blocks(model, x, base_run=trial_run)
+            jacobian_x, largest = x, math.inf
+        previous = largest
+    return _Solution(x, max_iterations, False, last_run, blocks, jacobian_x)
+
+
+class _Solution(NamedTuple):
+    """What :func:`_gauss_newton` ends with: the point ``x``, the ``iterations``, whether it
+    ``converged``, the forward run at ``x`` (None if no step was taken) and the Jacobian
+    ``blocks`` last made, at ``jacobian_x``."""
+
+    x: FloatArray
+    iterations: int
+    converged: bool
+    run: list[FloatArray] | None
+    blocks: list[FloatArray]
+    jacobian_x: FloatArray
 
 
 def _lower_bounds(table: list[ParameterInfo]) -> FloatArray:
@@ -504,8 +597,8 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
                 f"segment {index}: {recording.t_s.shape[0]} samples recorded, the plan has "
                 f"{motion.t_s.shape[0]}"
             )
-    model = _Model(plan, motions, nominal)
     masks = _used_masks(recordings, nominal)
+    model = _Model(plan, motions, nominal, masks)
     readings = _readings(recordings)
     used = [int(sum(m[:, c].sum() for m in masks)) for c in range(6)]
     if min(used) < 3 * PARAMETERS_PER_INSTRUMENT:
@@ -517,21 +610,28 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
         readings, masks, [segment.kind == "static" for segment in plan.segments]
     )
     x0 = _equation_error_start(model, readings, masks, plan.rate_hz)
-    predictions0, blocks0 = _jacobian_blocks(model, x0, masks)
+    predictions0, blocks0 = _jacobian_blocks(model, x0)
     sigma0, relative0 = _fisher(model, blocks0, noise)
     unobservable, weak = _classify(model.table, relative0)
     free = np.isfinite(relative0) & (relative0 <= 1.0)
     if not np.all(free):
         x0 = np.where(free, x0, 0.0)
-        predictions0, blocks0 = _jacobian_blocks(model, x0, masks)
+        predictions0, blocks0 = _jacobian_blocks(model, x0)
     targets = [
         np.concatenate([r[m[:, c], c] for r, m in zip(readings, masks, strict=True)])
         for c in range(6)
     ]
-    x, iterations, converged, last_run = _gauss_newton(
-        model, x0, free, masks, targets, noise, max_iterations, (predictions0, blocks0)
+    solution = _gauss_newton(
+        model, x0, free, targets, noise, max_iterations, (predictions0, blocks0)
     )
-    predictions, blocks = _jacobian_blocks(model, x, masks, base_run=last_run)
+    x, iterations, converged = solution.x, solution.iterations, solution.converged
+    if solution.run is not None and np.max(np.abs(x - solution.jacobian_x)) <= _JACOBIAN_REUSE:
+        # The Jacobian last made is that of a point within 0.1 % of every ratio (1 µrad of
+        # every bias): its columns differ from the solution's by about as little.
+        predictions = solution.run
+        blocks = solution.blocks
+    else:
+        predictions, blocks = _jacobian_blocks(model, x, base_run=solution.run)
     values = model.values(x)
     # Uncertainty per instrument from the inliers.
     covariance_x = np.zeros((len(model.table), len(model.table)))
