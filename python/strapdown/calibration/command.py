@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
 from rich.table import Table
+
+if TYPE_CHECKING:
+    from strapdown.calibration.plan import Plan
 
 __all__ = ["calibrate", "calibration_app"]
 
@@ -109,6 +112,28 @@ def check(
         console.print("unobservable with this plan: " + ", ".join(result.unobservable))
     if result.weak:
         console.print("weakly observable (σ > 5 % of scale): " + ", ".join(result.weak))
+    _print_held(console, plan, noise_std_rad)
+
+
+def _print_held(console: Console, plan: Plan, noise_std_rad: float | None) -> None:
+    """The table of the parameters the fit holds (misalignment, Q_co) and their Fisher σ."""
+    from strapdown.calibration.identifiability import held_check
+
+    held = held_check(plan, noise_std_rad)
+    table = Table(
+        "parameter",
+        "unit",
+        "Fisher σ",
+        "σ / scale",
+        title="held by the fit (aligned axes, nominal Q_co): σ if they were fitted too",
+    )
+    for label, unit, sigma, relative in zip(
+        held.labels, held.units, held.sigma, held.relative_sigma, strict=True
+    ):
+        table.add_row(label, unit, f"{sigma:.3e}", f"{relative:.2e}")
+    console.print(table)
+    if held.unobservable:
+        console.print("held and unobservable with this plan: " + ", ".join(held.unobservable))
 
 
 def calibrate(

@@ -65,13 +65,26 @@ from strapdown.sensors import SensorBlock
 
 __all__ = [
     "DEFAULT_NOISE_STD_RAD",
+    "HELD_PARAMETERS",
     "WEAK_RELATIVE_SIGMA",
     "Calibration",
     "FisherCheck",
     "check_plan",
     "estimate",
+    "noise_of_plan",
     "segment_steps_s",
 ]
+
+HELD_PARAMETERS: tuple[str, ...] = tuple(
+    label
+    for name in INSTRUMENTS
+    for label in (
+        *(f"{name} misalignment {axis}" for axis in "xyz"),
+        *((f"{name} Q_co/(mL)",) if name.startswith("A") else ()),
+    )
+)
+"""The parameters the fit holds (axes aligned, Q_co nominal): what
+:func:`strapdown.calibration.identifiability.held_check` says a plan could tell of them."""
 
 WEAK_RELATIVE_SIGMA = 0.05
 """A parameter whose σ exceeds this fraction of its scale is reported as weakly observable."""
@@ -237,6 +250,13 @@ def _noise_from_plan(plan: Plan) -> FloatArray:
     return noise
 
 
+def noise_of_plan(plan: Plan, noise_std_rad: float | None = None) -> FloatArray:
+    """The reading noise (rad per sample) a plan check assumes for G1 … A3: ``noise_std_rad``
+    for all, or the plan's ``errors`` (noise and quantization; :data:`DEFAULT_NOISE_STD_RAD`
+    where it states none)."""
+    return _noise_from_plan(plan) if noise_std_rad is None else np.full(6, noise_std_rad)
+
+
 def _jacobian_blocks(
     model: _Model, x: FloatArray, base_run: list[FloatArray] | None = None
 ) -> tuple[list[FloatArray], list[FloatArray]]:
@@ -295,7 +315,7 @@ def check_plan(plan: Plan, noise_std_rad: float | None = None) -> FisherCheck:
     before anything is run), with the noise of the plan's ``errors`` (noise and quantization)
     or ``noise_std_rad`` (rad per sample) for every reading."""
     model = _Model(plan, plan_motions(plan), block_of(plan.nominal))
-    noise = _noise_from_plan(plan) if noise_std_rad is None else np.full(6, noise_std_rad)
+    noise = noise_of_plan(plan, noise_std_rad)
     _, blocks = _jacobian_blocks(model, np.zeros(len(model.table)))
     sigma, relative = _fisher(model, blocks, noise)
     unobservable, weak = _classify(model.table, relative)
