@@ -15,7 +15,7 @@ import pytest
 from scipy import stats
 
 from strapdown import earth
-from strapdown.calibration import allan, bench, estimation, plan, simulate, value
+from strapdown.calibration import allan, bench, estimation, identifiability, plan, simulate, value
 from strapdown.calibration.parameters import ratios_of
 from strapdown.errors import InvalidInputError, ScenarioError
 
@@ -339,3 +339,42 @@ def test_recordings_that_do_not_match_the_plan_are_refused(tmp_path: Any) -> Non
     bad.write_text(",".join(simulate.RECORDING_COLUMNS) + "\n0,0.0,x,0,0,0,0,0,0,0\n", "utf-8")
     with pytest.raises(InvalidInputError, match="row 2: not a number"):
         simulate.read_recordings([bad], bench_plan)
+
+
+def test_misalignment_sensitivity_matches_the_gyro_equation() -> None:
+    # Truth: the steady gyro equation (spec section 3). On a rate Ω about body y (G1's third
+    # axis j), G1's axes turned by δ about its output axis z sense ω_i = Ω sin δ, ω_j = Ω cos δ;
+    # linear in β and δ, C/H β = Ω δ + Ω β − (Q/H) Ω² (β + δ), so
+    # dβ/dδ = Ω (1 − (Q/H) Ω) / (C/H − Ω + (Q/H) Ω²).
+    bench_plan = short_plan()
+    rate_y = [s for s in bench_plan.segments if s.kind == "rate" and s.axis_b == [0.0, 1.0, 0.0]]
+    one = bench_plan.model_copy(update={"segments": rate_y})
+    _, extra = identifiability.sensitivities(one)
+    g1 = simulate.block_of(one.nominal).gyros[0]
+    c = g1.spring_rate_n_m_rad / g1.angular_momentum_kg_m2_s
+    q = g1.q_kg_m2 / g1.angular_momentum_kg_m2_s
+    omega = float(rate_y[0].rate_rad_s or 0.0)
+    expected = omega * (1.0 - q * omega) / (c - omega + q * omega**2)
+    measured = extra[0][2] / identifiability.MISALIGNMENT_SCALE_RAD
+    assert np.allclose(measured, expected, rtol=1e-2), (measured.mean(), expected)
+
+
+def test_held_parameters_observable_from_the_bench_plan_not_from_static_positions() -> None:
+    # Truth: the instrument equations. At rest a gyro senses only the Earth rate (7.3e-5 rad/s),
+    # so a mrad misalignment moves β by about 6e-9 rad: far below 1 µrad noise over 1 s; the
+    # bench plan's rates mix the input axes at 2-3 rad/s and observe every misalignment, and
+    # its swinging pendulums the dry friction (Q_co sgn φ̇ reverses with φ̇).
+    bench_plan = short_plan()
+    held = identifiability.held_check(bench_plan)
+    assert held.labels == list(estimation.HELD_PARAMETERS)
+    assert not held.unobservable
+    assert not held.weak
+    static = bench_plan.model_copy(
+        update={"segments": [s for s in bench_plan.segments if s.kind == "static"]}
+    )
+    still = identifiability.held_check(static)
+    flagged = set(still.unobservable) | set(still.weak)
+    for gyro in ("G1", "G2", "G3"):
+        assert any(label.startswith(f"{gyro} misalignment") for label in flagged)
+    for accelerometer in ("A1", "A2", "A3"):
+        assert f"{accelerometer} Q_co/(mL)" in flagged
