@@ -378,3 +378,41 @@ def test_held_parameters_observable_from_the_bench_plan_not_from_static_position
         assert any(label.startswith(f"{gyro} misalignment") for label in flagged)
     for accelerometer in ("A1", "A2", "A3"):
         assert f"{accelerometer} Q_co/(mL)" in flagged
+
+
+def test_recordings_read_through_the_process_readers_in_any_format(tmp_path: Any) -> None:
+    # Truth: the values written. The same segments as CSV (the simulated bench's format) and as
+    # Parquet with an extra column, read by strapdown.logs, give the recordings bit for bit.
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    bench_plan = short_plan()
+    recordings = simulate.simulate_plan(bench_plan, seed=1)
+    csv_paths, parquet_paths = [], []
+    for index, recording in enumerate(recordings):
+        csv_path = tmp_path / f"segment_{index:03d}.csv"
+        csv_path.write_text(simulate.recording_text(index, recording), encoding="utf-8")
+        csv_paths.append(csv_path)
+        columns: dict[str, Any] = {"segment": np.full(recording.t_s.shape, index, np.int64)}
+        columns["t_s"] = recording.t_s
+        for axis, name in enumerate("xyz"):
+            columns[f"beta_{name}_rad"] = recording.beta_rad[:, axis]
+            columns[f"phi_{name}_rad"] = recording.phi_rad[:, axis]
+        columns["table_angle_rad"] = recording.table_angle_rad
+        columns["flags"] = recording.flags.astype(np.int64)
+        columns["operator_note"] = np.zeros(recording.t_s.shape)
+        parquet_path = tmp_path / f"segment_{index:03d}.parquet"
+        pq.write_table(pa.table(columns), parquet_path)
+        parquet_paths.append(parquet_path)
+    for paths in (csv_paths, parquet_paths):
+        read = simulate.read_recordings(paths, bench_plan)
+        for written, got in zip(recordings, read, strict=True):
+            for a, b in zip(written, got, strict=True):
+                np.testing.assert_array_equal(a, b)
+    broken = tmp_path / "broken.csv"
+    text = simulate.recording_text(0, recordings[0]).splitlines()
+    row = text[3].split(",")
+    row[4] = "nan"
+    broken.write_text("\n".join([*text[:3], ",".join(row), *text[4:]]) + "\n", encoding="utf-8")
+    with pytest.raises(InvalidInputError, match=r"line 4.*beta_z_rad"):
+        simulate.read_recordings([broken, *csv_paths[1:]], bench_plan)

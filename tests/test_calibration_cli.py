@@ -110,7 +110,7 @@ def test_bad_plan_and_recordings_exit_2(tmp_path: Path) -> None:
     assert_bad_input(
         strapdown("calibrate", str(junk), "--plan", str(plan_file), "-o", str(tmp_path / "o")),
         "junk.csv",
-        "header must be",
+        "has no column 'segment'",
     )
     assert not (tmp_path / "o").exists()
     assert_bad_input(

@@ -7,12 +7,13 @@ A recording is one CSV file per segment with the columns of :data:`RECORDING_COL
 segment index, the time ``t_s`` (s, from the segment's start), the six angles as read (rad, by
 body axis: β_X β_Y β_Z φ_X φ_Y φ_Z, the column order of the angle logs), the table angle
 (rad, the motion as measured) and the per-sample ``flags`` (:mod:`strapdown.flags` bits
-``SATURATED`` = 1 and ``FRICTION_BAND`` = 16; rows so flagged are left out of the fit).
+``SATURATED`` = 1 and ``FRICTION_BAND`` = 16; rows so flagged are left out of the fit). The
+simulated bench writes CSV; :func:`read_recordings` reads any format of ``strapdown process``'s
+readers (:func:`strapdown.logs.open_log`), columns by name.
 """
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import io
 from collections.abc import Sequence
@@ -22,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from strapdown import instruments, sensors, simulation
+from strapdown import instruments, logs, sensors, simulation
 from strapdown._validation import FloatArray
 from strapdown.calibration.bench import BenchMotion, segment_motion
 from strapdown.calibration.plan import Plan, PlanError
@@ -213,45 +214,35 @@ def recording_text(index: int, recording: Recording) -> str:
     return buffer.getvalue()
 
 
-def _read_one(path: Path) -> dict[int, list[list[float]]]:
-    try:
-        handle = path.open(encoding="utf-8", newline="")
-    except OSError as error:
-        raise InvalidInputError(f"cannot read recording {str(path)!r}: {error}") from None
-    rows: dict[int, list[list[float]]] = {}
-    with handle:
-        reader = csv.reader(handle)
-        header = next(reader, None)
-        if header is None or tuple(h.strip() for h in header) != RECORDING_COLUMNS:
+def _read_one(path: Path) -> dict[int, npt.NDArray[np.float64]]:
+    """The rows of one recording by segment index: (n, 8) arrays of t_s, the six angles, the
+    table angle and the flags. Read by the angle-log readers of ``strapdown process``
+    (:func:`strapdown.logs.open_log`: CSV, Parquet, HDF5 or MAT by the extension; columns by
+    name, so extra columns are ignored; every value finite, a bad one named by row)."""
+    reader = logs.open_log(path, RECORDING_COLUMNS, integer_columns=("segment", "flags"))
+    columns = logs.read_all(reader)
+    if not columns:
+        raise InvalidInputError(f"recording {str(path)!r} has no rows")
+    segment = np.asarray(columns["segment"])
+    flags = np.asarray(columns["flags"])
+    for name, values in (("segment", segment), ("flags", flags)):
+        bad = np.flatnonzero((values < 0) | (values > np.iinfo(np.uint32).max))
+        if bad.size:
             raise InvalidInputError(
-                f"recording {str(path)!r}: the header must be {','.join(RECORDING_COLUMNS)}, "
-                f"got {header!r}"
+                f"recording {str(path)!r}, {reader.row_name(int(bad[0]))}: column {name!r} is "
+                f"{int(values[bad[0]])}; must be a non-negative integer"
+                + (" below 2**32" if name == "flags" else "")
             )
-        for line_number, row in enumerate(reader, start=2):
-            if len(row) != len(RECORDING_COLUMNS):
-                raise InvalidInputError(
-                    f"recording {str(path)!r}, row {line_number}: {len(row)} values, "
-                    f"{len(RECORDING_COLUMNS)} expected"
-                )
-            try:
-                values = [float(v) for v in row]
-            except ValueError:
-                raise InvalidInputError(
-                    f"recording {str(path)!r}, row {line_number}: not a number in {row!r}"
-                ) from None
-            if not all(np.isfinite(values)) or values[0] != int(values[0]) or values[0] < 0:
-                raise InvalidInputError(
-                    f"recording {str(path)!r}, row {line_number}: non-finite value or bad "
-                    f"segment index in {row!r}"
-                )
-            rows.setdefault(int(values[0]), []).append(values[1:])
-    return rows
+    table = np.column_stack([np.asarray(columns[name]) for name in RECORDING_COLUMNS[1:-1]])
+    table = np.column_stack([table, flags.astype(np.float64)])
+    return {int(index): table[segment == index] for index in np.unique(segment)}
 
 
 def read_recordings(paths: Sequence[str | Path], plan: Plan) -> list[Recording]:
-    """The recordings in the CSV files ``paths``, one :class:`Recording` per segment of
-    ``plan``, checked against it (every segment present once, its sample times the plan's)."""
-    rows: dict[int, list[list[float]]] = {}
+    """The recordings in the files ``paths`` (CSV, Parquet, HDF5 or MAT, read by the angle-log
+    readers of :mod:`strapdown.logs`), one :class:`Recording` per segment of ``plan``, checked
+    against it (every segment present once, its sample times the plan's)."""
+    rows: dict[int, npt.NDArray[np.float64]] = {}
     for path in paths:
         for index, segment_rows in _read_one(Path(path)).items():
             if index in rows:
@@ -265,7 +256,7 @@ def read_recordings(paths: Sequence[str | Path], plan: Plan) -> list[Recording]:
         )
     recordings = []
     for index in range(len(plan.segments)):
-        table = np.array(rows[index], dtype=np.float64)
+        table = rows[index]
         t_s = table[:, 0]
         planned = plan.segment_times_s(index)
         if t_s.shape != planned.shape or not np.allclose(t_s, planned, atol=1e-9, rtol=0.0):
