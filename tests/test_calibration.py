@@ -337,7 +337,7 @@ def test_recordings_that_do_not_match_the_plan_are_refused(tmp_path: Any) -> Non
         simulate.read_recordings(paths, bench_plan)
     bad = tmp_path / "bad.csv"
     bad.write_text(",".join(simulate.RECORDING_COLUMNS) + "\n0,0.0,x,0,0,0,0,0,0,0\n", "utf-8")
-    with pytest.raises(InvalidInputError, match="row 2: not a number"):
+    with pytest.raises(InvalidInputError, match=r"line 2 .*beta_x_rad.*not a number"):
         simulate.read_recordings([bad], bench_plan)
 
 
