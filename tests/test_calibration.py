@@ -15,7 +15,7 @@ import pytest
 from scipy import stats
 
 from strapdown import earth
-from strapdown.calibration import allan, bench, estimation, plan, simulate, value
+from strapdown.calibration import allan, bench, estimation, identifiability, plan, simulate, value
 from strapdown.calibration.parameters import ratios_of
 from strapdown.errors import InvalidInputError, ScenarioError
 
@@ -337,5 +337,82 @@ def test_recordings_that_do_not_match_the_plan_are_refused(tmp_path: Any) -> Non
         simulate.read_recordings(paths, bench_plan)
     bad = tmp_path / "bad.csv"
     bad.write_text(",".join(simulate.RECORDING_COLUMNS) + "\n0,0.0,x,0,0,0,0,0,0,0\n", "utf-8")
-    with pytest.raises(InvalidInputError, match="row 2: not a number"):
+    with pytest.raises(InvalidInputError, match=r"line 2 .*beta_x_rad.*not a number"):
         simulate.read_recordings([bad], bench_plan)
+
+
+def test_misalignment_sensitivity_matches_the_gyro_equation() -> None:
+    # Truth: the steady gyro equation (spec section 3). On a rate Ω about body y (G1's third
+    # axis j), G1's axes turned by δ about its output axis z sense ω_i = Ω sin δ, ω_j = Ω cos δ;
+    # linear in β and δ, C/H β = Ω δ + Ω β − (Q/H) Ω² (β + δ), so
+    # dβ/dδ = Ω (1 − (Q/H) Ω) / (C/H − Ω + (Q/H) Ω²).
+    bench_plan = short_plan()
+    rate_y = [s for s in bench_plan.segments if s.kind == "rate" and s.axis_b == [0.0, 1.0, 0.0]]
+    one = bench_plan.model_copy(update={"segments": rate_y})
+    _, extra = identifiability.sensitivities(one)
+    g1 = simulate.block_of(one.nominal).gyros[0]
+    c = g1.spring_rate_n_m_rad / g1.angular_momentum_kg_m2_s
+    q = g1.q_kg_m2 / g1.angular_momentum_kg_m2_s
+    omega = float(rate_y[0].rate_rad_s or 0.0)
+    expected = omega * (1.0 - q * omega) / (c - omega + q * omega**2)
+    measured = extra[0][2] / identifiability.MISALIGNMENT_SCALE_RAD
+    assert np.allclose(measured, expected, rtol=1e-2), (measured.mean(), expected)
+
+
+def test_held_parameters_observable_from_the_bench_plan_not_from_static_positions() -> None:
+    # Truth: the instrument equations. At rest a gyro senses only the Earth rate (7.3e-5 rad/s),
+    # so a mrad misalignment moves β by about 6e-9 rad: far below 1 µrad noise over 1 s; the
+    # bench plan's rates mix the input axes at 2-3 rad/s and observe every misalignment, and
+    # its swinging pendulums the dry friction (Q_co sgn φ̇ reverses with φ̇).
+    bench_plan = short_plan()
+    held = identifiability.held_check(bench_plan)
+    assert held.labels == list(estimation.HELD_PARAMETERS)
+    assert not held.unobservable
+    assert not held.weak
+    static = bench_plan.model_copy(
+        update={"segments": [s for s in bench_plan.segments if s.kind == "static"]}
+    )
+    still = identifiability.held_check(static)
+    flagged = set(still.unobservable) | set(still.weak)
+    for gyro in ("G1", "G2", "G3"):
+        assert any(label.startswith(f"{gyro} misalignment") for label in flagged)
+    for accelerometer in ("A1", "A2", "A3"):
+        assert f"{accelerometer} Q_co/(mL)" in flagged
+
+
+def test_recordings_read_through_the_process_readers_in_any_format(tmp_path: Any) -> None:
+    # Truth: the values written. The same segments as CSV (the simulated bench's format) and as
+    # Parquet with an extra column, read by strapdown.logs, give the recordings bit for bit.
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    bench_plan = short_plan()
+    recordings = simulate.simulate_plan(bench_plan, seed=1)
+    csv_paths, parquet_paths = [], []
+    for index, recording in enumerate(recordings):
+        csv_path = tmp_path / f"segment_{index:03d}.csv"
+        csv_path.write_text(simulate.recording_text(index, recording), encoding="utf-8")
+        csv_paths.append(csv_path)
+        columns: dict[str, Any] = {"segment": np.full(recording.t_s.shape, index, np.int64)}
+        columns["t_s"] = recording.t_s
+        for axis, name in enumerate("xyz"):
+            columns[f"beta_{name}_rad"] = recording.beta_rad[:, axis]
+            columns[f"phi_{name}_rad"] = recording.phi_rad[:, axis]
+        columns["table_angle_rad"] = recording.table_angle_rad
+        columns["flags"] = recording.flags.astype(np.int64)
+        columns["operator_note"] = np.zeros(recording.t_s.shape)
+        parquet_path = tmp_path / f"segment_{index:03d}.parquet"
+        pq.write_table(pa.table(columns), parquet_path)
+        parquet_paths.append(parquet_path)
+    for paths in (csv_paths, parquet_paths):
+        read = simulate.read_recordings(paths, bench_plan)
+        for written, got in zip(recordings, read, strict=True):
+            for a, b in zip(written, got, strict=True):
+                np.testing.assert_array_equal(a, b)
+    broken = tmp_path / "broken.csv"
+    text = simulate.recording_text(0, recordings[0]).splitlines()
+    row = text[3].split(",")
+    row[4] = "nan"
+    broken.write_text("\n".join([*text[:3], ",".join(row), *text[4:]]) + "\n", encoding="utf-8")
+    with pytest.raises(InvalidInputError, match=r"line 4.*beta_z_rad"):
+        simulate.read_recordings([broken, *csv_paths[1:]], bench_plan)
