@@ -78,7 +78,7 @@ def main() -> None:
     print("|---|---|---|---|")
     print(f"| size of report.html | {size_b / 1e6:.2f} MB | | < {_SIZE_TARGET_B / 1e6:.2f} MB |")
     print(
-        f"| write (in-process, bokeh imported) | {statistics.median(write_s):.2f} s "
+        f"| write (in-process, from trajectory.nc) | {statistics.median(write_s):.2f} s "
         f"| {min(write_s):.2f} s | |"
     )
     print(
