@@ -534,8 +534,7 @@ _BUILD_CHARTS = """
       const options = {
         height: spec.panels.length > 1 ? 190 : 320,
         sizing_mode: "stretch_width",
-        // The first drag tool is the active one: a merged toolbar takes no per-plot choice.
-        tools: "box_zoom,xpan,xwheel_zoom,reset,save",
+        tools: "xpan,xwheel_zoom,box_zoom,reset,save",
         y_axis_label: panel.y_label,
         y_axis_type: panel.log_y ? "log" : "linear",
         output_backend: "canvas",
@@ -571,8 +570,14 @@ _BUILD_CHARTS = """
       }
       plots.push([plot]);
     });
-    doc.add_root(Bokeh.Plotting.gridplot(
-      plots, {sizing_mode: "stretch_width", merge_tools: true, toolbar_location: "right"}));
+    const grid = Bokeh.Plotting.gridplot(
+      plots, {sizing_mode: "stretch_width", merge_tools: true, toolbar_location: "right"});
+    // Box zoom is the active drag; set on the merged toolbar (its proxy of every plot's box
+    // zoom), since per-plot choices conflict there.
+    const zoom = grid.toolbar.tools.find((tool) =>
+      (tool.tools ?? [tool]).every((one) => one instanceof Bokeh.BoxZoomTool));
+    if (zoom !== undefined) grid.toolbar.active_drag = zoom;
+    doc.add_root(grid);
     targets.push(document.getElementById("chart-" + index));
   });
   Bokeh.embed.add_document_standalone(doc, document.body, targets);
