@@ -196,7 +196,17 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
         assert sum(1 for _ in stream) == 60_001
     assert header[:4] == ["t_s", "a_i_x_m_s2", "a_i_y_m_s2", "a_i_z_m_s2"]
     assert header[-1] == "flags"
-    assert len(header) == 23
+    # 23 of issue 5, then r_p_{x,y,z}_m and v_rel_p_{x,y,z}_m_s (issue 13; the geodetic and
+    # local-level columns are left out on the paper's triaxial ellipsoid).
+    assert len(header) == 29
+    assert header[-7:-1] == [
+        "r_p_x_m",
+        "r_p_y_m",
+        "r_p_z_m",
+        "v_rel_p_x_m_s",
+        "v_rel_p_y_m_s",
+        "v_rel_p_z_m_s",
+    ]
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     metadata = summary["metadata"]
     assert metadata["level"] == "paper"

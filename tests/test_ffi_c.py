@@ -15,6 +15,7 @@ import xarray as xr
 from ffi_support import assert_bit_identical, build_example, every_sample, state_rows
 
 import strapdown
+from strapdown import _core
 from strapdown.compensation import paper_table2_angles
 from strapdown.sensors import CompensationLevel
 
@@ -52,7 +53,7 @@ def test_paper_angles_give_the_python_numbers_bit_for_bit(
     expected = strapdown.process_angles(t_s, beta, phi, None, level=level)
     doubles, flags = _run_c(navigate, t_s, beta, phi, level=["naive", "paper", "full"].index(level))
     want_doubles, want_flags = state_rows(expected)
-    assert doubles.shape == (3000, 31)
+    assert doubles.shape == (3000, _core.OUTPUT_WIDTH)
     assert_bit_identical(doubles, want_doubles)
     np.testing.assert_array_equal(flags, want_flags)
     # Not a trivial run: the vehicle moved and turned (Table 2's angles are large).
