@@ -19,6 +19,7 @@ from strapdown import earth, frames, outputs
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.navigation import NavigationConfig, navigate
 from strapdown.scenario import GeodeticInitial, builtin_text, parse_scenario
+from strapdown.simulation import simulate
 
 WGS84 = pymap3d.Ellipsoid.from_name("wgs84")
 SITES = [(52.5, 13.4, 35.0, 0.0), (-33.9, 18.4, 1200.0, 37.0), (0.0, -170.0, -20.0, 250.0)]
@@ -285,3 +286,14 @@ def test_a_scenario_takes_the_geodetic_initial_keys() -> None:
 def test_bad_initial_tables_name_the_key(initial: str, launch: bool, message: str) -> None:
     with pytest.raises(ScenarioError, match=message):
         parse_scenario(_paper_with(initial, launch))
+
+
+def test_a_geodetic_scenario_runs_from_its_local_start() -> None:
+    text = _paper_with(GEODETIC_INITIAL).replace("duration_s = 60.0", "duration_s = 0.05")
+    result = simulate(parse_scenario(text))
+    first = result.isel(time=0)
+    assert float(first["geodetic_latitude_rad"]) == pytest.approx(math.radians(58.0), abs=1e-12)
+    assert float(first["geodetic_height_m"]) == pytest.approx(150.0, abs=1e-6)
+    assert float(first["local_heading_rad"]) == pytest.approx(math.radians(30.0), abs=1e-12)
+    assert float(first["v_north_m_s"]) == pytest.approx(10.0, abs=1e-9)
+    assert result.attrs["launch_latitude_kind"] == "geodetic"
