@@ -27,6 +27,7 @@ from strapdown.navigation import (
     navigate_batch,
     process_angles,
 )
+from strapdown.processing import process
 from strapdown.scenario import Scenario, load_scenario
 from strapdown.simulation import compare, simulate
 
@@ -51,6 +52,7 @@ __all__ = [
     "navigate",
     "navigate_batch",
     "navigation",
+    "process",
     "process_angles",
     "sensors",
     "simulate",

@@ -315,6 +315,11 @@ def show(scenario: ScenarioArgument) -> None:
     """Print a built-in scenario's TOML (comments included), to copy and edit."""
     from strapdown.scenario import builtin_text, load_scenario
 
+    if scenario in ("process-imu", "process-angles"):  # issue 13: commented process configs
+        from strapdown.processing import example_text
+
+        typer.echo(example_text(scenario), nl=False)
+        return
     if Path(scenario).suffix == ".toml" or "/" in scenario:
         load_scenario(scenario)
         typer.echo(Path(scenario).read_text(encoding="utf-8"), nl=False)
@@ -690,6 +695,20 @@ def _register_calibration() -> None:
 
 
 _register_calibration()
+
+
+@app.command("process")
+def process(
+    log: Annotated[Path, typer.Argument(help="The recorded log (CSV, Parquet, HDF5, .mat).")],
+    config: Annotated[Path, typer.Option("-c", "--config", help="The process CONFIG.toml.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")],
+    force: ForceOption = False,
+    quiet: QuietOption = False,
+) -> None:
+    """Navigate a recorded log (issue 13; `strapdown show process-imu` for a config)."""
+    from strapdown.process_cli import process_command
+
+    process_command(log, config, output, force=force, quiet=quiet)
 
 
 def _tolerant_streams() -> None:

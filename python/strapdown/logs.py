@@ -31,6 +31,7 @@ Units (:data:`UNITS`; the factor to SI): ``rad``, ``deg``, ``rad_s``, ``deg_s``,
 
 from __future__ import annotations
 
+import csv
 import math
 import os
 from collections.abc import Iterator, Sequence
@@ -266,7 +267,7 @@ class _CsvReader:
             header = first.decode("utf-8").rstrip("\r")
         except UnicodeDecodeError as error:
             raise InvalidInputError(f"{where}, line 1: not UTF-8 text ({error})") from None
-        names = [name.strip() for name in header.split(self._delimiter)]
+        names = [name.strip() for name in next(csv.reader([header], delimiter=self._delimiter))]
         if len(set(names)) != len(names):
             repeated = sorted({n for n in names if names.count(n) > 1})
             raise InvalidInputError(f"{where}, line 1: column names repeated: {repeated}")
@@ -285,8 +286,6 @@ class _CsvReader:
     def _parse_error(self, error: Exception, first_row: int) -> InvalidInputError:
         """The row of a conversion error (a field that is not a number) found by reading the
         file again as text, on the error path only."""
-        import csv
-
         indices = {name: self.names.index(name) for name in self._columns}
         with self.path.open(encoding="utf-8", errors="replace", newline="") as stream:
             rows = csv.reader(stream, delimiter=self._delimiter)
@@ -310,7 +309,7 @@ class _CsvReader:
 
     def chunks(self) -> Iterator[Chunk]:
         import pyarrow as pa
-        from pyarrow import csv
+        from pyarrow import csv as arrow_csv
 
         bad_rows: list[Any] = []
 
@@ -323,18 +322,18 @@ class _CsvReader:
         }
         source = pa.OSFile(str(self.path), "rb")
         try:
-            reader = csv.open_csv(
+            reader = arrow_csv.open_csv(
                 source,
-                read_options=csv.ReadOptions(
+                read_options=arrow_csv.ReadOptions(
                     use_threads=False,
                     block_size=_CSV_BLOCK_BYTES,
                     skip_rows=1,
                     column_names=self.names,
                 ),
-                parse_options=csv.ParseOptions(
+                parse_options=arrow_csv.ParseOptions(
                     delimiter=self._delimiter, invalid_row_handler=refuse
                 ),
-                convert_options=csv.ConvertOptions(
+                convert_options=arrow_csv.ConvertOptions(
                     include_columns=self._columns,
                     column_types=types,
                     strings_can_be_null=False,

@@ -29,7 +29,7 @@ from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.instruments import PickoffErrors
 from strapdown.navigation import NavigationConfig, process_angles
-from strapdown.scenario import InstrumentErrorsSection, Level, Scenario
+from strapdown.scenario import InstrumentErrorsSection, Instruments, Level, Scenario
 from strapdown.sensors import LEVELS, Accelerometer, Gyro, SensorBlock
 
 __all__ = [
@@ -82,7 +82,12 @@ def _overridden(instrument: _Instrument, overrides: BaseModel) -> _Instrument:
 def sensor_block(scenario: Scenario) -> SensorBlock:
     """The :class:`strapdown.sensors.SensorBlock` of the scenario: ``SensorBlock.paper`` at its
     damping ratio with each instrument's overrides applied."""
-    instruments = scenario.instruments
+    return block_of_instruments(scenario.instruments, f"scenario {scenario.name!r}")
+
+
+def block_of_instruments(instruments: Instruments, source: str) -> SensorBlock:
+    """The :class:`strapdown.sensors.SensorBlock` of an ``[instruments]`` table (a scenario's or
+    a process configuration's); ``source`` names the file in the message of a bad value."""
     try:
         paper = SensorBlock.paper(damping_ratio=instruments.damping_ratio)
         g1, g2, g3 = paper.gyros
@@ -99,7 +104,7 @@ def sensor_block(scenario: Scenario) -> SensorBlock:
         )
         return dataclasses.replace(paper, gyros=gyros, accelerometers=accelerometers)
     except InvalidInputError as error:
-        raise ScenarioError(f"scenario {scenario.name!r}, [instruments]: {error}") from None
+        raise ScenarioError(f"{source}, [instruments]: {error}") from None
 
 
 def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:

@@ -1,0 +1,361 @@
+"""`strapdown process` and strapdown.processing (issue 13, items 5 and 6).
+
+Round trip: the same truth, flown in memory and written as a log by each format's own library
+(tests/logfiles.py), processed in chunks, gives bit-identical results (angles and IMU, every
+format). Bad input: each case of the issue exits 2 naming the key or row. Gaps: each policy.
+Defaults by context: a log of a conventional IMU runs on WGS-84 with normal gravity and Earth
+rotation, and says so in summary.json.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import xarray as xr
+from logfiles import FORMATS, write_log
+from test_cli import strapdown as _cli
+
+from strapdown import frames, navigation, processing, simulation, truth
+from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.scenario import load_scenario
+
+RATE_HZ = 100.0
+GYRO = ["gx", "gy", "gz"]
+ACCEL = ["ax", "ay", "az"]
+BETA = ["b1", "b2", "b3"]
+PHI = ["p1", "p2", "p3"]
+
+
+def _imu_truth(samples: int = 1500) -> tuple[np.ndarray[Any, Any], ...]:
+    """An exact manoeuvre (strapdown.truth): times, body rate and specific force, paper axes."""
+    t_s = np.arange(samples) / RATE_HZ
+    motion = truth.sample("manoeuvre", t_s)
+    return t_s, motion["omega_b_rad_s"].values, motion["w_b_m_s2"].values
+
+
+def _config(
+    kind: str, prefix: str = "", instruments: Any = None, **input_keys: Any
+) -> processing.ProcessConfig:
+    columns: dict[str, Any]
+    if kind == "imu":
+        columns = {
+            "gyro_columns": [prefix + c for c in GYRO],
+            "gyro_unit": "rad_s",
+            "accel_columns": [prefix + c for c in ACCEL],
+            "accel_unit": "m_s2",
+            "body_axes": "paper",
+        }
+    else:
+        columns = {
+            "beta_columns": [prefix + c for c in BETA],
+            "phi_columns": [prefix + c for c in PHI],
+        }
+    data = {
+        "name": "test",
+        "input": {
+            "kind": kind,
+            "time_column": prefix + "t",
+            "chunk_rows": 97,
+            **columns,
+            **input_keys,
+        },
+        "initial": {"latitude_deg": 50.0, "longitude_deg": 36.25, "height_m": 120.0},
+    }
+    if instruments is not None:
+        data["instruments"] = instruments.model_dump(by_alias=True, exclude_none=True)
+    return processing.ProcessConfig.model_validate(data)
+
+
+def _imu_table(t_s: Any, omega: Any, w: Any) -> dict[str, Any]:
+    table = {"t": t_s}
+    table.update({c: omega[:, i] for i, c in enumerate(GYRO)})
+    table.update({c: w[:, i] for i, c in enumerate(ACCEL)})
+    return table
+
+
+def _same_numbers(got: xr.Dataset, expected: xr.Dataset) -> None:
+    assert set(got.data_vars) == set(expected.data_vars)
+    for name in expected.data_vars:
+        np.testing.assert_array_equal(got[name].values, expected[name].values, err_msg=name)
+    np.testing.assert_array_equal(got["t_s"].values, expected["t_s"].values)
+
+
+@pytest.mark.parametrize("suffix", FORMATS)
+def test_imu_log_round_trip_is_bit_identical(tmp_path: Path, suffix: str) -> None:
+    t_s, omega, w = _imu_truth()
+    path = write_log(tmp_path / f"flight{suffix}", _imu_table(t_s, omega, w))
+    config = _config("imu", "imu/" if suffix == ".h5" else "")
+    got = processing.process(path, config)
+    expected = navigation.navigate(t_s, omega, w, config=processing.navigation_config(config))
+    _same_numbers(got, expected)
+    assert float(got["t_s"][-1]) == t_s[-1]
+
+
+@pytest.mark.parametrize("axes", ["frd", "flu"])
+def test_named_body_axes_are_turned_into_the_papers_once(tmp_path: Path, axes: str) -> None:
+    """The log holds ω and W in ``axes`` (the paper's vectors rotated by the inverse of
+    body_axes_matrix, exact for a signed permutation): the run equals the paper-axes run."""
+    t_s, omega, w = _imu_truth(600)
+    matrix = frames.body_axes_matrix(axes)
+    path = write_log(tmp_path / "log.parquet", _imu_table(t_s, omega @ matrix, w @ matrix))
+    got = processing.process(path, _config("imu", body_axes=axes))
+    config = _config("imu")
+    expected = navigation.navigate(t_s, omega, w, config=processing.navigation_config(config))
+    _same_numbers(got, expected)
+
+
+def test_units_ticks_and_scale(tmp_path: Path) -> None:
+    """deg/s, g, integer ticks and a scale factor: the same run as the SI log to rounding."""
+    t_s, omega, w = _imu_truth(400)
+    table = _imu_table(np.arange(t_s.size) * 4, np.degrees(omega), w / 9.80665)
+    table["gz"] = table["gz"] / 2.0
+    path = write_log(tmp_path / "log.parquet", table)
+    config = _config(
+        "imu",
+        gyro_unit="deg_s",
+        accel_unit="g",
+        time_unit="ticks",
+        tick_rate_hz=400.0,
+        scale={"gz": 2.0},
+    )
+    got = processing.process(path, config)
+    expected = navigation.navigate(t_s, omega, w, config=processing.navigation_config(config))
+    np.testing.assert_array_equal(got["t_s"].values, t_s)
+    scale = np.max(np.abs(expected["r_i_m"].values))
+    np.testing.assert_allclose(got["r_i_m"].values, expected["r_i_m"].values, atol=1e-12 * scale)
+
+
+def _paper_angles() -> tuple[Any, Any, Any, Any]:
+    scenario = load_scenario("paper").with_overrides(duration_s=0.3)
+    t_s, beta, phi = simulation.sensor_angles(scenario)
+    return scenario, t_s, beta, phi
+
+
+@pytest.mark.parametrize("suffix", FORMATS)
+def test_angle_log_round_trip_is_bit_identical(tmp_path: Path, suffix: str) -> None:
+    scenario, t_s, beta, phi = _paper_angles()
+    table = {"t": t_s}
+    table.update({c: beta[:, i] for i, c in enumerate(BETA)})
+    table.update({c: phi[:, i] for i, c in enumerate(PHI)})
+    path = write_log(tmp_path / f"bench{suffix}", table)
+    config = _config("angles", "imu/" if suffix == ".h5" else "", scenario.instruments)
+    got = processing.process(path, config)
+    expected = navigation.process_angles(
+        t_s,
+        beta,
+        phi,
+        simulation.sensor_block(scenario),
+        level="paper",
+        config=processing.navigation_config(config),
+    )
+    _same_numbers(got, expected)
+
+
+def test_defaults_by_context() -> None:
+    config = _config("imu")
+    defaults = processing.defaults_in_force(config)
+    assert defaults["initial.ellipsoid"] == "wgs84"
+    assert defaults["earth.gravity_model"] == "wgs84-normal"
+    assert defaults["earth.rotation"] is True
+    assert defaults["time.gap_policy"] == "stop"
+    settings = processing.navigation_config(config)
+    assert settings.earth_rotation is True
+    assert settings.gravity_model == "wgs84-normal"
+    assert settings.shape.name == "wgs84"
+    paper = load_scenario("paper")
+    assert (paper.earth.ellipsoid, paper.earth.gravity_model, paper.earth.rotation) == (
+        "krasovsky_triaxial",
+        "maccullagh",
+        False,
+    )
+
+
+def _with_gap(tmp_path: Path) -> tuple[Path, Any, Any, Any]:
+    t_s, omega, w = _imu_truth(500)
+    t_s = t_s.copy()
+    t_s[300:] += 0.5  # 51 sample intervals missing before row 300
+    return write_log(tmp_path / "gap.csv", _imu_table(t_s, omega, w)), t_s, omega, w
+
+
+def test_gap_policy_stop_names_the_row(tmp_path: Path) -> None:
+    path, *_ = _with_gap(tmp_path)
+    with pytest.raises(InvalidInputError, match=r"line 302 \(data row 300\): a gap of 0.51 s"):
+        processing.process(path, _config("imu"))
+
+
+def test_gap_policy_bridge_integrates_over_it_and_flags_it(tmp_path: Path) -> None:
+    path, t_s, omega, w = _with_gap(tmp_path)
+    config = _config("imu").model_copy(update={"time": processing.TimeSection(gap_policy="bridge")})
+    outcome = processing.run(path, config)
+    assert [gap.row for gap in outcome.gaps] == [300]
+    assert outcome.gaps[0].interval_s == pytest.approx(0.51)
+    (result,) = outcome.segments
+    expected = navigation.navigate(t_s, omega, w, config=processing.navigation_config(config))
+    np.testing.assert_array_equal(result["r_i_m"].values, expected["r_i_m"].values)
+    assert np.flatnonzero(result["time_gap"].values).tolist() == [300]
+
+
+def test_gap_policy_split_navigates_each_segment_from_the_initial_state(tmp_path: Path) -> None:
+    path, t_s, omega, w = _with_gap(tmp_path)
+    config = _config("imu").model_copy(update={"time": processing.TimeSection(gap_policy="split")})
+    first, second = processing.run(path, config).segments
+    settings = processing.navigation_config(config)
+    _same_numbers(first, navigation.navigate(t_s[:300], omega[:300], w[:300], config=settings))
+    _same_numbers(second, navigation.navigate(t_s[300:], omega[300:], w[300:], config=settings))
+
+
+def test_jitter_within_the_tolerance_is_integrated_as_it_is(tmp_path: Path) -> None:
+    t_s, omega, w = _imu_truth(300)
+    jittered = t_s + np.random.default_rng(3).uniform(-0.002, 0.002, t_s.size)
+    path = write_log(tmp_path / "jitter.parquet", _imu_table(jittered, omega, w))
+    config = _config("imu")
+    got = processing.process(path, config)
+    expected = navigation.navigate(jittered, omega, w, config=processing.navigation_config(config))
+    _same_numbers(got, expected)
+
+
+def test_time_that_does_not_increase_names_the_row(tmp_path: Path) -> None:
+    t_s, omega, w = _imu_truth(300)
+    t_s = t_s.copy()
+    t_s[250] = t_s[249]
+    path = write_log(tmp_path / "back.parquet", _imu_table(t_s, omega, w))
+    with pytest.raises(InvalidInputError, match=r"row 250: time 2.49 s does not increase"):
+        processing.process(path, _config("imu"))
+
+
+def test_uneven_angle_log_names_the_row(tmp_path: Path) -> None:
+    _, t_s, beta, phi = _paper_angles()
+    t_s = t_s.copy()
+    t_s[100] += 1e-3 * (t_s[1] - t_s[0])
+    table = {"t": t_s}
+    table.update({c: beta[:, i] for i, c in enumerate(BETA)})
+    table.update({c: phi[:, i] for i, c in enumerate(PHI)})
+    path = write_log(tmp_path / "uneven.parquet", table)
+    with pytest.raises(InvalidInputError, match=r"row 100: the interval .* needs even sampling"):
+        processing.process(path, _config("angles"))
+
+
+def test_config_errors_name_the_key() -> None:
+    def refused(match: str, **input_keys: Any) -> None:
+        with pytest.raises(ScenarioError, match=match):
+            processing.parse_config(_toml(**input_keys))
+
+    refused(r"input.gyro_unit = 'rpm': unknown unit", gyro_unit="rpm")
+    refused(r"input.accel_unit = 'm_s' with gyro_unit = 'rad_s'", accel_unit="m_s")
+    refused(r"input.tick_rate_hz: required when time_unit = 'ticks'", time_unit="ticks")
+    refused(r"input.scale.qq: not a column", scale={"qq": 2.0})
+    refused(r"input.body_axes = 'nwu'", body_axes="nwu")
+    refused(r"input.colour: unknown key; allowed keys here: .*gyro_columns", colour="red")
+
+
+def _toml(**input_keys: Any) -> str:
+    keys = {
+        "kind": "imu",
+        "time_column": "t",
+        "gyro_columns": GYRO,
+        "gyro_unit": "rad_s",
+        "accel_columns": ACCEL,
+        "accel_unit": "m_s2",
+        "body_axes": "frd",
+        **input_keys,
+    }
+    lines = ['name = "cli"', "[input]"]
+    tables = []
+    for key, value in keys.items():
+        if isinstance(value, dict):
+            tables.append(f"[input.{key}]")
+            tables += [f"{k} = {json.dumps(v)}" for k, v in value.items()]
+        else:
+            lines.append(f"{key} = {json.dumps(value)}")
+    lines += tables
+    lines += ["[initial]", "latitude_deg = 50.0", "longitude_deg = 36.25"]
+    return "\n".join(lines) + "\n"
+
+
+def _imu_log(tmp_path: Path, samples: int = 200) -> Path:
+    t_s, omega, w = _imu_truth(samples)
+    return write_log(tmp_path / "flight.csv", _imu_table(t_s, omega, w))
+
+
+@pytest.mark.parametrize(
+    ("case", "match"),
+    [
+        ("missing column", r"has no column 'gx'"),
+        ("unknown unit", r"input.gyro_unit = 'furlong_s': unknown unit"),
+        ("nan row", r"line 12 \(data row 10\): column 'ay' is nan"),
+        ("time not increasing", r"line 7 \(data row 5\): time 0.04 s does not increase"),
+        ("gap", r"line 102 \(data row 100\): a gap of"),
+        ("column count", r"line 4: 6 fields where the header has 7"),
+        ("empty file", r"is empty"),
+        ("byte-order mark", r"line 1: starts with a UTF-8 byte-order mark"),
+    ],
+)
+def test_bad_input_exits_2_naming_the_key_or_row(tmp_path: Path, case: str, match: str) -> None:
+    log = _imu_log(tmp_path)
+    lines = log.read_text(encoding="ascii").splitlines(keepends=True)
+    config_keys: dict[str, Any] = {"body_axes": "paper"}
+    if case == "missing column":
+        lines[0] = lines[0].replace("gx", "gyro_x")
+    elif case == "unknown unit":
+        config_keys["gyro_unit"] = "furlong_s"
+    elif case == "nan row":
+        fields = lines[11].split(",")
+        fields[5] = "nan"
+        lines[11] = ",".join(fields)
+    elif case == "time not increasing":
+        lines[6] = lines[5]
+    elif case == "gap":
+        lines = lines[:101] + lines[150:]
+    elif case == "column count":
+        lines[3] = ",".join(lines[3].split(",")[:6]) + "\n"
+    elif case == "empty file":
+        lines = []
+    elif case == "byte-order mark":
+        lines[0] = "\ufeff" + lines[0]
+    log.write_text("".join(lines), encoding="utf-8")
+    config = tmp_path / "config.toml"
+    config.write_text(_toml(**config_keys), encoding="utf-8")
+    done = _cli("process", str(log), "-c", str(config), "-o", str(tmp_path / "out"), "--quiet")
+    assert done.returncode == 2, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert __import__("re").search(match, done.stderr), done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_command_writes_the_run_files_and_the_defaults(tmp_path: Path) -> None:
+    log = _imu_log(tmp_path, 300)
+    config = tmp_path / "config.toml"
+    config.write_text(_toml(body_axes="paper"), encoding="utf-8")
+    out = tmp_path / "out"
+    done = _cli("process", str(log), "-c", str(config), "-o", str(out))
+    assert done.returncode == 0, done.stderr
+    assert "earth.gravity_model = 'wgs84-normal'" in done.stdout
+    for name in ("trajectory.csv", "trajectory.mat", "trajectory.nc", "summary.json"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["metadata"]["defaults"]["earth.rotation"] is True
+    assert summary["metadata"]["rows_read"] == 300
+    table = np.genfromtxt(out / "trajectory.csv", delimiter=",", names=True)
+    assert table["t_s"][-1] == pytest.approx(2.99, abs=0)
+    again = _cli("process", str(log), "-c", str(config), "-o", str(out), "--quiet")
+    assert again.returncode == 2
+    assert "already exists" in again.stderr
+    assert (
+        _cli("process", str(log), "-c", str(config), "-o", str(out), "-q", "--force").returncode
+        == 0
+    )
+
+
+@pytest.mark.parametrize("name", processing.EXAMPLES)
+def test_show_prints_commented_example_configs_that_validate(name: str) -> None:
+    done = _cli("show", name)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("#") > 10
+    config = processing.parse_config(done.stdout, name)
+    assert config.input.kind == ("imu" if name == "process-imu" else "angles")
+    assert math.isfinite(config.initial.latitude_deg)
