@@ -27,7 +27,14 @@ from rich.progress import (
 
 from strapdown import __version__, outputs
 from strapdown.errors import RunStoppedError
-from strapdown.processing import ProcessConfig, ProcessRun, defaults_in_force, load_config, run
+from strapdown.processing import (
+    CONTEXT_DEFAULTS,
+    ProcessConfig,
+    ProcessRun,
+    defaults_in_force,
+    load_config,
+    run,
+)
 
 __all__ = ["process_command"]
 
@@ -85,8 +92,9 @@ def process_command(
     console = _console()
     if not quiet:
         console.print(f"{config.name}: defaults in force (summary.json defaults):")
-        for key, value in defaults_in_force(config).items():
-            console.print(f"  {key} = {value!r}")
+        for key, value in defaults_in_force(config, log).items():
+            why = CONTEXT_DEFAULTS.get(key)
+            console.print(f"  {key} = {value!r}" + (f"  ({why})" if why else ""))
     stop: RunStoppedError | None = None
     with outputs.output_directory(output, force=force) as staging:
         with _bytes_progress(quiet) as bar:
@@ -104,7 +112,7 @@ def process_command(
                 if not hasattr(partial, "data_vars") or partial.sizes.get("time", 0) == 0:
                     raise
                 stop = error
-                outcome = ProcessRun([partial], [], -1, defaults_in_force(config))
+                outcome = ProcessRun([partial], [], -1, defaults_in_force(config, log))
             navigation_s = time.perf_counter() - navigation_started
         metadata: dict[str, Any] = {
             "command": "process",

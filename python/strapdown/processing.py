@@ -62,6 +62,7 @@ from strapdown.scenario import (
 )
 
 __all__ = [
+    "CONTEXT_DEFAULTS",
     "EarthSection",
     "Gap",
     "InitialSection",
@@ -327,16 +328,17 @@ def load_config(path: str | Path) -> ProcessConfig:
     return parse_config(text, f"config file {str(file)!r}")
 
 
-_CONTEXT_DEFAULTS = {
+CONTEXT_DEFAULTS = {  # why each default by context is what it is (printed by the command)
     "initial.ellipsoid": "real data: WGS-84 (scenarios keep the paper's triaxial Krasovsky)",
     "earth.gravity_model": "real data: WGS-84 normal gravity (scenarios keep MacCullagh)",
     "earth.rotation": "real data: the Earth rotates (scenarios keep the paper's non-rotating)",
 }
 
 
-def defaults_in_force(config: ProcessConfig) -> dict[str, Any]:
+def defaults_in_force(config: ProcessConfig, log: str | Path | None = None) -> dict[str, Any]:
     """Every key of ``config`` left out, with the value the run uses: ``{"section.key": value}``,
-    the real-data defaults of the module note among them (:data:`_CONTEXT_DEFAULTS` says why)."""
+    the real-data defaults of the module note among them; ``input.format`` from the extension of
+    ``log`` when it is given."""
     found: dict[str, Any] = {}
 
     def walk(model: BaseModel, prefix: str) -> None:
@@ -353,6 +355,12 @@ def defaults_in_force(config: ProcessConfig) -> dict[str, Any]:
         walk(config.compensation, "compensation.")
         if not config.instruments.model_fields_set:
             found["instruments"] = "the paper's sensor block (Table 1)"
+    if config.input.kind == "imu":
+        del found["input.angle_unit"]
+    elif config.input.body_axes is None:
+        found["input.body_axes"] = "paper"
+    if config.input.format is None and log is not None:
+        found["input.format"] = logs.format_of(Path(log))
     found["initial.ellipsoid"] = config.ellipsoid if config.initial.ellipsoid is None else None
     found["earth.gravity_model"] = (
         config.gravity_model if config.earth.gravity_model is None else None
@@ -588,7 +596,7 @@ def _run_imu(
     if config.time.gap_policy == "bridge":
         result = _gap_marks(result, gaps)
     segments.append(result)
-    return ProcessRun(segments, gaps, rows, defaults_in_force(config))
+    return ProcessRun(segments, gaps, rows, defaults_in_force(config, path))
 
 
 def _angle_segments(
@@ -635,9 +643,9 @@ def _even(
         i = int(bad[0]) + offset
         raise InvalidInputError(
             f"log {str(reader.path)!r}, {reader.row_name(first_row + i)}: the interval "
-            f"{steps[bad[0]]:.9g} s before t = {float(t_s[i])!r} s is not the segment's sample interval "
-            f"{interval_s:.9g} s within the relative tolerance {_core.INTERVAL_TOLERANCE:g}: the "
-            "compensation of an angle log needs even sampling"
+            f"{steps[bad[0]]:.9g} s before t = {float(t_s[i])!r} s is not the segment's sample "
+            f"interval {interval_s:.9g} s within the relative tolerance "
+            f"{_core.INTERVAL_TOLERANCE:g}: the compensation of an angle log needs even sampling"
         )
 
 
@@ -682,7 +690,7 @@ def _run_angles(
         if progress is not None:
             progress(chunk.bytes_read, reader.total_bytes)
     segments.append(navigator.result())
-    return ProcessRun(segments, gaps, rows, defaults_in_force(config))
+    return ProcessRun(segments, gaps, rows, defaults_in_force(config, path))
 
 
 def run(path: str | Path, config: ProcessConfig, *, progress: Progress | None = None) -> ProcessRun:
