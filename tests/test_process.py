@@ -359,3 +359,25 @@ def test_show_prints_commented_example_configs_that_validate(name: str) -> None:
     config = processing.parse_config(done.stdout, name)
     assert config.input.kind == ("imu" if name == "process-imu" else "angles")
     assert math.isfinite(config.initial.latitude_deg)
+
+
+def test_angle_log_split_at_a_gap_is_two_runs(tmp_path: Path) -> None:
+    scenario, t_s, beta, phi = _paper_angles()
+    t_s = t_s.copy()
+    t_s[150:] += 0.05  # 50 samples lost before row 150
+    table = {"t": t_s}
+    table.update({c: beta[:, i] for i, c in enumerate(BETA)})
+    table.update({c: phi[:, i] for i, c in enumerate(PHI)})
+    path = write_log(tmp_path / "bench.csv", table)
+    config = _config("angles", instruments=scenario.instruments).model_copy(
+        update={"time": processing.TimeSection(gap_policy="split")}
+    )
+    outcome = processing.run(path, config)
+    assert [gap.row for gap in outcome.gaps] == [150]
+    block = simulation.sensor_block(scenario)
+    settings = processing.navigation_config(config)
+    for segment, part in zip(outcome.segments, (slice(0, 150), slice(150, None)), strict=True):
+        expected = navigation.process_angles(
+            t_s[part], beta[part], phi[part], block, level="paper", config=settings
+        )
+        _same_numbers(segment, expected)
