@@ -1,8 +1,9 @@
 """Throughput and memory of ``strapdown process`` (issue 13, item 5), for docs/benchmarks.md.
 
 Run: ``python benchmarks/bench_process.py [ROWS]`` (default 5e6 rows). Writes a static IMU log
-of ROWS samples at 1 kHz (FRD axes, rad/s and m/s²) as Parquet and as CSV under
-``target/bench-process`` and prints, best of three, the samples per second of: reading the
+of ROWS samples at 10 kHz (5e6 rows are 500 s, well within the unaided vertical channel's
+divergence; FRD axes, rad/s and m/s²) as Parquet and as CSV under ``target/bench-process``, block
+by block, and prints, best of three, the samples per second of: reading the
 Parquet log alone (pyarrow batches to numpy), the streaming navigator fed in-memory arrays (the
 reference, same configuration), ``processing.run`` on the Parquet and on the CSV log; then the
 peak RSS of ``processing.run`` (decimation 1000) in child processes on logs of ROWS/4 and ROWS
@@ -32,7 +33,7 @@ BLOCK = 1_000_000
 
 
 def _block(start: int, stop: int) -> pa.Table:
-    t_s = np.arange(start, stop) / 1000.0
+    t_s = np.arange(start, stop) / 10_000.0
     wobble = 1e-4 * np.sin(t_s)
     # Specific force at rest in FRD: -g along down, Earth rate and a wobble on the gyros.
     return pa.table(
@@ -75,7 +76,6 @@ def config(decimation: int = 1000) -> processing.ProcessConfig:
                 "accel_columns": ["ax", "ay", "az"],
                 "accel_unit": "m_s2",
                 "body_axes": "frd",
-                "chunk_rows": 1 << 18,
             },
             "initial": {"latitude_deg": 50.0, "longitude_deg": 36.25},
             "outputs": {"decimation": decimation},
@@ -84,7 +84,7 @@ def config(decimation: int = 1000) -> processing.ProcessConfig:
 
 
 def read_only(path: Path) -> None:
-    reader = logs.open_log(path, COLUMNS, chunk_rows=1 << 18)
+    reader = logs.open_log(path, COLUMNS)
     for chunk in reader.chunks():
         np.column_stack([chunk.columns[c] for c in COLUMNS[1:4]])
         np.column_stack([chunk.columns[c] for c in COLUMNS[4:]])
@@ -102,8 +102,8 @@ def in_memory(rows: int) -> float:
 
     def feed() -> None:
         navigator = navigation.Navigator(settings)
-        for start in range(0, rows, 1 << 18):
-            stop = start + (1 << 18)
+        for start in range(0, rows, logs.DEFAULT_CHUNK_ROWS):
+            stop = start + logs.DEFAULT_CHUNK_ROWS
             navigator.feed(t_s[start:stop], omega[start:stop], w[start:stop])
         navigator.result()
 
@@ -145,14 +145,24 @@ def main() -> None:
             f"({seconds / reference:.2f}x the reference)"
         )
     for size in (rows // 4, rows):
-        small, _ = write_logs(size)
-        peak = subprocess.run(
-            [sys.executable, __file__, "--rss-child", str(small)],
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.split()[-1]
-        print(f"peak RSS, process Parquet of {size} rows, decimation 1000: {float(peak):.0f} MB")
+        for log in write_logs(size):
+            peak = subprocess.run(
+                [sys.executable, __file__, "--rss-child", str(log)],
+                capture_output=True,
+                text=True,
+                check=True,
+            ).stdout.split()[-1]
+            print(
+                f"peak RSS, process {log.suffix[1:]} of {size} rows "
+                f"({log.stat().st_size / 1e6:.0f} MB), decimation 1000: {float(peak):.0f} MB"
+            )
+    print(f"peak RSS of importing strapdown.processing alone: {import_rss():.0f} MB")
+
+
+def import_rss() -> float:
+    code = "import resource, strapdown.processing; print(resource.getrusage(0).ru_maxrss)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(out.stdout) / 1024.0
 
 
 if __name__ == "__main__":

@@ -432,7 +432,9 @@ class _ParquetReader:
         if self.total_bytes == 0:
             raise InvalidInputError(f"log {str(path)!r} is empty (0 bytes)")
         try:
-            self._file = pq.ParquetFile(str(path))
+            # Column chunks read through a 1 MiB buffer, page by page, rather than whole: a row
+            # group of 10^6 rows then costs its decoded batch, not its compressed bytes too.
+            self._file = pq.ParquetFile(str(path), buffer_size=1 << 20, pre_buffer=False)
         except (pa.ArrowInvalid, OSError) as error:
             raise InvalidInputError(f"log {str(path)!r} is not a Parquet file: {error}") from None
         names = self._file.schema_arrow.names
