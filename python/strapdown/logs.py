@@ -34,6 +34,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -187,7 +188,7 @@ def _missing_column(path: Path, name: str, available: Sequence[str]) -> InvalidI
 
 def _check_finite(chunk: Chunk, reader: LogReader) -> None:
     for name, values in chunk.columns.items():
-        if values.dtype.kind != "f":
+        if values.dtype.kind != "f" or np.isfinite(values).all():
             continue
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
@@ -260,14 +261,16 @@ class _CsvReader:
                 )
         if not head.strip():
             raise InvalidInputError(f"{where} is empty: it needs a header line and data rows")
-        first, newline, _ = head.partition(b"\n")
-        if not newline and len(head) == 1 << 16:
+        first, *rest = re.split(rb"\r\n|\n|\r", head, maxsplit=1)
+        if not rest and len(head) == 1 << 16:
             raise InvalidInputError(f"{where}, line 1: the header line is longer than 64 KiB")
         try:
-            header = first.decode("utf-8").rstrip("\r")
+            header = first.decode("utf-8")
+            names = [name.strip() for name in next(csv.reader([header], delimiter=self._delimiter))]
         except UnicodeDecodeError as error:
             raise InvalidInputError(f"{where}, line 1: not UTF-8 text ({error})") from None
-        names = [name.strip() for name in next(csv.reader([header], delimiter=self._delimiter))]
+        except (csv.Error, StopIteration) as error:
+            raise InvalidInputError(f"{where}, line 1: not a header line ({error})") from None
         if len(set(names)) != len(names):
             repeated = sorted({n for n in names if names.count(n) > 1})
             raise InvalidInputError(f"{where}, line 1: column names repeated: {repeated}")
