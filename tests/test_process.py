@@ -9,6 +9,7 @@ rotation, and says so in summary.json.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -25,6 +26,18 @@ from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.scenario import load_scenario
 
 RATE_HZ = 100.0
+CONTRACT_COLUMNS = (
+    "geodetic_latitude_rad",
+    "geodetic_longitude_rad",
+    "geodetic_height_m",
+    "v_north_m_s",
+    "v_east_m_s",
+    "v_down_m_s",
+    "local_heading_rad",
+    "local_pitch_rad",
+    "local_roll_rad",
+)
+"""The trajectory.csv columns of a process run that issue 13's contract names."""
 GYRO = ["gx", "gy", "gz"]
 ACCEL = ["ax", "ay", "az"]
 BETA = ["b1", "b2", "b3"]
@@ -104,9 +117,10 @@ def test_named_body_axes_are_turned_into_the_papers_once(tmp_path: Path, axes: s
     matrix = frames.body_axes_matrix(axes)
     path = write_log(tmp_path / "log.parquet", _imu_table(t_s, omega @ matrix, w @ matrix))
     got = processing.process(path, _config("imu", body_axes=axes))
-    config = _config("imu")
-    expected = navigation.navigate(t_s, omega, w, config=processing.navigation_config(config))
-    _same_numbers(got, expected)
+    settings = processing.navigation_config(_config("imu"))
+    _same_numbers(got, navigation.navigate(t_s, omega, w, config=settings))
+    in_named_axes = dataclasses.replace(settings, body_axes=axes)
+    _same_numbers(got, navigation.navigate(t_s, omega @ matrix, w @ matrix, config=in_named_axes))
 
 
 def test_units_ticks_and_scale(tmp_path: Path) -> None:
@@ -341,7 +355,12 @@ def test_command_writes_the_run_files_and_the_defaults(tmp_path: Path) -> None:
     assert summary["metadata"]["defaults"]["earth.rotation"] is True
     assert summary["metadata"]["rows_read"] == 300
     table = np.genfromtxt(out / "trajectory.csv", delimiter=",", names=True)
-    assert table["t_s"][-1] == pytest.approx(2.99, abs=0)
+    assert table["t_s"][-1] == 2.99  # the last row is the last sample of the log
+    for column in CONTRACT_COLUMNS:
+        assert np.all(np.isfinite(table[column])), column
+    # At rest on the ground for 3 s: the geodetic start and the NED velocity are kept.
+    assert math.degrees(table["geodetic_latitude_rad"][0]) == pytest.approx(50.0, abs=1e-12)
+    assert abs(table["v_north_m_s"][0]) < 1e-12
     again = _cli("process", str(log), "-c", str(config), "-o", str(out), "--quiet")
     assert again.returncode == 2
     assert "already exists" in again.stderr

@@ -39,13 +39,13 @@ import math
 import tomllib
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, Literal, cast
+from typing import Annotated, Any, Literal, cast, get_args
 
 import numpy as np
 import xarray as xr
 from pydantic import BaseModel, Field, ValidationError, model_validator
 
-from strapdown import _core, earth, logs, navigation
+from strapdown import _core, logs, navigation
 from strapdown._validation import FloatArray
 from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError, ScenarioError
@@ -53,11 +53,11 @@ from strapdown.logs import LogFormat
 from strapdown.navigation import NavigationConfig
 from strapdown.scenario import (
     Compensation,
+    GeodeticInitial,
     Instruments,
     Navigation,
     Outputs,
     PositiveFloat,
-    Vector3,
     _Section,
 )
 
@@ -65,7 +65,6 @@ __all__ = [
     "CONTEXT_DEFAULTS",
     "EarthSection",
     "Gap",
-    "InitialSection",
     "InputSection",
     "ProcessConfig",
     "ProcessRun",
@@ -89,10 +88,9 @@ FORCE_UNITS = ("m_s2", "g")
 VELOCITY_INCREMENT_UNITS = ("m_s",)
 """Units of velocity-increment columns."""
 
-REAL_DATA_ELLIPSOID = "wgs84"
-"""The ellipsoid of a log whose ``[initial] ellipsoid`` is unset."""
-REAL_DATA_GRAVITY = "wgs84-normal"
-"""The gravity model of a log whose ``[earth] gravity_model`` is unset."""
+REAL_DATA_GRAVITY = "wgs84-normal" if "wgs84-normal" in get_args(GravityModelName) else "j2"
+"""The gravity model of a log whose ``[earth] gravity_model`` is unset: the WGS-84 normal field
+(``j2`` only in a build without it)."""
 NOMINAL_INTERVALS = 1000
 """How many of the first intervals give the nominal interval (their median)."""
 
@@ -207,33 +205,6 @@ class TimeSection(_Section):
     sample_interval_s: PositiveFloat | None = None
 
 
-class InitialSection(_Section):
-    """``[initial]``: the launch site, geodetic on a biaxial ellipsoid (degrees, metres), the
-    Earth-relative velocity in NED (m/s) and the attitude relative to local level NED (heading
-    clockwise from north, pitch, roll; aerospace ZYX, degrees)."""
-
-    latitude_deg: Annotated[float, Field(ge=-90.0, le=90.0)]
-    longitude_deg: Annotated[float, Field(ge=-180.0, le=360.0)]
-    height_m: Annotated[float, Field(ge=-1.0e4, le=1.0e7)] = 0.0
-    ellipsoid: str | None = None
-    velocity_ned_m_s: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
-    heading_deg: Annotated[float, Field(ge=-360.0, le=360.0)] = 0.0
-    pitch_deg: Annotated[float, Field(ge=-90.0, le=90.0)] = 0.0
-    roll_deg: Annotated[float, Field(ge=-180.0, le=360.0)] = 0.0
-
-    @model_validator(mode="after")
-    def _biaxial(self) -> InitialSection:
-        if self.ellipsoid is None:
-            return self
-        biaxial = sorted(name for name, shape in earth.ELLIPSOIDS.items() if shape.is_biaxial)
-        if self.ellipsoid not in biaxial:
-            raise ValueError(
-                f"initial.ellipsoid = {self.ellipsoid!r}: a geodetic site needs a biaxial "
-                f"ellipsoid, one of {biaxial}"
-            )
-        return self
-
-
 class EarthSection(_Section):
     """``[earth]``: the gravity model and the Earth's rotation (unset: the real-data defaults of
     the module note)."""
@@ -249,7 +220,7 @@ class ProcessConfig(_Section):
     description: str = ""
     input: InputSection
     time: TimeSection = Field(default_factory=TimeSection)
-    initial: InitialSection
+    initial: GeodeticInitial
     earth: EarthSection = Field(default_factory=EarthSection)
     instruments: Instruments = Field(default_factory=Instruments)
     compensation: Compensation = Field(default_factory=Compensation)
@@ -268,7 +239,7 @@ class ProcessConfig(_Section):
     @property
     def ellipsoid(self) -> str:
         """The ellipsoid in force."""
-        return self.initial.ellipsoid or REAL_DATA_ELLIPSOID
+        return self.initial.ellipsoid
 
     @property
     def gravity_model(self) -> GravityModelName:
@@ -361,7 +332,8 @@ def defaults_in_force(config: ProcessConfig, log: str | Path | None = None) -> d
         found["input.body_axes"] = "paper"
     if config.input.format is None and log is not None:
         found["input.format"] = logs.format_of(Path(log))
-    found["initial.ellipsoid"] = config.ellipsoid if config.initial.ellipsoid is None else None
+    if config.initial.velocity_ned_m_s is None:
+        found["initial.velocity_ned_m_s"] = [0.0, 0.0, 0.0]
     found["earth.gravity_model"] = (
         config.gravity_model if config.earth.gravity_model is None else None
     )
@@ -371,23 +343,13 @@ def defaults_in_force(config: ProcessConfig, log: str | Path | None = None) -> d
 
 def navigation_config(config: ProcessConfig) -> NavigationConfig:
     """The :class:`~strapdown.navigation.NavigationConfig` of ``config`` (the real-data defaults
-    applied)."""
-    initial = config.initial
-    site = earth.GeodeticSite.from_degrees(
-        initial.latitude_deg, initial.longitude_deg, initial.height_m, ellipsoid=config.ellipsoid
-    )
-    v_n, v_e, v_d = initial.velocity_ned_m_s
+    applied): the geodetic site and local-level initial state of ``[initial]``
+    (:meth:`strapdown.scenario.GeodeticInitial.navigation_fields`), the paper's body axes (the
+    log's are turned at input, :func:`run`)."""
     return NavigationConfig(
-        launch_site=site,
-        ellipsoid=config.ellipsoid,
+        **config.initial.navigation_fields(),
         gravity_model=config.gravity_model,
         earth_rotation=config.rotation,
-        initial_attitude_local_rad=(
-            math.radians(initial.heading_deg),
-            math.radians(initial.pitch_deg),
-            math.radians(initial.roll_deg),
-        ),
-        initial_velocity_ned_m_s=(v_n, v_e, v_d),
         decimation=config.outputs.decimation,
         attitude_method=config.navigation.attitude_method,
     )
