@@ -358,7 +358,7 @@ def test_command_writes_the_run_files_and_the_defaults(tmp_path: Path) -> None:
     assert table["t_s"][-1] == 2.99  # the last row is the last sample of the log
     for column in CONTRACT_COLUMNS:
         assert np.all(np.isfinite(table[column])), column
-    # At rest on the ground for 3 s: the geodetic start and the NED velocity are kept.
+    # The first row is the [initial] state: geodetic 50 deg N, at rest relative to the Earth.
     assert math.degrees(table["geodetic_latitude_rad"][0]) == pytest.approx(50.0, abs=1e-12)
     assert abs(table["v_north_m_s"][0]) < 1e-12
     again = _cli("process", str(log), "-c", str(config), "-o", str(out), "--quiet")
