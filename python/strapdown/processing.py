@@ -13,7 +13,7 @@ Time is in seconds, or in integer ticks with ``tick_rate_hz``.
 Time stamps (``[time]``), the rule the docs state (``docs/process.md``):
 
 - the nominal interval Δ is ``sample_interval_s`` if given, else the median of the log's first
-  1000 intervals;
+  1000 intervals (those of the first chunk if it is shorter; chunks are 65 536 rows by default);
 - a time that does not increase is an error naming the row;
 - an interval longer than (1 + ``gap_tolerance``)·Δ is a gap, handled by ``gap_policy``:
   ``stop`` (the default: an error naming the row), ``bridge`` (IMU logs: the run integrates over
@@ -387,16 +387,13 @@ class _Times:
         self._tolerance = config.time.gap_tolerance
         self._policy = config.time.gap_policy
         self.nominal_s = config.time.sample_interval_s
-        self._head: list[FloatArray] = []
         self._previous_s: float | None = None
 
     def _nominal(self, t_s: FloatArray) -> float | None:
-        if self.nominal_s is None:
-            self._head.append(t_s[: NOMINAL_INTERVALS + 1])
-            head = np.concatenate(self._head)[: NOMINAL_INTERVALS + 1]
-            if head.size >= min(NOMINAL_INTERVALS + 1, 2) and head.size > 1:
-                self.nominal_s = float(np.median(np.diff(head)))
-                self._head = []
+        """Δ: the configured interval, else the median of the first intervals, up to
+        :data:`NOMINAL_INTERVALS` of them, of the first chunk with two rows or more."""
+        if self.nominal_s is None and t_s.size > 1:
+            self.nominal_s = float(np.median(np.diff(t_s[: NOMINAL_INTERVALS + 1])))
         return self.nominal_s
 
     def check(self, t_s: FloatArray, first_row: int) -> list[Gap]:
@@ -506,7 +503,13 @@ Progress = Callable[[int, int], None]
 
 def _new_navigator(config: ProcessConfig, settings: NavigationConfig) -> navigation.Navigator:
     if config.input.increments:
-        return cast(navigation.Navigator, navigation.IncrementNavigator(settings))
+        increments = getattr(navigation, "IncrementNavigator", None)
+        if increments is None:  # a build without issue 13's increment input
+            raise InvalidInputError(
+                f"input.gyro_unit = {config.input.gyro_unit!r}: increment logs need "
+                "strapdown.navigation.IncrementNavigator, which this build lacks; give rates"
+            )
+        return cast(navigation.Navigator, increments(settings))
     return navigation.Navigator(settings)
 
 
