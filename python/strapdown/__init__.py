@@ -21,10 +21,13 @@ from strapdown.errors import (
 )
 from strapdown.navigation import (
     AngleNavigator,
+    IncrementNavigator,
     NavigationConfig,
     Navigator,
+    VerticalAiding,
     navigate,
     navigate_batch,
+    navigate_increments,
     process_angles,
 )
 from strapdown.scenario import Scenario, load_scenario
@@ -32,6 +35,7 @@ from strapdown.simulation import compare, simulate
 
 __all__ = [
     "AngleNavigator",
+    "IncrementNavigator",
     "InternalError",
     "InvalidInputError",
     "NavigationConfig",
@@ -41,6 +45,7 @@ __all__ = [
     "RunStoppedError",
     "Scenario",
     "StrapdownError",
+    "VerticalAiding",
     "__version__",
     "compare",
     "compensation",
@@ -50,6 +55,7 @@ __all__ = [
     "load_scenario",
     "navigate",
     "navigate_batch",
+    "navigate_increments",
     "navigation",
     "process_angles",
     "sensors",

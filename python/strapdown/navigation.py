@@ -5,8 +5,11 @@ coordinates and height.
 - :func:`navigate` takes the body rate ω (rad/s) and the specific force W (m/s²), body axes;
 - :func:`process_angles` takes the deflection angles β and φ (rad) and recovers ω and W first
   (the kinematic-algorithmic compensation, blocks 1 and 2) at a chosen ``level``;
-- :class:`Navigator` and :class:`AngleNavigator` take the same inputs in chunks, so that memory
-  follows the decimated output rather than the input length;
+- :func:`navigate_increments` takes angle increments Δθ (rad) and velocity increments Δv (m/s),
+  body axes, each over the interval that ends at its time stamp (two-sample coning and sculling,
+  ``docs/model.md``, "Increment input");
+- :class:`Navigator`, :class:`AngleNavigator` and :class:`IncrementNavigator` take the same
+  inputs in chunks, so that memory follows the decimated output rather than the input length;
 - :func:`navigate_batch` runs many independent rates-in runs in parallel threads.
 
 Every run releases the GIL. Results are ``xarray.Dataset`` objects with dims ``time``
@@ -20,8 +23,10 @@ A run is configured by one :class:`NavigationConfig` (every field optional): ``l
 (default False, as in the paper), ``initial_euler_rad`` ((yaw, pitch, roll), default zeros),
 ``initial_position_l_m`` (default zeros), ``initial_velocity_i_m_s`` (default None: at rest on
 the ground), ``decimation`` (every n-th sample is output, default 1), ``attitude_method``
-(``"rotation-vector"``, default, or ``"poisson"``) and ``min_radius_m`` (a run whose position
-comes closer than this to the Earth's centre stops; default 100 km below the polar semi-axis).
+(``"rotation-vector"``, default, or ``"poisson"``), ``min_radius_m`` (a run whose position
+comes closer than this to the Earth's centre stops; default 100 km below the polar semi-axis)
+and ``vertical_aiding`` (a :class:`VerticalAiding`, default None: the vertical channel unaided,
+and unstable with the time constant √(R/2g) ≈ 570 s).
 """
 
 from __future__ import annotations
@@ -47,10 +52,14 @@ __all__ = [
     "AngleNavigator",
     "AttitudeMethod",
     "CompensationLevel",
+    "HeightSource",
+    "IncrementNavigator",
     "NavigationConfig",
     "Navigator",
+    "VerticalAiding",
     "navigate",
     "navigate_batch",
+    "navigate_increments",
     "process_angles",
 ]
 
@@ -69,6 +78,64 @@ _DEFAULT_GRAVITY_MODEL = cast(GravityModelName, _core.DEFAULT_GRAVITY_MODEL)
 _DEFAULT_ATTITUDE_METHOD = cast(AttitudeMethod, _core.DEFAULT_ATTITUDE_METHOD)
 
 
+HeightSource = Literal["known-height", "barometric"]
+"""Where the vertical aiding's reference height comes from."""
+
+
+@dataclass(frozen=True)
+class VerticalAiding:
+    """Vertical channel aiding (``docs/model.md``, "Vertical channel aiding"): a third-order
+    loop, its three poles at −1/``time_constant_s``, that pulls the computed height (geodetic
+    on a biaxial ellipsoid, planetocentric otherwise) towards a reference height.
+
+    Parameters
+    ----------
+    source
+        ``"known-height"``: hold ``height_m`` (None: the run's initial height);
+        ``"barometric"``: a height per sample, given to ``feed(..., height_m=...)``.
+    time_constant_s
+        The loop's time constant τ (s), positive; gains k₁ = 3/τ, k₂ = 3/τ² + 2g/r, k₃ = 1/τ³.
+    height_m
+        The known height (m); only with ``source="known-height"``.
+    """
+
+    source: HeightSource = "known-height"
+    time_constant_s: float = 100.0
+    height_m: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.source not in get_args(HeightSource):
+            raise InvalidInputError(
+                f"vertical_aiding.source must be one of {list(get_args(HeightSource))}, "
+                f"got {self.source!r}"
+            )
+        tau = finite_scalar(self.time_constant_s, "vertical_aiding.time_constant_s")
+        if not tau > 0.0:
+            raise InvalidInputError(
+                f"vertical_aiding.time_constant_s must be positive (s), got {tau}"
+            )
+        object.__setattr__(self, "time_constant_s", tau)
+        if self.height_m is not None:
+            if self.source != "known-height":
+                raise InvalidInputError(
+                    "vertical_aiding.height_m is the known height of source='known-height'; "
+                    f"source={self.source!r} takes its heights per sample (feed(height_m=...))"
+                )
+            object.__setattr__(
+                self, "height_m", finite_scalar(self.height_m, "vertical_aiding.height_m")
+            )
+
+    def attributes(self) -> dict[str, Any]:
+        """The aiding as Dataset attributes (netCDF-compatible values)."""
+        attrs: dict[str, Any] = {
+            "vertical_aiding": self.source,
+            "vertical_aiding_time_constant_s": self.time_constant_s,
+        }
+        if self.height_m is not None:
+            attrs["vertical_aiding_height_m"] = self.height_m
+        return attrs
+
+
 @dataclass(frozen=True)
 class NavigationConfig:
     """Everything a navigation run is configured by (see the module note for each key)."""
@@ -83,6 +150,7 @@ class NavigationConfig:
     decimation: int = 1
     attitude_method: AttitudeMethod = _DEFAULT_ATTITUDE_METHOD
     min_radius_m: float | None = None
+    vertical_aiding: VerticalAiding | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -136,6 +204,13 @@ class NavigationConfig:
             )
         if self.min_radius_m is not None:
             set_(self, "min_radius_m", finite_scalar(self.min_radius_m, "min_radius_m"))
+        if self.vertical_aiding is not None and not isinstance(
+            self.vertical_aiding, VerticalAiding
+        ):
+            raise InvalidInputError(
+                "vertical_aiding must be a strapdown.navigation.VerticalAiding or None, "
+                f"got {self.vertical_aiding!r}"
+            )
 
     @property
     def shape(self) -> Ellipsoid:
@@ -159,6 +234,8 @@ class NavigationConfig:
             attrs["initial_velocity_i_m_s"] = list(self.initial_velocity_i_m_s)
         if self.min_radius_m is not None:
             attrs["min_radius_m"] = self.min_radius_m
+        if self.vertical_aiding is not None:
+            attrs.update(self.vertical_aiding.attributes())
         return attrs
 
 
@@ -225,22 +302,67 @@ class Navigator:
     def _attributes(self) -> dict[str, Any]:
         return {"input": "rates", **self.config.attributes()}
 
-    def feed(self, t_s: ArrayLike, omega_b_rad_s: ArrayLike, w_b_m_s2: ArrayLike) -> int:
+    def feed(
+        self,
+        t_s: ArrayLike,
+        omega_b_rad_s: ArrayLike,
+        w_b_m_s2: ArrayLike,
+        *,
+        height_m: ArrayLike | None = None,
+    ) -> int:
         """Feeds the samples at times ``t_s`` (N,), s, strictly increasing (and after the
         previous chunk): body rate ``omega_b_rad_s`` (N, 3), rad/s, and specific force
-        ``w_b_m_s2`` (N, 3), m/s², body axes. Returns the number of output rows added."""
-        return self._feed(t_s, omega_b_rad_s, w_b_m_s2)
+        ``w_b_m_s2`` (N, 3), m/s², body axes. ``height_m`` (N,), m, is the reference height
+        per sample of ``VerticalAiding(source="barometric")`` (required there, refused
+        otherwise). Returns the number of output rows added."""
+        return self._feed(t_s, omega_b_rad_s, w_b_m_s2, height_m)
 
-    def _feed(self, t_s: ArrayLike, first: ArrayLike, second: ArrayLike) -> int:
+    def _feed(
+        self,
+        t_s: ArrayLike,
+        first: ArrayLike,
+        second: ArrayLike,
+        height_m: ArrayLike | None = None,
+    ) -> int:
         if self._stopped is not None:
             raise InvalidInputError(f"this run has stopped ({self._stopped}); start a new one")
         times = _increasing_times(t_s)
         a = _finite_rows(first, self._first_name)
         b = _finite_rows(second, self._second_name)
+        heights = self._heights(height_m, times.shape[0])
         capacity = self._core.output_capacity(times.shape[0])
         return self._collect(
-            *self._buffers(capacity), lambda r, f: self._core.feed(times, a, b, r, f)
+            *self._buffers(capacity),
+            lambda r, f: self._core.feed(times, a, b, r, f, heights),
         )
+
+    def _heights(self, height_m: ArrayLike | None, samples: int) -> FloatArray | None:
+        """The per-sample reference heights, checked against the aiding's source."""
+        aiding = self.config.vertical_aiding
+        barometric = aiding is not None and aiding.source == "barometric"
+        if height_m is None:
+            if barometric:
+                raise InvalidInputError(
+                    "height_m is required: vertical_aiding has source='barometric', which "
+                    "takes a reference height per sample"
+                )
+            return None
+        if not barometric:
+            raise InvalidInputError(
+                "height_m was given but the run takes no per-sample heights; set "
+                "NavigationConfig(vertical_aiding=VerticalAiding(source='barometric'))"
+            )
+        heights, _ = column(height_m, "height_m")
+        if heights.shape[0] != samples:
+            raise InvalidInputError(
+                f"height_m has {heights.shape[0]} samples but t_s has {samples}; "
+                "they must have the same length"
+            )
+        bad = np.flatnonzero(~np.isfinite(heights))
+        if bad.size:
+            i = int(bad[0])
+            raise InvalidInputError(f"height_m[{i}] is {heights[i]}; every value must be finite")
+        return heights
 
     @staticmethod
     def _buffers(capacity: int) -> tuple[FloatArray, _FlagArray]:
@@ -312,7 +434,8 @@ class AngleNavigator(Navigator):
     def _attributes(self) -> dict[str, Any]:
         return {"input": "angles", "level": self.level, **self.config.attributes()}
 
-    def feed(self, t_s: ArrayLike, beta_rad: ArrayLike, phi_rad: ArrayLike) -> int:
+    # Angles in take no reference heights (the vertical aiding is for rates and increments).
+    def feed(self, t_s: ArrayLike, beta_rad: ArrayLike, phi_rad: ArrayLike) -> int:  # type: ignore[override]
         """Feeds angle samples at ``t_s`` (N,), s, ``sample_interval_s`` apart:
         ``beta_rad`` = (β_X, β_Y, β_Z) (N, 3) and ``phi_rad`` = (φ_X, φ_Y, φ_Z) (N, 3), rad.
         Returns the number of output rows added."""
@@ -327,6 +450,56 @@ class AngleNavigator(Navigator):
             capacity = self._core.output_capacity(self._core.latency_samples)
             self._collect(*self._buffers(capacity), self._core.finish)
         return self._dataset(with_final=True)
+
+
+class IncrementNavigator(Navigator):
+    """An increments-in run fed in chunks: :meth:`feed` rows, then :meth:`result`.
+
+    Each row (t_k, Δθ_k, Δv_k) holds the angle and velocity increments over the interval that
+    ends at t_k. The first row covers the interval that ends at the first time stamp: it serves
+    only as the "previous" sample of the first step's coning and sculling terms (taken as long
+    as the first interval), and the initial state belongs to its time. Its output row is written
+    when the second row arrives, so a run needs at least two rows.
+    """
+
+    _first_name = "dtheta_b_rad"
+    _second_name = "dv_b_m_s"
+
+    def _make_core(self) -> _core.Navigator:
+        return _core.Navigator(self.config, self.config.decimation, None, True)
+
+    def _attributes(self) -> dict[str, Any]:
+        return {"input": "increments", **self.config.attributes()}
+
+    def feed(
+        self,
+        t_s: ArrayLike,
+        dtheta_b_rad: ArrayLike,
+        dv_b_m_s: ArrayLike,
+        *,
+        height_m: ArrayLike | None = None,
+    ) -> int:
+        """Feeds the rows at times ``t_s`` (N,), s, strictly increasing (and after the previous
+        chunk): angle increments ``dtheta_b_rad`` (N, 3), rad, and velocity increments
+        ``dv_b_m_s`` (N, 3), m/s, body axes, each over the interval ending at its time stamp.
+        ``height_m`` as for :meth:`Navigator.feed`. Returns the number of output rows added."""
+        return self._feed(t_s, dtheta_b_rad, dv_b_m_s, height_m)
+
+    def result(self) -> xr.Dataset:
+        """The Dataset of every output row so far (see :meth:`Navigator.result`).
+
+        Raises
+        ------
+        InvalidInputError
+            Only one row was fed: the first row only serves as the previous sample, so the
+            run has no interval yet.
+        """
+        if self._core.pending:
+            raise InvalidInputError(
+                "an increments run needs at least two rows: the first covers the interval "
+                "ending at the first time stamp and only serves as the previous sample"
+            )
+        return super().result()
 
 
 def _config(config: NavigationConfig | None) -> NavigationConfig:
@@ -388,6 +561,8 @@ def navigate(
     omega_b_rad_s: ArrayLike,
     w_b_m_s2: ArrayLike,
     config: NavigationConfig | None = None,
+    *,
+    height_m: ArrayLike | None = None,
 ) -> xr.Dataset:
     """Navigates from body rate and specific force samples.
 
@@ -402,6 +577,8 @@ def navigate(
         Specific force W (N, 3), m/s², body axes.
     config
         The run's :class:`NavigationConfig` (see the module note); None for the defaults.
+    height_m
+        Reference heights (N,), m, for ``VerticalAiding(source="barometric")``.
 
     Returns
     -------
@@ -418,7 +595,52 @@ def navigate(
         before.
     """
     navigator = Navigator(config)
-    navigator.feed(t_s, omega_b_rad_s, w_b_m_s2)
+    navigator.feed(t_s, omega_b_rad_s, w_b_m_s2, height_m=height_m)
+    return navigator.result()
+
+
+def navigate_increments(
+    t_s: ArrayLike,
+    dtheta_b_rad: ArrayLike,
+    dv_b_m_s: ArrayLike,
+    config: NavigationConfig | None = None,
+    *,
+    height_m: ArrayLike | None = None,
+) -> xr.Dataset:
+    """Navigates from angle and velocity increments (``docs/model.md``, "Increment input").
+
+    Parameters
+    ----------
+    t_s
+        Time stamps (N,), s, strictly increasing, N ≥ 2. Row k holds the increments over the
+        interval (t_{k−1}, t_k] that ends at its time stamp. The first row covers the interval
+        ending at ``t_s[0]``: it only serves as the "previous" sample of the first step's
+        coning and sculling terms (its interval taken as long as the first, ``t_s[1] −
+        t_s[0]``); the initial state belongs to ``t_s[0]``.
+    dtheta_b_rad
+        Angle increments Δθ = ∫ω dt (N, 3), rad, body axes.
+    dv_b_m_s
+        Velocity increments Δv = ∫W dt (N, 3), m/s, body axes.
+    config
+        The run's :class:`NavigationConfig`; None for the defaults.
+    height_m
+        Reference heights (N,), m, for ``VerticalAiding(source="barometric")``.
+
+    Returns
+    -------
+    xarray.Dataset
+        As :func:`navigate`, one time step per row (the first the initial state);
+        ``omega_b_rad_s`` and ``w_b_m_s2`` hold each interval's means Δθ/h and Δv/h.
+
+    Raises
+    ------
+    InvalidInputError
+        Bad shapes, NaN, times that do not increase, fewer than two rows, bad configuration.
+    RunStoppedError
+        The run diverged; ``.partial`` holds the rows before.
+    """
+    navigator = IncrementNavigator(config)
+    navigator.feed(t_s, dtheta_b_rad, dv_b_m_s, height_m=height_m)
     return navigator.result()
 
 

@@ -132,6 +132,35 @@ pub fn rotation_vector_rad(omega0_b_rad_s: &Vec3, omega1_b_rad_s: &Vec3, h_s: f6
         + omega0_b_rad_s.cross(omega1_b_rad_s) * (h_s * h_s * (1.0 / 12.0))
 }
 
+/// The coning (and sculling) coefficient of an increment interval of `h_s` seconds that follows
+/// one of `h_prev_s` seconds: `h² / (6 h_p (h + h_p))`, 1/12 for equal intervals. It is exact for
+/// a rate (and a specific force) linear over the two intervals, fitted to their mean values
+/// `Δθ_p/h_p` and `Δθ/h` (the "previous-sample" form of the two-sample algorithm: Savage, Strapdown
+/// Analytics, 2000; "Strapdown inertial navigation integration algorithm design", JGCD 1998),
+/// generalised to unequal intervals.
+#[inline]
+pub fn coning_coefficient(h_prev_s: f64, h_s: f64) -> f64 {
+    h_s * h_s / (6.0 * h_prev_s * (h_s + h_prev_s))
+}
+
+/// The rotation vector (rad, body axes) of an interval from its angle increment `dtheta_b_rad`
+/// and the previous interval's `dtheta_prev_b_rad` (both rad, ∫ω over the interval):
+/// `Δθ + c Δθ_p × Δθ` with `c` of [`coning_coefficient`] (1/12 at a fixed rate). The two-sample
+/// coning correction of Savage (Strapdown Analytics) and Ignagni (JGCD 1990, the algorithm with
+/// one sample and the previous one): exact to second order in the rotation for a rate linear over
+/// the two intervals. Under classical coning (half-angle α, frequency Ω, x = Ωh) its residual is
+/// `sin²α [sin²(x/2) sin x / 3 − (x − sin x)/2]` rad per interval about the cone axis, led by
+/// `−sin²α x⁵/60`: a drift rate of `−Ω sin²α x⁴/60`, fourth order in Ωh (the test
+/// `increment_coning_drift_matches_the_closed_form` derives and checks it).
+#[inline]
+pub fn increment_rotation_vector_rad(
+    dtheta_prev_b_rad: &Vec3,
+    dtheta_b_rad: &Vec3,
+    coning: f64,
+) -> Vec3 {
+    dtheta_b_rad + dtheta_prev_b_rad.cross(dtheta_b_rad) * coning
+}
+
 /// The unit quaternion of the rotation by the rotation vector `phi_rad` (rad), accurate at every
 /// angle including the smallest.
 #[inline]
@@ -222,23 +251,52 @@ impl AttitudeIntegrator {
     pub fn step(&mut self, omega0_b_rad_s: &Vec3, omega1_b_rad_s: &Vec3, h_s: f64) {
         match self.method {
             AttitudeMethod::RotationVector => {
-                let phi_rad = rotation_vector_rad(omega0_b_rad_s, omega1_b_rad_s, h_s);
-                let q =
-                    self.q_bi.into_inner() * quaternion_from_rotation_vector(&phi_rad).into_inner();
-                // The product of two unit quaternions is off unit length by round-off ε only, so
-                // one Newton step for 1/|q|, (3 − |q|²)/2, normalises it to O(ε²) without a
-                // square root or a division.
-                self.q_bi = UnitQuaternion::new_unchecked(q * (0.5 * (3.0 - q.norm_squared())));
-                self.c_ib = self.q_bi.to_rotation_matrix().into_inner().transpose();
+                self.rotate(&rotation_vector_rad(omega0_b_rad_s, omega1_b_rad_s, h_s));
             }
             AttitudeMethod::Poisson => {
-                let s = skew(&((omega0_b_rad_s + omega1_b_rad_s) * (0.5 * h_s)));
-                let c = (Mat3::identity() - s + s * s * 0.5) * self.c_ib;
-                // One step of the symmetric (Björck) orthonormalisation; the departure per step is
-                // of order |Δθ|³, so one step brings it to round-off.
-                self.c_ib = (Mat3::identity() * 3.0 - c * c.transpose()) * c * 0.5;
+                self.poisson(&((omega0_b_rad_s + omega1_b_rad_s) * (0.5 * h_s)));
             }
         }
+    }
+
+    /// Advances the attitude over one interval by the angle increment `dtheta_b_rad` (rad, body
+    /// axes, ∫ω over the interval) with the previous interval's increment `dtheta_prev_b_rad`
+    /// and the coning coefficient `coning` of [`coning_coefficient`]: the rotation vector
+    /// [`increment_rotation_vector_rad`] for [`AttitudeMethod::RotationVector`], the increment
+    /// itself (no coning term) for [`AttitudeMethod::Poisson`].
+    #[inline]
+    pub fn step_increment(&mut self, dtheta_prev_b_rad: &Vec3, dtheta_b_rad: &Vec3, coning: f64) {
+        match self.method {
+            AttitudeMethod::RotationVector => {
+                self.rotate(&increment_rotation_vector_rad(
+                    dtheta_prev_b_rad,
+                    dtheta_b_rad,
+                    coning,
+                ));
+            }
+            AttitudeMethod::Poisson => self.poisson(dtheta_b_rad),
+        }
+    }
+
+    /// The quaternion update by the rotation vector `phi_rad` (rad, body axes).
+    #[inline]
+    fn rotate(&mut self, phi_rad: &Vec3) {
+        let q = self.q_bi.into_inner() * quaternion_from_rotation_vector(phi_rad).into_inner();
+        // The product of two unit quaternions is off unit length by round-off ε only, so one
+        // Newton step for 1/|q|, (3 − |q|²)/2, normalises it to O(ε²) without a square root or a
+        // division.
+        self.q_bi = UnitQuaternion::new_unchecked(q * (0.5 * (3.0 - q.norm_squared())));
+        self.c_ib = self.q_bi.to_rotation_matrix().into_inner().transpose();
+    }
+
+    /// The Poisson-matrix update by the angle `dtheta_b_rad` (rad, body axes).
+    #[inline]
+    fn poisson(&mut self, dtheta_b_rad: &Vec3) {
+        let s = skew(dtheta_b_rad);
+        let c = (Mat3::identity() - s + s * s * 0.5) * self.c_ib;
+        // One step of the symmetric (Björck) orthonormalisation; the departure per step is of
+        // order |Δθ|³, so one step brings it to round-off.
+        self.c_ib = (Mat3::identity() * 3.0 - c * c.transpose()) * c * 0.5;
     }
 }
 
@@ -396,6 +454,73 @@ mod tests {
         // The leading term, −Ω sin²α x²/12 rad/s: the algorithm is second order in Ωh.
         let leading_rad = -big_omega * sin2 * x * x / 12.0 * t;
         assert!((drift_rad - leading_rad).abs() < 0.01 * leading_rad.abs());
+    }
+
+    /// The attitude drift (rad, about the cone axis x) after `steps` increment intervals of
+    /// x/Ω seconds of classical coning, by the two-sample increment algorithm.
+    fn increment_coning_drift(alpha: f64, big_omega: f64, x: f64, steps: usize) -> f64 {
+        let h = x / big_omega;
+        // Exact increments ∫ω over (t − h, t] of the coning rates of `coning`.
+        let dtheta = |t: f64| {
+            let (sin, cos) = (crate::math::sin, crate::math::cos);
+            let s = sin(0.5 * alpha);
+            Vec3::new(
+                -2.0 * big_omega * s * s * h,
+                sin(alpha) * (cos(big_omega * t) - cos(big_omega * (t - h))),
+                sin(alpha) * (sin(big_omega * t) - sin(big_omega * (t - h))),
+            )
+        };
+        let (q0, _) = coning(alpha, big_omega, 0.0);
+        let mut attitude = AttitudeIntegrator::new(
+            AttitudeMethod::RotationVector,
+            &q0.inverse().to_rotation_matrix().into_inner(),
+        );
+        let mut previous = dtheta(0.0);
+        for k in 1..=steps {
+            let current = dtheta(k as f64 * h);
+            attitude.step_increment(&previous, &current, coning_coefficient(h, h));
+            previous = current;
+        }
+        let (q_true, _) = coning(alpha, big_omega, steps as f64 * h);
+        (q_true.inverse() * attitude.q_ib().inverse())
+            .scaled_axis()
+            .x
+    }
+
+    #[test]
+    fn increment_coning_drift_matches_the_closed_form() {
+        // Classical coning with exact increments: Δθ's cone-plane part is a chord of length
+        // 2 sin α sin(x/2) turning by x per interval, so the algorithm's correction about the
+        // cone axis is (1/12)|chord|² sin x = sin²α sin²(x/2) sin x / 3 per interval. The
+        // exact one (Bortz, ½∫θ×ω over the interval) is sin²α (x − sin x)/2. Their difference
+        // is the residual; its series, −sin²α x⁵/60, is Ignagni's (1990) residual of the
+        // algorithm (Miller's Ω sin²α (Ωh)⁴/960 for two sub-intervals of h/2). The increments
+        // are exact, so no other drift enters.
+        let (alpha, big_omega) = (1e-3, core::f64::consts::TAU);
+        let sin = crate::math::sin;
+        let sin2 = sin(alpha) * sin(alpha);
+        let mut rates = [0.0; 2];
+        for (rate, x) in rates.iter_mut().zip([0.4, 0.2]) {
+            let steps = (6000.0 / x) as usize;
+            let drift_rad = increment_coning_drift(alpha, big_omega, x, steps);
+            let residual_rad =
+                sin2 * (sin(0.5 * x) * sin(0.5 * x) * sin(x) / 3.0 - 0.5 * (x - sin(x)));
+            let predicted_rad = residual_rad * steps as f64;
+            assert!(
+                (drift_rad - predicted_rad).abs() < 1e-3 * predicted_rad.abs(),
+                "x {x}: drift {drift_rad:e} rad, predicted {predicted_rad:e} rad"
+            );
+            let t_s = steps as f64 * x / big_omega;
+            *rate = drift_rad / t_s;
+            let leading_rad_s = -big_omega * sin2 * x.powi(4) / 60.0;
+            assert!(
+                (*rate - leading_rad_s).abs() < 0.03 * leading_rad_s.abs(),
+                "x {x}: drift rate {rate:e} rad/s, leading term {leading_rad_s:e} rad/s"
+            );
+        }
+        // Fourth order in Ωh: halving the interval divides the drift rate by 16.
+        let order = libm::log2(rates[0] / rates[1]);
+        assert!((order - 4.0).abs() < 0.05, "order {order}");
     }
 
     #[test]

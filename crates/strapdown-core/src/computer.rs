@@ -22,12 +22,15 @@
 use nalgebra::UnitQuaternion;
 use thiserror::Error;
 
-use crate::attitude::{c_ib_from_euler, euler_from_c_ib, AttitudeIntegrator, AttitudeMethod};
+use crate::attitude::{
+    c_ib_from_euler, coning_coefficient, euler_from_c_ib, AttitudeIntegrator, AttitudeMethod,
+};
 use crate::compensation::{CompensatedSample, CompensationError, Level, StreamingCompensator};
 use crate::earth::{EarthRotation, Ellipsoid, GravityModel};
 use crate::flags;
 use crate::navigation::{
-    check_finite_vec, specific_force_increment_b, EarthModel, NavigationError, Translation,
+    check_finite_vec, increment_velocity_b, specific_force_increment_b, EarthModel,
+    NavigationError, Translation, VerticalAiding, VerticalLoop,
 };
 use crate::sensors::SensorBlock;
 use crate::{Mat3, Vec3};
@@ -56,6 +59,8 @@ pub struct NavigationConfig {
     /// Divergence limit (m from the Earth's centre); `None` for the default of
     /// [`EarthModel::new`].
     pub min_radius_m: Option<f64>,
+    /// Vertical channel aiding; `None` (the default) for the unaided channel.
+    pub vertical_aiding: Option<VerticalAiding>,
 }
 
 impl Default for NavigationConfig {
@@ -73,6 +78,7 @@ impl Default for NavigationConfig {
             initial_velocity_i_m_s: None,
             attitude_method: AttitudeMethod::RotationVector,
             min_radius_m: None,
+            vertical_aiding: None,
         }
     }
 }
@@ -298,6 +304,8 @@ pub struct NavigationComputer {
     started: bool,
     /// Time of the first sample (s): the instant at which I is L frozen.
     start_t_s: f64,
+    /// The vertical aiding loop, if on.
+    vertical: Option<VerticalLoop>,
 }
 
 impl NavigationComputer {
@@ -329,7 +337,18 @@ impl NavigationComputer {
             .initial_velocity_i_m_s
             .unwrap_or_else(|| earth.rotation.ground_velocity_i_m_s(&earth.site, &r_i_m));
         let translation = Translation::new(&earth, &r_i_m, &v_i_m_s, 0.0)?;
+        let vertical = match &config.vertical_aiding {
+            Some(aiding) => {
+                // The vertical gradient of a central field of the local gravitation, 2g/r.
+                let omega_s2_1_s2 =
+                    2.0 * translation.g_last_i_m_s2.norm() / earth.centre_distance_m(&r_i_m);
+                let initial_height_m = height_m(&earth, &r_i_m, 0.0)?;
+                Some(VerticalLoop::new(aiding, omega_s2_1_s2, initial_height_m)?)
+            }
+            None => None,
+        };
         Ok(Self {
+            vertical,
             earth,
             attitude: AttitudeIntegrator::new(config.attitude_method, &c_ib),
             translation,
@@ -350,6 +369,62 @@ impl NavigationComputer {
     /// The Earth model in use.
     pub fn earth(&self) -> &EarthModel {
         &self.earth
+    }
+
+    /// The vertical aiding loop, if on (its bias estimate and reference height).
+    pub fn vertical_loop(&self) -> Option<&VerticalLoop> {
+        self.vertical.as_ref()
+    }
+
+    /// Sets the reference height (m; geodetic on a biaxial ellipsoid, planetocentric otherwise)
+    /// that the vertical aiding compares with the height after the next sample: a barometric
+    /// height, sample by sample. Refused if not finite or if the aiding is off.
+    pub fn set_reference_height_m(&mut self, height_m: f64) -> Result<(), NavigationError> {
+        if !height_m.is_finite() {
+            return Err(NavigationError::NonFinite {
+                argument: "height_m",
+                value: height_m,
+            });
+        }
+        match self.vertical.as_mut() {
+            Some(vertical) => {
+                vertical.reference_height_m = height_m;
+                Ok(())
+            }
+            None => Err(NavigationError::AidingOff),
+        }
+    }
+
+    /// Advances position and velocity over the next `h_s` seconds by the specific-force
+    /// increment `dv_f_i_m_s` (m/s, I axes), `f0_i_m_s2` (m/s², I axes) standing for the
+    /// specific force in the mid-point extrapolation; then the vertical aiding, if on.
+    #[inline]
+    fn translate(
+        &mut self,
+        dv_f_i_m_s: &Vec3,
+        f0_i_m_s2: &Vec3,
+        h_s: f64,
+    ) -> Result<(), NavigationError> {
+        // Time in the Earth model is counted from the first sample.
+        let t0_s = self.state.t_s - self.start_t_s;
+        self.translation
+            .step(&self.earth, dv_f_i_m_s, f0_i_m_s2, t0_s, h_s)?;
+        if self.vertical.is_some() {
+            self.aid(t0_s + h_s, h_s)?;
+        }
+        Ok(())
+    }
+
+    /// Applies the vertical loop's correction after a step of `h_s` ending at `t_rel_s` (s
+    /// since the first sample).
+    #[inline(never)]
+    fn aid(&mut self, t_rel_s: f64, h_s: f64) -> Result<(), NavigationError> {
+        let height = height_m(&self.earth, &self.translation.r_i_m, t_rel_s)?;
+        let up_i = self.earth.up_i(&self.translation.r_i_m);
+        if let Some(vertical) = self.vertical.as_mut() {
+            vertical.correct(&mut self.translation, height, &up_i, h_s);
+        }
+        Ok(())
     }
 
     /// The state after the last sample.
@@ -415,10 +490,7 @@ impl NavigationComputer {
                     h_s,
                 );
             let f0_i_m_s2 = c_bi0 * self.state.w_b_m_s2;
-            // Time in the Earth model is counted from the first sample.
-            let t0_s = self.state.t_s - self.start_t_s;
-            self.translation
-                .step(&self.earth, &dv_f_i_m_s, &f0_i_m_s2, t0_s, h_s)?;
+            self.translate(&dv_f_i_m_s, &f0_i_m_s2, h_s)?;
             self.attitude
                 .step(&self.state.omega_b_rad_s, omega_b_rad_s, h_s);
         } else {
@@ -570,6 +642,41 @@ impl NavigationComputer {
         Ok(sink.written)
     }
 
+    /// [`Self::run_rates`] with a reference height per sample, `height_m` (m, one per sample;
+    /// see [`Self::set_reference_height_m`]), for a run with vertical aiding: the correction
+    /// after sample k pulls towards `height_m[k]`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_rates_aided(
+        &mut self,
+        decimator: &mut Decimator,
+        t_s: &[f64],
+        omega_b_rad_s: &[[f64; 3]],
+        w_b_m_s2: &[[f64; 3]],
+        height_m: &[f64],
+        rows: &mut [OutputRow],
+        row_flags: &mut [u32],
+    ) -> Result<usize, RunError> {
+        let mut sink = OutputSink::new(decimator, rows, row_flags);
+        let samples = t_s.iter().zip(omega_b_rad_s).zip(w_b_m_s2).zip(height_m);
+        for (sample, (((&t, omega), w), &height)) in samples.enumerate() {
+            let written = sink.written;
+            self.set_reference_height_m(height)
+                .map_err(|error| RunError {
+                    written,
+                    sample,
+                    error,
+                })?;
+            let input = CompensatedSample {
+                t_s: t,
+                omega_b_rad_s: Vec3::from(*omega),
+                w_b_m_s2: Vec3::from(*w),
+                ..CompensatedSample::default()
+            };
+            self.run_one(&mut sink, &input, sample)?;
+        }
+        Ok(sink.written)
+    }
+
     fn run_one(
         &mut self,
         sink: &mut OutputSink<'_>,
@@ -589,13 +696,101 @@ impl NavigationComputer {
             input.flags,
         )
         .map_err(fail)?;
+        self.emit(sink, sample)
+    }
+
+    /// Registers the current state with the decimator and writes it into `sink` if picked;
+    /// `sample` is the index that a failure reports.
+    #[inline]
+    fn emit(&self, sink: &mut OutputSink<'_>, sample: usize) -> Result<(), RunError> {
         if let Some(pending) = sink.decimator.take(self.state.flags) {
-            let flags = self.write_output(&mut sink.rows[written]).map_err(fail)?;
+            let written = sink.written;
+            let flags = self
+                .write_output(&mut sink.rows[written])
+                .map_err(|error| RunError {
+                    written,
+                    sample,
+                    error,
+                })?;
             sink.row_flags[written] = flags | pending;
             sink.written += 1;
         }
         Ok(())
     }
+
+    /// Advances over the interval ending at `t_s` (s) by the angle increment `dtheta_b_rad`
+    /// (rad) and the velocity increment `dv_b_m_s` (m/s), body axes, with `previous` the
+    /// increments of the interval before (see [`IncrementComputer`]). Returns the interval (s).
+    #[inline]
+    fn step_increment(
+        &mut self,
+        t_s: f64,
+        dtheta_b_rad: &Vec3,
+        dv_b_m_s: &Vec3,
+        previous: &Increment,
+    ) -> Result<f64, NavigationError> {
+        let h_s = self.interval_to(t_s)?;
+        check_finite_vec("dtheta_b_rad", dtheta_b_rad)?;
+        check_finite_vec("dv_b_m_s", dv_b_m_s)?;
+        let coning = coning_coefficient(previous.h_s, h_s);
+        let c_bi0 = self.attitude.c_ib().transpose();
+        let dv_f_i_m_s = c_bi0
+            * increment_velocity_b(
+                &previous.dtheta_b_rad,
+                dtheta_b_rad,
+                &previous.dv_b_m_s,
+                dv_b_m_s,
+                coning,
+            );
+        // The interval's mean specific force stands for the start value in the extrapolation of
+        // the mid-interval position (an O(h²) term of it).
+        let f_mean_i_m_s2 = dv_f_i_m_s / h_s;
+        self.translate(&dv_f_i_m_s, &f_mean_i_m_s2, h_s)?;
+        self.attitude
+            .step_increment(&previous.dtheta_b_rad, dtheta_b_rad, coning);
+        self.state = NavState {
+            t_s,
+            c_ib: *self.attitude.c_ib(),
+            v_i_m_s: self.translation.v_i_m_s,
+            r_i_m: self.translation.r_i_m,
+            omega_b_rad_s: dtheta_b_rad / h_s,
+            w_b_m_s2: dv_b_m_s / h_s,
+            flags: 0,
+        };
+        Ok(h_s)
+    }
+
+    /// The interval (s) from the current state to `t_s`, refused unless `t_s` is finite and
+    /// later.
+    #[inline]
+    fn interval_to(&self, t_s: f64) -> Result<f64, NavigationError> {
+        if !t_s.is_finite() {
+            return Err(NavigationError::NonFinite {
+                argument: "t_s",
+                value: t_s,
+            });
+        }
+        let h_s = t_s - self.state.t_s;
+        if h_s.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+            return Err(NavigationError::TimeNotIncreasing {
+                previous_t_s: self.state.t_s,
+                t_s,
+            });
+        }
+        Ok(h_s)
+    }
+}
+
+/// The height (m) of the I-position `r_i_m` at `t_rel_s` seconds since the first sample: along
+/// the ellipsoid normal on a biaxial ellipsoid, planetocentric (along the radius) otherwise, as
+/// the output columns `geodetic_height_m` and `height_m`.
+fn height_m(earth: &EarthModel, r_i_m: &Vec3, t_rel_s: f64) -> Result<f64, NavigationError> {
+    let r_p_m = earth.r_p_m(r_i_m, t_rel_s);
+    Ok(if earth.ellipsoid.is_biaxial() {
+        earth.ellipsoid.geodetic(&r_p_m)?.height_m
+    } else {
+        earth.ellipsoid.planetocentric(&r_p_m)?.height_m
+    })
 }
 
 /// Fails with [`NavigationError::NonFiniteOutput`], naming the first column, unless every
@@ -634,6 +829,224 @@ impl<'a> OutputSink<'a> {
             rows,
             row_flags,
             written: 0,
+        }
+    }
+}
+
+/// The increments of one IMU interval: angle `dtheta_b_rad` (rad, ∫ω) and velocity `dv_b_m_s`
+/// (m/s, ∫W), body axes, over an interval of `h_s` seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Increment {
+    /// Angle increment (rad, body axes).
+    pub dtheta_b_rad: Vec3,
+    /// Velocity increment (m/s, body axes).
+    pub dv_b_m_s: Vec3,
+    /// Length of the interval (s).
+    pub h_s: f64,
+}
+
+/// The navigation computer fed with increments instead of rates (spec section 5, "Increment
+/// input" of docs/model.md).
+///
+/// Tagging rule: each row (t_k, Δθ_k, Δv_k) holds the increments over the interval that ends
+/// at t_k, (t_{k−1}, t_k]. The first row covers the interval that ends at t_0, of unknown start:
+/// it serves only as the "previous" sample of the first step's coning and sculling terms, and
+/// is taken to be as long as the first interval t_1 − t_0. The initial state belongs to t_0, so
+/// the first row is held until the second arrives ([`Self::is_pending`]); its output row (the
+/// initial state) is written then.
+///
+/// Each later row advances attitude by the rotation vector
+/// [`crate::attitude::increment_rotation_vector_rad`] and velocity by
+/// [`increment_velocity_b`] (two-sample coning and sculling, previous-sample form), position and
+/// gravity as for rates. The output columns `omega_b_rad_s` and `w_b_m_s2` hold the interval's
+/// means Δθ_k/h_k and Δv_k/h_k.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IncrementComputer {
+    computer: NavigationComputer,
+    /// The first row (t_s, Δθ, Δv) until the second arrives.
+    first: Option<(f64, Vec3, Vec3)>,
+    /// The increments of the last interval.
+    previous: Increment,
+}
+
+impl IncrementComputer {
+    /// A computer configured by `config` (see [`NavigationComputer::new`]).
+    pub fn new(config: &NavigationConfig) -> Result<Self, NavigationError> {
+        Ok(Self {
+            computer: NavigationComputer::new(config)?,
+            first: None,
+            previous: Increment {
+                dtheta_b_rad: Vec3::zeros(),
+                dv_b_m_s: Vec3::zeros(),
+                h_s: 0.0,
+            },
+        })
+    }
+
+    /// The navigation computer inside.
+    pub fn computer(&self) -> &NavigationComputer {
+        &self.computer
+    }
+
+    /// The first row is held, waiting for the second (which fixes its interval).
+    pub fn is_pending(&self) -> bool {
+        self.first.is_some()
+    }
+
+    /// Rows that the next `samples` rows can give at most through `decimator`.
+    pub fn outputs_in(&self, decimator: &Decimator, samples: usize) -> usize {
+        decimator.outputs_in(samples + usize::from(self.is_pending()))
+    }
+
+    /// Takes the row at `t_s` (s) with the increments `dtheta_b_rad` (rad) and `dv_b_m_s`
+    /// (m/s), body axes, over the interval ending at `t_s`. Returns `None` for the first row
+    /// (held), and otherwise the state after the row. Refuses non-finite rows and times that do
+    /// not increase.
+    pub fn step_increments(
+        &mut self,
+        t_s: f64,
+        dtheta_b_rad: &Vec3,
+        dv_b_m_s: &Vec3,
+    ) -> Result<Option<&NavState>, NavigationError> {
+        if !self.computer.started && !self.is_pending() {
+            self.hold_first(t_s, dtheta_b_rad, dv_b_m_s)?;
+            return Ok(None);
+        }
+        if self.is_pending() {
+            self.start(t_s)?;
+        }
+        self.advance(t_s, dtheta_b_rad, dv_b_m_s)?;
+        Ok(Some(&self.computer.state))
+    }
+
+    fn hold_first(
+        &mut self,
+        t_s: f64,
+        dtheta_b_rad: &Vec3,
+        dv_b_m_s: &Vec3,
+    ) -> Result<(), NavigationError> {
+        if !t_s.is_finite() {
+            return Err(NavigationError::NonFinite {
+                argument: "t_s",
+                value: t_s,
+            });
+        }
+        check_finite_vec("dtheta_b_rad", dtheta_b_rad)?;
+        check_finite_vec("dv_b_m_s", dv_b_m_s)?;
+        self.first = Some((t_s, *dtheta_b_rad, *dv_b_m_s));
+        Ok(())
+    }
+
+    /// Starts the computer at the held first row's time, its interval taken as long as the one
+    /// from it to `t1_s`.
+    fn start(&mut self, t1_s: f64) -> Result<(), NavigationError> {
+        let Some((t0_s, dtheta_b_rad, dv_b_m_s)) = self.first else {
+            return Ok(());
+        };
+        let h_s = t1_s - t0_s;
+        if h_s.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+            return Err(NavigationError::TimeNotIncreasing {
+                previous_t_s: t0_s,
+                t_s: t1_s,
+            });
+        }
+        self.computer
+            .step_flagged(t0_s, &(dtheta_b_rad / h_s), &(dv_b_m_s / h_s), 0)?;
+        self.first = None;
+        self.previous = Increment {
+            dtheta_b_rad,
+            dv_b_m_s,
+            h_s,
+        };
+        Ok(())
+    }
+
+    #[inline]
+    fn advance(
+        &mut self,
+        t_s: f64,
+        dtheta_b_rad: &Vec3,
+        dv_b_m_s: &Vec3,
+    ) -> Result<(), NavigationError> {
+        let h_s = self
+            .computer
+            .step_increment(t_s, dtheta_b_rad, dv_b_m_s, &self.previous)?;
+        self.previous = Increment {
+            dtheta_b_rad: *dtheta_b_rad,
+            dv_b_m_s: *dv_b_m_s,
+            h_s,
+        };
+        Ok(())
+    }
+
+    /// Runs the rows `t_s` (s), `dtheta_b_rad` (rad) and `dv_b_m_s` (m/s; all of one length)
+    /// through the computer as [`NavigationComputer::run_rates`] does, into `rows` and
+    /// `row_flags` (each at least [`Self::outputs_in`] long). The first row of the run is written
+    /// when the second arrives, maybe in a later call. With vertical aiding, `height_m` may give
+    /// a reference height per row ([`NavigationComputer::run_rates_aided`]); the first row's is
+    /// not used.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_increments(
+        &mut self,
+        decimator: &mut Decimator,
+        t_s: &[f64],
+        dtheta_b_rad: &[[f64; 3]],
+        dv_b_m_s: &[[f64; 3]],
+        height_m: Option<&[f64]>,
+        rows: &mut [OutputRow],
+        row_flags: &mut [u32],
+    ) -> Result<usize, RunError> {
+        let mut sink = OutputSink::new(decimator, rows, row_flags);
+        for (sample, ((&t, dtheta), dv)) in t_s.iter().zip(dtheta_b_rad).zip(dv_b_m_s).enumerate() {
+            if let Some(&height) = height_m.and_then(|heights| heights.get(sample)) {
+                if self.computer.started || self.is_pending() {
+                    let written = sink.written;
+                    self.computer
+                        .set_reference_height_m(height)
+                        .map_err(|error| RunError {
+                            written,
+                            sample,
+                            error,
+                        })?;
+                }
+            }
+            let (dtheta, dv) = (Vec3::from(*dtheta), Vec3::from(*dv));
+            let written = sink.written;
+            let fail = |error| RunError {
+                written,
+                sample,
+                error,
+            };
+            if !self.computer.started && !self.is_pending() {
+                self.hold_first(t, &dtheta, &dv).map_err(fail)?;
+                continue;
+            }
+            if self.is_pending() {
+                self.start(t).map_err(fail)?;
+                self.computer.emit(&mut sink, sample)?;
+            }
+            let written = sink.written;
+            self.advance(t, &dtheta, &dv).map_err(|error| RunError {
+                written,
+                sample,
+                error,
+            })?;
+            self.computer.emit(&mut sink, sample)?;
+        }
+        Ok(sink.written)
+    }
+
+    /// [`NavigationComputer::write_final`] once the run has started; `None` while the first row
+    /// is held (or none was fed).
+    pub fn write_final(
+        &self,
+        decimator: &Decimator,
+        row: &mut OutputRow,
+    ) -> Result<Option<u32>, NavigationError> {
+        if self.computer.started {
+            self.computer.write_final(decimator, row)
+        } else {
+            Ok(None)
         }
     }
 }
@@ -810,6 +1223,203 @@ mod tests {
         let geodetic = out.geodetic.unwrap();
         assert_eq!(row[column("geodetic_height_m")], geodetic.height_m);
         assert_eq!(row[column("geodetic_latitude_rad")], geodetic.latitude_rad);
+    }
+
+    /// A smooth motion's body rate and specific force, each component `a + b sin(c t + d)`.
+    const SMOOTH: [[f64; 4]; 6] = [
+        [0.3, 0.2, 1.3, 0.0],
+        [-0.1, 0.4, 0.7, core::f64::consts::FRAC_PI_2],
+        [0.0, 0.25, 0.9, 0.3],
+        [1.0, 2.0, 0.5, 0.0],
+        [9.8, 0.5, 1.1, core::f64::consts::FRAC_PI_2],
+        [0.0, -0.5, 0.8, 0.0],
+    ];
+
+    /// (ω, W) at `t` of [`SMOOTH`].
+    fn smooth_rates(t: f64) -> (Vec3, Vec3) {
+        let value = |[a, b, c, d]: [f64; 4]| a + b * crate::math::sin(c * t + d);
+        let v: [f64; 6] = SMOOTH.map(value);
+        (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+    }
+
+    /// The exact increments (∫ω, ∫W) of [`SMOOTH`] over (t − h, t].
+    fn smooth_increments(t: f64, h: f64) -> (Vec3, Vec3) {
+        let cos = crate::math::cos;
+        let integral =
+            |[a, b, c, d]: [f64; 4]| a * h - b / c * (cos(c * t + d) - cos(c * (t - h) + d));
+        let v: [f64; 6] = SMOOTH.map(integral);
+        (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]))
+    }
+
+    /// The final state after 20 s of [`SMOOTH`] at step `h`, by rates and by increments.
+    fn rates_and_increments(h: f64) -> (NavState, NavState) {
+        let config = NavigationConfig::default();
+        let steps = (20.0 / h).round() as usize;
+        let mut rates = NavigationComputer::new(&config).unwrap();
+        let mut increments = IncrementComputer::new(&config).unwrap();
+        for k in 0..=steps {
+            let t = k as f64 * h;
+            let (omega, w) = smooth_rates(t);
+            rates.step_rates(t, &omega, &w).unwrap();
+            let (dtheta, dv) = smooth_increments(t, h);
+            let held = increments
+                .step_increments(t, &dtheta, &dv)
+                .unwrap()
+                .is_none();
+            assert_eq!(held, k == 0, "only the first row is held");
+        }
+        (*rates.state(), *increments.computer().state())
+    }
+
+    #[test]
+    fn increments_equal_rates_to_second_order_on_smooth_motion() {
+        // Both paths are second order (linear ω and W over an interval, or over two); their
+        // difference must fall as h²: a quarter when the step is halved.
+        let differences: Vec<[f64; 3]> = [0.02, 0.01, 0.005]
+            .iter()
+            .map(|&h| {
+                let (by_rates, by_increments) = rates_and_increments(h);
+                let attitude = by_rates.c_ib.transpose() * by_increments.c_ib;
+                let angle = 0.5
+                    * Vec3::new(
+                        attitude[(2, 1)] - attitude[(1, 2)],
+                        attitude[(0, 2)] - attitude[(2, 0)],
+                        attitude[(1, 0)] - attitude[(0, 1)],
+                    )
+                    .norm();
+                [
+                    angle,
+                    (by_rates.v_i_m_s - by_increments.v_i_m_s).norm(),
+                    (by_rates.r_i_m - by_increments.r_i_m).norm(),
+                ]
+            })
+            .collect();
+        for pair in differences.windows(2) {
+            for (quantity, (coarse, fine)) in ["attitude", "velocity", "position"]
+                .iter()
+                .zip(pair[0].iter().zip(&pair[1]))
+            {
+                let order = libm::log2(coarse / fine);
+                assert!(
+                    (order - 2.0).abs() < 0.15,
+                    "{quantity}: order {order}, differences {differences:?}"
+                );
+            }
+        }
+        // And small: at 100 Hz, 20 s of turning at up to 0.5 rad/s.
+        let [angle, velocity, position] = differences[1];
+        assert!(
+            angle < 1e-4 && velocity < 1e-3 && position < 1e-2,
+            "{differences:?}"
+        );
+    }
+
+    /// A vehicle at rest at the launch point under central gravity, no Earth rotation, its
+    /// accelerometers reading the exact specific force plus `bias_up_m_s2` along up (y_L),
+    /// navigated from `initial_height_m` above its true place at `h` seconds per sample for
+    /// `duration_s`. Returns (t, height) of every `every`-th sample, and 2GM/r³ (1/s²).
+    fn vertical_run(
+        aiding: Option<VerticalAiding>,
+        initial_height_m: f64,
+        bias_up_m_s2: f64,
+        h: f64,
+        duration_s: f64,
+        every: usize,
+    ) -> (Vec<(f64, f64)>, f64) {
+        let config = NavigationConfig {
+            gravity_model: GravityModel::Central,
+            initial_position_l_m: Vec3::new(0.0, initial_height_m, 0.0),
+            initial_velocity_i_m_s: Some(Vec3::zeros()),
+            vertical_aiding: aiding,
+            ..NavigationConfig::default()
+        };
+        let mut computer = NavigationComputer::new(&config).unwrap();
+        let earth = *computer.earth();
+        let g0 = earth
+            .gravitation_i_m_s2(&Vec3::zeros(), 0.0)
+            .unwrap()
+            .norm();
+        let r0 = earth.centre_distance_m(&Vec3::zeros());
+        let w = Vec3::new(0.0, g0 + bias_up_m_s2, 0.0);
+        let steps = (duration_s / h).round() as usize;
+        let mut heights = Vec::new();
+        for k in 0..=steps {
+            let t = k as f64 * h;
+            computer.step_rates(t, &Vec3::zeros(), &w).unwrap();
+            if k % every == 0 {
+                heights.push((t, computer.planetocentric().unwrap().height_m));
+            }
+        }
+        (heights, 2.0 * g0 / r0)
+    }
+
+    #[test]
+    fn unaided_vertical_channel_diverges_with_the_closed_form_time_constant() {
+        // δḧ = (2g/r) δh: a 1 m initial error grows as cosh(t/τ_s), τ_s = √(r/2g).
+        let (heights, omega_s2) = vertical_run(None, 1.0, 0.0, 0.1, 3000.0, 1000);
+        let tau_s = 1.0 / omega_s2.sqrt();
+        assert!((565.0..575.0).contains(&tau_s), "τ_s = {tau_s} s");
+        for &(t, height) in &heights {
+            let expected = libm::cosh(t / tau_s);
+            assert!(
+                (height - expected).abs() < 1e-4 * expected,
+                "t {t} s: height {height} m, cosh law {expected} m"
+            );
+        }
+        // The time constant read back from the last height: acosh(δ/δ₀) = t/τ.
+        let &(t, height) = heights.last().unwrap();
+        let fitted_s = t / libm::acosh(height);
+        assert!(
+            (fitted_s - tau_s).abs() < 1e-4 * tau_s,
+            "{fitted_s} vs {tau_s}"
+        );
+    }
+
+    #[test]
+    fn aided_vertical_channel_follows_the_loop_transfer_function() {
+        let tau = 50.0;
+        let p = 1.0 / tau;
+        // A known height 10 m above the true one: the height error δ follows the step response
+        // of H(s) = (k₁s² + k₂s + k₃)/(s + p)³, δ/D = 1 − e^{−pt}(1 − 2pt + (p² − ω_s²) t²/2).
+        let aiding = VerticalAiding {
+            time_constant_s: tau,
+            known_height_m: Some(10.0),
+        };
+        let (heights, omega_s2) = vertical_run(Some(aiding), 0.0, 0.0, 0.01, 500.0, 500);
+        for &(t, height) in &heights {
+            let pt = p * t;
+            let expected =
+                10.0 * (1.0 - libm::exp(-pt) * (1.0 - 2.0 * pt + (p * p - omega_s2) * t * t / 2.0));
+            assert!(
+                (height - expected).abs() < 1e-3 * 10.0,
+                "t {t} s: height {height} m, transfer function {expected} m"
+            );
+        }
+        // An accelerometer error β along up: unaided it grows as β τ_s² (cosh(t/τ_s) − 1), 1.9 km
+        // after 1500 s at β = 1 mm/s²; aided the error is β t² e^{−pt}/2 (the response of
+        // 1/(s + p)³), bounded by its peak 2βτ²/e² at t = 2τ and gone after 20τ.
+        let beta = 1e-3;
+        let aiding = VerticalAiding {
+            time_constant_s: tau,
+            known_height_m: Some(0.0),
+        };
+        let (heights, _) = vertical_run(Some(aiding), 0.0, beta, 0.01, 1000.0, 500);
+        let peak = 2.0 * beta * tau * tau / (core::f64::consts::E * core::f64::consts::E);
+        for &(t, height) in &heights {
+            let expected = beta * t * t * libm::exp(-p * t) / 2.0;
+            assert!(
+                (height - expected).abs() < 2e-3 * peak,
+                "t {t} s: height {height} m, closed form {expected} m"
+            );
+            assert!(height.abs() < 1.01 * peak, "t {t} s: {height} m");
+        }
+        let (heights, omega_s2) = vertical_run(None, 0.0, beta, 0.1, 1500.0, 15000);
+        let &(t, unaided) = heights.last().unwrap();
+        let expected = beta / omega_s2 * (libm::cosh(t * omega_s2.sqrt()) - 1.0);
+        assert!(
+            (unaided - expected).abs() < 2e-3 * expected && expected > 1000.0,
+            "unaided {unaided} m, closed form {expected} m"
+        );
     }
 
     #[test]

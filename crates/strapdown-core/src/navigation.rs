@@ -79,6 +79,17 @@ pub enum NavigationError {
         /// Its first non-finite value.
         value: f64,
     },
+    /// A reference height was given to a run without vertical aiding.
+    #[error(
+        "height_m was given but vertical aiding is off; set vertical_aiding in the configuration"
+    )]
+    AidingOff,
+    /// The vertical aiding's time constant was not a positive finite time.
+    #[error("vertical_aiding.time_constant_s must be a positive finite time in seconds, got {value_s} s")]
+    BadTimeConstant {
+        /// The offending time constant (s).
+        value_s: f64,
+    },
     /// The computed position went below the radius limit, beyond [`MAX_RADIUS_M`] or stopped
     /// being finite: the run
     /// diverged. The state is that of the last good sample.
@@ -205,6 +216,19 @@ impl EarthModel {
         Ok(self.gravitation_i_unchecked(&(turn * r_unturned_m), &turn))
     }
 
+    /// The unit vector (I axes) from the Earth's centre through the I-position `r_i_m` (m): the
+    /// local up of the vertical aiding.
+    #[inline]
+    pub fn up_i(&self, r_i_m: &Vec3) -> Vec3 {
+        (r_i_m + self.r_o_i_m).normalize()
+    }
+
+    /// Distance (m) of the I-position `r_i_m` from the Earth's centre.
+    #[inline]
+    pub fn centre_distance_m(&self, r_i_m: &Vec3) -> f64 {
+        (r_i_m + self.r_o_i_m).norm()
+    }
+
     /// Fails with [`NavigationError::Diverged`] unless the I-position `r_i_m` at `t_s` is finite
     /// and from `min_radius_m` to [`MAX_RADIUS_M`] from the centre.
     #[inline]
@@ -251,6 +275,100 @@ pub fn specific_force_increment_b(
         .cross(&(w0_b_m_s2 * 0.125 + w1_b_m_s2 * (5.0 / 24.0)))
         + omega1_b_rad_s.cross(&(w0_b_m_s2 * (1.0 / 24.0) + w1_b_m_s2 * 0.125));
     (w0_b_m_s2 + w1_b_m_s2) * (0.5 * h_s) + rotation_and_sculling * (h_s * h_s)
+}
+
+/// The velocity increment (m/s, body axes at the start of the interval) of an interval from its
+/// increments `dtheta_b_rad` (rad, ∫ω) and `dv_b_m_s` (m/s, ∫W) and the previous interval's
+/// `dtheta_prev_b_rad`, `dv_prev_b_m_s`, with `coning` from
+/// [`crate::attitude::coning_coefficient`] (1/12 at a fixed rate):
+/// `Δv + ½ Δθ × Δv + c (Δθ_p × Δv + Δv_p × Δθ)`, the rotation term and the two-sample sculling
+/// correction (Savage, Strapdown Analytics; Ignagni 1998). Like [`specific_force_increment_b`]
+/// it is `∫(I + [θ×]) W dτ` exactly for ω and W linear over the two intervals.
+#[inline]
+pub fn increment_velocity_b(
+    dtheta_prev_b_rad: &Vec3,
+    dtheta_b_rad: &Vec3,
+    dv_prev_b_m_s: &Vec3,
+    dv_b_m_s: &Vec3,
+    coning: f64,
+) -> Vec3 {
+    dv_b_m_s
+        + dtheta_b_rad.cross(dv_b_m_s) * 0.5
+        + (dtheta_prev_b_rad.cross(dv_b_m_s) + dv_prev_b_m_s.cross(dtheta_b_rad)) * coning
+}
+
+/// Vertical channel aiding (docs/model.md, "Vertical channel aiding"): a third-order damping
+/// loop that pulls the computed height towards a reference height (a known height, or a
+/// barometric one per sample).
+///
+/// Unaided, a height error δh grows under the vertical gravity gradient,
+/// `δḧ = ω_s² δh` with `ω_s² = 2g/r`, as `cosh(t/τ_s)`, `τ_s = √(r/2g)` ≈ 570 s at the surface.
+/// The loop feeds the height error `e = h − h_ref` back into position, velocity and an estimate
+/// `b` of the vertical acceleration error, all along the local up (the geocentric radius):
+/// `ḣ = v − k₁ e`, `v̇ = a − k₂ e − b`, `ḃ = k₃ e`. The error's characteristic polynomial is
+/// `s³ + k₁ s² + (k₂ − ω_s²) s + k₃`; the gains place its three roots at `−1/τ` for the loop's
+/// time constant τ: `k₁ = 3/τ`, `k₂ = 3/τ² + ω_s²`, `k₃ = 1/τ³`. A reference error d reaches
+/// the height through `H(s) = (k₁ s² + k₂ s + k₃)/(s + 1/τ)³`, and a constant accelerometer
+/// error is estimated by `b` and leaves no height error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerticalAiding {
+    /// Time constant τ of the loop (s): its three poles sit at −1/τ.
+    pub time_constant_s: f64,
+    /// A known height (m) to hold, `None` for the initial height of the run; a per-sample
+    /// reference (barometric) replaces it sample by sample.
+    pub known_height_m: Option<f64>,
+}
+
+/// The state of the vertical loop inside a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerticalLoop {
+    k1_1_s: f64,
+    k2_1_s2: f64,
+    k3_1_s3: f64,
+    /// Estimate of the vertical acceleration error (m/s², up).
+    pub bias_up_m_s2: f64,
+    /// The reference height of the next correction (m).
+    pub reference_height_m: f64,
+}
+
+impl VerticalLoop {
+    /// The loop of `aiding` for a run whose vertical gravity gradient is `omega_s2_1_s2`
+    /// (2g/r, 1/s²) and whose initial height is `initial_height_m` (m).
+    pub fn new(
+        aiding: &VerticalAiding,
+        omega_s2_1_s2: f64,
+        initial_height_m: f64,
+    ) -> Result<Self, NavigationError> {
+        let tau = aiding.time_constant_s;
+        if !(tau.is_finite() && tau > 0.0) {
+            return Err(NavigationError::BadTimeConstant { value_s: tau });
+        }
+        let reference_height_m = aiding.known_height_m.unwrap_or(initial_height_m);
+        if !reference_height_m.is_finite() {
+            return Err(NavigationError::NonFinite {
+                argument: "vertical_aiding.height_m",
+                value: reference_height_m,
+            });
+        }
+        let p = 1.0 / tau;
+        Ok(Self {
+            k1_1_s: 3.0 * p,
+            k2_1_s2: 3.0 * p * p + omega_s2_1_s2,
+            k3_1_s3: p * p * p,
+            bias_up_m_s2: 0.0,
+            reference_height_m,
+        })
+    }
+
+    /// Corrects `translation` after a step of `h_s` seconds whose computed height is
+    /// `height_m` (m), along the unit up vector `up_i` (I axes).
+    #[inline]
+    pub fn correct(&mut self, translation: &mut Translation, height_m: f64, up_i: &Vec3, h_s: f64) {
+        let e_m = height_m - self.reference_height_m;
+        translation.r_i_m -= up_i * (self.k1_1_s * e_m * h_s);
+        translation.v_i_m_s -= up_i * ((self.k2_1_s2 * e_m + self.bias_up_m_s2) * h_s);
+        self.bias_up_m_s2 += self.k3_1_s3 * e_m * h_s;
+    }
 }
 
 /// Position and velocity in I, and the total acceleration of the last step.
@@ -364,6 +482,32 @@ mod tests {
         }
         let closed = specific_force_increment_b(&o0, &o1, &w0, &w1, h);
         assert!((closed - sum).amax() < 1e-9, "{closed:?} vs {sum:?}");
+    }
+
+    #[test]
+    fn increment_velocity_is_the_rate_form_for_linear_rates() {
+        // ω and W linear over [−h_p, h]: the increments are their exact integrals, and the
+        // two-sample form must give the same ∫(I + [θ×]) W over [0, h] as the closed form of
+        // the rate path, for unequal intervals too.
+        let (w0, dw) = (Vec3::new(0.1, 9.8, -0.3), Vec3::new(6.0, -6.0, 10.0));
+        let (o0, dom) = (Vec3::new(0.5, -0.2, 0.1), Vec3::new(-16.0, 16.0, 2.0));
+        for (h_prev, h) in [(0.05, 0.05), (0.03, 0.05)] {
+            let integral = |start: Vec3, slope: Vec3, a: f64, b: f64| {
+                start * (b - a) + slope * (0.5 * (b * b - a * a))
+            };
+            let closed = specific_force_increment_b(&o0, &(o0 + dom * h), &w0, &(w0 + dw * h), h);
+            let two_sample = increment_velocity_b(
+                &integral(o0, dom, -h_prev, 0.0),
+                &integral(o0, dom, 0.0, h),
+                &integral(w0, dw, -h_prev, 0.0),
+                &integral(w0, dw, 0.0, h),
+                crate::attitude::coning_coefficient(h_prev, h),
+            );
+            assert!(
+                (closed - two_sample).amax() < 1e-14,
+                "h_p {h_prev}: {closed:?} vs {two_sample:?}"
+            );
+        }
     }
 
     #[test]

@@ -643,6 +643,7 @@ impl StrapdownParams {
                 .then(|| Vec3::from(self.initial_velocity_i_m_s)),
             attitude_method,
             min_radius_m: (self.min_radius_m > 0.0).then_some(self.min_radius_m),
+            vertical_aiding: None,
         };
         Some(Checked {
             angles_in: self.input == STRAPDOWN_INPUT_ANGLES,

@@ -11,6 +11,7 @@ use pyo3::types::PyDict;
 use strapdown_core::attitude::AttitudeMethod;
 use strapdown_core::computer::NavigationConfig;
 use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityModel, LaunchSite};
+use strapdown_core::navigation::VerticalAiding;
 use strapdown_core::sensors::{Accelerometer, Gyro, Parameter, SensorBlock};
 use strapdown_core::Vec3;
 
@@ -200,6 +201,18 @@ struct ConfigAttributes<'py> {
     attitude_method: String,
     #[pyo3(attribute)]
     min_radius_m: Option<f64>,
+    #[pyo3(attribute)]
+    vertical_aiding: Option<AidingAttributes>,
+}
+
+/// The attributes of `strapdown.navigation.VerticalAiding` that the core needs (its `source`
+/// only decides, in Python, whether heights come per sample).
+#[derive(FromPyObject)]
+struct AidingAttributes {
+    #[pyo3(attribute)]
+    time_constant_s: f64,
+    #[pyo3(attribute)]
+    height_m: Option<f64>,
 }
 
 /// A navigation configuration read by attribute from `strapdown.navigation.NavigationConfig`.
@@ -232,6 +245,10 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Config {
             initial_velocity_i_m_s: c.initial_velocity_i_m_s.map(Vec3::from),
             attitude_method,
             min_radius_m: c.min_radius_m,
+            vertical_aiding: c.vertical_aiding.map(|a| VerticalAiding {
+                time_constant_s: a.time_constant_s,
+                known_height_m: a.height_m,
+            }),
         }))
     }
 }

@@ -86,7 +86,9 @@ fn navigation_class(error: &NavigationError) -> Class {
         NavigationError::NonFinite { .. }
         | NavigationError::TimeNotIncreasing { .. }
         | NavigationError::InitialPositionInsideEarth { .. }
-        | NavigationError::BadRadiusLimit { .. } => Class::Invalid,
+        | NavigationError::BadRadiusLimit { .. }
+        | NavigationError::BadTimeConstant { .. }
+        | NavigationError::AidingOff => Class::Invalid,
         NavigationError::Unrecoverable { .. }
         | NavigationError::Diverged { .. }
         | NavigationError::NonFiniteOutput { .. } => Class::Numerical,
@@ -184,6 +186,8 @@ fn stop_reason(error: &NavigationError) -> (&'static str, f64) {
             ("initial-position-inside-earth", f64::NAN)
         }
         NavigationError::BadRadiusLimit { .. } => ("bad-radius-limit", f64::NAN),
+        NavigationError::BadTimeConstant { .. } => ("bad-time-constant", f64::NAN),
+        NavigationError::AidingOff => ("aiding-off", f64::NAN),
         NavigationError::Unrecoverable { t_s, .. } => ("unrecoverable", t_s),
         NavigationError::Diverged { t_s, .. } => ("diverged", t_s),
         NavigationError::NonFiniteOutput { t_s, .. } => ("non-finite-output", t_s),

@@ -13,8 +13,8 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 use strapdown_core::compensation::Level;
 use strapdown_core::computer::{
-    AnglesComputer, Decimator, NavigationComputer, NavigationConfig, OutputRow, RunError,
-    OUTPUT_FIELDS, OUTPUT_WIDTH,
+    AnglesComputer, Decimator, IncrementComputer, NavigationComputer, NavigationConfig, OutputRow,
+    RunError, OUTPUT_FIELDS, OUTPUT_WIDTH,
 };
 use strapdown_core::flags;
 use strapdown_core::sensors::SensorBlock;
@@ -77,6 +77,7 @@ fn output_slices<'a>(
 enum Chain {
     Rates(Box<NavigationComputer>),
     Angles(Box<AnglesComputer>),
+    Increments(Box<IncrementComputer>),
 }
 
 /// A streaming run: samples in by chunks, decimated rows out into caller-owned arrays.
@@ -92,22 +93,30 @@ struct Navigator {
 impl Navigator {
     /// A run configured by `config` that writes every `decimation`-th sample. With `angles` =
     /// (block, level, sample_interval_s) it takes deflection angles and chains the compensation;
-    /// a block of `None` is the paper's (`SensorBlock::paper()`).
+    /// a block of `None` is the paper's (`SensorBlock::paper()`). With `increments` it takes
+    /// angle and velocity increments (`IncrementComputer`).
     #[new]
-    #[pyo3(signature = (config, decimation, angles=None))]
+    #[pyo3(signature = (config, decimation, angles=None, increments=false))]
     fn new(
         config: Config,
         decimation: usize,
         angles: Option<(Option<Block>, String, f64)>,
+        increments: bool,
     ) -> PyResult<Self> {
         if decimation == 0 {
             return Err(invalid("decimation must be an integer ≥ 1, got 0"));
         }
         let config = config.0;
         let chain = match angles {
+            None if increments => Chain::Increments(Box::new(
+                IncrementComputer::new(&config).map_err(CoreError::from)?,
+            )),
             None => Chain::Rates(Box::new(
                 NavigationComputer::new(&config).map_err(CoreError::from)?,
             )),
+            Some(_) if increments => {
+                return Err(invalid("angles and increments are two inputs; give one"));
+            }
             Some((block, level, sample_interval_s)) => {
                 let level = Level::from_name(&level).ok_or_else(|| {
                     invalid(format!(
@@ -129,20 +138,33 @@ impl Navigator {
 
     /// Rows that the next `samples` samples can give at most.
     fn output_capacity(&self, samples: usize) -> usize {
-        self.decimator.outputs_in(samples)
+        match &self.chain {
+            Chain::Increments(computer) => computer.outputs_in(&self.decimator, samples),
+            _ => self.decimator.outputs_in(samples),
+        }
     }
 
     /// Samples still inside the compensator, given out by `finish` (0 for rates in).
     #[getter]
     fn latency_samples(&self) -> usize {
         match &self.chain {
-            Chain::Rates(_) => 0,
+            Chain::Rates(_) | Chain::Increments(_) => 0,
             Chain::Angles(chain) => chain.compensator().latency_samples(),
         }
     }
 
+    /// Increments in: the first row is held, waiting for the second (False otherwise).
+    #[getter]
+    fn pending(&self) -> bool {
+        matches!(&self.chain, Chain::Increments(computer) if computer.is_pending())
+    }
+
     /// Feeds samples `t_s` (N,), and (N, 3) arrays `first`, `second`: ω (rad/s) and W (m/s²) for
-    /// rates in, β and φ (rad) for angles in. Writes rows into `rows`/`flags`.
+    /// rates in, β and φ (rad) for angles in, Δθ (rad) and Δv (m/s) for increments in. With
+    /// vertical aiding, `height_m` (N,) gives a reference height per sample (rates and
+    /// increments in). Writes rows into `rows`/`flags`.
+    #[pyo3(signature = (t_s, first, second, rows, flags, height_m=None))]
+    #[allow(clippy::too_many_arguments)]
     fn feed(
         &mut self,
         py: Python<'_>,
@@ -151,34 +173,55 @@ impl Navigator {
         second: PyReadonlyArray2<'_, f64>,
         mut rows: PyReadwriteArray2<'_, f64>,
         mut flags: PyReadwriteArray1<'_, u32>,
+        height_m: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<RunOutcome> {
         let (first_name, second_name) = match self.chain {
             Chain::Rates(_) => ("omega_b_rad_s", "w_b_m_s2"),
             Chain::Angles(_) => ("beta_rad", "phi_rad"),
+            Chain::Increments(_) => ("dtheta_b_rad", "dv_b_m_s"),
         };
         let times = column(&t_s, "t_s")?;
         let a = rows3(&first, first_name)?;
         let b = rows3(&second, second_name)?;
+        let heights = match &height_m {
+            Some(heights) => Some(column(heights, "height_m")?),
+            None => None,
+        };
         let n = same_length(&[
             ("t_s", times.len()),
             (first_name, a.len()),
             (second_name, b.len()),
+            ("height_m", heights.map_or(times.len(), <[f64]>::len)),
         ])?;
-        let (out_rows, out_flags) =
-            output_slices(&mut rows, &mut flags, self.decimator.outputs_in(n))?;
-        // Rates-in errors count samples within the chunk, angles-in errors from the run's start.
+        if heights.is_some() && matches!(self.chain, Chain::Angles(_)) {
+            return Err(invalid(
+                "height_m (vertical aiding) is taken with rates or increments in, not angles",
+            ));
+        }
+        let capacity = self.output_capacity(n);
+        let (out_rows, out_flags) = output_slices(&mut rows, &mut flags, capacity)?;
+        // Rates- and increments-in errors count samples within the chunk, angles-in errors from
+        // the run's start.
         let chunk_start = self.fed;
         let offset = match self.chain {
-            Chain::Rates(_) => chunk_start,
+            Chain::Rates(_) | Chain::Increments(_) => chunk_start,
             Chain::Angles(_) => 0,
         };
         self.fed += n;
         let (chain, decimator) = (&mut self.chain, &mut self.decimator);
-        let result = detached(py, move || match chain {
-            Chain::Rates(computer) => {
+        let result = detached(py, move || match (chain, heights) {
+            (Chain::Rates(computer), None) => {
                 computer.run_rates(decimator, times, a, b, out_rows, out_flags)
             }
-            Chain::Angles(chain) => chain.run_angles(decimator, times, a, b, out_rows, out_flags),
+            (Chain::Rates(computer), Some(heights)) => {
+                computer.run_rates_aided(decimator, times, a, b, heights, out_rows, out_flags)
+            }
+            (Chain::Angles(chain), _) => {
+                chain.run_angles(decimator, times, a, b, out_rows, out_flags)
+            }
+            (Chain::Increments(computer), heights) => {
+                computer.run_increments(decimator, times, a, b, heights, out_rows, out_flags)
+            }
         })?;
         Ok(outcome(py, result, offset, chunk_start, times))
     }
@@ -192,14 +235,14 @@ impl Navigator {
         mut flags: PyReadwriteArray1<'_, u32>,
     ) -> PyResult<usize> {
         let (out_rows, out_flags) = output_slices(&mut rows, &mut flags, 1)?;
-        let computer = match &self.chain {
-            Chain::Rates(computer) => computer.as_ref(),
-            Chain::Angles(chain) => chain.computer(),
+        let last = match &self.chain {
+            Chain::Rates(computer) => computer.write_final(&self.decimator, &mut out_rows[0]),
+            Chain::Angles(chain) => chain
+                .computer()
+                .write_final(&self.decimator, &mut out_rows[0]),
+            Chain::Increments(computer) => computer.write_final(&self.decimator, &mut out_rows[0]),
         };
-        match computer
-            .write_final(&self.decimator, &mut out_rows[0])
-            .map_err(CoreError::from)?
-        {
+        match last.map_err(CoreError::from)? {
             Some(row_flags) => {
                 out_flags[0] = row_flags;
                 Ok(1)
@@ -221,7 +264,7 @@ impl Navigator {
             output_slices(&mut rows, &mut flags, self.decimator.outputs_in(latency))?;
         let (chain, decimator) = (&mut self.chain, &mut self.decimator);
         let result = detached(py, move || match chain {
-            Chain::Rates(_) => Ok(0),
+            Chain::Rates(_) | Chain::Increments(_) => Ok(0),
             Chain::Angles(chain) => chain.finish(decimator, out_rows, out_flags),
         })?;
         Ok(outcome(py, result, 0, self.fed, &[]))
