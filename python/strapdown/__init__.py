@@ -21,10 +21,13 @@ from strapdown.errors import (
 )
 from strapdown.navigation import (
     AngleNavigator,
+    IncrementNavigator,
     NavigationConfig,
     Navigator,
+    VerticalAiding,
     navigate,
     navigate_batch,
+    navigate_increments,
     process_angles,
 )
 from strapdown.processing import process
@@ -33,6 +36,7 @@ from strapdown.simulation import compare, simulate
 
 __all__ = [
     "AngleNavigator",
+    "IncrementNavigator",
     "InternalError",
     "InvalidInputError",
     "NavigationConfig",
@@ -42,6 +46,7 @@ __all__ = [
     "RunStoppedError",
     "Scenario",
     "StrapdownError",
+    "VerticalAiding",
     "__version__",
     "compare",
     "compensation",
@@ -51,6 +56,7 @@ __all__ = [
     "load_scenario",
     "navigate",
     "navigate_batch",
+    "navigate_increments",
     "navigation",
     "process",
     "process_angles",

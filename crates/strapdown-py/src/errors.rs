@@ -89,6 +89,8 @@ fn navigation_class(error: &NavigationError) -> Class {
         | NavigationError::BadRadiusLimit { .. }
         | NavigationError::LocalLevelUndefined { .. }
         | NavigationError::Conflicting { .. } => Class::Invalid,
+        | NavigationError::BadTimeConstant { .. }
+        | NavigationError::AidingOff => Class::Invalid,
         NavigationError::Unrecoverable { .. }
         | NavigationError::Diverged { .. }
         | NavigationError::NonFiniteOutput { .. } => Class::Numerical,
@@ -188,6 +190,8 @@ fn stop_reason(error: &NavigationError) -> (&'static str, f64) {
         NavigationError::BadRadiusLimit { .. } => ("bad-radius-limit", f64::NAN),
         NavigationError::LocalLevelUndefined { .. } => ("local-level-undefined", f64::NAN),
         NavigationError::Conflicting { .. } => ("conflicting", f64::NAN),
+        NavigationError::BadTimeConstant { .. } => ("bad-time-constant", f64::NAN),
+        NavigationError::AidingOff => ("aiding-off", f64::NAN),
         NavigationError::Unrecoverable { t_s, .. } => ("unrecoverable", t_s),
         NavigationError::Diverged { t_s, .. } => ("diverged", t_s),
         NavigationError::NonFiniteOutput { t_s, .. } => ("non-finite-output", t_s),
