@@ -197,3 +197,23 @@ def test_bad_aiding_input_is_refused_by_name() -> None:
         sd.navigate_increments(t, dtheta, dv, baro, height_m=[0.0, np.nan, 0.0])
     with pytest.raises(InvalidInputError, match="height_m has 2 samples"):
         sd.navigate_increments(t, dtheta, dv, baro, height_m=[0.0, 0.0])
+
+
+def test_the_aiding_section_of_a_config_maps_to_vertical_aiding() -> None:
+    from pydantic import ValidationError
+
+    from strapdown.scenario import AidingSection
+
+    assert AidingSection().vertical_aiding() is None
+    baro = AidingSection(vertical="barometric", height_column="baro_m", time_constant_s=60)
+    assert baro.vertical_aiding() == VerticalAiding(source="barometric", time_constant_s=60.0)
+    known = AidingSection(vertical="known-height", height_m=12.5)
+    assert known.vertical_aiding() == VerticalAiding(height_m=12.5)
+    for bad, message in [
+        ({"vertical": "barometric"}, "needs height_column"),
+        ({"vertical": "known-height", "height_column": "h"}, "only with vertical = 'barometric'"),
+        ({"vertical": "sonar"}, "vertical"),
+        ({"time_constant_s": 0.0}, "greater than 0"),
+    ]:
+        with pytest.raises(ValidationError, match=message):
+            AidingSection.model_validate(bad)

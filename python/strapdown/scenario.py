@@ -48,7 +48,7 @@ from pydantic import (
 
 from strapdown import _core, earth, truth
 from strapdown.errors import InvalidInputError, ScenarioError
-from strapdown.navigation import AttitudeMethod
+from strapdown.navigation import AttitudeMethod, VerticalAiding
 from strapdown.sensors import CompensationLevel
 
 __all__ = [
@@ -302,6 +302,37 @@ class Navigation(_Section):
     """The integrator of Poisson's equation (spec section 5)."""
 
     attitude_method: AttitudeMethod = "rotation-vector"
+
+
+class AidingSection(_Section):
+    """The ``[aiding]`` section of a log-processing config (``strapdown process``): vertical
+    channel aiding (``docs/increments.md``). ``vertical`` is ``"off"`` (the default),
+    ``"known-height"`` (hold ``height_m``, or the initial height when it is left out) or
+    ``"barometric"`` (a height per sample from the log's column ``height_column``, m);
+    ``time_constant_s`` is the loop's time constant."""
+
+    vertical: Literal["off", "known-height", "barometric"] = "off"
+    height_column: str | None = None
+    height_m: float | None = None
+    time_constant_s: Annotated[float, Field(gt=0.0)] = 100.0
+
+    @model_validator(mode="after")
+    def _source_keys(self) -> AidingSection:
+        if self.vertical == "barometric" and self.height_column is None:
+            raise ValueError("vertical = 'barometric' needs height_column, the log's height")
+        if self.vertical != "barometric" and self.height_column is not None:
+            raise ValueError("height_column is read only with vertical = 'barometric'")
+        if self.vertical != "known-height" and self.height_m is not None:
+            raise ValueError("height_m is the known height of vertical = 'known-height'")
+        return self
+
+    def vertical_aiding(self) -> VerticalAiding | None:
+        """The :class:`~strapdown.navigation.VerticalAiding` of the section, None if off."""
+        if self.vertical == "off":
+            return None
+        return VerticalAiding(
+            source=self.vertical, time_constant_s=self.time_constant_s, height_m=self.height_m
+        )
 
 
 class Outputs(_Section):
