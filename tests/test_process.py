@@ -400,3 +400,32 @@ def test_angle_log_split_at_a_gap_is_two_runs(tmp_path: Path) -> None:
             t_s[part], beta[part], phi[part], block, level="paper", config=settings
         )
         _same_numbers(segment, expected)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_increment_log_round_trip_is_bit_identical(tmp_path: Path, suffix: str) -> None:
+    """Angle and velocity increments (rad, m/s) in chunks equal navigate_increments in memory."""
+    t_s, omega, w = _imu_truth(700)
+    dtheta, dv = omega / RATE_HZ, w / RATE_HZ
+    path = write_log(tmp_path / f"increments{suffix}", _imu_table(t_s, dtheta, dv))
+    config = _config("imu", gyro_unit="rad", accel_unit="m_s")
+    got = processing.process(path, config)
+    settings = processing.navigation_config(config)
+    expected = navigation.navigate_increments(t_s, dtheta, dv, config=settings)
+    _same_numbers(got, expected)
+    assert got.attrs["input"] == "increments"
+
+
+def test_barometric_aiding_reads_the_height_column(tmp_path: Path) -> None:
+    t_s, omega, w = _imu_truth(500)
+    table = _imu_table(t_s, omega, w)
+    table["baro"] = 120.0 + 0.5 * np.sin(t_s)
+    path = write_log(tmp_path / "baro.parquet", table)
+    data = _config("imu").model_dump(exclude_unset=True)
+    data["aiding"] = {"vertical": "barometric", "height_column": "baro"}
+    config = processing.ProcessConfig.model_validate(data)
+    got = processing.process(path, config)
+    settings = processing.navigation_config(config)
+    assert settings.vertical_aiding is not None
+    expected = navigation.navigate(t_s, omega, w, config=settings, height_m=table["baro"])
+    _same_numbers(got, expected)

@@ -52,6 +52,7 @@ from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.logs import LogFormat
 from strapdown.navigation import NavigationConfig
 from strapdown.scenario import (
+    AidingSection,
     Compensation,
     GeodeticInitial,
     Instruments,
@@ -226,15 +227,29 @@ class ProcessConfig(_Section):
     compensation: Compensation = Field(default_factory=Compensation)
     navigation: Navigation = Field(default_factory=Navigation)
     outputs: Outputs = Field(default_factory=Outputs)
+    aiding: AidingSection = Field(default_factory=AidingSection)
 
     @model_validator(mode="after")
     def _policy_of_the_kind(self) -> ProcessConfig:
+        if self.input.kind == "angles" and self.aiding.vertical == "barometric":
+            raise ValueError(
+                "aiding.vertical = 'barometric': per-sample heights are read with IMU logs; an "
+                "angle log takes 'known-height' or 'off'"
+            )
+        column = self.aiding.height_column
+        if column is not None and column in self.input.columns():
+            raise ValueError(f"aiding.height_column = {column!r} is already an input column")
         if self.input.kind == "angles" and self.time.gap_policy == "bridge":
             raise ValueError(
                 "time.gap_policy = 'bridge': an angle log's compensation needs even sampling "
                 "and cannot bridge a gap; use 'stop' or 'split'"
             )
         return self
+
+    def columns(self) -> list[str]:
+        """Every column the log is read for: the input's, then the aiding's height."""
+        height = self.aiding.height_column
+        return self.input.columns() + ([height] if height is not None else [])
 
     @property
     def ellipsoid(self) -> str:
@@ -320,7 +335,7 @@ def defaults_in_force(config: ProcessConfig, log: str | Path | None = None) -> d
             elif key not in model.model_fields_set:
                 found[f"{prefix}{key}"] = value
 
-    for section in ("input", "time", "initial", "earth", "navigation", "outputs"):
+    for section in ("input", "time", "initial", "earth", "navigation", "outputs", "aiding"):
         walk(getattr(config, section), f"{section}.")
     if config.input.kind == "angles":
         walk(config.compensation, "compensation.")
@@ -352,6 +367,7 @@ def navigation_config(config: ProcessConfig) -> NavigationConfig:
         earth_rotation=config.rotation,
         decimation=config.outputs.decimation,
         attitude_method=config.navigation.attitude_method,
+        vertical_aiding=config.aiding.vertical_aiding(),
     )
 
 
@@ -533,8 +549,9 @@ def _gap_marks(result: xr.Dataset, gaps: list[Gap]) -> xr.Dataset:
 def _run_imu(
     path: Path, config: ProcessConfig, settings: NavigationConfig, progress: Progress | None
 ) -> ProcessRun:
-    reader = _reader(path, config, config.input.columns())
+    reader = _reader(path, config, config.columns())
     times = _Times(config, reader)
+    height_column = config.aiding.height_column
     segments: list[xr.Dataset] = []
     gaps: list[Gap] = []
     navigator = _new_navigator(config, settings)
@@ -552,7 +569,8 @@ def _run_imu(
                 segments.append(navigator.result())
                 navigator = _new_navigator(config, settings)
             if b > a:
-                navigator.feed(t_s[a:b], first[a:b], second[a:b])
+                heights = None if height_column is None else chunk.columns[height_column][a:b]
+                navigator.feed(t_s[a:b], first[a:b], second[a:b], height_m=heights)
         gaps.extend(found)
         rows += chunk.rows
         if progress is not None:
