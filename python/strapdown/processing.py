@@ -49,6 +49,7 @@ from strapdown import _core, logs, navigation
 from strapdown._validation import FloatArray
 from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.frames import BodyAxesName, body_axes_matrix
 from strapdown.logs import LogFormat
 from strapdown.navigation import NavigationConfig
 from strapdown.scenario import (
@@ -109,7 +110,7 @@ class InputSection(_Section):
     gyro_unit: str | None = None
     accel_columns: Columns3 | None = None
     accel_unit: str | None = None
-    body_axes: Literal["frd", "flu", "paper"] | None = None
+    body_axes: BodyAxesName | None = None
     beta_columns: Columns3 | None = None
     phi_columns: Columns3 | None = None
     angle_unit: Literal["rad", "deg"] = "rad"
@@ -473,13 +474,11 @@ def _times_s(config: ProcessConfig, chunk: logs.Chunk) -> FloatArray:
     return cast(FloatArray, raw)
 
 
-def _axes_permutation(body_axes: str) -> list[tuple[int, float]]:
+def _axes_permutation(body_axes: BodyAxesName) -> list[tuple[int, float]]:
     """For each of the paper's body axes, the named axis it is and the sign: the rows of
     :func:`strapdown.frames.body_axes_matrix`, each a signed unit vector."""
     if body_axes == "paper":
         return [(0, 1.0), (1, 1.0), (2, 1.0)]
-    from strapdown.frames import body_axes_matrix
-
     matrix = np.asarray(body_axes_matrix(body_axes))
     permutation = []
     for row in matrix:
