@@ -196,7 +196,7 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
         assert sum(1 for _ in stream) == 60_001
     assert header[:4] == ["t_s", "a_i_x_m_s2", "a_i_y_m_s2", "a_i_z_m_s2"]
     assert header[-1] == "flags"
-    assert len(header) == 23
+    assert len(header) == 29  # 23, then r_p_{x,y,z}_m and v_rel_p_{x,y,z}_m_s (issue 13 frames)
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     metadata = summary["metadata"]
     assert metadata["level"] == "paper"

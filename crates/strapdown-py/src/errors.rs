@@ -88,7 +88,7 @@ fn navigation_class(error: &NavigationError) -> Class {
         | NavigationError::InitialPositionInsideEarth { .. }
         | NavigationError::BadRadiusLimit { .. }
         | NavigationError::LocalLevelUndefined { .. }
-        | NavigationError::Conflicting { .. } => Class::Invalid,
+        | NavigationError::Conflicting { .. }
         | NavigationError::BadTimeConstant { .. }
         | NavigationError::AidingOff => Class::Invalid,
         NavigationError::Unrecoverable { .. }
