@@ -110,9 +110,19 @@ def in_memory(rows: int) -> float:
     return best_of(feed, repeats=3)
 
 
+def peak_rss_mb() -> float:
+    """This process's peak RSS, MB: VmHWM of its own address space (``ru_maxrss`` would keep
+    the parent's peak across fork and exec, which here holds the whole in-memory reference)."""
+    for line in Path("/proc/self/status").read_text(encoding="ascii").splitlines():
+        if line.startswith("VmHWM:"):
+            return float(line.split()[1]) / 1024.0
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
 def rss_child(path: str) -> None:
-    processing.run(path, config())
-    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
+    if path != "-":
+        processing.run(path, config())
+    print(peak_rss_mb())
 
 
 def main() -> None:
@@ -160,9 +170,10 @@ def main() -> None:
 
 
 def import_rss() -> float:
-    code = "import resource, strapdown.processing; print(resource.getrusage(0).ru_maxrss)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return float(out.stdout) / 1024.0
+    done = subprocess.run(
+        [sys.executable, __file__, "--rss-child", "-"], capture_output=True, text=True, check=True
+    )
+    return float(done.stdout.split()[-1])
 
 
 if __name__ == "__main__":

@@ -94,7 +94,7 @@ UNITS: dict[str, float] = {
 DEFAULT_CHUNK_ROWS = 1 << 16
 """Rows per chunk unless the caller chooses: 64 Ki rows of a few columns are a few MB."""
 
-_CSV_BLOCK_BYTES = 1 << 22
+_CSV_BLOCK_BYTES = 1 << 20
 _BOMS = {
     b"\xef\xbb\xbf": "UTF-8",
     b"\xff\xfe": "UTF-16 little-endian",
