@@ -216,7 +216,7 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
         for name, columns in (("r_i_m", slice(7, 10)), ("w_b_m_s2", slice(19, 22))):
             np.testing.assert_array_equal(netcdf[name].values, table[:, columns], err_msg=name)
             np.testing.assert_array_equal(mat[name], table[:, columns], err_msg=name)
-        np.testing.assert_array_equal(netcdf["flags"].values, table[:, 22])
+        np.testing.assert_array_equal(netcdf["flags"].values, table[:, -1])
         np.testing.assert_array_equal(netcdf["t_s"].values, table[:, 0])
 
 
