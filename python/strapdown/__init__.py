@@ -21,17 +21,22 @@ from strapdown.errors import (
 )
 from strapdown.navigation import (
     AngleNavigator,
+    IncrementNavigator,
     NavigationConfig,
     Navigator,
+    VerticalAiding,
     navigate,
     navigate_batch,
+    navigate_increments,
     process_angles,
 )
+from strapdown.processing import process
 from strapdown.scenario import Scenario, load_scenario
 from strapdown.simulation import compare, simulate
 
 __all__ = [
     "AngleNavigator",
+    "IncrementNavigator",
     "InternalError",
     "InvalidInputError",
     "NavigationConfig",
@@ -41,6 +46,7 @@ __all__ = [
     "RunStoppedError",
     "Scenario",
     "StrapdownError",
+    "VerticalAiding",
     "__version__",
     "compare",
     "compensation",
@@ -50,7 +56,9 @@ __all__ = [
     "load_scenario",
     "navigate",
     "navigate_batch",
+    "navigate_increments",
     "navigation",
+    "process",
     "process_angles",
     "sensors",
     "simulate",

@@ -31,8 +31,10 @@ Units (:data:`UNITS`; the factor to SI): ``rad``, ``deg``, ``rad_s``, ``deg_s``,
 
 from __future__ import annotations
 
+import csv
 import math
 import os
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -92,7 +94,7 @@ UNITS: dict[str, float] = {
 DEFAULT_CHUNK_ROWS = 1 << 16
 """Rows per chunk unless the caller chooses: 64 Ki rows of a few columns are a few MB."""
 
-_CSV_BLOCK_BYTES = 1 << 22
+_CSV_BLOCK_BYTES = 1 << 20
 _BOMS = {
     b"\xef\xbb\xbf": "UTF-8",
     b"\xff\xfe": "UTF-16 little-endian",
@@ -186,7 +188,7 @@ def _missing_column(path: Path, name: str, available: Sequence[str]) -> InvalidI
 
 def _check_finite(chunk: Chunk, reader: LogReader) -> None:
     for name, values in chunk.columns.items():
-        if values.dtype.kind != "f":
+        if values.dtype.kind != "f" or np.isfinite(values).all():
             continue
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
@@ -259,14 +261,16 @@ class _CsvReader:
                 )
         if not head.strip():
             raise InvalidInputError(f"{where} is empty: it needs a header line and data rows")
-        first, newline, _ = head.partition(b"\n")
-        if not newline and len(head) == 1 << 16:
+        first, *rest = re.split(rb"\r\n|\n|\r", head, maxsplit=1)
+        if not rest and len(head) == 1 << 16:
             raise InvalidInputError(f"{where}, line 1: the header line is longer than 64 KiB")
         try:
-            header = first.decode("utf-8").rstrip("\r")
+            header = first.decode("utf-8")
+            names = [name.strip() for name in next(csv.reader([header], delimiter=self._delimiter))]
         except UnicodeDecodeError as error:
             raise InvalidInputError(f"{where}, line 1: not UTF-8 text ({error})") from None
-        names = [name.strip() for name in header.split(self._delimiter)]
+        except (csv.Error, StopIteration) as error:
+            raise InvalidInputError(f"{where}, line 1: not a header line ({error})") from None
         if len(set(names)) != len(names):
             repeated = sorted({n for n in names if names.count(n) > 1})
             raise InvalidInputError(f"{where}, line 1: column names repeated: {repeated}")
@@ -285,8 +289,6 @@ class _CsvReader:
     def _parse_error(self, error: Exception, first_row: int) -> InvalidInputError:
         """The row of a conversion error (a field that is not a number) found by reading the
         file again as text, on the error path only."""
-        import csv
-
         indices = {name: self.names.index(name) for name in self._columns}
         with self.path.open(encoding="utf-8", errors="replace", newline="") as stream:
             rows = csv.reader(stream, delimiter=self._delimiter)
@@ -310,7 +312,7 @@ class _CsvReader:
 
     def chunks(self) -> Iterator[Chunk]:
         import pyarrow as pa
-        from pyarrow import csv
+        from pyarrow import csv as arrow_csv
 
         bad_rows: list[Any] = []
 
@@ -323,18 +325,18 @@ class _CsvReader:
         }
         source = pa.OSFile(str(self.path), "rb")
         try:
-            reader = csv.open_csv(
+            reader = arrow_csv.open_csv(
                 source,
-                read_options=csv.ReadOptions(
+                read_options=arrow_csv.ReadOptions(
                     use_threads=False,
                     block_size=_CSV_BLOCK_BYTES,
                     skip_rows=1,
                     column_names=self.names,
                 ),
-                parse_options=csv.ParseOptions(
+                parse_options=arrow_csv.ParseOptions(
                     delimiter=self._delimiter, invalid_row_handler=refuse
                 ),
-                convert_options=csv.ConvertOptions(
+                convert_options=arrow_csv.ConvertOptions(
                     include_columns=self._columns,
                     column_types=types,
                     strings_can_be_null=False,
@@ -433,7 +435,9 @@ class _ParquetReader:
         if self.total_bytes == 0:
             raise InvalidInputError(f"log {str(path)!r} is empty (0 bytes)")
         try:
-            self._file = pq.ParquetFile(str(path))
+            # Column chunks read through a 1 MiB buffer, page by page, rather than whole: a row
+            # group of 10^6 rows then costs its decoded batch, not its compressed bytes too.
+            self._file = pq.ParquetFile(str(path), buffer_size=1 << 20, pre_buffer=False)
         except (pa.ArrowInvalid, OSError) as error:
             raise InvalidInputError(f"log {str(path)!r} is not a Parquet file: {error}") from None
         names = self._file.schema_arrow.names

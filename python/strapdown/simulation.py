@@ -36,6 +36,7 @@ from strapdown.scenario import (
     GeodeticInitial,
     InitialState,
     InstrumentErrorsSection,
+    Instruments,
     Level,
     Scenario,
 )
@@ -92,7 +93,12 @@ def _overridden(instrument: _Instrument, overrides: BaseModel) -> _Instrument:
 def sensor_block(scenario: Scenario) -> SensorBlock:
     """The :class:`strapdown.sensors.SensorBlock` of the scenario: ``SensorBlock.paper`` at its
     damping ratio with each instrument's overrides applied."""
-    instruments = scenario.instruments
+    return block_of_instruments(scenario.instruments, f"scenario {scenario.name!r}")
+
+
+def block_of_instruments(instruments: Instruments, source: str) -> SensorBlock:
+    """The :class:`strapdown.sensors.SensorBlock` of an ``[instruments]`` table (a scenario's or
+    a process configuration's); ``source`` names the file in the message of a bad value."""
     try:
         paper = SensorBlock.paper(damping_ratio=instruments.damping_ratio)
         g1, g2, g3 = paper.gyros
@@ -109,7 +115,7 @@ def sensor_block(scenario: Scenario) -> SensorBlock:
         )
         return dataclasses.replace(paper, gyros=gyros, accelerometers=accelerometers)
     except InvalidInputError as error:
-        raise ScenarioError(f"scenario {scenario.name!r}, [instruments]: {error}") from None
+        raise ScenarioError(f"{source}, [instruments]: {error}") from None
 
 
 def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:
