@@ -99,6 +99,33 @@ def test_rates_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> None:
     assert np.isfinite(doubles[:, 20:22]).all()
 
 
+def test_increments_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> None:
+    # Exact increments of a smooth rotation and specific force over (t − h, t] at 200 Hz.
+    h = 0.005
+    t_s = np.arange(1000) * h
+    start = t_s - h
+    dtheta = np.column_stack(
+        [
+            0.25 * (np.cos(0.8 * start) - np.cos(0.8 * t_s)),
+            0.3 * (np.sin(t_s) - np.sin(start)),
+            np.full_like(t_s, 0.1 * h),
+        ]
+    )
+    dv = np.column_stack(
+        [0.25 * (np.cos(2.0 * start) - np.cos(2.0 * t_s)), np.full_like(t_s, 9.8 * h), dtheta[:, 1]]
+    )
+    config = strapdown.NavigationConfig(ellipsoid="wgs84")
+    expected = strapdown.navigate_increments(t_s, dtheta, dv, config)
+    doubles, flags = _run_c(navigate, t_s, dtheta, dv, input=2, ellipsoid=2)
+    want_doubles, want_flags = state_rows(expected)
+    # The first row only serves as the previous sample: the C step gives no state for it (the
+    # Python row 0 is the initial state of the parameters); every later row is bit-identical.
+    assert doubles.shape == (999, 31)
+    assert_bit_identical(doubles, want_doubles[1:])
+    np.testing.assert_array_equal(flags, want_flags[1:])
+    assert np.abs(doubles[-1, 7:10]).max() > 1.0
+
+
 @pytest.mark.parametrize(
     ("arguments", "stdin", "message"),
     [
@@ -108,6 +135,8 @@ def test_rates_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> None:
         ([], "0 0 0 0 0 0 0\n0.001 0 nan 0 0 0 0\n", "line 2: beta_rad[1] must be finite"),
         ([], "0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n", "t_s must increase strictly"),
         ([], "0 0 0 0 0 0 0\n0.0025 0 0 0 0 0 0\n", "must follow the sampling grid"),
+        (["input=2"], "0 0 0 0 0 0 0\n0.001 0 0 0 0 inf 0\n", "line 2: dv_b_m_s[1] must be"),
+        (["input=2"], "0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n", "t_s must increase strictly"),
     ],
 )
 def test_bad_input_exits_2_with_a_message(

@@ -2,7 +2,9 @@
  *
  * Reads one sample per line from standard input - t_s and six values, decimal or hex floats:
  * the angles beta_x beta_y beta_z phi_x phi_y phi_z (rad), or with input=1 the rates
- * omega_x omega_y omega_z (rad/s) w_x w_y w_z (m/s^2) - and writes one line per state to
+ * omega_x omega_y omega_z (rad/s) w_x w_y w_z (m/s^2), or with input=2 the increments
+ * dtheta_x dtheta_y dtheta_z (rad) dv_x dv_y dv_z (m/s) over the interval ending at t_s (the
+ * first row only serves as the previous sample: no state for it) - and writes one line per state to
  * standard output: the 31 doubles of StrapdownState in hex (%a, exact) and the flags.
  * Parameters are given as name=value arguments (the names of strapdown_params_set, e.g.
  * level=2 sample_interval_s=0x1.0624dd2f1a9fcp-10 initial_velocity_given=1).
@@ -59,7 +61,7 @@ int main(int argc, char **argv) {
     if (status != STRAPDOWN_OK) {
         return fail("create", status);
     }
-    int rates_in = params.input == STRAPDOWN_INPUT_RATES;
+    unsigned input = params.input;
     StrapdownState state;
     double t_s, first[3], second[3];
     long line = 0;
@@ -69,8 +71,13 @@ int main(int argc, char **argv) {
                          &second[0], &second[1], &second[2])) == 7) {
         ++line;
         int ready = 1;
-        status = rates_in ? strapdown_step_rates(computer, t_s, first, second, &state)
-                          : strapdown_step_angles(computer, t_s, first, second, &state, &ready);
+        if (input == STRAPDOWN_INPUT_RATES) {
+            status = strapdown_step_rates(computer, t_s, first, second, &state);
+        } else if (input == STRAPDOWN_INPUT_INCREMENTS) {
+            status = strapdown_step_increments(computer, t_s, first, second, &state, &ready);
+        } else {
+            status = strapdown_step_angles(computer, t_s, first, second, &state, &ready);
+        }
         if (status != STRAPDOWN_OK) {
             char where[64];
             snprintf(where, sizeof where, "line %ld", line);

@@ -66,7 +66,7 @@ fn main() {
         .unwrap_or(300);
     let data = ChainData::new();
     println!("best of {runs} runs of {SAMPLES} samples at 1 kHz, ns per sample (fastest, median):");
-    let cases: [(&str, &dyn Fn()); 5] = [
+    let cases: [(&str, &dyn Fn()); 6] = [
         ("compensation, paper, streaming", &|| {
             data.compensation();
         }),
@@ -78,6 +78,9 @@ fn main() {
         }),
         ("mechanization step", &|| {
             data.mechanization();
+        }),
+        ("mechanization step, increments", &|| {
+            data.increments();
         }),
         ("full chain with coordinates", &|| {
             data.chain_with_coordinates();

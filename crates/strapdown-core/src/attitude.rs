@@ -279,7 +279,7 @@ impl AttitudeIntegrator {
     }
 
     /// The quaternion update by the rotation vector `phi_rad` (rad, body axes).
-    #[inline]
+    #[inline(always)]
     fn rotate(&mut self, phi_rad: &Vec3) {
         let q = self.q_bi.into_inner() * quaternion_from_rotation_vector(phi_rad).into_inner();
         // The product of two unit quaternions is off unit length by round-off ε only, so one

@@ -395,35 +395,19 @@ impl NavigationComputer {
         }
     }
 
-    /// Advances position and velocity over the next `h_s` seconds by the specific-force
-    /// increment `dv_f_i_m_s` (m/s, I axes), `f0_i_m_s2` (m/s², I axes) standing for the
-    /// specific force in the mid-point extrapolation; then the vertical aiding, if on.
-    #[inline]
-    fn translate(
-        &mut self,
-        dv_f_i_m_s: &Vec3,
-        f0_i_m_s2: &Vec3,
-        h_s: f64,
-    ) -> Result<(), NavigationError> {
-        // Time in the Earth model is counted from the first sample.
-        let t0_s = self.state.t_s - self.start_t_s;
-        self.translation
-            .step(&self.earth, dv_f_i_m_s, f0_i_m_s2, t0_s, h_s)?;
-        if self.vertical.is_some() {
-            self.aid(t0_s + h_s, h_s)?;
-        }
-        Ok(())
-    }
-
-    /// Applies the vertical loop's correction after a step of `h_s` ending at `t_rel_s` (s
-    /// since the first sample).
+    /// Applies the vertical loop's correction to the state just stepped, over its `h_s`
+    /// seconds. Cold: kept out of the unaided step's code.
+    #[cold]
     #[inline(never)]
-    fn aid(&mut self, t_rel_s: f64, h_s: f64) -> Result<(), NavigationError> {
+    fn aid(&mut self, h_s: f64) -> Result<(), NavigationError> {
+        let t_rel_s = self.state.t_s - self.start_t_s;
         let height = height_m(&self.earth, &self.translation.r_i_m, t_rel_s)?;
         let up_i = self.earth.up_i(&self.translation.r_i_m);
         if let Some(vertical) = self.vertical.as_mut() {
             vertical.correct(&mut self.translation, height, &up_i, h_s);
         }
+        self.state.r_i_m = self.translation.r_i_m;
+        self.state.v_i_m_s = self.translation.v_i_m_s;
         Ok(())
     }
 
@@ -472,6 +456,7 @@ impl NavigationComputer {
             check_finite_vec("omega_b_rad_s", omega_b_rad_s)?;
             check_finite_vec("w_b_m_s2", w_b_m_s2)?;
         }
+        let mut step_s = 0.0;
         if self.started {
             let h_s = t_s - self.state.t_s;
             if h_s.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
@@ -490,9 +475,13 @@ impl NavigationComputer {
                     h_s,
                 );
             let f0_i_m_s2 = c_bi0 * self.state.w_b_m_s2;
-            self.translate(&dv_f_i_m_s, &f0_i_m_s2, h_s)?;
+            // Time in the Earth model is counted from the first sample.
+            let t0_s = self.state.t_s - self.start_t_s;
+            self.translation
+                .step(&self.earth, &dv_f_i_m_s, &f0_i_m_s2, t0_s, h_s)?;
             self.attitude
                 .step(&self.state.omega_b_rad_s, omega_b_rad_s, h_s);
+            step_s = h_s;
         } else {
             self.started = true;
             self.start_t_s = t_s;
@@ -506,6 +495,10 @@ impl NavigationComputer {
             w_b_m_s2: *w_b_m_s2,
             flags,
         };
+        // After the state, so that the unaided step's code is that of a computer without it.
+        if self.vertical.is_some() && step_s > 0.0 {
+            self.aid(step_s)?;
+        }
         Ok(&self.state)
     }
 
@@ -744,8 +737,11 @@ impl NavigationComputer {
             );
         // The interval's mean specific force stands for the start value in the extrapolation of
         // the mid-interval position (an O(h²) term of it).
-        let f_mean_i_m_s2 = dv_f_i_m_s / h_s;
-        self.translate(&dv_f_i_m_s, &f_mean_i_m_s2, h_s)?;
+        let inv_h_1_s = 1.0 / h_s;
+        let f_mean_i_m_s2 = dv_f_i_m_s * inv_h_1_s;
+        let t0_s = self.state.t_s - self.start_t_s;
+        self.translation
+            .step(&self.earth, &dv_f_i_m_s, &f_mean_i_m_s2, t0_s, h_s)?;
         self.attitude
             .step_increment(&previous.dtheta_b_rad, dtheta_b_rad, coning);
         self.state = NavState {
@@ -753,10 +749,13 @@ impl NavigationComputer {
             c_ib: *self.attitude.c_ib(),
             v_i_m_s: self.translation.v_i_m_s,
             r_i_m: self.translation.r_i_m,
-            omega_b_rad_s: dtheta_b_rad / h_s,
-            w_b_m_s2: dv_b_m_s / h_s,
+            omega_b_rad_s: dtheta_b_rad * inv_h_1_s,
+            w_b_m_s2: dv_b_m_s * inv_h_1_s,
             flags: 0,
         };
+        if self.vertical.is_some() {
+            self.aid(h_s)?;
+        }
         Ok(h_s)
     }
 

@@ -23,6 +23,10 @@
 // `StrapdownParams::input`: body rate ω and specific force W in (blocks 3–7).
 #define STRAPDOWN_INPUT_RATES 1
 
+// `StrapdownParams::input`: angle increments Δθ and velocity increments Δv in, each over the
+// interval ending at its time stamp (blocks 3–7; docs/increments.md). C library only.
+#define STRAPDOWN_INPUT_INCREMENTS 2
+
 // An opaque navigation computer (create with `strapdown_create`).
 typedef struct StrapdownComputer StrapdownComputer;
 
@@ -69,7 +73,8 @@ typedef struct StrapdownAccelerometer {
 // `strapdown_params_default` (the paper scenario), then change fields directly or by name with
 // `strapdown_params_set`. Codes are the `STRAPDOWN_*` constants / the index in the name lists.
 typedef struct StrapdownParams {
-  // `STRAPDOWN_INPUT_ANGLES` (β, φ) or `STRAPDOWN_INPUT_RATES` (ω, W).
+  // `STRAPDOWN_INPUT_ANGLES` (β, φ), `STRAPDOWN_INPUT_RATES` (ω, W) or
+  // `STRAPDOWN_INPUT_INCREMENTS` (Δθ, Δv).
   uint32_t input;
   // Compensation level for angles in: 0 naive, 1 paper, 2 full.
   uint32_t level;
@@ -257,6 +262,22 @@ StrapdownStatus strapdown_step_rates(struct StrapdownComputer *computer,
                                      const double *omega_b_rad_s,
                                      const double *w_b_m_s2,
                                      struct StrapdownState *state);
+
+// Takes the angle increment `dtheta_b_rad` (rad) and the velocity increment `dv_b_m_s` (m/s),
+// body axes, over the interval that ends at `t_s` (s) (increments-in computers;
+// docs/increments.md). The first row only serves as the "previous" sample of the coning and
+// sculling terms: it sets `*ready` to 0 (the initial state, of the parameters, belongs to its
+// time). Every later row writes the state after it into `*state` and sets `*ready` to 1.
+//
+// # Safety
+// `computer` must be a live computer; `dtheta_b_rad`, `dv_b_m_s` must point to 3 doubles;
+// `state` and `ready` must be writable.
+StrapdownStatus strapdown_step_increments(struct StrapdownComputer *computer,
+                                          double t_s,
+                                          const double *dtheta_b_rad,
+                                          const double *dv_b_m_s,
+                                          struct StrapdownState *state,
+                                          int32_t *ready);
 
 // After the last angle sample: writes the states of the samples still inside the compensator
 // into `states[0..*written]` (`capacity` ≥ `strapdown_latency_samples`).

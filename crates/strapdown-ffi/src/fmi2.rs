@@ -214,6 +214,12 @@ impl Instance {
     fn start(&mut self) -> Result<(), String> {
         match self.model {
             Model::Navigation => {
+                if self.params.input == crate::params::STRAPDOWN_INPUT_INCREMENTS {
+                    return Err("parameter input = increments is taken by the C library \
+                                (strapdown_step_increments), not yet by the FMU; use angles or \
+                                rates"
+                        .to_string());
+                }
                 let mut computer = std::ptr::null_mut();
                 // SAFETY: valid pointers to our own params and a local.
                 let status = unsafe { crate::strapdown_create(&self.params, &mut computer) };

@@ -35,7 +35,7 @@ use core::fmt::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use strapdown_core::computer::{
-    AnglesComputer, Decimator, NavigationComputer, OutputRow, OUTPUT_WIDTH,
+    AnglesComputer, Decimator, IncrementComputer, NavigationComputer, OutputRow, OUTPUT_WIDTH,
 };
 use strapdown_core::navigation::NavigationError;
 use strapdown_core::Vec3;
@@ -44,7 +44,7 @@ use message::Message;
 pub use outputs::StrapdownState;
 pub use params::{
     StrapdownAccelerometer, StrapdownGyro, StrapdownParams, STRAPDOWN_INPUT_ANGLES,
-    STRAPDOWN_INPUT_RATES,
+    STRAPDOWN_INPUT_INCREMENTS, STRAPDOWN_INPUT_RATES,
 };
 
 /// The result of a call: `STRAPDOWN_OK` or one of the `STRAPDOWN_ERROR_*` codes.
@@ -273,6 +273,27 @@ fn find_parameter(name: &str) -> Result<&'static params::Parameter, Failure> {
 enum Chain {
     Rates(NavigationComputer),
     Angles(AnglesComputer),
+    Increments(IncrementComputer),
+}
+
+impl Chain {
+    /// The input's name and the step function that takes it, for messages.
+    fn input(&self) -> (&'static str, &'static str) {
+        match self {
+            Self::Rates(_) => ("rates", "strapdown_step_rates"),
+            Self::Angles(_) => ("angles", "strapdown_step_angles"),
+            Self::Increments(_) => ("increments", "strapdown_step_increments"),
+        }
+    }
+}
+
+/// Fails with the message of a step function called on a computer of another input.
+fn wrong_input(chain: &Chain) -> Failure {
+    let (input, function) = chain.input();
+    Failure::new(
+        STRAPDOWN_ERROR_INVALID_ARGUMENT,
+        format_args!("this computer takes {input} (input = {input}): use {function}"),
+    )
 }
 
 /// An opaque navigation computer (create with `strapdown_create`).
@@ -306,6 +327,11 @@ impl StrapdownComputer {
                 Ok(chain) => Chain::Angles(chain),
                 Err(error) => fail!(STRAPDOWN_ERROR_INVALID_ARGUMENT, "{error}"),
             }
+        } else if checked.increments_in {
+            match IncrementComputer::new(&checked.config) {
+                Ok(computer) => Chain::Increments(computer),
+                Err(error) => fail!(STRAPDOWN_ERROR_INVALID_ARGUMENT, "{error}"),
+            }
         } else {
             match NavigationComputer::new(&checked.config) {
                 Ok(computer) => Chain::Rates(computer),
@@ -314,7 +340,7 @@ impl StrapdownComputer {
         };
         let latency = match &chain {
             Chain::Angles(chain) => chain.compensator().latency_samples(),
-            Chain::Rates(_) => 0,
+            Chain::Rates(_) | Chain::Increments(_) => 0,
         };
         Ok(Self {
             initial: chain.clone(),
@@ -335,6 +361,7 @@ impl StrapdownComputer {
         match &self.chain {
             Chain::Rates(computer) => computer,
             Chain::Angles(chain) => chain.computer(),
+            Chain::Increments(computer) => computer.computer(),
         }
     }
 
@@ -422,10 +449,7 @@ impl StrapdownComputer {
             }
         }
         let Chain::Angles(chain) = &mut self.chain else {
-            fail!(
-                STRAPDOWN_ERROR_INVALID_ARGUMENT,
-                "this computer takes rates (input = rates): use strapdown_step_rates"
-            );
+            return Err(wrong_input(&self.chain));
         };
         self.last_t_s = Some(t_s);
         match chain.step_angles(t_s, beta_rad, phi_rad) {
@@ -444,14 +468,30 @@ impl StrapdownComputer {
     ) -> Result<(), Failure> {
         self.check_sample(t_s, omega_b_rad_s, w_b_m_s2, ["omega_b_rad_s", "w_b_m_s2"])?;
         let Chain::Rates(computer) = &mut self.chain else {
-            fail!(
-                STRAPDOWN_ERROR_INVALID_ARGUMENT,
-                "this computer takes angles (input = angles): use strapdown_step_angles"
-            );
+            return Err(wrong_input(&self.chain));
         };
         self.last_t_s = Some(t_s);
         match computer.step_rates(t_s, omega_b_rad_s, w_b_m_s2) {
             Ok(_) => self.write_state(out),
+            Err(error) => Err(self.navigation_failure(error)),
+        }
+    }
+
+    fn step_increments(
+        &mut self,
+        t_s: f64,
+        dtheta_b_rad: &Vec3,
+        dv_b_m_s: &Vec3,
+        out: &mut StrapdownState,
+    ) -> Result<bool, Failure> {
+        self.check_sample(t_s, dtheta_b_rad, dv_b_m_s, ["dtheta_b_rad", "dv_b_m_s"])?;
+        let Chain::Increments(computer) = &mut self.chain else {
+            return Err(wrong_input(&self.chain));
+        };
+        self.last_t_s = Some(t_s);
+        match computer.step_increments(t_s, dtheta_b_rad, dv_b_m_s) {
+            Ok(Some(_)) => self.write_state(out).map(|()| true),
+            Ok(None) => Ok(false),
             Err(error) => Err(self.navigation_failure(error)),
         }
     }
@@ -600,6 +640,37 @@ pub unsafe extern "C" fn strapdown_step_rates(
         let w = unsafe { vector(w_b_m_s2, "w_b_m_s2") }?;
         let state = unsafe { deref_mut(state, "state") }?;
         computer.step_rates(t_s, &omega, &w, state)
+    })
+}
+
+/// Takes the angle increment `dtheta_b_rad` (rad) and the velocity increment `dv_b_m_s` (m/s),
+/// body axes, over the interval that ends at `t_s` (s) (increments-in computers;
+/// docs/increments.md). The first row only serves as the "previous" sample of the coning and
+/// sculling terms: it sets `*ready` to 0 (the initial state, of the parameters, belongs to its
+/// time). Every later row writes the state after it into `*state` and sets `*ready` to 1.
+///
+/// # Safety
+/// `computer` must be a live computer; `dtheta_b_rad`, `dv_b_m_s` must point to 3 doubles;
+/// `state` and `ready` must be writable.
+#[no_mangle]
+pub unsafe extern "C" fn strapdown_step_increments(
+    computer: *mut StrapdownComputer,
+    t_s: f64,
+    dtheta_b_rad: *const f64,
+    dv_b_m_s: *const f64,
+    state: *mut StrapdownState,
+    ready: *mut i32,
+) -> StrapdownStatus {
+    guarded(|| {
+        // SAFETY: the caller's contract.
+        let computer = unsafe { deref_mut(computer, "computer") }?;
+        let dtheta = unsafe { vector(dtheta_b_rad, "dtheta_b_rad") }?;
+        let dv = unsafe { vector(dv_b_m_s, "dv_b_m_s") }?;
+        let state = unsafe { deref_mut(state, "state") }?;
+        let ready = unsafe { deref_mut(ready, "ready") }?;
+        *ready = 0;
+        *ready = i32::from(computer.step_increments(t_s, &dtheta, &dv, state)?);
+        Ok(())
     })
 }
 

@@ -20,9 +20,12 @@ use crate::message::Message;
 pub const STRAPDOWN_INPUT_ANGLES: u32 = 0;
 /// `StrapdownParams::input`: body rate ω and specific force W in (blocks 3–7).
 pub const STRAPDOWN_INPUT_RATES: u32 = 1;
+/// `StrapdownParams::input`: angle increments Δθ and velocity increments Δv in, each over the
+/// interval ending at its time stamp (blocks 3–7; docs/increments.md). C library only.
+pub const STRAPDOWN_INPUT_INCREMENTS: u32 = 2;
 
 /// The names of the enumerated parameters' codes, code = index.
-pub const INPUT_NAMES: [&str; 2] = ["angles", "rates"];
+pub const INPUT_NAMES: [&str; 3] = ["angles", "rates", "increments"];
 /// Compensation levels (spec section 4), code = index.
 pub const LEVEL_NAMES: [&str; 3] = ["naive", "paper", "full"];
 /// Ellipsoid presets, code = index.
@@ -80,7 +83,8 @@ pub struct StrapdownAccelerometer {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrapdownParams {
-    /// `STRAPDOWN_INPUT_ANGLES` (β, φ) or `STRAPDOWN_INPUT_RATES` (ω, W).
+    /// `STRAPDOWN_INPUT_ANGLES` (β, φ), `STRAPDOWN_INPUT_RATES` (ω, W) or
+    /// `STRAPDOWN_INPUT_INCREMENTS` (Δθ, Δv).
     pub input: u32,
     /// Compensation level for angles in: 0 naive, 1 paper, 2 full.
     pub level: u32,
@@ -330,7 +334,7 @@ const GENERAL: &[Parameter] = general_rows![
         "",
         ENUM_INPUT,
         Navigation,
-        "inputs: angles (beta_*_rad, phi_*_rad) or rates (imu_omega_*_rad_s, imu_w_*_m_s2)",
+        "inputs: angles (beta_*_rad, phi_*_rad), rates (imu_omega_*_rad_s, imu_w_*_m_s2) or increments (C library only)",
         p.input
     ),
     (
@@ -577,8 +581,10 @@ pub fn check_value(parameter: &Parameter, value: f64, message: &mut Message) -> 
 /// Everything the core needs, checked.
 #[derive(Debug, Clone, Copy)]
 pub struct Checked {
-    /// Angles in (with the compensation) or rates in.
+    /// Angles in (with the compensation); else rates or increments in.
     pub angles_in: bool,
+    /// Increments in.
+    pub increments_in: bool,
     /// The compensation level.
     pub level: Level,
     /// The navigation configuration.
@@ -647,6 +653,7 @@ impl StrapdownParams {
         };
         Some(Checked {
             angles_in: self.input == STRAPDOWN_INPUT_ANGLES,
+            increments_in: self.input == STRAPDOWN_INPUT_INCREMENTS,
             level,
             config,
             block,

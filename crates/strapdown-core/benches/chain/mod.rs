@@ -9,7 +9,9 @@ pub mod common;
 
 use core::hint::black_box;
 use strapdown_core::compensation::{CompensatedSample, Level, StreamingCompensator};
-use strapdown_core::computer::{AnglesComputer, NavigationComputer, NavigationConfig};
+use strapdown_core::computer::{
+    AnglesComputer, IncrementComputer, NavigationComputer, NavigationConfig,
+};
 use strapdown_core::sensors::{Motion, SensorBlock};
 use strapdown_core::Vec3;
 
@@ -80,6 +82,19 @@ impl ChainData {
                 .expect("finite samples");
         }
         black_box(computer.state().r_i_m)
+    }
+
+    /// The mechanization alone, increments in (Δθ = ω h, Δv = W h of the same samples; the
+    /// cost does not depend on their accuracy); returns the last position.
+    pub fn increments(&self) -> Vec3 {
+        let h = 1.0 / RATE_HZ;
+        let mut computer = IncrementComputer::new(&self.config).expect("valid config");
+        for ((&t, omega), w) in self.t_s.iter().zip(&self.omega_b_rad_s).zip(&self.w_b_m_s2) {
+            computer
+                .step_increments(t, &(Vec3::from(*omega) * h), &(Vec3::from(*w) * h))
+                .expect("finite samples");
+        }
+        black_box(computer.computer().state().r_i_m)
     }
 
     /// The `paper` compensation alone, streaming; returns the last sample out.
