@@ -859,7 +859,7 @@ pub struct Increment {
 /// [`increment_velocity_b`] (two-sample coning and sculling, previous-sample form), position and
 /// gravity as for rates. The output columns `omega_b_rad_s` and `w_b_m_s2` hold the interval's
 /// means Δθ_k/h_k and Δv_k/h_k.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct IncrementComputer {
     computer: NavigationComputer,
     /// The first row (t_s, Δθ, Δv) until the second arrives.
@@ -1333,12 +1333,16 @@ mod tests {
             ..NavigationConfig::default()
         };
         let mut computer = NavigationComputer::new(&config).unwrap();
-        let earth = *computer.earth();
-        let g0 = earth
-            .gravitation_i_m_s2(&Vec3::zeros(), 0.0)
-            .unwrap()
-            .norm();
-        let r0 = earth.centre_distance_m(&Vec3::zeros());
+        let (g0, r0) = {
+            let earth = computer.earth();
+            (
+                earth
+                    .gravitation_i_m_s2(&Vec3::zeros(), 0.0)
+                    .unwrap()
+                    .norm(),
+                earth.centre_distance_m(&Vec3::zeros()),
+            )
+        };
         let w = Vec3::new(0.0, g0 + bias_up_m_s2, 0.0);
         let steps = (duration_s / h).round() as usize;
         let mut heights = Vec::new();
