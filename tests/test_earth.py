@@ -25,7 +25,7 @@ latitudes = st.floats(-math.pi / 2 + 1e-9, math.pi / 2 - 1e-9)
 longitudes = st.floats(-math.pi + 1e-9, math.pi - 1e-9)
 
 
-@pytest.mark.parametrize("model", ["maccullagh", "j2", "central"])
+@pytest.mark.parametrize("model", ["maccullagh", "j2", "central", "wgs84-normal", "zonal-j6"])
 def test_gravity_magnitude_at_kharkiv_is_the_earths(model: earth.GravityModelName) -> None:
     r_p_m = earth.from_planetocentric(KHARKIV_LAT_RAD, KHARKIV_LON_RAD, 0.0)
     g = np.linalg.norm(earth.gravity(r_p_m, model=model))

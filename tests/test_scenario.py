@@ -211,8 +211,8 @@ def test_wrong_type(old: str, new: str, expected: str) -> None:
         (
             'gravity_model = "maccullagh"',
             'gravity_model = "egm2008"',
-            "earth.gravity_model = 'egm2008': Input should be 'maccullagh', 'paper-printed', 'j2' "
-            "or 'central'",
+            "earth.gravity_model = 'egm2008': Input should be 'maccullagh', 'paper-printed', 'j2', "
+            "'central', 'wgs84-normal', 'zonal-j6' or 'spherical-harmonics'",
         ),
     ],
 )

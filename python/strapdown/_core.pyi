@@ -5,6 +5,7 @@ below say which attributes. The instruments' fields are not listed here: the bin
 through the core's tables ``GYRO_PARAMETERS`` and ``ACCELEROMETER_PARAMETERS``.
 """
 
+import os
 from collections.abc import Sequence
 from typing import Protocol, final
 
@@ -46,6 +47,10 @@ class _NavigationConfig(Protocol):
     @property
     def gravity_model(self) -> str: ...
     @property
+    def gravity_file(self) -> str | os.PathLike[str] | None: ...
+    @property
+    def gravity_degree(self) -> int | None: ...
+    @property
     def earth_rotation(self) -> bool: ...
     @property
     def initial_euler_rad(self) -> tuple[float, float, float]: ...
@@ -64,7 +69,19 @@ __version__: str
 EARTH_RATE_RAD_S: float
 
 def check_ellipsoid(ellipsoid: _Ellipsoid) -> None: ...
-def gravity(r_p_m: _F, model: str, a_axis_longitude_rad: float) -> _F: ...
+def gravity(
+    r_p_m: _F,
+    model: str,
+    a_axis_longitude_rad: float,
+    gravity_file: str | None = None,
+    gravity_degree: int | None = None,
+) -> _F: ...
+def gravity_constants(
+    model: str, gravity_file: str | None = None, gravity_degree: int | None = None
+) -> tuple[float, float, float]: ...
+def read_gravity_file(
+    path: str, degree: int | None = None
+) -> tuple[str, float, float, int, int, str]: ...
 def planetocentric(r_p_m: _F, ellipsoid: _Ellipsoid) -> tuple[_F, _F, _F]: ...
 def from_planetocentric(
     latitude_rad: _F, longitude_rad: _F, height_m: _F, ellipsoid: _Ellipsoid
@@ -172,5 +189,7 @@ def truth_sample(
     waypoint_t_s: _F | None = None,
     waypoint_r_i_m: _F | None = None,
     waypoint_euler_rad: _F | None = None,
+    gravity_file: str | None = None,
+    gravity_degree: int | None = None,
 ) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F, _U32]: ...
 def quaternion_from_euler(euler_rad: _F) -> _F: ...

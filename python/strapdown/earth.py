@@ -11,6 +11,7 @@ geocentric unless a function says geodetic. Every function takes whole arrays: p
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -31,6 +32,8 @@ __all__ = [
     "WGS84",
     "Coordinates",
     "Ellipsoid",
+    "GravityConstants",
+    "GravityFile",
     "GravityModelName",
     "LatitudeKind",
     "LaunchFrame",
@@ -41,6 +44,7 @@ __all__ = [
     "from_planetocentric",
     "geodetic",
     "gravity",
+    "gravity_constants",
     "ground_velocity",
     "inertial_to_planetocentric",
     "launch_frame",
@@ -48,14 +52,120 @@ __all__ = [
     "planetocentric",
     "planetocentric_to_inertial",
     "planetocentric_to_launch",
+    "read_gravity_file",
     "surface_radius",
 ]
 
 EARTH_RATE_RAD_S: float = _core.EARTH_RATE_RAD_S
 """The Earth's rotation rate ω_e (rad/s) about Z_P (the core's constant)."""
 
-GravityModelName = Literal["maccullagh", "paper-printed", "j2", "central"]
-"""Gravity models of spec section 7."""
+GravityModelName = Literal[
+    "maccullagh",
+    "paper-printed",
+    "j2",
+    "central",
+    "wgs84-normal",
+    "zonal-j6",
+    "spherical-harmonics",
+]
+"""Gravity models of spec section 7: the paper's (``maccullagh``, ``paper-printed``, ``j2``,
+``central``) and those for real data (``wgs84-normal``: the WGS-84 normal field, whose gravity
+with the Earth's rotation is Somigliana's normal gravity; ``zonal-j6``: WGS-84 GM and a with
+EGM96's J2..J6; ``spherical-harmonics``: an ICGEM ``.gfc`` file to degree and order N)."""
+
+GravityFilePath = str | os.PathLike[str]
+"""A path to an ICGEM ``.gfc`` coefficient file."""
+
+
+class GravityConstants(NamedTuple):
+    """The constants that come with a gravity model: ``gm_m3_s2`` (GM, m³/s²), ``radius_m``
+    (the reference radius of its coefficients, m; NaN for the paper's models) and
+    ``earth_rate_rad_s`` (the rotation rate that goes with it, rad/s)."""
+
+    gm_m3_s2: float
+    radius_m: float
+    earth_rate_rad_s: float
+
+
+class GravityFile(NamedTuple):
+    """The header of an ICGEM ``.gfc`` file as read: ``model_name``, ``gm_m3_s2`` (m³/s²),
+    ``radius_m`` (m), ``max_degree`` (the file's), ``degree`` (read), ``tide_system``."""
+
+    model_name: str
+    gm_m3_s2: float
+    radius_m: float
+    max_degree: int
+    degree: int
+    tide_system: str
+
+
+def check_gravity_choice(
+    model: str, gravity_file: GravityFilePath | None, gravity_degree: int | None
+) -> tuple[str | None, int | None]:
+    """Checks a gravity model with its optional ``.gfc`` file and degree; returns the file as a
+    string and the degree as an int (``None`` where not given).
+
+    ``spherical-harmonics`` needs ``gravity_file``; the file and degree are refused for the other
+    models. Raises :class:`~strapdown.errors.InvalidInputError` naming the argument.
+    """
+    if model not in get_args(GravityModelName):
+        raise InvalidInputError(
+            f"gravity_model must be one of {list(get_args(GravityModelName))}, got {model!r}"
+        )
+    if model != "spherical-harmonics":
+        for name, value in (("gravity_file", gravity_file), ("gravity_degree", gravity_degree)):
+            if value is not None:
+                raise InvalidInputError(
+                    f"{name} ({value!r}) is only for gravity_model 'spherical-harmonics', "
+                    f"not {model!r}"
+                )
+        return None, None
+    if gravity_file is None:
+        raise InvalidInputError(
+            "gravity_model 'spherical-harmonics' needs gravity_file (an ICGEM .gfc file)"
+        )
+    if not isinstance(gravity_file, str | os.PathLike):
+        raise InvalidInputError(f"gravity_file must be a path, got {gravity_file!r}")
+    if gravity_degree is not None and (
+        isinstance(gravity_degree, bool)
+        or not isinstance(gravity_degree, int | np.integer)
+        or not 0 <= gravity_degree <= 100_000
+    ):
+        raise InvalidInputError(
+            f"gravity_degree must be a whole number from 0 to 100000, got {gravity_degree!r}"
+        )
+    return os.fspath(gravity_file), None if gravity_degree is None else int(gravity_degree)
+
+
+def gravity_file_attributes(gravity_file: str | None, gravity_degree: int | None) -> dict[str, Any]:
+    """``gravity_file`` and ``gravity_degree`` as Dataset attributes, those given only (netCDF
+    attributes cannot be None)."""
+    attrs: dict[str, Any] = {}
+    if gravity_file is not None:
+        attrs["gravity_file"] = gravity_file
+    if gravity_degree is not None:
+        attrs["gravity_degree"] = gravity_degree
+    return attrs
+
+
+def gravity_constants(
+    model: GravityModelName,
+    gravity_file: GravityFilePath | None = None,
+    gravity_degree: int | None = None,
+) -> GravityConstants:
+    """GM, the reference radius and the rotation rate of gravity ``model`` (for
+    ``spherical-harmonics``, those of ``gravity_file``)."""
+    path, degree = check_gravity_choice(model, gravity_file, gravity_degree)
+    return GravityConstants(*_core.gravity_constants(model, path, degree))
+
+
+def read_gravity_file(path: GravityFilePath, degree: int | None = None) -> GravityFile:
+    """Reads the ICGEM ``.gfc`` file at ``path`` to ``degree`` (default: its ``max_degree``) and
+    returns its header; a fault raises :class:`~strapdown.errors.InvalidInputError` naming the
+    file and the line."""
+    file, degree = check_gravity_choice("spherical-harmonics", path, degree)
+    assert file is not None
+    return GravityFile(*_core.read_gravity_file(file, degree))
 
 
 @dataclass(frozen=True)
@@ -248,6 +358,8 @@ def gravity(
     r_p_m: Any,
     model: GravityModelName = "maccullagh",
     ellipsoid: Ellipsoid | str = KRASOVSKY_TRIAXIAL,
+    gravity_file: GravityFilePath | None = None,
+    gravity_degree: int | None = None,
 ) -> FloatArray:
     """Gravitation (attraction only) in planetocentric axes, m/s².
 
@@ -257,9 +369,14 @@ def gravity(
         Positions, shape (N, 3) or (3,), metres, planetocentric axes.
     model
         ``"maccullagh"`` (default; the paper's M, A, B, C), ``"paper-printed"`` (the paper's
-        eq. 19 with B and C swapped, a misprint; warns), ``"j2"`` (WGS-84) or ``"central"``.
+        eq. 19 with B and C swapped, a misprint; warns), ``"j2"`` (WGS-84), ``"central"``,
+        ``"wgs84-normal"`` (the WGS-84 normal field's gravitation), ``"zonal-j6"`` (WGS-84 GM
+        and a, EGM96's J2..J6) or ``"spherical-harmonics"`` (``gravity_file``).
     ellipsoid
-        Supplies the longitude λ_a of the figure's a-axis.
+        Supplies the longitude λ_a of the figure's a-axis (the paper's models only).
+    gravity_file, gravity_degree
+        For ``"spherical-harmonics"``: the ICGEM ``.gfc`` file and the degree and order to read
+        (default: the file's ``max_degree``).
 
     Returns
     -------
@@ -270,6 +387,7 @@ def gravity(
         raise InvalidInputError(
             f"model must be one of {list(get_args(GravityModelName))}, got {model!r}"
         )
+    path, degree = check_gravity_choice(model, gravity_file, gravity_degree)
     if model == "paper-printed":
         warnings.warn(
             "gravity model 'paper-printed' reproduces the paper's eq. (19), whose coefficients "
@@ -280,7 +398,7 @@ def gravity(
         )
     rows, single = rows3(r_p_m, "r_p_m")
     shape = _ellipsoid(ellipsoid)
-    return _single(_core.gravity(rows, model, shape.a_axis_longitude_rad), single)
+    return _single(_core.gravity(rows, model, shape.a_axis_longitude_rad, path, degree), single)
 
 
 def surface_radius(

@@ -135,6 +135,8 @@ def sample_truth(
     ellipsoid: str = "krasovsky_triaxial",  # a preset name: the navigation reads it back
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,
+    gravity_file: str | None = None,
+    gravity_degree: int | None = None,
     parameters: Mapping[str, float] | None = None,
 ) -> xr.Dataset:
     """The truth at ``rate_hz`` samples per second from t = 0 to ``duration_s`` (s) inclusive.
@@ -153,6 +155,8 @@ def sample_truth(
         "ellipsoid": ellipsoid,
         "gravity_model": gravity_model,
         "earth_rotation": earth_rotation,
+        "gravity_file": gravity_file,
+        "gravity_degree": gravity_degree,
     }
     if isinstance(kind_or_trajectory, truth.Replay):
         dataset = truth.sample(kind_or_trajectory)
@@ -166,6 +170,9 @@ def sample_truth(
             ellipsoid=ellipsoid,
             gravity_model=gravity_model,
             earth_rate_rad_s=earth.EARTH_RATE_RAD_S if earth_rotation else 0.0,
+            **earth.gravity_file_attributes(
+                *earth.check_gravity_choice(gravity_model, gravity_file, gravity_degree)
+            ),
         )
     if duration_s is None:
         if isinstance(kind_or_trajectory, truth.Waypoints):
@@ -250,6 +257,8 @@ def navigate_readings(
         launch_site=earth.LaunchSite.from_attributes(attrs),
         ellipsoid=attrs["ellipsoid"],
         gravity_model=attrs["gravity_model"],
+        gravity_file=attrs.get("gravity_file"),
+        gravity_degree=attrs.get("gravity_degree"),
         earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
         initial_euler_rad=(
             float(first["yaw_rad"]),
@@ -366,6 +375,8 @@ class RunKeywords(TypedDict, total=False):
     ellipsoid: str
     gravity_model: GravityModelName
     earth_rotation: bool
+    gravity_file: str | None
+    gravity_degree: int | None
     parameters: Mapping[str, float] | None
 
 
@@ -497,6 +508,8 @@ def compare_levels(
     ellipsoid: str = "krasovsky_triaxial",
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,
+    gravity_file: str | None = None,
+    gravity_degree: int | None = None,
     parameters: Mapping[str, float] | None = None,
 ) -> LevelComparison:
     """Evaluates one truth at each of ``levels`` (default all three) from the same sensor
@@ -549,6 +562,8 @@ def compare_levels(
         ellipsoid=ellipsoid,
         gravity_model=gravity_model,
         earth_rotation=earth_rotation,
+        gravity_file=gravity_file,
+        gravity_degree=gravity_degree,
         parameters=parameters,
     )
     readings = sensor_readings(

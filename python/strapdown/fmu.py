@@ -130,6 +130,11 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
     from strapdown import sensors, simulation
 
     site = scenario.launch.site()
+    if scenario.earth.gravity_model not in _GRAVITY_MODELS:
+        raise InvalidInputError(
+            f"earth.gravity_model {scenario.earth.gravity_model!r} is not available in the FMU; "
+            f"it offers {list(_GRAVITY_MODELS)}"
+        )
     values: dict[str, float] = {
         "level": _LEVELS.index(scenario.compensation.level),
         "sample_interval_s": 1.0 / scenario.sampling.rate_hz,

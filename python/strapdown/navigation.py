@@ -16,7 +16,9 @@ Every run releases the GIL. Results are ``xarray.Dataset`` objects with dims ``t
 A run is configured by one :class:`NavigationConfig` (every field optional): ``launch_site`` (a
 :class:`~strapdown.earth.LaunchSite`; default :data:`~strapdown.earth.KHARKIV`, 50.0° N 36.25° E),
 ``ellipsoid`` (an :class:`~strapdown.earth.Ellipsoid` or a preset name, default
-``"krasovsky_triaxial"``), ``gravity_model`` (default ``"maccullagh"``), ``earth_rotation``
+``"krasovsky_triaxial"``), ``gravity_model`` (default ``"maccullagh"``; for
+``"spherical-harmonics"`` also ``gravity_file``, an ICGEM ``.gfc`` file read once per run, and
+``gravity_degree``, default the file's ``max_degree``), ``earth_rotation``
 (default False, as in the paper), ``initial_euler_rad`` ((yaw, pitch, roll), default zeros),
 ``initial_position_l_m`` (default zeros), ``initial_velocity_i_m_s`` (default None: at rest on
 the ground), ``decimation`` (every n-th sample is output, default 1), ``attitude_method``
@@ -26,6 +28,7 @@ comes closer than this to the Earth's centre stops; default 100 km below the pol
 
 from __future__ import annotations
 
+import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -39,7 +42,15 @@ from numpy.typing import ArrayLike
 
 from strapdown import _core
 from strapdown._validation import FloatArray, column, finite_scalar, rows3
-from strapdown.earth import KHARKIV, Ellipsoid, GravityModelName, LaunchSite, ellipsoid_named
+from strapdown.earth import (
+    KHARKIV,
+    Ellipsoid,
+    GravityModelName,
+    LaunchSite,
+    check_gravity_choice,
+    ellipsoid_named,
+    gravity_file_attributes,
+)
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
@@ -76,6 +87,8 @@ class NavigationConfig:
     launch_site: LaunchSite = KHARKIV
     ellipsoid: Ellipsoid | str = "krasovsky_triaxial"
     gravity_model: GravityModelName = _DEFAULT_GRAVITY_MODEL
+    gravity_file: str | os.PathLike[str] | None = None
+    gravity_degree: int | None = None
     earth_rotation: bool = False
     initial_euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     initial_position_l_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -96,11 +109,11 @@ class NavigationConfig:
             raise InvalidInputError(
                 f"ellipsoid must be an Ellipsoid or a preset name, got {self.ellipsoid!r}"
             )
-        if self.gravity_model not in get_args(GravityModelName):
-            raise InvalidInputError(
-                f"gravity_model must be one of {list(get_args(GravityModelName))}, "
-                f"got {self.gravity_model!r}"
-            )
+        gravity_file, gravity_degree = check_gravity_choice(
+            self.gravity_model, self.gravity_file, self.gravity_degree
+        )
+        set_(self, "gravity_file", gravity_file)
+        set_(self, "gravity_degree", gravity_degree)
         if not isinstance(self.earth_rotation, bool | np.bool_):
             raise InvalidInputError(
                 f"earth_rotation must be True or False, got {self.earth_rotation!r}"
@@ -159,6 +172,8 @@ class NavigationConfig:
             attrs["initial_velocity_i_m_s"] = list(self.initial_velocity_i_m_s)
         if self.min_radius_m is not None:
             attrs["min_radius_m"] = self.min_radius_m
+        file = None if self.gravity_file is None else os.fspath(self.gravity_file)
+        attrs.update(gravity_file_attributes(file, self.gravity_degree))
         return attrs
 
 

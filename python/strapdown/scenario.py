@@ -252,11 +252,28 @@ class LaunchSection(_Section):
 
 class EarthModel(_Section):
     """The figure of the Earth (a preset of :data:`strapdown.earth.ELLIPSOIDS`), the gravity
-    model of spec section 7 and whether the Earth rotates."""
+    model of spec section 7 and whether the Earth rotates. ``gravity_model =
+    "spherical-harmonics"`` takes ``gravity_file``, an ICGEM ``.gfc`` file (a relative path is
+    taken from the working directory), and optionally ``gravity_degree`` (default: the file's
+    ``max_degree``); the file is read when the scenario is validated."""
 
     ellipsoid: str = "krasovsky_triaxial"
     gravity_model: earth.GravityModelName = "maccullagh"
+    gravity_file: str | None = None
+    gravity_degree: Annotated[int, Field(ge=0)] | None = None
     rotation: bool = False
+
+    @model_validator(mode="after")
+    def _gravity_file_readable(self) -> EarthModel:
+        try:
+            file, degree = earth.check_gravity_choice(
+                self.gravity_model, self.gravity_file, self.gravity_degree
+            )
+            if file is not None:
+                earth.read_gravity_file(file, degree)
+        except InvalidInputError as error:
+            raise ValueError(str(error)) from None
+        return self
 
     @field_validator("ellipsoid")
     @classmethod

@@ -129,6 +129,8 @@ def scenario_truth(scenario: Scenario, duration_s: float | None = None) -> xr.Da
         launch_site=scenario.launch.site(),
         ellipsoid=scenario.earth.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
+        gravity_file=scenario.earth.gravity_file,
+        gravity_degree=scenario.earth.gravity_degree,
         earth_rotation=scenario.earth.rotation,
         parameters=scenario.truth.parameters,
     )
@@ -155,6 +157,8 @@ def simulate(scenario: Scenario) -> xr.Dataset:
         launch_site=scenario.launch.site(),
         ellipsoid=scenario.earth.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
+        gravity_file=scenario.earth.gravity_file,
+        gravity_degree=scenario.earth.gravity_degree,
         earth_rotation=scenario.earth.rotation,
         initial_euler_rad=(
             math.radians(initial.yaw_deg),
@@ -266,6 +270,8 @@ def truth_comparison(
         launch_site=scenario.launch.site(),
         ellipsoid=scenario.earth.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
+        gravity_file=scenario.earth.gravity_file,
+        gravity_degree=scenario.earth.gravity_degree,
         earth_rotation=scenario.earth.rotation,
         parameters=scenario.truth.parameters,
     )

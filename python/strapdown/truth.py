@@ -28,7 +28,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, get_args
+from typing import Any, Literal
 
 import numpy as np
 import xarray as xr
@@ -306,6 +306,8 @@ def sample(
     ellipsoid: earth.Ellipsoid | str = earth.KRASOVSKY_TRIAXIAL,
     gravity_model: earth.GravityModelName = "maccullagh",
     earth_rotation: bool = False,
+    gravity_file: earth.GravityFilePath | None = None,
+    gravity_degree: int | None = None,
     **parameters: Any,
 ) -> xr.Dataset:
     """Samples a truth trajectory at the times ``t_s``.
@@ -327,6 +329,9 @@ def sample(
         Gravitation of spec section 7 used for W = C_IB (r̈ − g).
     earth_rotation
         Whether P turns relative to I at ω_e (off by default, as in the paper).
+    gravity_file, gravity_degree
+        For ``gravity_model="spherical-harmonics"``: the ICGEM ``.gfc`` file and the degree and
+        order read (default: the file's ``max_degree``).
     **parameters
         The kind's parameters, keys with units (see :data:`PARAMETERS`); an unknown key raises
         :class:`~strapdown.errors.InvalidInputError` naming it.
@@ -350,11 +355,7 @@ def sample(
         raise InvalidInputError("t_s is required: the sample times in seconds, shape (N,)")
     times, _ = column(t_s, "t_s")
     shape = earth._ellipsoid(ellipsoid)
-    if gravity_model not in get_args(earth.GravityModelName):
-        raise InvalidInputError(
-            f"gravity_model must be one of {list(get_args(earth.GravityModelName))}, "
-            f"got {gravity_model!r}"
-        )
+    gravity_path, degree = earth.check_gravity_choice(gravity_model, gravity_file, gravity_degree)
     site = earth._launch_site(launch_site)
     earth_rate_rad_s = earth.EARTH_RATE_RAD_S if earth_rotation else 0.0
     knots: tuple[FloatArray | None, ...] = (None, None, None)
@@ -382,7 +383,11 @@ def sample(
         shape,
         gravity_model,
         earth_rate_rad_s,
-        *knots,
+        waypoint_t_s=knots[0],
+        waypoint_r_i_m=knots[1],
+        waypoint_euler_rad=knots[2],
+        gravity_file=gravity_path,
+        gravity_degree=degree,
     )
     r_p_m = earth.inertial_to_planetocentric(r_i, times, site, shape, earth_rate_rad_s)
     planetocentric = earth.planetocentric(r_p_m, shape)
@@ -413,6 +418,7 @@ def sample(
         "ellipsoid": shape.name,
         "gravity_model": gravity_model,
         "earth_rate_rad_s": earth_rate_rad_s,
+        **earth.gravity_file_attributes(gravity_path, degree),
     }
     return _dataset(times, arrays, position, attrs)
 

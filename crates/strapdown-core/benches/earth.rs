@@ -14,7 +14,7 @@ fn gravity(c: &mut Criterion) {
         GravityModel::J2,
         GravityModel::Central,
     ] {
-        let field = GravityField::new(model, ellipsoid.a_axis_longitude_rad());
+        let field = GravityField::new(model, ellipsoid.a_axis_longitude_rad()).unwrap();
         group.bench_function(model.name(), |b| {
             b.iter(|| field.gravitation_p_unchecked(black_box(&r_p_m)))
         });

@@ -15,7 +15,7 @@ fn environment() -> Environment {
     Environment {
         site: LaunchSite::new(0.872_664_6, 0.632_718_4, &ellipsoid).expect("valid site"),
         rotation: EarthRotation::ON,
-        gravity: GravityField::new(GravityModel::MacCullagh, 0.0),
+        gravity: GravityField::new(GravityModel::MacCullagh, 0.0).unwrap(),
     }
 }
 

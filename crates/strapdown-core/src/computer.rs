@@ -24,7 +24,7 @@ use thiserror::Error;
 
 use crate::attitude::{c_ib_from_euler, euler_from_c_ib, AttitudeIntegrator, AttitudeMethod};
 use crate::compensation::{CompensatedSample, CompensationError, Level, StreamingCompensator};
-use crate::earth::{EarthRotation, Ellipsoid, GravityModel};
+use crate::earth::{EarthRotation, Ellipsoid, GravityField, GravityModel};
 use crate::flags;
 use crate::navigation::{
     check_finite_vec, specific_force_increment_b, EarthModel, NavigationError, Translation,
@@ -289,7 +289,7 @@ pub struct RunError {
 }
 
 /// The streaming navigation computer (blocks 3–7).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NavigationComputer {
     earth: EarthModel,
     attitude: AttitudeIntegrator,
@@ -302,13 +302,28 @@ pub struct NavigationComputer {
 
 impl NavigationComputer {
     /// A computer configured by `config`; fails on a bad launch site, ellipsoid, radius limit or
-    /// initial state (non-finite, or inside the Earth).
+    /// initial state (non-finite, or inside the Earth), and for
+    /// [`GravityModel::SphericalHarmonics`], whose coefficients need
+    /// [`NavigationComputer::with_field`].
     pub fn new(config: &NavigationConfig) -> Result<Self, NavigationError> {
-        let earth = EarthModel::new(
+        let field = GravityField::new(
+            config.gravity_model,
+            config.ellipsoid.a_axis_longitude_rad(),
+        )?;
+        Self::with_field(config, field)
+    }
+
+    /// As [`NavigationComputer::new`] with the gravity field `field` (which takes the place of
+    /// `config.gravity_model`), e.g. spherical harmonics read from a `.gfc` file.
+    pub fn with_field(
+        config: &NavigationConfig,
+        field: GravityField,
+    ) -> Result<Self, NavigationError> {
+        let earth = EarthModel::with_field(
             config.launch_latitude_rad,
             config.launch_longitude_rad,
             config.ellipsoid,
-            config.gravity_model,
+            field,
             config.earth_rotation,
             config.min_radius_m,
         )?;
@@ -658,9 +673,26 @@ impl AnglesComputer {
         level: Level,
         sample_interval_s: f64,
     ) -> Result<Self, ChainError> {
+        let field = GravityField::new(
+            config.gravity_model,
+            config.ellipsoid.a_axis_longitude_rad(),
+        )
+        .map_err(NavigationError::from)?;
+        Self::with_field(config, field, block, level, sample_interval_s)
+    }
+
+    /// As [`AnglesComputer::new`] with the gravity field `field` in place of
+    /// `config.gravity_model` ([`NavigationComputer::with_field`]).
+    pub fn with_field(
+        config: &NavigationConfig,
+        field: GravityField,
+        block: &SensorBlock,
+        level: Level,
+        sample_interval_s: f64,
+    ) -> Result<Self, ChainError> {
         Ok(Self {
             compensator: StreamingCompensator::new(block, level, sample_interval_s)?,
-            computer: NavigationComputer::new(config)?,
+            computer: NavigationComputer::with_field(config, field)?,
             taken: 0,
         })
     }

@@ -16,8 +16,12 @@
 //!
 //! Units are SI throughout; every quantity's name carries its unit and, for vectors, its frame
 //! (`r_p_m` is a position in the planetocentric frame in metres). Without the default `std`
-//! feature the crate is `no_std` and takes its scalar math from `libm`.
+//! feature the crate is `no_std` and takes its scalar math from `libm`; the `alloc` feature (implied
+//! by `std`) adds the spherical-harmonic gravity field, whose coefficients live on the heap.
 #![cfg_attr(not(feature = "std"), no_std)]
+
+#[cfg(feature = "alloc")]
+extern crate alloc;
 
 pub mod attitude;
 pub mod compensation;

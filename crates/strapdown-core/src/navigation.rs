@@ -103,7 +103,7 @@ pub fn check_finite_vec(argument: &'static str, v: &Vec3) -> Result<(), Navigati
 
 /// The Earth as the navigation computer sees it: launch site, figure, gravity field, rotation and
 /// the radius below which a run counts as diverged.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct EarthModel {
     /// The launch point and launch-frame axes.
     pub site: LaunchSite,
@@ -141,6 +141,27 @@ impl EarthModel {
         rotation: EarthRotation,
         min_radius_m: Option<f64>,
     ) -> Result<Self, NavigationError> {
+        let field = GravityField::new(model, ellipsoid.a_axis_longitude_rad())?;
+        Self::with_field(
+            launch_latitude_rad,
+            launch_longitude_rad,
+            ellipsoid,
+            field,
+            rotation,
+            min_radius_m,
+        )
+    }
+
+    /// As [`EarthModel::new`], with a gravity field built by the caller (e.g. spherical
+    /// harmonics read from a file).
+    pub fn with_field(
+        launch_latitude_rad: f64,
+        launch_longitude_rad: f64,
+        ellipsoid: Ellipsoid,
+        field: GravityField,
+        rotation: EarthRotation,
+        min_radius_m: Option<f64>,
+    ) -> Result<Self, NavigationError> {
         let site = LaunchSite::new(launch_latitude_rad, launch_longitude_rad, &ellipsoid)?;
         if !rotation.rate_rad_s.is_finite() {
             return Err(NavigationError::NonFinite {
@@ -157,7 +178,7 @@ impl EarthModel {
         Ok(Self {
             site,
             ellipsoid,
-            field: GravityField::new(model, ellipsoid.a_axis_longitude_rad()),
+            field,
             rotation,
             min_radius_m,
             r_o_i_m: site.m_lp.tr_mul(&site.r_o_p_m),

@@ -5,6 +5,7 @@
 
 use core::f64::consts::{FRAC_PI_2, PI};
 use proptest::prelude::*;
+use std::sync::Arc;
 use strapdown_core::earth::frames::{m_local_to_p, r3};
 use strapdown_core::earth::gravity::{
     PAPER_EARTH_MASS_KG, PAPER_GRAVITATIONAL_CONSTANT, PAPER_MOMENTS_KG_M2, WGS84_A_M,
@@ -12,15 +13,17 @@ use strapdown_core::earth::gravity::{
 };
 use strapdown_core::earth::{
     EarthError, EarthRotation, Ellipsoid, Geodetic, GravityField, GravityModel, LaunchSite,
-    Planetocentric, EARTH_RATE_RAD_S,
+    Planetocentric, SphericalHarmonics, EARTH_RATE_RAD_S,
 };
 use strapdown_core::{Mat3, Vec3};
 
-const ALL_MODELS: [GravityModel; 4] = [
+const ALL_MODELS: [GravityModel; 6] = [
     GravityModel::MacCullagh,
     GravityModel::PaperPrinted,
     GravityModel::J2,
     GravityModel::Central,
+    GravityModel::Wgs84Normal,
+    GravityModel::ZonalJ6,
 ];
 
 fn sample_points() -> Vec<Vec3> {
@@ -48,30 +51,46 @@ fn assert_orthonormal_right_handed(m: &Mat3) {
     );
 }
 
+/// Asserts that `field`'s gravitation at `r` is the central difference quotient of its potential.
+fn assert_gradient_of_potential(field: &GravityField, r: Vec3, label: &str) {
+    let g = field.gravitation_p(&r).unwrap();
+    let h = 1.0; // m; the potential's curvature makes the O(h²) error ~1e-12 m/s²
+    let mut gradient = Vec3::zeros();
+    for axis in 0..3 {
+        let mut step = Vec3::zeros();
+        step[axis] = h;
+        gradient[axis] =
+            (field.potential_m2_s2(&(r + step)) - field.potential_m2_s2(&(r - step))) / (2.0 * h);
+    }
+    // The difference quotient of U ~ 6e7 m²/s² has round-off ~1e-8 m²/s² / 2 m.
+    let error = (g - gradient).norm();
+    assert!(error < 2e-8, "{label}: |g − ∇U| = {error} at {r:?}");
+}
+
 #[test]
 fn gravity_is_the_gradient_of_the_potential() {
     for model in ALL_MODELS {
         for a_axis_deg in [0.0, -14.9, 75.0] {
-            let field = GravityField::new(model, f64::to_radians(a_axis_deg));
+            let field = GravityField::new(model, f64::to_radians(a_axis_deg)).unwrap();
             for r in sample_points() {
-                let g = field.gravitation_p(&r).unwrap();
-                let h = 1.0; // m; the potential's curvature makes the O(h²) error ~1e-12 m/s²
-                let mut gradient = Vec3::zeros();
-                for axis in 0..3 {
-                    let mut step = Vec3::zeros();
-                    step[axis] = h;
-                    gradient[axis] = (field.potential_m2_s2(&(r + step))
-                        - field.potential_m2_s2(&(r - step)))
-                        / (2.0 * h);
-                }
-                // The difference quotient of U ~ 6e7 m²/s² has round-off ~1e-8 m²/s² / 2 m.
-                let error = (g - gradient).norm();
-                assert!(
-                    error < 2e-8,
-                    "{model:?} λa={a_axis_deg}: |g − ∇U| = {error} at {r:?}"
-                );
+                assert_gradient_of_potential(&field, r, &format!("{model:?} λa={a_axis_deg}"));
             }
         }
+    }
+    // The spherical harmonics of EGM96 to degree 12, near and on the polar axis too (where the
+    // east term's 1/cos φ is folded into the sum).
+    let egm96 = SphericalHarmonics::from_gfc(
+        include_str!("../../../tests/reference/egm96_to12.gfc"),
+        None,
+    )
+    .unwrap();
+    let field = GravityField::from_harmonics(Arc::new(egm96));
+    let near_axis = [
+        Vec3::new(3.0e3, -2.0e3, 6.357e6),
+        Vec3::new(0.0, 0.0, -6.36e6),
+    ];
+    for r in sample_points().into_iter().chain(near_axis) {
+        assert_gradient_of_potential(&field, r, "EGM96 to degree 12");
     }
 }
 
@@ -98,7 +117,7 @@ fn cartesian_field_equals_the_spec_spherical_formula() {
     let k_2 = 3.0 * f * (b - a) / 4.0;
     for a_axis_deg in [0.0, 30.0, -100.0] {
         let a_axis = f64::to_radians(a_axis_deg);
-        let field = GravityField::new(GravityModel::MacCullagh, a_axis);
+        let field = GravityField::new(GravityModel::MacCullagh, a_axis).unwrap();
         for r in sample_points() {
             let expected = spherical_maccullagh(k_g, k_1, k_2, a_axis, &r);
             let error = (field.gravitation_p(&r).unwrap() - expected).norm();
@@ -109,12 +128,12 @@ fn cartesian_field_equals_the_spec_spherical_formula() {
 
 #[test]
 fn printed_coefficients_are_those_the_spec_quotes() {
-    let field = GravityField::new(GravityModel::PaperPrinted, 0.0);
+    let field = GravityField::new(GravityModel::PaperPrinted, 0.0).unwrap();
     // Spec section 7: K_1 = 1.30147e25 and K_2 = 1.3215e25 as printed in the paper's eq. (19).
     assert!((field.k_1_m5_s2 / 1.30147e25 - 1.0).abs() < 1e-4);
     assert!((field.k_2_m5_s2 / 1.3215e25 - 1.0).abs() < 1e-4);
     // The printed longitude term at the surface is ±0.024 m/s² (spec), about 130× MacCullagh's.
-    let correct = GravityField::new(GravityModel::MacCullagh, 0.0);
+    let correct = GravityField::new(GravityModel::MacCullagh, 0.0).unwrap();
     let ratio = field.k_2_m5_s2 / correct.k_2_m5_s2;
     assert!((125.0..135.0).contains(&ratio), "ratio {ratio}");
     let surface_term = 3.0 * field.k_2_m5_s2 / 6.378e6_f64.powi(4);
@@ -160,7 +179,7 @@ fn equal_moments_give_the_central_field() {
 
 #[test]
 fn j2_field_at_the_equator_and_pole_matches_the_closed_form() {
-    let field = GravityField::new(GravityModel::J2, 0.0);
+    let field = GravityField::new(GravityModel::J2, 0.0).unwrap();
     let (gm, j2, a) = (WGS84_GM_M3_S2, WGS84_J2, WGS84_A_M);
     let equator = field.gravitation_p(&Vec3::new(a, 0.0, 0.0)).unwrap();
     let expected_equator = gm / (a * a) * (1.0 + 1.5 * j2);
@@ -173,7 +192,7 @@ fn j2_field_at_the_equator_and_pole_matches_the_closed_form() {
 
 #[test]
 fn gravity_refuses_the_centre_and_non_finite_positions() {
-    let field = GravityField::new(GravityModel::MacCullagh, 0.0);
+    let field = GravityField::new(GravityModel::MacCullagh, 0.0).unwrap();
     assert!(matches!(
         field.gravitation_p(&Vec3::zeros()),
         Err(EarthError::AtCentre {

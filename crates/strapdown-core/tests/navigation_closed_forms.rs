@@ -42,7 +42,7 @@ fn vehicle_at_rest_on_the_rotating_earth_stays_at_rest_for_an_hour() {
         computer.step_rates(k as f64 * h, &omega_b, &w_b).unwrap();
     }
     let t = steps as f64 * h;
-    let earth = *computer.earth();
+    let earth = computer.earth().clone();
     let state = *computer.state();
     let r_p = earth.r_p_m(&state.r_i_m, t);
     let drift_m = (r_p - earth.site.r_o_p_m).norm();
@@ -91,7 +91,9 @@ impl CircularPath {
         let e_north = Vec3::new(1.0, 0.0, 0.0);
         let radius_m = (config.initial_position_l_m - centre_i_m).norm();
         let axis = e_up.cross(&e_north);
-        let k_g = GravityField::new(GravityModel::Central, 0.0).k_g_m3_s2;
+        let k_g = GravityField::new(GravityModel::Central, 0.0)
+            .unwrap()
+            .k_g_m3_s2;
         let w_magnitude = k_g / (radius_m * radius_m) - rate_rad_s * rate_rad_s * radius_m;
         config.initial_velocity_i_m_s = Some(e_north * (rate_rad_s * radius_m));
         Self {

@@ -22,7 +22,7 @@ fn environment(rotation: EarthRotation) -> Environment {
     Environment {
         site: LaunchSite::new(50f64.to_radians(), 36.25f64.to_radians(), &ellipsoid).unwrap(),
         rotation,
-        gravity: GravityField::new(GravityModel::MacCullagh, 0.0),
+        gravity: GravityField::new(GravityModel::MacCullagh, 0.0).unwrap(),
     }
 }
 

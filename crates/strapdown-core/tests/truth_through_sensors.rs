@@ -20,7 +20,7 @@ fn environment() -> Environment {
     Environment {
         site: LaunchSite::new(50f64.to_radians(), 36.25f64.to_radians(), &ellipsoid).unwrap(),
         rotation: EarthRotation::ON,
-        gravity: GravityField::new(GravityModel::MacCullagh, 0.0),
+        gravity: GravityField::new(GravityModel::MacCullagh, 0.0).unwrap(),
     }
 }
 

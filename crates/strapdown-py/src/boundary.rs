@@ -8,9 +8,13 @@
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Arc;
 use strapdown_core::attitude::AttitudeMethod;
 use strapdown_core::computer::NavigationConfig;
-use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityModel, LaunchSite};
+
+use strapdown_core::earth::{
+    EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite, SphericalHarmonics,
+};
 use strapdown_core::sensors::{Accelerometer, Gyro, Parameter, SensorBlock};
 use strapdown_core::Vec3;
 
@@ -173,10 +177,64 @@ impl<'a, 'py> FromPyObject<'a, 'py> for SiteArg {
 /// The gravity model called `name`; `argument` names the parameter in the error.
 pub fn gravity_model_named(argument: &str, name: &str) -> PyResult<GravityModel> {
     GravityModel::from_name(name).ok_or_else(|| {
+        let names: Vec<String> = GravityModel::ALL
+            .iter()
+            .map(|model| format!("'{}'", model.name()))
+            .collect();
         invalid(format!(
-            "{argument} must be one of 'maccullagh', 'paper-printed', 'j2', 'central'; got {name:?}"
+            "{argument} must be one of {}; got {name:?}",
+            names.join(", ")
         ))
     })
+}
+
+/// The spherical harmonics of the ICGEM `.gfc` file at `path`, to degree and order `degree`
+/// (the file's max_degree if `None`). A file that cannot be read or parsed raises
+/// InvalidInputError naming the path and the line.
+pub fn read_harmonics(path: &str, degree: Option<usize>) -> PyResult<Arc<SphericalHarmonics>> {
+    let bytes = std::fs::read(path)
+        .map_err(|error| invalid(format!("gravity_file {path:?} cannot be read: {error}")))?;
+    let text = std::str::from_utf8(&bytes).map_err(|error| {
+        invalid(format!(
+            "gravity_file {path:?} is not UTF-8 text (invalid byte at offset {})",
+            error.valid_up_to()
+        ))
+    })?;
+    SphericalHarmonics::from_gfc(text, degree)
+        .map(Arc::new)
+        .map_err(|error| invalid(format!("gravity_file {path:?}: {error}")))
+}
+
+/// The field of gravity model `name` (its a-axis at `a_axis_longitude_rad`), with the
+/// coefficients of `gravity_file` to `gravity_degree` for `spherical-harmonics`; the file and
+/// degree are refused for the other models, and required for that one.
+pub fn gravity_field(
+    name: &str,
+    a_axis_longitude_rad: f64,
+    gravity_file: Option<&str>,
+    gravity_degree: Option<usize>,
+) -> PyResult<GravityField> {
+    let model = gravity_model_named("gravity_model", name)?;
+    if model == GravityModel::SphericalHarmonics {
+        let path = gravity_file.ok_or_else(|| {
+            invalid("gravity_model 'spherical-harmonics' needs gravity_file (an ICGEM .gfc file)")
+        })?;
+        return Ok(GravityField::from_harmonics(read_harmonics(
+            path,
+            gravity_degree,
+        )?));
+    }
+    if let Some(path) = gravity_file {
+        return Err(invalid(format!(
+            "gravity_file ({path:?}) is only for gravity_model 'spherical-harmonics', not {name:?}"
+        )));
+    }
+    if let Some(degree) = gravity_degree {
+        return Err(invalid(format!(
+            "gravity_degree ({degree}) is only for gravity_model 'spherical-harmonics', not {name:?}"
+        )));
+    }
+    GravityField::new(model, a_axis_longitude_rad).map_err(|error| CoreError::from(error).into())
 }
 
 /// The attributes of `strapdown.navigation.NavigationConfig` that the core needs.
@@ -188,6 +246,10 @@ struct ConfigAttributes<'py> {
     ellipsoid: Shape,
     #[pyo3(attribute)]
     gravity_model: String,
+    #[pyo3(attribute)]
+    gravity_file: Option<String>,
+    #[pyo3(attribute)]
+    gravity_degree: Option<usize>,
     #[pyo3(attribute)]
     earth_rotation: bool,
     #[pyo3(attribute)]
@@ -202,8 +264,9 @@ struct ConfigAttributes<'py> {
     min_radius_m: Option<f64>,
 }
 
-/// A navigation configuration read by attribute from `strapdown.navigation.NavigationConfig`.
-pub struct Config(pub NavigationConfig);
+/// A navigation configuration read by attribute from `strapdown.navigation.NavigationConfig`,
+/// and its gravity field (the coefficients of `gravity_file` read here, once per run).
+pub struct Config(pub NavigationConfig, pub GravityField);
 
 impl<'a, 'py> FromPyObject<'a, 'py> for Config {
     type Error = PyErr;
@@ -217,7 +280,13 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Config {
                 c.attitude_method
             ))
         })?;
-        Ok(Self(NavigationConfig {
+        let field = gravity_field(
+            &c.gravity_model,
+            c.ellipsoid.0.a_axis_longitude_rad(),
+            c.gravity_file.as_deref(),
+            c.gravity_degree,
+        )?;
+        let config = NavigationConfig {
             launch_latitude_rad: site.latitude_rad,
             launch_longitude_rad: site.longitude_rad,
             ellipsoid: c.ellipsoid.0,
@@ -232,6 +301,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Config {
             initial_velocity_i_m_s: c.initial_velocity_i_m_s.map(Vec3::from),
             attitude_method,
             min_radius_m: c.min_radius_m,
-        }))
+        };
+        Ok(Self(config, field))
     }
 }

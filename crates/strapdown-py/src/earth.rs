@@ -6,13 +6,11 @@
 
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use strapdown_core::earth::{
-    EarthError, EarthRotation, Geodetic, GravityField, LaunchSite, Planetocentric,
-};
+use strapdown_core::earth::{EarthError, EarthRotation, Geodetic, LaunchSite, Planetocentric};
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, column_to_numpy, rows3, rows3_to_numpy, same_length};
-use crate::boundary::{gravity_model_named, Shape, SiteArg};
+use crate::boundary::{gravity_field, gravity_model_named, read_harmonics, Shape, SiteArg};
 use crate::errors::{detached, invalid, CoreError};
 
 type LaunchSiteArrays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
@@ -83,22 +81,31 @@ fn check_ellipsoid(ellipsoid: Shape) {
     let _ = ellipsoid;
 }
 
-/// Gravitation (N, 3) in m/s², planetocentric axes, at positions `r_p_m` (N, 3) in metres.
+/// Gravitation (N, 3) in m/s², planetocentric axes, at positions `r_p_m` (N, 3) in metres; for
+/// `spherical-harmonics` the coefficients of `gravity_file` to `gravity_degree`.
 #[pyfunction]
+#[pyo3(signature = (r_p_m, model, a_axis_longitude_rad, gravity_file=None, gravity_degree=None))]
 fn gravity<'py>(
     py: Python<'py>,
     r_p_m: PyReadonlyArray2<'py, f64>,
     model: &str,
     a_axis_longitude_rad: f64,
+    gravity_file: Option<String>,
+    gravity_degree: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let model = gravity_model_named("model", model)?;
+    gravity_model_named("model", model)?;
     if !a_axis_longitude_rad.is_finite() {
         return Err(invalid(format!(
             "a_axis_longitude_rad must be finite, got {a_axis_longitude_rad}"
         )));
     }
     let rows = rows3(&r_p_m, "r_p_m")?;
-    let field = GravityField::new(model, a_axis_longitude_rad);
+    let field = gravity_field(
+        model,
+        a_axis_longitude_rad,
+        gravity_file.as_deref(),
+        gravity_degree,
+    )?;
     let result = detached(py, || {
         map_rows(rows, |r| {
             field
@@ -467,9 +474,48 @@ fn ground_velocity<'py>(
     Ok(rows3_to_numpy(py, vec![v.into()]))
 }
 
+/// (GM m³/s², reference radius m (NaN if none), rotation rate rad/s) of gravity model `model`
+/// (with `gravity_file`, `gravity_degree` for `spherical-harmonics`).
+#[pyfunction]
+#[pyo3(signature = (model, gravity_file=None, gravity_degree=None))]
+fn gravity_constants(
+    model: &str,
+    gravity_file: Option<String>,
+    gravity_degree: Option<usize>,
+) -> PyResult<(f64, f64, f64)> {
+    let field = gravity_field(model, 0.0, gravity_file.as_deref(), gravity_degree)?;
+    let constants = field.constants();
+    Ok((
+        constants.gm_m3_s2,
+        constants.radius_m,
+        constants.earth_rate_rad_s,
+    ))
+}
+
+/// The header of an ICGEM `.gfc` file read to `degree`: (modelname, GM m³/s², radius m,
+/// max_degree, degree read, tide_system). Raises InvalidInputError naming the line of a fault.
+#[pyfunction]
+#[pyo3(signature = (path, degree=None))]
+fn read_gravity_file(
+    path: &str,
+    degree: Option<usize>,
+) -> PyResult<(String, f64, f64, usize, usize, String)> {
+    let harmonics = read_harmonics(path, degree)?;
+    Ok((
+        harmonics.model_name.clone(),
+        harmonics.gm_m3_s2,
+        harmonics.radius_m,
+        harmonics.max_degree,
+        harmonics.degree,
+        harmonics.tide_system.clone(),
+    ))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_ellipsoid, m)?)?;
     m.add_function(wrap_pyfunction!(gravity, m)?)?;
+    m.add_function(wrap_pyfunction!(gravity_constants, m)?)?;
+    m.add_function(wrap_pyfunction!(read_gravity_file, m)?)?;
     m.add_function(wrap_pyfunction!(planetocentric, m)?)?;
     m.add_function(wrap_pyfunction!(from_planetocentric, m)?)?;
     m.add_function(wrap_pyfunction!(geodetic, m)?)?;

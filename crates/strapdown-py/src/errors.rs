@@ -64,7 +64,8 @@ fn earth_class(error: &EarthError) -> Class {
         | EarthError::AtCentre { .. }
         | EarthError::NotBiaxial { .. }
         | EarthError::BadLatitude { .. }
-        | EarthError::BelowCentre { .. } => Class::Invalid,
+        | EarthError::BelowCentre { .. }
+        | EarthError::NeedsCoefficients { .. } => Class::Invalid,
     }
 }
 

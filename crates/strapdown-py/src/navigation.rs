@@ -103,10 +103,10 @@ impl Navigator {
         if decimation == 0 {
             return Err(invalid("decimation must be an integer ≥ 1, got 0"));
         }
-        let config = config.0;
+        let Config(config, field) = config;
         let chain = match angles {
             None => Chain::Rates(Box::new(
-                NavigationComputer::new(&config).map_err(CoreError::from)?,
+                NavigationComputer::with_field(&config, field).map_err(CoreError::from)?,
             )),
             Some((block, level, sample_interval_s)) => {
                 let level = Level::from_name(&level).ok_or_else(|| {
@@ -115,8 +115,9 @@ impl Navigator {
                     ))
                 })?;
                 let block = block.map_or_else(SensorBlock::paper, |b| b.0);
-                let chain = AnglesComputer::new(&config, &block, level, sample_interval_s)
-                    .map_err(CoreError::from)?;
+                let chain =
+                    AnglesComputer::with_field(&config, field, &block, level, sample_interval_s)
+                        .map_err(CoreError::from)?;
                 Chain::Angles(Box::new(chain))
             }
         };
@@ -268,8 +269,8 @@ fn navigate_batch(
             outputs.len()
         )));
     }
-    let config: NavigationConfig = config.0;
-    let computer = NavigationComputer::new(&config).map_err(CoreError::from)?;
+    let (config, field): (NavigationConfig, _) = (config.0, config.1);
+    let computer = NavigationComputer::with_field(&config, field).map_err(CoreError::from)?;
     let mut outputs = outputs;
     let mut jobs = Vec::with_capacity(runs.len());
     for ((index, (t_s, omega, w)), (rows, flags)) in runs.iter().enumerate().zip(outputs.iter_mut())
@@ -291,7 +292,7 @@ fn navigate_batch(
     let results: Vec<Result<usize, RunError>> = detached(py, move || {
         jobs.into_par_iter()
             .map(|(times, omega, w, out_rows, out_flags)| {
-                let mut computer = computer;
+                let mut computer = computer.clone();
                 let mut decimator = Decimator::new(decimation);
                 computer
                     .run_rates(&mut decimator, times, omega, w, out_rows, out_flags)

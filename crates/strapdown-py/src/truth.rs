@@ -10,7 +10,6 @@ use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use strapdown_core::attitude::c_ib_from_euler;
-use strapdown_core::earth::GravityField;
 
 use strapdown_core::truth::{
     quaternion_near, sample_batch, Coning, Environment, Launch, Manoeuvre, ManoeuvreParameters,
@@ -19,7 +18,7 @@ use strapdown_core::truth::{
 use strapdown_core::Vec3;
 
 use crate::arrays::{column, rows3};
-use crate::boundary::{gravity_model_named, Shape, SiteArg};
+use crate::boundary::{gravity_field, Shape, SiteArg};
 use crate::earth::earth_rotation;
 use crate::errors::{detached, invalid, CoreError};
 
@@ -72,15 +71,15 @@ impl Parameters {
 fn environment(
     site: SiteArg,
     ellipsoid: Shape,
-    gravity_model: &str,
+    gravity: (&str, Option<&str>, Option<usize>),
     earth_rate_rad_s: f64,
 ) -> PyResult<Environment> {
     let site = site.0.on(&ellipsoid.0)?;
-    let model = gravity_model_named("gravity_model", gravity_model)?;
+    let (model, file, degree) = gravity;
     Ok(Environment {
         site,
         rotation: earth_rotation(earth_rate_rad_s)?,
-        gravity: GravityField::new(model, ellipsoid.0.a_axis_longitude_rad()),
+        gravity: gravity_field(model, ellipsoid.0.a_axis_longitude_rad(), file, degree)?,
     })
 }
 
@@ -145,7 +144,7 @@ fn to_numpy<const W: usize>(py: Python<'_>, rows: Vec<[f64; W]>) -> Rows<'_> {
 /// `waypoint_euler_rad` (K, 3). Returns (q_ib (N, 4), euler_rad (N, 3), omega_b_rad_s,
 /// omega_dot_b_rad_s2, r_i_m, v_i_m_s, a_i_m_s2, w_b_m_s2 (each (N, 3)), flags (N,)).
 #[pyfunction]
-#[pyo3(signature = (kind, t_s, parameters, site, ellipsoid, gravity_model, earth_rate_rad_s, waypoint_t_s=None, waypoint_r_i_m=None, waypoint_euler_rad=None))]
+#[pyo3(signature = (kind, t_s, parameters, site, ellipsoid, gravity_model, earth_rate_rad_s, waypoint_t_s=None, waypoint_r_i_m=None, waypoint_euler_rad=None, gravity_file=None, gravity_degree=None))]
 #[allow(clippy::too_many_arguments)]
 fn truth_sample<'py>(
     py: Python<'py>,
@@ -159,8 +158,11 @@ fn truth_sample<'py>(
     waypoint_t_s: Option<PyReadonlyArray1<'py, f64>>,
     waypoint_r_i_m: Option<PyReadonlyArray2<'py, f64>>,
     waypoint_euler_rad: Option<PyReadonlyArray2<'py, f64>>,
+    gravity_file: Option<String>,
+    gravity_degree: Option<usize>,
 ) -> PyResult<TruthArrays<'py>> {
-    let environment = environment(site, ellipsoid, gravity_model, earth_rate_rad_s)?;
+    let gravity = (gravity_model, gravity_file.as_deref(), gravity_degree);
+    let environment = environment(site, ellipsoid, gravity, earth_rate_rad_s)?;
     let times = column(&t_s, "t_s")?;
     let parameters = Parameters {
         kind: kind.to_string(),

@@ -1,6 +1,6 @@
 //! Block 7: the gravitation of the Earth (spec section 7).
 //!
-//! Every model is the gradient of a potential of the form
+//! The paper's models are the gradient of a potential of the form
 //!
 //! ```text
 //! U(r) = K_g / r + [ −(K_1/3)(3 z² − r²) + K_2 (x'² − y'²) ] / r⁵
@@ -19,8 +19,22 @@
 //! | `J2` | GM (WGS-84) | 3 GM J2 a²/2 | 0 |
 //! | `Central` | f M | 0 | 0 |
 //!
+//! The models for real data are series ([`super::zonal`], [`super::harmonics`]):
+//!
+//! | model | GM, reference radius | terms |
+//! |---|---|---|
+//! | `Wgs84Normal` | WGS-84 | J₂ … J₂₀ of the WGS-84 normal ellipsoid (closed form) |
+//! | `ZonalJ6` | WGS-84 | J₂ … J₆ of EGM96 |
+//! | `SphericalHarmonics` | the `.gfc` file's | C̄ₙₘ, S̄ₙₘ to degree and order N (needs `alloc`) |
+//!
 //! The result is the gravitation (attraction only, no centrifugal term) in planetocentric axes.
 
+#[cfg(feature = "alloc")]
+use alloc::sync::Arc;
+
+#[cfg(feature = "alloc")]
+use super::harmonics::SphericalHarmonics;
+use super::zonal::{ZonalSeries, WGS84_EARTH_RATE_RAD_S};
 use super::{check_finite_vec, EarthError, MIN_RADIUS_M};
 use crate::math::{sin_cos, sqrt};
 use crate::Vec3;
@@ -50,6 +64,26 @@ pub enum GravityModel {
     J2,
     /// The point-mass field −K_g/r² with the paper's f M.
     Central,
+    /// The gravitation of the WGS-84 normal ellipsoid (J₂ … J₂₀ in closed form); with the
+    /// Earth's rotation its gravity is Somigliana's normal gravity.
+    Wgs84Normal,
+    /// WGS-84 GM and a with the zonal coefficients J₂ … J₆ of EGM96.
+    ZonalJ6,
+    /// Spherical harmonics read from an ICGEM `.gfc` file; built by
+    /// [`GravityField::from_harmonics`], not by [`GravityField::new`].
+    SphericalHarmonics,
+}
+
+/// The constants a model comes with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GravityConstants {
+    /// GM (m³/s²): K_g of the paper's models, the file's value for spherical harmonics.
+    pub gm_m3_s2: f64,
+    /// The reference radius of the coefficients (m); NaN for the paper's models, which have none.
+    pub radius_m: f64,
+    /// The Earth's rotation rate that goes with the model (rad/s): WGS-84's ω for all of them
+    /// (the paper's value is the same, [`super::EARTH_RATE_RAD_S`]).
+    pub earth_rate_rad_s: f64,
 }
 
 impl GravityModel {
@@ -60,44 +94,71 @@ impl GravityModel {
             Self::PaperPrinted => "paper-printed",
             Self::J2 => "j2",
             Self::Central => "central",
+            Self::Wgs84Normal => "wgs84-normal",
+            Self::ZonalJ6 => "zonal-j6",
+            Self::SphericalHarmonics => "spherical-harmonics",
         }
     }
 
+    /// Every model, in the order of the FFI's numbering.
+    pub const ALL: [Self; 7] = [
+        Self::MacCullagh,
+        Self::PaperPrinted,
+        Self::J2,
+        Self::Central,
+        Self::Wgs84Normal,
+        Self::ZonalJ6,
+        Self::SphericalHarmonics,
+    ];
+
     /// The model of that name, if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
-        [
-            Self::MacCullagh,
-            Self::PaperPrinted,
-            Self::J2,
-            Self::Central,
-        ]
-        .into_iter()
-        .find(|model| model.name() == name)
+        Self::ALL.into_iter().find(|model| model.name() == name)
     }
 }
 
 /// A gravity field ready to evaluate: the coefficients of the potential and the orientation of
-/// the figure axes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// the figure axes, or the series of a model for real data.
+///
+/// `Clone`, not `Copy`: a spherical-harmonic field shares its coefficients (an `Arc`), so a clone
+/// costs a reference count, never a copy of the coefficients.
+#[derive(Debug, Clone, PartialEq)]
 pub struct GravityField {
-    /// K_g (m³/s²).
+    /// K_g (m³/s²): GM of every model.
     pub k_g_m3_s2: f64,
-    /// K_1 (m⁵/s²).
+    /// K_1 (m⁵/s²); zero for the series models.
     pub k_1_m5_s2: f64,
-    /// K_2 (m⁵/s²).
+    /// K_2 (m⁵/s²); zero for the series models.
     pub k_2_m5_s2: f64,
     cos_a_axis: f64,
     sin_a_axis: f64,
+    model: GravityModel,
+    series: Series,
+}
+
+/// How the field is evaluated beyond the quadratic form.
+#[derive(Debug, Clone, PartialEq)]
+enum Series {
+    /// The paper's quadratic potential (K_g, K_1, K_2).
+    Quadratic,
+    /// A zonal series.
+    Zonal(ZonalSeries),
+    /// Spherical harmonics.
+    #[cfg(feature = "alloc")]
+    Harmonic(Arc<SphericalHarmonics>),
 }
 
 impl GravityField {
     /// The field of `model`, with its a-axis at longitude `a_axis_longitude_rad` (λ_a; take it
-    /// from the ellipsoid so the figure and the field agree).
-    pub fn new(model: GravityModel, a_axis_longitude_rad: f64) -> Self {
+    /// from the ellipsoid so the figure and the field agree; the series models are referred to
+    /// the planetocentric axes and ignore it). Fails with [`EarthError::NeedsCoefficients`] for
+    /// [`GravityModel::SphericalHarmonics`], whose coefficients come from a file
+    /// ([`GravityField::from_harmonics`]).
+    pub fn new(model: GravityModel, a_axis_longitude_rad: f64) -> Result<Self, EarthError> {
         let [a, b, c] = PAPER_MOMENTS_KG_M2;
         let f = PAPER_GRAVITATIONAL_CONSTANT;
         let m = PAPER_EARTH_MASS_KG;
-        match model {
+        Ok(match model {
             GravityModel::MacCullagh => Self::from_moments(f, m, [a, b, c], a_axis_longitude_rad),
             // The print's eq. (19), taken as printed: K_1 = 3f(A + C − 2B)/4, K_2 = 3f(C − A)/4.
             GravityModel::PaperPrinted => Self::from_coefficients(
@@ -113,6 +174,67 @@ impl GravityField {
                 a_axis_longitude_rad,
             ),
             GravityModel::Central => Self::from_coefficients(f * m, 0.0, 0.0, a_axis_longitude_rad),
+            GravityModel::Wgs84Normal => Self::from_zonal(model, ZonalSeries::wgs84_normal()),
+            GravityModel::ZonalJ6 => Self::from_zonal(model, ZonalSeries::egm96_j6()),
+            GravityModel::SphericalHarmonics => {
+                return Err(EarthError::NeedsCoefficients {
+                    model: model.name(),
+                })
+            }
+        }
+        .with_model(model))
+    }
+
+    fn with_model(mut self, model: GravityModel) -> Self {
+        self.model = model;
+        self
+    }
+
+    fn from_zonal(model: GravityModel, series: ZonalSeries) -> Self {
+        Self {
+            k_g_m3_s2: series.gm_m3_s2,
+            k_1_m5_s2: 0.0,
+            k_2_m5_s2: 0.0,
+            cos_a_axis: 1.0,
+            sin_a_axis: 0.0,
+            model,
+            series: Series::Zonal(series),
+        }
+    }
+
+    /// The field of spherical harmonics `harmonics` (shared, not copied).
+    #[cfg(feature = "alloc")]
+    pub fn from_harmonics(harmonics: Arc<SphericalHarmonics>) -> Self {
+        Self {
+            k_g_m3_s2: harmonics.gm_m3_s2,
+            k_1_m5_s2: 0.0,
+            k_2_m5_s2: 0.0,
+            cos_a_axis: 1.0,
+            sin_a_axis: 0.0,
+            model: GravityModel::SphericalHarmonics,
+            series: Series::Harmonic(harmonics),
+        }
+    }
+
+    /// The model this field evaluates ([`GravityModel::MacCullagh`] for a field built from
+    /// moments or coefficients).
+    pub fn model(&self) -> GravityModel {
+        self.model
+    }
+
+    /// GM, reference radius and the rotation rate that go with the field.
+    pub fn constants(&self) -> GravityConstants {
+        let radius_m = match &self.series {
+            Series::Quadratic if self.model == GravityModel::J2 => WGS84_A_M,
+            Series::Quadratic => f64::NAN,
+            Series::Zonal(series) => series.radius_m,
+            #[cfg(feature = "alloc")]
+            Series::Harmonic(harmonics) => harmonics.radius_m,
+        };
+        GravityConstants {
+            gm_m3_s2: self.k_g_m3_s2,
+            radius_m,
+            earth_rate_rad_s: WGS84_EARTH_RATE_RAD_S,
         }
     }
 
@@ -150,11 +272,19 @@ impl GravityField {
             k_2_m5_s2,
             cos_a_axis,
             sin_a_axis,
+            model: GravityModel::MacCullagh,
+            series: Series::Quadratic,
         }
     }
 
     /// The gravitational potential U (m²/s²) at `r_p_m` (m, planetocentric axes); g = ∇U.
     pub fn potential_m2_s2(&self, r_p_m: &Vec3) -> f64 {
+        match &self.series {
+            Series::Quadratic => {}
+            Series::Zonal(series) => return series.potential_m2_s2(r_p_m),
+            #[cfg(feature = "alloc")]
+            Series::Harmonic(harmonics) => return harmonics.potential_m2_s2(r_p_m),
+        }
         let (x_f, y_f) = self.figure_xy(r_p_m);
         let z = r_p_m.z;
         let r2 = r_p_m.norm_squared();
@@ -169,6 +299,17 @@ impl GravityField {
     /// form; [`GravityField::gravitation_p`] checks its input.
     #[inline]
     pub fn gravitation_p_unchecked(&self, r_p_m: &Vec3) -> Vec3 {
+        match &self.series {
+            Series::Quadratic => self.quadratic_gravitation_p(r_p_m),
+            Series::Zonal(series) => series.gravitation_p_unchecked(r_p_m),
+            #[cfg(feature = "alloc")]
+            Series::Harmonic(harmonics) => harmonics.gravitation_p_unchecked(r_p_m),
+        }
+    }
+
+    /// The paper's quadratic field, the hot path of the default models.
+    #[inline(always)]
+    fn quadratic_gravitation_p(&self, r_p_m: &Vec3) -> Vec3 {
         let (x_f, y_f) = self.figure_xy(r_p_m);
         let z = r_p_m.z;
         let r2 = r_p_m.norm_squared();

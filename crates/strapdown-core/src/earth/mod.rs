@@ -4,10 +4,16 @@
 pub mod ellipsoid;
 pub mod frames;
 pub mod gravity;
+#[cfg(feature = "alloc")]
+pub mod harmonics;
+pub mod zonal;
 
 pub use ellipsoid::{Ellipsoid, Geodetic, Planetocentric};
 pub use frames::{EarthRotation, LaunchSite, EARTH_RATE_RAD_S};
-pub use gravity::{GravityField, GravityModel};
+pub use gravity::{GravityConstants, GravityField, GravityModel};
+#[cfg(feature = "alloc")]
+pub use harmonics::{GfcError, SphericalHarmonics};
+pub use zonal::ZonalSeries;
 
 use thiserror::Error;
 
@@ -62,6 +68,12 @@ pub enum EarthError {
         argument: &'static str,
         /// The offending latitude in radians.
         value_rad: f64,
+    },
+    /// A gravity model whose coefficients come from a file was asked for without them.
+    #[error("gravity model {model:?} needs its coefficients (a .gfc file: gravity_file); build the field with GravityField::from_harmonics")]
+    NeedsCoefficients {
+        /// The model's name.
+        model: &'static str,
     },
     /// A planetocentric height at or below the centre (r_s + H ≤ 0).
     #[error("height_m = {height_m} m puts the point at or below the Earth's centre (surface radius {surface_radius_m} m)")]

@@ -108,7 +108,7 @@ pub(crate) fn check_finite(argument: &'static str, value: f64) -> Result<f64, Tr
 
 /// Where and in which field a trajectory flies: the launch site that ties I to P, the Earth's
 /// rotation and the gravitation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Environment {
     /// The launch point and the launch frame L (I at t = 0).
     pub site: LaunchSite,
