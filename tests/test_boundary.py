@@ -94,8 +94,9 @@ def test_paper_block_is_built_from_the_cores_values_by_name() -> None:
 
 def test_flags_are_the_cores_bits() -> None:
     assert {flag.name: flag.value for flag in Flag} == dict(_core.FLAGS)
-    # docs/architecture.md: bits 0-5 for the sensors and compensation, 8-9 for navigation.
-    assert [flag.value.bit_length() - 1 for flag in Flag] == [0, 1, 2, 3, 4, 5, 8, 9]
+    # docs/architecture.md: bits 0-5 for the sensors and compensation, 6 for the forward model's
+    # unstable pendulum, 8-9 for navigation.
+    assert [flag.value.bit_length() - 1 for flag in Flag] == [0, 1, 2, 3, 4, 5, 6, 8, 9]
 
 
 def test_levels_are_the_cores() -> None:

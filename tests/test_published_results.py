@@ -98,6 +98,9 @@ _LEVEL_TOLERANCE = {"naive": RTOL_METHOD, "paper": RTOL_METHOD, "naive/paper": R
 
 
 @pytest.mark.slow
+# The launch's last seconds pass A3's static stability limit (docs/model.md section 3): the
+# warning is the truth, the published tables are of that run.
+@pytest.mark.filterwarnings("ignore::strapdown.errors.PendulumStabilityWarning")
 @pytest.mark.parametrize("scenario", ["launch", "manoeuvre"])
 @pytest.mark.parametrize("instruments", ["exact", "inaccurate"])
 def test_compare_tables_match_the_published_csv(scenario: str, instruments: str) -> None:

@@ -49,6 +49,12 @@ class PaperMisprintWarning(UserWarning):
     """A computation reproduces one of the paper's misprints on request (spec section 10)."""
 
 
+class PendulumStabilityWarning(UserWarning):
+    """A truth motion brings an accelerometer's pendulum near or past its static stability
+    limit: the specific force along its arm approaches k_Y/(m L) (spec section 3, "Static
+    stability of a pendulum")."""
+
+
 class RunStoppedError(NumericalError):
     """A navigation run that could not go on. ``kind`` says why (``"diverged"``: the position
     left [``min_radius_m``, 1.5e9 m] from the Earth's centre; ``"unrecoverable"``: a sample could

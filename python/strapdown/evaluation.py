@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any, NamedTuple, TypedDict, Unpack
@@ -38,7 +39,8 @@ from scipy.spatial.transform import Rotation
 from strapdown import earth, instruments, sensors, truth
 from strapdown._validation import FloatArray, finite_scalar
 from strapdown.earth import GravityModelName
-from strapdown.errors import InvalidInputError
+from strapdown.errors import InvalidInputError, PendulumStabilityWarning
+from strapdown.flags import Flag
 from strapdown.navigation import AttitudeMethod, NavigationConfig, process_angles
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
@@ -200,6 +202,66 @@ def _block(block: SensorBlock | None, name: str) -> SensorBlock:
     return block
 
 
+_INSTRUMENT_OF_HINGE = (1, 2, 0)
+"""The accelerometer (index into ``SensorBlock.accelerometers``: A1, A2, A3) whose hinge is body
+axis X, Y, Z (spec section 2: A1, A2, A3 have hinge axes Z, X, Y)."""
+
+STABILITY_MARGIN = 0.1
+"""A truth whose pendulum stiffness k_eff/k_Y (at φ = 0) drops below this warns."""
+
+
+def pendulum_stiffness_ratio(
+    omega_b_rad_s: FloatArray, w_b_m_s2: FloatArray, phi_rad: FloatArray, block: SensorBlock
+) -> FloatArray:
+    """Each pendulum's effective stiffness over its spring, k_eff/k_Y, shape (N, 3), columns by
+    hinge axis X, Y, Z: ``k_eff = k_Y + m L (W_i sin φ − W_j cos φ) − D[(ω_j² − ω_i²) cos 2φ −
+    2 ω_i ω_j sin 2φ]`` (spec section 3), i the input axis and j the third (arm) axis of hinge k,
+    from body rates ω (N, 3) in rad/s, specific force W (N, 3) in m/s² and the angles φ (N, 3) in
+    rad. A ratio ≤ 0 means the pendulum's equilibrium is unstable."""
+    ratio = np.empty_like(phi_rad)
+    for k in range(3):
+        a = block.accelerometers[_INSTRUMENT_OF_HINGE[k]]
+        i, j = (k + 1) % 3, (k + 2) % 3
+        phi = phi_rad[:, k]
+        w_i, w_j = w_b_m_s2[:, i], w_b_m_s2[:, j]
+        o_i, o_j = omega_b_rad_s[:, i], omega_b_rad_s[:, j]
+        k_eff = (
+            a.spring_rate_n_m_rad
+            + a.mass_kg * a.arm_m * (w_i * np.sin(phi) - w_j * np.cos(phi))
+            - a.d_kg_m2 * ((o_j**2 - o_i**2) * np.cos(2 * phi) - 2 * o_i * o_j * np.sin(2 * phi))
+        )
+        ratio[:, k] = k_eff / a.spring_rate_n_m_rad
+    return ratio
+
+
+def warn_near_pendulum_instability(truth_dataset: xr.Dataset, block: SensorBlock) -> None:
+    """Warns (:class:`~strapdown.errors.PendulumStabilityWarning`, one line per accelerometer)
+    when the truth brings a pendulum within :data:`STABILITY_MARGIN` of its static stability
+    limit, judged at φ = 0: k_eff/k_Y = 1 − (m L W_j + D(ω_j² − ω_i²))/k_Y."""
+    t_s = truth_dataset["t_s"].to_numpy()
+    omega = truth_dataset["omega_b_rad_s"].to_numpy()
+    w = truth_dataset["w_b_m_s2"].to_numpy()
+    ratio = pendulum_stiffness_ratio(omega, w, np.zeros_like(w), block)
+    for k in range(3):
+        low = ratio[:, k] < STABILITY_MARGIN
+        if not low.any():
+            continue
+        worst = int(np.argmin(ratio[:, k]))
+        a = block.accelerometers[_INSTRUMENT_OF_HINGE[k]]
+        limit = a.spring_rate_n_m_rad / (a.mass_kg * a.arm_m)
+        arm = "XYZ"[(k + 2) % 3]
+        warnings.warn(
+            f"accelerometer A{_INSTRUMENT_OF_HINGE[k] + 1} (hinge axis {'XYZ'[k]}): the specific "
+            f"force along its arm axis {arm} reaches {w[worst, (k + 2) % 3]:.4g} m/s² at "
+            f"t = {t_s[worst]:.6g} s, against its static stability limit k_Y/(m L) = "
+            f"{limit:.4g} m/s²; its stiffness is {100 * ratio[worst, k]:.3g}% of k_Y there, and "
+            f"below {100 * STABILITY_MARGIN:.0f}% from t = {t_s[np.argmax(low)]:.6g} s "
+            "(docs/model.md section 3, static stability)",
+            PendulumStabilityWarning,
+            stacklevel=3,
+        )
+
+
 def sensor_readings(
     truth_dataset: xr.Dataset,
     *,
@@ -232,6 +294,15 @@ def sensor_readings(
         truth_dataset["omega_dot_b_rad_s2"].to_numpy(),
         truth_dataset["w_b_m_s2"].to_numpy(),
         errors.misalignment_rad,
+    )
+    stiffness = pendulum_stiffness_ratio(
+        truth_dataset["omega_b_rad_s"].to_numpy(),
+        truth_dataset["w_b_m_s2"].to_numpy(),
+        phi_rad,
+        block,
+    )
+    flags = flags | np.where((stiffness <= 0.0).any(axis=1), Flag.UNSTABLE_PENDULUM, 0).astype(
+        np.uint32
     )
     beta_rad, phi_rad = instruments.apply_pickoff_errors(
         beta_rad, phi_rad, errors.pickoff, errors.seed
@@ -566,6 +637,7 @@ def compare_levels(
         gravity_degree=gravity_degree,
         parameters=parameters,
     )
+    warn_near_pendulum_instability(truth_dataset, instruments_block)
     readings = sensor_readings(
         truth_dataset, true_block=instruments_block, errors=errors, max_step_s=max_step_s
     )

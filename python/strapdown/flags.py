@@ -32,6 +32,9 @@ class Flag(enum.IntFlag):
     """A pendulum was stuck by dry friction (or one was within the stencils' reach)."""
     EDGE_WINDOW = _BITS["EDGE_WINDOW"]
     """The derivative estimate used a one-sided window (the first or last samples)."""
+    UNSTABLE_PENDULUM = _BITS["UNSTABLE_PENDULUM"]
+    """A pendulum had no restoring stiffness (the specific force along its arm beyond
+    k_Y/(m L)); set by the forward sensor model on the samples where it happens."""
     GIMBAL_LOCK = _BITS["GIMBAL_LOCK"]
     """Pitch within 1e-6 rad of ±90°: yaw and roll are not separable there."""
     DIVERGED = _BITS["DIVERGED"]

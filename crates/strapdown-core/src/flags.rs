@@ -16,6 +16,10 @@ pub const INVALID_INPUT: u32 = 1 << 3;
 pub const FRICTION_BAND: u32 = 1 << 4;
 /// The derivative estimate used a one-sided window (the first or last samples of a batch).
 pub const EDGE_WINDOW: u32 = 1 << 5;
+/// A pendulum had no restoring stiffness: the specific force along its arm and the centrifugal
+/// term outweighed its spring, k_Y + m L (W_i sin φ − W_j cos φ) − D[(ω_j² − ω_i²) cos 2φ
+/// − 2 ω_i ω_j sin 2φ] ≤ 0 (spec section 3, "Static stability"), so its equilibrium was unstable.
+pub const UNSTABLE_PENDULUM: u32 = 1 << 6;
 /// Pitch within 1e-6 rad of ±90°: yaw and roll are not separable there.
 pub const GIMBAL_LOCK: u32 = 1 << 8;
 /// The position went below the centre-distance limit or otherwise left the valid domain.

@@ -321,13 +321,14 @@ fn navigate_batch(
 }
 
 /// The per-sample flag bits of `strapdown_core::flags`, by name.
-const FLAGS: [(&str, u32); 8] = [
+const FLAGS: [(&str, u32); 9] = [
     ("SATURATED", flags::SATURATED),
     ("SINGULAR", flags::SINGULAR),
     ("NOT_CONVERGED", flags::NOT_CONVERGED),
     ("INVALID_INPUT", flags::INVALID_INPUT),
     ("FRICTION_BAND", flags::FRICTION_BAND),
     ("EDGE_WINDOW", flags::EDGE_WINDOW),
+    ("UNSTABLE_PENDULUM", flags::UNSTABLE_PENDULUM),
     ("GIMBAL_LOCK", flags::GIMBAL_LOCK),
     ("DIVERGED", flags::DIVERGED),
 ];
