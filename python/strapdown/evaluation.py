@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any, NamedTuple, TypedDict, Unpack
@@ -37,7 +38,8 @@ import xarray as xr
 from strapdown import earth, instruments, sensors, truth
 from strapdown._validation import FloatArray, finite_scalar
 from strapdown.earth import GravityModelName
-from strapdown.errors import InvalidInputError
+from strapdown.errors import InvalidInputError, PendulumStabilityWarning
+from strapdown.flags import Flag
 from strapdown.navigation import AttitudeMethod, NavigationConfig, process_angles
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
@@ -137,6 +139,8 @@ def sample_truth(
     ellipsoid: str = "krasovsky_triaxial",  # a preset name: the navigation reads it back
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,
+    gravity_file: str | None = None,
+    gravity_degree: int | None = None,
     parameters: Mapping[str, float] | None = None,
 ) -> xr.Dataset:
     """The truth at ``rate_hz`` samples per second from t = 0 to ``duration_s`` (s) inclusive.
@@ -155,6 +159,8 @@ def sample_truth(
         "ellipsoid": ellipsoid,
         "gravity_model": gravity_model,
         "earth_rotation": earth_rotation,
+        "gravity_file": gravity_file,
+        "gravity_degree": gravity_degree,
     }
     if isinstance(kind_or_trajectory, truth.Replay):
         dataset = truth.sample(kind_or_trajectory)
@@ -168,6 +174,9 @@ def sample_truth(
             ellipsoid=ellipsoid,
             gravity_model=gravity_model,
             earth_rate_rad_s=earth.EARTH_RATE_RAD_S if earth_rotation else 0.0,
+            **earth.gravity_file_attributes(
+                *earth.check_gravity_choice(gravity_model, gravity_file, gravity_degree)
+            ),
         )
     if duration_s is None:
         if isinstance(kind_or_trajectory, truth.Waypoints):
@@ -195,6 +204,115 @@ def _block(block: SensorBlock | None, name: str) -> SensorBlock:
     return block
 
 
+_INSTRUMENT_OF_HINGE = (1, 2, 0)
+"""The accelerometer (index into ``SensorBlock.accelerometers``: A1, A2, A3) whose hinge is body
+axis X, Y, Z (spec section 2: A1, A2, A3 have hinge axes Z, X, Y)."""
+
+STABILITY_MARGIN = 0.1
+"""A truth whose pendulum stiffness k_eff/k_Y (at φ = 0) drops below this warns."""
+
+
+def pendulum_stiffness_ratio(
+    omega_b_rad_s: FloatArray, w_b_m_s2: FloatArray, phi_rad: FloatArray, block: SensorBlock
+) -> FloatArray:
+    """Each pendulum's effective stiffness over its spring, k_eff/k_Y, shape (N, 3), columns by
+    hinge axis X, Y, Z: ``k_eff = k_Y + m L (W_i sin φ − W_j cos φ) − D[(ω_j² − ω_i²) cos 2φ −
+    2 ω_i ω_j sin 2φ]`` (spec section 3), i the input axis and j the third (arm) axis of hinge k,
+    from body rates ω (N, 3) in rad/s, specific force W (N, 3) in m/s² and the angles φ (N, 3) in
+    rad. A ratio ≤ 0 means the pendulum's equilibrium is unstable."""
+    ratio = np.empty_like(phi_rad)
+    for k in range(3):
+        a = block.accelerometers[_INSTRUMENT_OF_HINGE[k]]
+        i, j = (k + 1) % 3, (k + 2) % 3
+        phi = phi_rad[:, k]
+        w_i, w_j = w_b_m_s2[:, i], w_b_m_s2[:, j]
+        o_i, o_j = omega_b_rad_s[:, i], omega_b_rad_s[:, j]
+        k_eff = (
+            a.spring_rate_n_m_rad
+            + a.mass_kg * a.arm_m * (w_i * np.sin(phi) - w_j * np.cos(phi))
+            - a.d_kg_m2 * ((o_j**2 - o_i**2) * np.cos(2 * phi) - 2 * o_i * o_j * np.sin(2 * phi))
+        )
+        ratio[:, k] = k_eff / a.spring_rate_n_m_rad
+    return ratio
+
+
+def unstable_pendulum_flags(
+    omega_b_rad_s: FloatArray, w_b_m_s2: FloatArray, phi_rad: FloatArray, block: SensorBlock
+) -> npt.NDArray[np.uint32]:
+    """``Flag.UNSTABLE_PENDULUM`` on the samples where a pendulum's effective stiffness
+    (:func:`pendulum_stiffness_ratio`, at its actual angle ``phi_rad``) is gone, else 0."""
+    stiffness = pendulum_stiffness_ratio(omega_b_rad_s, w_b_m_s2, phi_rad, block)
+    return np.where((stiffness <= 0.0).any(axis=1), Flag.UNSTABLE_PENDULUM, 0).astype(np.uint32)
+
+
+class PendulumStabilityWatch:
+    """Follows a truth, chunk by chunk (:meth:`update`), and warns (:meth:`warn`,
+    :class:`~strapdown.errors.PendulumStabilityWarning`, one line per accelerometer) when it
+    brings a pendulum within :data:`STABILITY_MARGIN` of its static stability limit, judged at
+    φ = 0: k_eff/k_Y = 1 − (m L W_j + D(ω_j² − ω_i²))/k_Y."""
+
+    def __init__(self, block: SensorBlock) -> None:
+        self._block = block
+        # Per hinge axis: (lowest ratio, its time, the arm-axis W there), and the first time low.
+        self._worst: list[tuple[float, float, float] | None] = [None, None, None]
+        self._first_low_t_s: list[float | None] = [None, None, None]
+
+    def update(self, t_s: FloatArray, omega_b_rad_s: FloatArray, w_b_m_s2: FloatArray) -> None:
+        """Takes the truth samples at ``t_s`` (s) with body rates (N, 3) and specific force
+        (N, 3)."""
+        if t_s.size == 0:
+            return
+        ratio = pendulum_stiffness_ratio(
+            omega_b_rad_s, w_b_m_s2, np.zeros_like(w_b_m_s2), self._block
+        )
+        for k in range(3):
+            low = ratio[:, k] < STABILITY_MARGIN
+            if not low.any():
+                continue
+            if self._first_low_t_s[k] is None:
+                self._first_low_t_s[k] = float(t_s[np.argmax(low)])
+            worst = int(np.argmin(ratio[:, k]))
+            known = self._worst[k]
+            if known is None or ratio[worst, k] < known[0]:
+                self._worst[k] = (
+                    float(ratio[worst, k]),
+                    float(t_s[worst]),
+                    float(w_b_m_s2[worst, (k + 2) % 3]),
+                )
+
+    def warn(self, stacklevel: int = 2) -> None:
+        """One warning per accelerometer that came near its limit."""
+        for k in range(3):
+            worst, first_low_t_s = self._worst[k], self._first_low_t_s[k]
+            if worst is None or first_low_t_s is None:
+                continue
+            ratio, t_s, w_arm = worst
+            a = self._block.accelerometers[_INSTRUMENT_OF_HINGE[k]]
+            limit = a.spring_rate_n_m_rad / (a.mass_kg * a.arm_m)
+            arm = "XYZ"[(k + 2) % 3]
+            warnings.warn(
+                f"accelerometer A{_INSTRUMENT_OF_HINGE[k] + 1} (hinge axis {'XYZ'[k]}): the "
+                f"specific force along its arm axis {arm} reaches {w_arm:.4g} m/s² at "
+                f"t = {t_s:.6g} s, against its static stability limit k_Y/(m L) = "
+                f"{limit:.4g} m/s²; its stiffness is {100 * ratio:.3g}% of k_Y there, and "
+                f"below {100 * STABILITY_MARGIN:.0f}% from t = {first_low_t_s:.6g} s "
+                "(docs/model.md section 3, static stability)",
+                PendulumStabilityWarning,
+                stacklevel=stacklevel + 1,
+            )
+
+
+def warn_near_pendulum_instability(truth_dataset: xr.Dataset, block: SensorBlock) -> None:
+    """Warns as :class:`PendulumStabilityWatch` does over the whole of ``truth_dataset``."""
+    watch = PendulumStabilityWatch(block)
+    watch.update(
+        truth_dataset["t_s"].to_numpy(),
+        truth_dataset["omega_b_rad_s"].to_numpy(),
+        truth_dataset["w_b_m_s2"].to_numpy(),
+    )
+    watch.warn(stacklevel=3)
+
+
 def sensor_readings(
     truth_dataset: xr.Dataset,
     *,
@@ -219,7 +337,12 @@ def sensor_readings(
         max_step_s,
         misalignment_rad=errors.misalignment_rad,
     )
-    flags = angles.flags
+    flags = angles.flags | unstable_pendulum_flags(
+        truth_dataset["omega_b_rad_s"].to_numpy(),
+        truth_dataset["w_b_m_s2"].to_numpy(),
+        angles.phi_rad,
+        block,
+    )
     beta_rad, phi_rad = instruments.apply_pickoff_errors(
         angles.beta_rad, angles.phi_rad, errors.pickoff, errors.seed
     )
@@ -262,6 +385,8 @@ def truth_navigation_config(
         launch_site=earth.site_from_attributes(attrs),
         ellipsoid=attrs["ellipsoid"],
         gravity_model=attrs["gravity_model"],
+        gravity_file=attrs.get("gravity_file"),
+        gravity_degree=attrs.get("gravity_degree"),
         earth_rotation=attrs["earth_rate_rad_s"] != 0.0,
         initial_euler_rad=(
             float(first["yaw_rad"]),
@@ -373,6 +498,8 @@ class RunKeywords(TypedDict, total=False):
     ellipsoid: str
     gravity_model: GravityModelName
     earth_rotation: bool
+    gravity_file: str | None
+    gravity_degree: int | None
     parameters: Mapping[str, float] | None
 
 
@@ -504,6 +631,8 @@ def compare_levels(
     ellipsoid: str = "krasovsky_triaxial",
     gravity_model: GravityModelName = "maccullagh",
     earth_rotation: bool = False,
+    gravity_file: str | None = None,
+    gravity_degree: int | None = None,
     parameters: Mapping[str, float] | None = None,
 ) -> LevelComparison:
     """Evaluates one truth at each of ``levels`` (default all three) from the same sensor
@@ -555,6 +684,8 @@ def compare_levels(
         ellipsoid=ellipsoid,
         gravity_model=gravity_model,
         earth_rotation=earth_rotation,
+        gravity_file=gravity_file,
+        gravity_degree=gravity_degree,
         parameters=parameters,
     )
     return run_plan(plan)

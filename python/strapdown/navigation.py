@@ -20,7 +20,9 @@ A run is configured by one :class:`NavigationConfig` (every field optional): ``l
 :class:`~strapdown.earth.LaunchSite`, planetocentric, default :data:`~strapdown.earth.KHARKIV`,
 50.0° N 36.25° E; or a :class:`~strapdown.earth.GeodeticSite`), ``ellipsoid`` (an
 :class:`~strapdown.earth.Ellipsoid` or a preset name; default the geodetic site's, else
-``"krasovsky_triaxial"``), ``gravity_model`` (default ``"maccullagh"``), ``earth_rotation``
+``"krasovsky_triaxial"``), ``gravity_model`` (default ``"maccullagh"``; for
+``"spherical-harmonics"`` also ``gravity_file``, an ICGEM ``.gfc`` file read once per run, and
+``gravity_degree``, default the file's ``max_degree``), ``earth_rotation``
 (default False, as in the paper), the initial attitude as ``initial_euler_rad`` ((yaw, pitch,
 roll) of section 1 relative to the launch frame, yaw positive towards west; default zeros) or
 ``initial_attitude_local_rad`` ((heading, pitch, roll) of the forward-right-down axes relative to
@@ -40,6 +42,7 @@ time constant √(R/2g) ≈ 570 s).
 
 from __future__ import annotations
 
+import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -60,6 +63,8 @@ from strapdown.earth import (
     GravityModelName,
     LaunchSite,
     Site,
+    check_gravity_choice,
+    gravity_file_attributes,
     site_and_shape,
 )
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
@@ -168,6 +173,8 @@ class NavigationConfig:
     launch_site: Site = KHARKIV
     ellipsoid: Ellipsoid | str | None = None
     gravity_model: GravityModelName = _DEFAULT_GRAVITY_MODEL
+    gravity_file: str | os.PathLike[str] | None = None
+    gravity_degree: int | None = None
     earth_rotation: bool = False
     initial_euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     initial_position_l_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -194,11 +201,11 @@ class NavigationConfig:
                 f"ellipsoid must be an Ellipsoid or a preset name, got {self.ellipsoid!r}"
             )
         set_(self, "ellipsoid", site_and_shape(self.launch_site, self.ellipsoid)[1])
-        if self.gravity_model not in get_args(GravityModelName):
-            raise InvalidInputError(
-                f"gravity_model must be one of {list(get_args(GravityModelName))}, "
-                f"got {self.gravity_model!r}"
-            )
+        gravity_file, gravity_degree = check_gravity_choice(
+            self.gravity_model, self.gravity_file, self.gravity_degree
+        )
+        set_(self, "gravity_file", gravity_file)
+        set_(self, "gravity_degree", gravity_degree)
         if not isinstance(self.earth_rotation, bool | np.bool_):
             raise InvalidInputError(
                 f"earth_rotation must be True or False, got {self.earth_rotation!r}"
@@ -281,6 +288,8 @@ class NavigationConfig:
             attrs["min_radius_m"] = self.min_radius_m
         if self.vertical_aiding is not None:
             attrs.update(self.vertical_aiding.attributes())
+        file = None if self.gravity_file is None else os.fspath(self.gravity_file)
+        attrs.update(gravity_file_attributes(file, self.gravity_degree))
         return attrs
 
 

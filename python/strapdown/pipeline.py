@@ -37,8 +37,10 @@ from strapdown.evaluation import (
     InstrumentErrors,
     LevelComparison,
     LevelErrors,
+    PendulumStabilityWatch,
     Readings,
     _combined,
+    unstable_pendulum_flags,
 )
 from strapdown.navigation import AngleNavigator, AttitudeMethod, NavigationConfig
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
@@ -162,6 +164,8 @@ class RunPlan:
                 ellipsoid=scenario.ellipsoid,
                 gravity_model=scenario.earth.gravity_model,
                 earth_rotation=scenario.earth.rotation,
+                gravity_file=scenario.earth.gravity_file,
+                gravity_degree=scenario.earth.gravity_degree,
                 parameters=scenario.truth.parameters,
                 chunk_samples=chunk_samples,
                 provenance=provenance,
@@ -169,6 +173,8 @@ class RunPlan:
         navigation = NavigationConfig(
             **simulation.initial_fields(scenario),
             gravity_model=scenario.earth.gravity_model,
+            gravity_file=scenario.earth.gravity_file,
+            gravity_degree=scenario.earth.gravity_degree,
             earth_rotation=scenario.earth.rotation,
             decimation=scenario.outputs.decimation,
             attitude_method=scenario.navigation.attitude_method,
@@ -206,10 +212,12 @@ class RunPlan:
         decimation: int = 1,
         attitude_method: AttitudeMethod = "rotation-vector",
         max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
-        launch_site: earth.LaunchSite = earth.KHARKIV,
+        launch_site: earth.Site = earth.KHARKIV,
         ellipsoid: str = "krasovsky_triaxial",
         gravity_model: earth.GravityModelName = "maccullagh",
         earth_rotation: bool = False,
+        gravity_file: str | None = None,
+        gravity_degree: int | None = None,
         parameters: Mapping[str, float] | None = None,
         name: str = "",
         chunk_samples: int = CHUNK_SAMPLES,
@@ -241,6 +249,8 @@ class RunPlan:
                 ellipsoid=ellipsoid,
                 gravity_model=gravity_model,
                 earth_rotation=earth_rotation,
+                gravity_file=gravity_file,
+                gravity_degree=gravity_degree,
                 parameters=parameters,
             )
             # Flown at the file's own samples, cut at duration_s: the plan holds the cut.
@@ -264,6 +274,8 @@ class RunPlan:
                 ellipsoid=ellipsoid,
                 gravity_model=gravity_model,
                 earth_rotation=earth_rotation,
+                gravity_file=gravity_file,
+                gravity_degree=gravity_degree,
                 parameters=parameters,
             )
         navigation = truth_navigation_config(head, decimation, attitude_method)
@@ -443,6 +455,8 @@ def _truth_stage(
         ellipsoid=config.shape,
         gravity_model=config.gravity_model,
         earth_rotation=config.earth_rotation,
+        gravity_file=config.gravity_file,
+        gravity_degree=config.gravity_degree,
         **dict(plan.truth_parameters),
     )
     if previous_q_ib is not None:
@@ -472,6 +486,12 @@ class _Forward:
         self._t_s: FloatArray = np.zeros(0)
         self.finishing = False
         self.flags: npt.NDArray[np.uint32] = np.zeros(0, dtype=np.uint32)
+        self._block = plan.true_block
+        # The truth's ω and W fed but not yet read out (the readings lag a few samples), for the
+        # stability flag of each reading.
+        self._pending_omega: FloatArray = np.zeros((0, 3))
+        self._pending_w: FloatArray = np.zeros((0, 3))
+        self.stability = PendulumStabilityWatch(plan.true_block)
 
     @property
     def next_sample(self) -> int:
@@ -519,6 +539,14 @@ class _Forward:
         )
         beta_rad, phi_rad = instruments.misaligned_angles(
             self, omega, omega_dot, w, errors.misalignment_rad
+        )
+        self.stability.update(t_s, omega, w)
+        omega_all = np.concatenate([self._pending_omega, omega])
+        w_all = np.concatenate([self._pending_w, w])
+        count = phi_rad.shape[0]
+        self._pending_omega, self._pending_w = omega_all[count:], w_all[count:]
+        self.flags = self.flags | unstable_pendulum_flags(
+            omega_all[:count], w_all[:count], phi_rad, self._block
         )
         beta_rad, phi_rad = instruments.apply_pickoff_errors(
             beta_rad, phi_rad, errors.pickoff, errors.seed, streams=streams
@@ -633,6 +661,8 @@ def run_plan(
         if plan.source == "truth" and kept.truth:
             error.partial = _with_truth(plan, error.partial, kept, truth_attrs)
         raise
+    if forward is not None:
+        forward.stability.warn(stacklevel=3)
     runs: dict[str, xr.Dataset] = {
         level: navigator.result() for level, navigator in navigators.items()
     }

@@ -169,6 +169,8 @@ def scenario_truth(scenario: Scenario, duration_s: float | None = None) -> xr.Da
         launch_site=scenario.launch_site(),
         ellipsoid=scenario.ellipsoid,
         gravity_model=scenario.earth.gravity_model,
+        gravity_file=scenario.earth.gravity_file,
+        gravity_degree=scenario.earth.gravity_degree,
         earth_rotation=scenario.earth.rotation,
         parameters=scenario.truth.parameters,
     )

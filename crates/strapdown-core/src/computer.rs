@@ -28,7 +28,7 @@ use crate::attitude::{
 };
 use crate::compensation::{CompensatedSample, CompensationError, Level, StreamingCompensator};
 use crate::earth::frames::m_ned_to_p;
-use crate::earth::{EarthRotation, Ellipsoid, GravityModel, LaunchSite};
+use crate::earth::{EarthRotation, Ellipsoid, GravityField, GravityModel, LaunchSite};
 use crate::flags;
 use crate::navigation::{
     check_finite_vec, increment_velocity_b, specific_force_increment_b, EarthModel,
@@ -452,7 +452,7 @@ pub struct RunError {
 }
 
 /// The streaming navigation computer (blocks 3–7).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NavigationComputer {
     earth: EarthModel,
     attitude: AttitudeIntegrator,
@@ -467,8 +467,23 @@ pub struct NavigationComputer {
 
 impl NavigationComputer {
     /// A computer configured by `config`; fails on a bad launch site, ellipsoid, radius limit or
-    /// initial state (non-finite, or inside the Earth).
+    /// initial state (non-finite, or inside the Earth), and for
+    /// [`GravityModel::SphericalHarmonics`], whose coefficients need
+    /// [`NavigationComputer::with_field`].
     pub fn new(config: &NavigationConfig) -> Result<Self, NavigationError> {
+        let field = GravityField::new(
+            config.gravity_model,
+            config.ellipsoid.a_axis_longitude_rad(),
+        )?;
+        Self::with_field(config, field)
+    }
+
+    /// As [`NavigationComputer::new`] with the gravity field `field` (which takes the place of
+    /// `config.gravity_model`), e.g. spherical harmonics read from a `.gfc` file.
+    pub fn with_field(
+        config: &NavigationConfig,
+        field: GravityField,
+    ) -> Result<Self, NavigationError> {
         let site = match config.launch_kind {
             LaunchKind::Planetocentric => LaunchSite::new(
                 config.launch_latitude_rad,
@@ -489,7 +504,7 @@ impl NavigationComputer {
         let earth = EarthModel::at_site(
             site,
             config.ellipsoid,
-            config.gravity_model,
+            field,
             config.earth_rotation,
             config.min_radius_m,
         )?;
@@ -1367,9 +1382,26 @@ impl AnglesComputer {
         level: Level,
         sample_interval_s: f64,
     ) -> Result<Self, ChainError> {
+        let field = GravityField::new(
+            config.gravity_model,
+            config.ellipsoid.a_axis_longitude_rad(),
+        )
+        .map_err(NavigationError::from)?;
+        Self::with_field(config, field, block, level, sample_interval_s)
+    }
+
+    /// As [`AnglesComputer::new`] with the gravity field `field` in place of
+    /// `config.gravity_model` ([`NavigationComputer::with_field`]).
+    pub fn with_field(
+        config: &NavigationConfig,
+        field: GravityField,
+        block: &SensorBlock,
+        level: Level,
+        sample_interval_s: f64,
+    ) -> Result<Self, ChainError> {
         Ok(Self {
             compensator: StreamingCompensator::new(block, level, sample_interval_s)?,
-            computer: NavigationComputer::new(config)?,
+            computer: NavigationComputer::with_field(config, field)?,
             taken: 0,
         })
     }

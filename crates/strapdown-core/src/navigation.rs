@@ -133,7 +133,7 @@ pub fn check_finite_vec(argument: &'static str, v: &Vec3) -> Result<(), Navigati
 
 /// The Earth as the navigation computer sees it: launch site, figure, gravity field, rotation and
 /// the radius below which a run counts as diverged.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct EarthModel {
     /// The launch point and launch-frame axes.
     pub site: LaunchSite,
@@ -171,16 +171,37 @@ impl EarthModel {
         rotation: EarthRotation,
         min_radius_m: Option<f64>,
     ) -> Result<Self, NavigationError> {
+        let field = GravityField::new(model, ellipsoid.a_axis_longitude_rad())?;
+        Self::with_field(
+            launch_latitude_rad,
+            launch_longitude_rad,
+            ellipsoid,
+            field,
+            rotation,
+            min_radius_m,
+        )
+    }
+
+    /// As [`EarthModel::new`], with a gravity field built by the caller (e.g. spherical
+    /// harmonics read from a file).
+    pub fn with_field(
+        launch_latitude_rad: f64,
+        launch_longitude_rad: f64,
+        ellipsoid: Ellipsoid,
+        field: GravityField,
+        rotation: EarthRotation,
+        min_radius_m: Option<f64>,
+    ) -> Result<Self, NavigationError> {
         let site = LaunchSite::new(launch_latitude_rad, launch_longitude_rad, &ellipsoid)?;
-        Self::at_site(site, ellipsoid, model, rotation, min_radius_m)
+        Self::at_site(site, ellipsoid, field, rotation, min_radius_m)
     }
 
     /// The Earth model of a launch at `site` (planetocentric or geodetic, built on `ellipsoid`),
-    /// otherwise as [`Self::new`].
+    /// with the gravity field `field`, otherwise as [`Self::with_field`].
     pub fn at_site(
         site: LaunchSite,
         ellipsoid: Ellipsoid,
-        model: GravityModel,
+        field: GravityField,
         rotation: EarthRotation,
         min_radius_m: Option<f64>,
     ) -> Result<Self, NavigationError> {
@@ -199,7 +220,7 @@ impl EarthModel {
         Ok(Self {
             site,
             ellipsoid,
-            field: GravityField::new(model, ellipsoid.a_axis_longitude_rad()),
+            field,
             rotation,
             min_radius_m,
             r_o_i_m: site.m_lp.tr_mul(&site.r_o_p_m),

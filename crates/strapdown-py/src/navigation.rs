@@ -111,13 +111,13 @@ impl Navigator {
         if decimation == 0 {
             return Err(invalid("decimation must be an integer ≥ 1, got 0"));
         }
-        let config = config.0;
+        let Config(config, field) = config;
         let chain = match angles {
             None if increments => Chain::Increments(Box::new(
                 IncrementComputer::new(&config).map_err(CoreError::from)?,
             )),
             None => Chain::Rates(Box::new(
-                NavigationComputer::new(&config).map_err(CoreError::from)?,
+                NavigationComputer::with_field(&config, field).map_err(CoreError::from)?,
             )),
             Some(_) if increments => {
                 return Err(invalid("angles and increments are two inputs; give one"));
@@ -129,8 +129,9 @@ impl Navigator {
                     ))
                 })?;
                 let block = block.map_or_else(SensorBlock::paper, |b| b.0);
-                let chain = AnglesComputer::new(&config, &block, level, sample_interval_s)
-                    .map_err(CoreError::from)?;
+                let chain =
+                    AnglesComputer::with_field(&config, field, &block, level, sample_interval_s)
+                        .map_err(CoreError::from)?;
                 Chain::Angles(Box::new(chain))
             }
         };
@@ -354,8 +355,8 @@ fn navigate_batch(
             outputs.len()
         )));
     }
-    let config: NavigationConfig = config.0;
-    let computer = NavigationComputer::new(&config).map_err(CoreError::from)?;
+    let (config, field): (NavigationConfig, _) = (config.0, config.1);
+    let computer = NavigationComputer::with_field(&config, field).map_err(CoreError::from)?;
     let mut outputs = outputs;
     let mut jobs = Vec::with_capacity(runs.len());
     for ((index, (t_s, omega, w)), (rows, flags)) in runs.iter().enumerate().zip(outputs.iter_mut())
@@ -377,7 +378,7 @@ fn navigate_batch(
     let results: Vec<Result<usize, RunError>> = detached(py, move || {
         jobs.into_par_iter()
             .map(|(times, omega, w, out_rows, out_flags)| {
-                let mut computer = computer;
+                let mut computer = computer.clone();
                 let mut decimator = Decimator::new(decimation);
                 computer
                     .run_rates(&mut decimator, times, omega, w, out_rows, out_flags)
@@ -406,13 +407,14 @@ fn navigate_batch(
 }
 
 /// The per-sample flag bits of `strapdown_core::flags`, by name.
-const FLAGS: [(&str, u32); 8] = [
+const FLAGS: [(&str, u32); 9] = [
     ("SATURATED", flags::SATURATED),
     ("SINGULAR", flags::SINGULAR),
     ("NOT_CONVERGED", flags::NOT_CONVERGED),
     ("INVALID_INPUT", flags::INVALID_INPUT),
     ("FRICTION_BAND", flags::FRICTION_BAND),
     ("EDGE_WINDOW", flags::EDGE_WINDOW),
+    ("UNSTABLE_PENDULUM", flags::UNSTABLE_PENDULUM),
     ("GIMBAL_LOCK", flags::GIMBAL_LOCK),
     ("DIVERGED", flags::DIVERGED),
 ];
