@@ -288,8 +288,11 @@ def test_scenario_messages_do_not_leak_internals(tmp_path: Path) -> None:
         "'waypoints' or 'replay'",
     )
     assert "literal[" not in process.stderr
+    # No sample cap any more (issue 12): the kept output is checked against the memory.
     long_run = strapdown("run", "paper", "--duration-s", "1e6", "--quiet")
-    assert_bad_input(long_run, "sampling: duration_s × rate_hz gives 1000000001 samples")
+    assert_bad_input(
+        long_run, "the run keeps 1000000001 output rows", "raise outputs.decimation or lower"
+    )
     assert "{'duration_s'" not in long_run.stderr
 
 

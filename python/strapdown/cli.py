@@ -461,14 +461,17 @@ def _metadata(
     }
 
 
-def _checked_plan(scenario: Scenario, folder: Path, *, every_level: bool = False) -> Any:
-    """The scenario's run plan, refused (exit 2) if its kept output cannot fit in memory or in
-    the free space of ``folder``'s file system (the claimed staging folder: a path that cannot
-    be used is reported first, by the output folder's own check)."""
+def _checked_plan(
+    scenario: Scenario, folder: Path | None, *, every_level: bool = False, plan: Any = None
+) -> Any:
+    """The scenario's run plan (or ``plan`` again), refused (exit 2) if its kept output cannot
+    fit in memory, or, given ``folder`` (the claimed staging folder, so that a path that cannot
+    be used is reported first by the output folder's own check), in its free disk space."""
     from strapdown import pipeline, simulation
     from strapdown.sensors import LEVELS
 
-    plan = simulation.plan(scenario, levels=LEVELS if every_level else None)
+    if plan is None:
+        plan = simulation.plan(scenario, levels=LEVELS if every_level else None)
     pipeline.check_resources(plan, folder)
     return plan
 
@@ -500,8 +503,9 @@ def run(
         with stages.stage("scenario"):
             scenario = _load(scenario_or_file, level=level, duration_s=duration_s, rate_hz=rate_hz)
         folder = output if output is not None else _default_folder(scenario)
+        plan = _checked_plan(scenario, None)
         with outputs.output_directory(folder, force=force) as staging:
-            plan = _checked_plan(scenario, staging)
+            _checked_plan(scenario, staging, plan=plan)
             with stages.stage("navigation"):
                 result, stop = _simulate_or_stop(scenario)
             wanted = scenario.outputs
@@ -588,8 +592,9 @@ def compare(
                 scenario, folder, stages, force=force, quiet=quiet, source=scenario_or_file
             )
             return
+        plan = _checked_plan(scenario, None, every_level=True)
         with outputs.output_directory(folder, force=force) as staging:
-            _checked_plan(scenario, staging, every_level=True)
+            _checked_plan(scenario, staging, plan=plan)
             with stages.stage("navigation"):
                 runs = simulation.compare(scenario)
                 stacked = runs.stacked()
@@ -640,8 +645,9 @@ def _compare_against_truth(
 ) -> None:
     from strapdown import outputs, plots, report, simulation
 
+    plan = _checked_plan(scenario, None, every_level=True)
     with outputs.output_directory(folder, force=force) as staging:
-        _checked_plan(scenario, staging, every_level=True)
+        _checked_plan(scenario, staging, plan=plan)
         with stages.stage("navigation"):
             comparison = simulation.truth_comparison(scenario)
         rows = comparison.table()
