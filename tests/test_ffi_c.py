@@ -122,7 +122,7 @@ def test_increments_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> No
     want_doubles, want_flags = state_rows(expected)
     # The first row only serves as the previous sample: the C step gives no state for it (the
     # Python row 0 is the initial state of the parameters); every later row is bit-identical.
-    assert doubles.shape == (999, 31)
+    assert doubles.shape == (999, want_doubles.shape[1])
     assert_bit_identical(doubles, want_doubles[1:])
     np.testing.assert_array_equal(flags, want_flags[1:])
     assert np.abs(doubles[-1, 7:10]).max() > 1.0

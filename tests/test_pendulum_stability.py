@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from strapdown import evaluation
 from strapdown.errors import PendulumStabilityWarning
@@ -40,12 +41,12 @@ def test_stiffness_ratio_is_the_closed_form() -> None:
 
 
 @pytest.fixture(scope="module")
-def launch() -> object:
+def launch() -> xr.Dataset:
     return evaluation.sample_truth("launch", rate_hz=100.0, duration_s=120.0)
 
 
 def test_past_the_limit_the_pendulum_leaves_zero_and_is_flagged_until_it_finds_a_new_balance(
-    launch,  # type: ignore[no-untyped-def]
+    launch: xr.Dataset,
 ) -> None:
     readings = evaluation.sensor_readings(launch, true_block=BLOCK)
     flagged = readings.flags & Flag.UNSTABLE_PENDULUM != 0
@@ -68,7 +69,7 @@ def test_past_the_limit_the_pendulum_leaves_zero_and_is_flagged_until_it_finds_a
     assert not flagged[-1]
 
 
-def test_a_truth_near_the_limit_warns_and_one_far_from_it_does_not(launch) -> None:  # type: ignore[no-untyped-def]
+def test_a_truth_near_the_limit_warns_and_one_far_from_it_does_not(launch: xr.Dataset) -> None:
     with pytest.warns(PendulumStabilityWarning, match=r"A3 \(hinge axis Y\).*arm axis X") as caught:
         evaluation.warn_near_pendulum_instability(launch, BLOCK)
     assert len(caught) == 1
@@ -77,3 +78,22 @@ def test_a_truth_near_the_limit_warns_and_one_far_from_it_does_not(launch) -> No
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         evaluation.warn_near_pendulum_instability(early, BLOCK)
+
+
+def test_the_chunked_run_flags_and_warns_as_the_one_shot_readings_do(launch: xr.Dataset) -> None:
+    """The pipeline's forward stage, fed in chunks of 1000 samples, gives the same
+    UNSTABLE_PENDULUM samples as one ``sensor_readings`` call, and one warning for the run."""
+    from strapdown.pipeline import RunPlan, run_plan
+
+    expected = evaluation.sensor_readings(launch, true_block=BLOCK).flags
+    plan = RunPlan.of_truth(
+        "launch", rate_hz=100.0, duration_s=120.0, levels=("naive",), chunk_samples=1000
+    )
+    with pytest.warns(PendulumStabilityWarning, match=r"A3 \(hinge axis Y\)") as caught:
+        run = run_plan(plan).runs["naive"]
+    assert len(caught) == 1
+    got = run["sensor_flags"].to_numpy()
+    assert (got & Flag.UNSTABLE_PENDULUM).any()
+    np.testing.assert_array_equal(
+        got & Flag.UNSTABLE_PENDULUM, expected[: got.size] & Flag.UNSTABLE_PENDULUM
+    )

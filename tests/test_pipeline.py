@@ -37,7 +37,7 @@ def _motion(kind: truth.TrajectoryKind, rate_hz: float, duration_s: float) -> xr
 def _chunked_forward(
     motion: xr.Dataset, block: SensorBlock, physics: str, sizes: list[int]
 ) -> tuple[np.ndarray, ...]:
-    model = _core.ForwardModel(block, physics, sensors.DEFAULT_MAX_STEP_S, False)
+    model = _core.ForwardModel(block, physics, sensors.DEFAULT_MAX_STEP_S, False, [None] * 6)
     t_s = motion["t_s"].to_numpy()
     arrays = [
         motion[name].to_numpy() for name in ("omega_b_rad_s", "omega_dot_b_rad_s2", "w_b_m_s2")
@@ -73,6 +73,7 @@ def test_the_forward_model_in_chunks_is_the_one_shot_model_bit_for_bit(
         physics,
         sensors.DEFAULT_MAX_STEP_S,
         False,
+        [None] * 6,  # every instrument aligned
     )
     chunked = _chunked_forward(motion, block, physics, sizes)
     assert one_shot[3].any() if physics == "full" else True  # friction flags do occur
@@ -82,7 +83,7 @@ def test_the_forward_model_in_chunks_is_the_one_shot_model_bit_for_bit(
 
 def test_the_forward_model_refuses_times_that_go_back_across_chunks() -> None:
     motion = _motion("static", 100.0, 0.2)
-    model = _core.ForwardModel(SensorBlock.paper(), "full", 1e-3, False)
+    model = _core.ForwardModel(SensorBlock.paper(), "full", 1e-3, False, [None] * 6)
     t_s = motion["t_s"].to_numpy()
     arrays = [
         motion[name].to_numpy() for name in ("omega_b_rad_s", "omega_dot_b_rad_s2", "w_b_m_s2")

@@ -112,6 +112,9 @@ def test_compare_tables_match_the_published_csv(scenario: str, instruments: str)
 
 
 @pytest.mark.slow
+# The launch's A3 pendulum passes its static stability limit near the end (docs/model.md
+# section 3); the published tables were made with it, and the warning says so on every run.
+@pytest.mark.filterwarnings("ignore::strapdown.errors.PendulumStabilityWarning")
 def test_convergence_table_matches_the_published_csv() -> None:
     """``convergence.csv``: ``full`` at 250, 500 and 1000 Hz and the observed order."""
     _assert_rows_match("convergence", make_results.convergence_rows(), {})

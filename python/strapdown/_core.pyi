@@ -148,7 +148,12 @@ def sample_interval(t_s: _F) -> float: ...
 @final
 class ForwardModel:
     def __new__(
-        cls, block: _SensorBlock, physics: str, max_step_s: float, start_at_rest: bool
+        cls,
+        block: _SensorBlock,
+        physics: str,
+        max_step_s: float,
+        start_at_rest: bool,
+        turns: Sequence[Sequence[Sequence[float]] | None],
     ) -> ForwardModel: ...
     @property
     def next_sample(self) -> int: ...

@@ -472,20 +472,18 @@ def _truth_stage(
 
 
 class _Forward:
-    """The instruments' forward model over the run, chunk by chunk (:data:`instruments.Forward`
-    for :func:`instruments.misaligned_angles`): one streaming model for the aligned block and one
-    per misaligned instrument, called in that order for each chunk; flags OR-ed."""
+    """The instruments' forward model over the run, chunk by chunk: one streaming model of the
+    whole block, each misaligned instrument feeling the motion in its own turned axes (as
+    :func:`strapdown.sensors.deflection_angles` with ``misalignment_rad``)."""
 
     def __init__(self, plan: RunPlan) -> None:
-        count = 1 + len(plan.errors.misalignment_rad)
-        self._models = [
-            _core.ForwardModel(plan.true_block, "full", plan.max_step_s, False)
-            for _ in range(count)
-        ]
-        self._call = 0
-        self._t_s: FloatArray = np.zeros(0)
-        self.finishing = False
-        self.flags: npt.NDArray[np.uint32] = np.zeros(0, dtype=np.uint32)
+        self._model = _core.ForwardModel(
+            plan.true_block,
+            "full",
+            plan.max_step_s,
+            False,
+            instruments.element_turns(plan.errors.misalignment_rad),
+        )
         self._block = plan.true_block
         # The truth's ω and W fed but not yet read out (the readings lag a few samples), for the
         # stability flag of each reading.
@@ -496,25 +494,8 @@ class _Forward:
     @property
     def next_sample(self) -> int:
         """Index in the run of the first reading the next chunk completes."""
-        next_sample: int = self._models[0].next_sample
+        next_sample: int = self._model.next_sample
         return next_sample
-
-    def __call__(
-        self, omega_b_rad_s: FloatArray, omega_dot_b_rad_s2: FloatArray, w_b_m_s2: FloatArray
-    ) -> tuple[FloatArray, FloatArray]:
-        model = self._models[self._call % len(self._models)]
-        if self._call % len(self._models) == 0:
-            self.flags = np.zeros(0, dtype=np.uint32)
-        self._call += 1
-        if self.finishing:
-            beta, phi, _, flags = model.finish()
-        else:
-            beta, phi, _, flags = model.feed(
-                self._t_s,
-                *(np.ascontiguousarray(a) for a in (omega_b_rad_s, omega_dot_b_rad_s2, w_b_m_s2)),
-            )
-        self.flags = flags if self.flags.size == 0 else self.flags | flags
-        return beta, phi
 
     def readings(
         self,
@@ -525,33 +506,31 @@ class _Forward:
     ) -> Readings:
         """The readings the chunk ``chunk`` of the truth at ``t_s`` completes (None: the run's
         end), with the pick-off errors drawn from ``streams``."""
-        self._t_s = t_s
-        self.finishing = chunk is None
-        empty = np.zeros((0, 3))
-        omega, omega_dot, w = (
-            (empty, empty, empty)
-            if chunk is None
-            else (
-                chunk["omega_b_rad_s"].to_numpy(),
-                chunk["omega_dot_b_rad_s2"].to_numpy(),
-                chunk["w_b_m_s2"].to_numpy(),
+        if chunk is None:
+            beta_rad, phi_rad, _, flags = self._model.finish()
+            omega = w = np.zeros((0, 3))
+        else:
+            omega = chunk["omega_b_rad_s"].to_numpy()
+            w = chunk["w_b_m_s2"].to_numpy()
+            beta_rad, phi_rad, _, flags = self._model.feed(
+                t_s,
+                *(
+                    np.ascontiguousarray(a)
+                    for a in (omega, chunk["omega_dot_b_rad_s2"].to_numpy(), w)
+                ),
             )
-        )
-        beta_rad, phi_rad = instruments.misaligned_angles(
-            self, omega, omega_dot, w, errors.misalignment_rad
-        )
         self.stability.update(t_s, omega, w)
         omega_all = np.concatenate([self._pending_omega, omega])
         w_all = np.concatenate([self._pending_w, w])
         count = phi_rad.shape[0]
         self._pending_omega, self._pending_w = omega_all[count:], w_all[count:]
-        self.flags = self.flags | unstable_pendulum_flags(
+        flags = flags | unstable_pendulum_flags(
             omega_all[:count], w_all[:count], phi_rad, self._block
         )
         beta_rad, phi_rad = instruments.apply_pickoff_errors(
             beta_rad, phi_rad, errors.pickoff, errors.seed, streams=streams
         )
-        return Readings(beta_rad, phi_rad, self.flags)
+        return Readings(beta_rad, phi_rad, flags)
 
 
 def _angle_stage(plan: RunPlan, t_s: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -76,6 +76,8 @@ impl Readings {
 #[pyclass(module = "strapdown._core")]
 struct ForwardModel {
     block: SensorBlock,
+    /// Each element's misalignment (see `sensors::Turns`).
+    turns: sensors::Turns,
     physics: Level,
     max_step_s: f64,
     start: Start,
@@ -132,12 +134,13 @@ impl ForwardModel {
                             simulator.advance_to(&at, t)
                         }
                         None => {
-                            let mut simulator = SensorSimulator::new(
+                            let mut simulator = SensorSimulator::new_turned(
                                 &self.block,
                                 &at,
                                 t,
                                 self.max_step_s,
                                 self.start,
+                                &self.turns,
                             )?;
                             let reading = simulator.reading();
                             self.simulator = Some(simulator);
@@ -151,13 +154,14 @@ impl ForwardModel {
                     out.flags[index] = reading.flags;
                 }
             }
-            Level::Paper | Level::Naive => sensors::deflection_angles(
+            Level::Paper | Level::Naive => sensors::deflection_angles_turned(
                 &self.block,
                 self.physics,
                 &at,
                 times,
                 self.max_step_s,
                 self.start,
+                &self.turns,
                 AngleSlices {
                     beta_rad: &mut out.beta_rad,
                     phi_rad: &mut out.phi_rad,
@@ -206,10 +210,24 @@ impl ForwardModel {
 #[pymethods]
 impl ForwardModel {
     /// A forward run of `block` with `physics` (`"full"`, `"paper"`, `"naive"`), sub-steps of
-    /// at most `max_step_s` (s), started at rest if `start_at_rest` (else on the slow manifold).
+    /// at most `max_step_s` (s), started at rest if `start_at_rest` (else on the slow manifold),
+    /// each element feeling the motion turned by its entry of `turns` (6 entries, as for
+    /// `deflection_angles`; None where aligned).
     #[new]
-    fn new(block: Block, physics: &str, max_step_s: f64, start_at_rest: bool) -> PyResult<Self> {
+    fn new(
+        block: Block,
+        physics: &str,
+        max_step_s: f64,
+        start_at_rest: bool,
+        turns: Vec<Option<[[f64; 3]; 3]>>,
+    ) -> PyResult<Self> {
         let block = block.0;
+        let turns: sensors::Turns = turns.try_into().map_err(|turns: Vec<_>| {
+            invalid(format!(
+                "turns must have one entry per element (6), got {}",
+                turns.len()
+            ))
+        })?;
         let physics = Level::from_name(physics).ok_or_else(|| {
             invalid(format!(
                 "physics must be one of 'naive', 'paper', 'full'; got {physics:?}"
@@ -227,6 +245,7 @@ impl ForwardModel {
         block.validate().map_err(CoreError::from)?;
         Ok(Self {
             block,
+            turns,
             physics,
             max_step_s,
             start: if start_at_rest {
