@@ -10,7 +10,7 @@
 //! run's end known (the interpolant's end intervals differ).
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use strapdown_core::compensation::Level;
 use strapdown_core::sensors::forward::MAX_SUB_STEPS;
@@ -21,14 +21,7 @@ use strapdown_core::sensors::{
 use crate::arrays::{column, rows3, rows3_to_numpy, same_length};
 use crate::boundary::Block;
 use crate::errors::{detached, invalid, CoreError};
-
-type Rows<'py> = Bound<'py, PyArray2<f64>>;
-type AnglesResult<'py> = (
-    Rows<'py>,
-    Rows<'py>,
-    Bound<'py, PyArray2<bool>>,
-    Bound<'py, PyArray1<u32>>,
-);
+use crate::sensors::{turns_argument, AnglesResult};
 
 /// Samples kept before the next reading: the interval that ends at it starts one sample before,
 /// and its interpolant reaches one sample further back.
@@ -222,12 +215,7 @@ impl ForwardModel {
         turns: Vec<Option<[[f64; 3]; 3]>>,
     ) -> PyResult<Self> {
         let block = block.0;
-        let turns: sensors::Turns = turns.try_into().map_err(|turns: Vec<_>| {
-            invalid(format!(
-                "turns must have one entry per element (6), got {}",
-                turns.len()
-            ))
-        })?;
+        let turns = turns_argument(turns)?;
         let physics = Level::from_name(physics).ok_or_else(|| {
             invalid(format!(
                 "physics must be one of 'naive', 'paper', 'full'; got {physics:?}"

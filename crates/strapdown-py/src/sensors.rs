@@ -23,12 +23,24 @@ use crate::errors::{detached, invalid, CoreError};
 type PaperBlock<'py> = (Vec<Bound<'py, PyDict>>, Vec<Bound<'py, PyDict>>);
 
 type Rows<'py> = Bound<'py, PyArray2<f64>>;
-type AnglesResult<'py> = (
+/// β, φ (N, 3), the saturation mask (N, 6) and the flags (N,) of a forward run.
+pub(crate) type AnglesResult<'py> = (
     Rows<'py>,
     Rows<'py>,
     Bound<'py, PyArray2<bool>>,
     Bound<'py, PyArray1<u32>>,
 );
+
+/// The per-element turns of a misaligned block as given from Python (6 entries, None where
+/// aligned).
+pub(crate) fn turns_argument(turns: Vec<Option<[[f64; 3]; 3]>>) -> PyResult<sensors::Turns> {
+    turns.try_into().map_err(|turns: Vec<_>| {
+        invalid(format!(
+            "turns must have one entry per element (6), got {}",
+            turns.len()
+        ))
+    })
+}
 /// Smallest part of a run given to one thread by `recover`.
 const PART_SAMPLES: usize = 50_000;
 
@@ -101,12 +113,7 @@ fn deflection_angles<'py>(
     turns: Vec<Option<[[f64; 3]; 3]>>,
 ) -> PyResult<AnglesResult<'py>> {
     let block = block.0;
-    let turns: sensors::Turns = turns.try_into().map_err(|turns: Vec<_>| {
-        invalid(format!(
-            "turns must have one entry per element (6), got {}",
-            turns.len()
-        ))
-    })?;
+    let turns = turns_argument(turns)?;
     let physics = to_level(physics, "physics")?;
     let t = column(&t_s, "t_s")?;
     let omega = rows3(&omega_b_rad_s, "omega_b_rad_s")?;
