@@ -132,24 +132,46 @@ def test_a_static_attitude_given_in_ned_is_reproduced_to_1e_9_rad() -> None:
     np.testing.assert_array_equal(other["r_p_m"].values, result["r_p_m"].values)
 
 
-def test_at_rest_for_an_hour_on_the_rotating_wgs84_earth_the_ned_velocity_stays_small() -> None:
-    # The specific force of the J2 field itself (the wgs84-normal figures of the issue need the
-    # gravity helper's model; this is the same closed form in the current field).
-    hpr = (math.radians(300.0), 0.0, 0.0)
-    t_s, gyro, accel = _at_rest_imu(58.0, 56.0, 150.0, hpr, 360_001)
-    config = _rest_config(
-        58.0, 56.0, 150.0, initial_attitude_local_rad=hpr, body_axes="frd", decimation=6000
+# WGS-84 normal gravity on the ellipsoid, Somigliana's closed form (NIMA TR8350.2, eq. 4-1).
+_GAMMA_E_M_S2 = 9.7803253359
+_SOMIGLIANA_K = 0.00193185265241
+_E2 = 6.69437999013e-3
+
+
+def test_at_rest_for_an_hour_on_the_rotating_wgs84_earth_with_normal_gravity() -> None:
+    """The issue's closed form: 1 h at 100 Hz at rest on the ellipsoid, the specific force the
+    Somigliana normal gravity along the ellipsoid normal (on the ellipsoid, normal gravity is
+    normal to it by construction) and the Earth rate, navigated with ``wgs84-normal``: the
+    geodetic position drifts less than 1 cm and the NED velocity stays under 1e-5 m/s."""
+    lat_deg, lon_deg = 58.0, 56.0
+    hpr = (math.radians(300.0), math.radians(3.0), math.radians(-2.0))
+    sin2 = math.sin(math.radians(lat_deg)) ** 2
+    gamma = _GAMMA_E_M_S2 * (1 + _SOMIGLIANA_K * sin2) / math.sqrt(1 - _E2 * sin2)
+    lat = math.radians(lat_deg)
+    omega_ned = earth.EARTH_RATE_RAD_S * np.array([math.cos(lat), 0.0, -math.sin(lat)])
+    c_frd_ned = Rotation.from_euler("ZYX", hpr).as_matrix().T
+    samples = 360_001
+    t_s = np.arange(samples) * 0.01
+    gyro = np.tile(c_frd_ned @ omega_ned, (samples, 1))
+    accel = np.tile(c_frd_ned @ np.array([0.0, 0.0, -gamma]), (samples, 1))
+    config = NavigationConfig(
+        launch_site=earth.GeodeticSite.from_degrees(lat_deg, lon_deg, 0.0, azimuth_deg=20.0),
+        gravity_model="wgs84-normal",
+        earth_rotation=True,
+        initial_attitude_local_rad=hpr,
+        body_axes="frd",
+        decimation=6000,
     )
     result = navigate(t_s, gyro, accel, config)
     assert result["t_s"].values[-1] == pytest.approx(3600.0)
     v_ned = np.stack([result[k].values for k in ("v_north_m_s", "v_east_m_s", "v_down_m_s")])
     assert np.max(np.abs(v_ned)) < 1e-5
-    x, y, z = pymap3d.geodetic2ecef(58.0, 56.0, 150.0, ell=WGS84)
+    x, y, z = pymap3d.geodetic2ecef(lat_deg, lon_deg, 0.0, ell=WGS84)
     drift_m = np.linalg.norm(result["r_p_m"].values - [x, y, z], axis=1)
     assert np.max(drift_m) < 0.01
-    lat, lon, h = pymap3d.ecef2geodetic(*result["r_p_m"].values[-1], ell=WGS84, deg=False)
-    assert float(result["geodetic_latitude_rad"][-1]) == pytest.approx(lat, abs=1e-12)
-    assert float(result["geodetic_longitude_rad"][-1]) == pytest.approx(lon, abs=1e-12)
+    lat_rad, lon_rad, h = pymap3d.ecef2geodetic(*result["r_p_m"].values[-1], ell=WGS84, deg=False)
+    assert float(result["geodetic_latitude_rad"][-1]) == pytest.approx(lat_rad, abs=1e-12)
+    assert float(result["geodetic_longitude_rad"][-1]) == pytest.approx(lon_rad, abs=1e-12)
     assert float(result["geodetic_height_m"][-1]) == pytest.approx(h, abs=1e-6)
 
 

@@ -13,7 +13,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
-from typing import Any, get_args
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,7 +22,6 @@ from logfiles import FORMATS, write_log
 from test_cli import strapdown as _cli
 
 from strapdown import frames, navigation, processing, simulation, truth
-from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.frames import BodyAxesName
 from strapdown.scenario import load_scenario
@@ -193,10 +192,6 @@ def test_defaults_by_context() -> None:
     )
 
 
-@pytest.mark.skipif(
-    "wgs84-normal" not in get_args(GravityModelName),
-    reason="this build has no wgs84-normal gravity model (issue 13 item 2 not merged)",
-)
 def test_real_data_gravity_is_the_wgs84_normal_field() -> None:
     assert processing.REAL_DATA_GRAVITY == "wgs84-normal"
 

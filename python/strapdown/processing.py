@@ -39,7 +39,7 @@ import math
 import tomllib
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, Literal, cast, get_args
+from typing import Annotated, Any, Literal, cast
 
 import numpy as np
 import xarray as xr
@@ -90,9 +90,8 @@ FORCE_UNITS = ("m_s2", "g")
 VELOCITY_INCREMENT_UNITS = ("m_s",)
 """Units of velocity-increment columns."""
 
-REAL_DATA_GRAVITY = "wgs84-normal" if "wgs84-normal" in get_args(GravityModelName) else "j2"
-"""The gravity model of a log whose ``[earth] gravity_model`` is unset: the WGS-84 normal field
-(``j2`` only in a build without it)."""
+REAL_DATA_GRAVITY: GravityModelName = "wgs84-normal"
+"""The gravity model of a log whose ``[earth] gravity_model`` is unset: the WGS-84 normal field."""
 NOMINAL_INTERVALS = 1000
 """How many of the first intervals give the nominal interval (their median)."""
 
@@ -262,7 +261,7 @@ class ProcessConfig(_Section):
         """The gravity model in force."""
         if self.earth.gravity_model is not None:
             return self.earth.gravity_model
-        return cast(GravityModelName, REAL_DATA_GRAVITY)
+        return REAL_DATA_GRAVITY
 
     @property
     def rotation(self) -> bool:
@@ -518,13 +517,7 @@ Progress = Callable[[int, int], None]
 
 def _new_navigator(config: ProcessConfig, settings: NavigationConfig) -> navigation.Navigator:
     if config.input.increments:
-        increments = getattr(navigation, "IncrementNavigator", None)
-        if increments is None:  # a build without issue 13's increment input
-            raise InvalidInputError(
-                f"input.gyro_unit = {config.input.gyro_unit!r}: increment logs need "
-                "strapdown.navigation.IncrementNavigator, which this build lacks; give rates"
-            )
-        return cast(navigation.Navigator, increments(settings))
+        return navigation.IncrementNavigator(settings)
     return navigation.Navigator(settings)
 
 
