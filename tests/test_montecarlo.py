@@ -52,16 +52,22 @@ def _chi2_interval(dof: int, probability: float = 0.999) -> tuple[float, float]:
     return float(chi2.ppf(tail, dof)), float(chi2.ppf(1.0 - tail, dof))
 
 
+def _study_and_nominal(study: sc.Scenario, tmp_path: Path) -> tuple[Any, Any]:
+    """The study's store on two threads, and the error-free run at ``naive`` (whose own error,
+    the level's model error, the tests take off each run's)."""
+    result = mc.montecarlo(study, tmp_path, threads=2)
+    store: Any = zarr.open_group(str(result.store), mode="r")
+    nominal = simulation.truth_comparison(study, levels=("naive",)).runs["naive"]
+    return store, nominal
+
+
 def test_bias_at_rest_gives_half_b_t_squared(tmp_path: Path) -> None:
     sigma_b = 1e-5
     study = _scenario(
         f'runs = 500\nlevels = ["naive"]\ndecimation = 100\n'
         f'[[monte_carlo.draws]]\ntarget = "A1.bias_rad"\nsigma = {sigma_b}\n'
     )
-    result = mc.montecarlo(study, tmp_path, threads=2)
-    store: Any = zarr.open_group(str(result.store), mode="r")
-    # Minus the error-free run's own final error (the naive level's model error).
-    nominal = simulation.truth_comparison(study, levels=("naive",)).runs["naive"]
+    store, nominal = _study_and_nominal(study, tmp_path)
     final = (
         np.asarray(store["final_position_error_m"][0, :, 0])
         - nominal["position_error_m"].to_numpy()[-1]
@@ -84,9 +90,7 @@ def test_white_angle_noise_gives_a_random_walk(tmp_path: Path) -> None:
         f'runs = 500\nlevels = ["naive"]\ndecimation = 100\n'
         f"accelerometer_noise_std_rad = {sigma_n}\n"
     )
-    result = mc.montecarlo(study, tmp_path, threads=2)
-    store: Any = zarr.open_group(str(result.store), mode="r")
-    nominal = simulation.truth_comparison(study, levels=("naive",)).runs["naive"]
+    store, nominal = _study_and_nominal(study, tmp_path)
     velocity = (
         np.asarray(store["velocity_error_m_s"][0, :, 0])
         - nominal["velocity_error_m_s"].to_numpy()[::100]

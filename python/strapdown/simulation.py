@@ -166,14 +166,23 @@ def scenario_truth(scenario: Scenario, duration_s: float | None = None) -> xr.Da
         scenario.truth.trajectory(),
         rate_hz=scenario.sampling.rate_hz,
         duration_s=scenario.sampling.duration_s if duration_s is None else duration_s,
-        launch_site=scenario.launch_site(),
-        ellipsoid=scenario.ellipsoid,
-        gravity_model=scenario.earth.gravity_model,
-        gravity_file=scenario.earth.gravity_file,
-        gravity_degree=scenario.earth.gravity_degree,
-        earth_rotation=scenario.earth.rotation,
+        **earth_fields(scenario),
         parameters=scenario.truth.parameters,
     )
+
+
+def earth_fields(scenario: Scenario) -> dict[str, Any]:
+    """The launch site, ellipsoid, gravity model (with its ``.gfc`` file and degree) and Earth
+    rotation of ``scenario``, as the keyword arguments of
+    :func:`strapdown.evaluation.sample_truth` and :func:`strapdown.evaluation.compare_levels`."""
+    return {
+        "launch_site": scenario.launch_site(),
+        "ellipsoid": scenario.ellipsoid,
+        "gravity_model": scenario.earth.gravity_model,
+        "gravity_file": scenario.earth.gravity_file,
+        "gravity_degree": scenario.earth.gravity_degree,
+        "earth_rotation": scenario.earth.rotation,
+    }
 
 
 def plan(
