@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -15,9 +16,9 @@ import pytest
 import scipy.io
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from logfiles import write_log
+from logfiles import LAYOUTS, column_prefix, write_log, write_mat73
 
-from strapdown import logs
+from strapdown import logs, pipeline
 from strapdown.errors import InvalidInputError
 
 COLUMNS = ["t_s", "gx", "gy", "gz"]
@@ -37,11 +38,13 @@ def _hdf5_names(table: dict[str, Any]) -> list[str]:
     return [f"imu/{name}" for name in table]
 
 
-@pytest.mark.parametrize("suffix", [".csv", ".parquet", ".h5", ".mat"])
-def test_every_format_reads_back_bit_for_bit_in_chunks(tmp_path: Path, suffix: str) -> None:
+@pytest.mark.parametrize(("suffix", "layout"), LAYOUTS)
+def test_every_format_reads_back_bit_for_bit_in_chunks(
+    tmp_path: Path, suffix: str, layout: str
+) -> None:
     table = _table()
-    path = write_log(tmp_path / f"log{suffix}", table)
-    names = _hdf5_names(table) if suffix == ".h5" else list(table)
+    path = write_log(tmp_path / f"log{suffix}", table, layout=layout)
+    names = [column_prefix(suffix, layout) + name for name in table]
     reader = logs.open_log(path, names, chunk_rows=128)
     chunks = list(reader.chunks())
     assert len(chunks) >= 1000 // 128 // 2  # read in pieces, not whole
@@ -53,19 +56,140 @@ def test_every_format_reads_back_bit_for_bit_in_chunks(tmp_path: Path, suffix: s
         np.testing.assert_array_equal(got, table[stored])
 
 
-def test_matlab_v73_files_are_read_as_hdf5(tmp_path: Path) -> None:
-    """A v7.3 file: the 128-byte MATLAB header, then HDF5 with each column vector stored as
-    (1, N) (MATLAB's column-major order); written here with h5py's user block."""
+def test_hdf5_columns_mix_datasets_and_fields_of_tables_read_slice_by_slice(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Two compound datasets (integer ticks among float fields) and a plain dataset: each
+    table is read once per chunk, a slice of rows, never whole (h5py's reads counted)."""
+    rows = 1000
+    table = _table(rows)
+    gyro = np.empty(rows, [("tick", "<i8"), ("gx", "<f8"), ("gy", "<f4"), ("spare", "<f8")])
+    gyro["tick"] = 2**60 + np.arange(rows) * 3
+    gyro["gx"], gyro["gy"], gyro["spare"] = table["gx"], table["gy"], math.nan
+    accel = np.empty(rows, [("az", ">f8")])  # big-endian, as some loggers write
+    accel["az"] = table["gz"]
+    path = tmp_path / "log.h5"
+    with h5py.File(path, "w") as file:
+        file.create_dataset("gyro/records", data=gyro, chunks=(100,))
+        file.create_dataset("accel", data=accel, chunks=(100,))
+        file.create_dataset("t_s", data=table["t_s"])
+    names = ["t_s", "gyro/records/tick", "gyro/records/gx", "gyro/records/gy", "accel/az"]
+    reader = logs.open_log(path, names, integer_columns=["gyro/records/tick"], chunk_rows=300)
+    spans: list[tuple[str, int]] = []
+    original = h5py.Dataset.__getitem__
+
+    def counted(self: h5py.Dataset, key: Any, **options: Any) -> Any:
+        got = original(self, key, **options)
+        spans.append((self.name, int(np.asarray(got).size)))
+        return got
+
+    monkeypatch.setattr(h5py.Dataset, "__getitem__", counted)
+    got = logs.read_all(reader)
+    monkeypatch.undo()
+    assert got["gyro/records/tick"].dtype == np.int64
+    assert got["gyro/records/tick"].tolist() == gyro["tick"].tolist()
+    np.testing.assert_array_equal(got["gyro/records/gx"], table["gx"])
+    np.testing.assert_array_equal(got["gyro/records/gy"], table["gy"].astype(np.float32))
+    np.testing.assert_array_equal(got["accel/az"], table["gz"])
+    np.testing.assert_array_equal(got["t_s"], table["t_s"])
+    assert sorted({name for name, _ in spans}) == ["/accel", "/gyro/records", "/t_s"]
+    assert max(size for _, size in spans) <= 300  # slices of a chunk, never the file
+    assert [name for name, _ in spans].count("/gyro/records") == 4  # 4 chunks, once each
+
+
+def _hdf5_table(path: Path, rows: int = 10) -> Path:
+    records = np.zeros(rows, [("t_s", "<f8"), ("gx", "<f8"), ("block", "<f8", (3,))])
+    records["t_s"] = np.arange(rows) / 100.0
+    with h5py.File(path, "w") as file:
+        file.create_dataset("log", data=records)
+    return path
+
+
+def test_a_table_named_whole_or_a_block_field_is_refused_with_its_fields(tmp_path: Path) -> None:
+    path = _hdf5_table(tmp_path / "log.h5")
+    _refused(
+        path,
+        r"column 'log' is a table \(a compound dataset\) with the fields 't_s', 'gx', "
+        r"'block': name one of them as 'log/t_s'",
+        columns=["log"],
+    )
+    _refused(path, r"column 'log/block' holds \(3,\) values per row", columns=["log/block"])
+    _refused(
+        path,
+        r"has no column 'log/GX'; its columns are 'log/t_s', 'log/gx', 'log/block'; did you "
+        r"mean 'log/gx'\?$",
+        columns=["log/t_s", "log/GX"],
+    )
+
+
+def test_matlab_v73_files_are_read_in_slices_of_the_transposed_vectors(tmp_path: Path) -> None:
+    """A v7.3 file as MATLAB writes it (tests/logfiles.py): a column vector N×1 is HDF5's 1×N,
+    a row vector 1×N is HDF5's N×1; both, an int64 counter and a struct's field read back
+    exactly and in slices."""
     table = _table(50)
+    path = write_mat73(
+        tmp_path / "log.mat",
+        {
+            "t_s": table["t_s"][:, None],
+            "gx": table["gx"][None, :],
+            "tick": (2**60 + np.arange(50, dtype=np.int64))[:, None],
+            "imu": {"gz": table["gz"][:, None]},
+        },
+    )
+    assert path.read_bytes().startswith(b"MATLAB 7.3 MAT-file")
+    with h5py.File(path, "r") as file:
+        assert file["t_s"].shape == (1, 50)
+        assert file["gx"].shape == (50, 1)
+    columns = ["t_s", "gx", "tick", "imu/gz"]
+    reader = logs.open_log(path, columns, integer_columns=["tick"], chunk_rows=16)
+    assert [chunk.rows for chunk in reader.chunks()] == [16, 16, 16, 2]
+    got = logs.read_all(logs.open_log(path, columns, integer_columns=["tick"], chunk_rows=16))
+    np.testing.assert_array_equal(got["t_s"], table["t_s"])
+    np.testing.assert_array_equal(got["gx"], table["gx"])
+    np.testing.assert_array_equal(got["imu/gz"], table["gz"])
+    assert got["tick"].tolist() == (2**60 + np.arange(50)).tolist()
+
+
+@pytest.mark.parametrize(
+    ("value", "match"),
+    [
+        ("text", r"column 'x' is a MATLAB char variable, not numbers; allowed classes: double"),
+        (np.zeros((0, 1)), r"column 'x' is an empty MATLAB array: it has no rows"),
+        (np.full((5, 1), 1 + 2j), r"column 'x' is complex; give real columns"),
+        ({"a": np.zeros((5, 1))}, r"has no column 'x'; its columns are 't_s', 'x/a'"),
+    ],
+)
+def test_matlab_v73_variables_that_are_not_numeric_columns_are_refused(
+    tmp_path: Path, value: Any, match: str
+) -> None:
+    """char (stored as uint16) and an empty array (stored as its dimensions) would otherwise
+    pass as numbers."""
+    path = write_mat73(tmp_path / "log.mat", {"t_s": np.zeros((5, 1)), "x": value})
+    _refused(path, match, columns=["t_s", "x"])
+
+
+def test_matlab_v5_is_loaded_only_if_memory_allows(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Two double columns of 1000 rows are 16 000 bytes; loading takes twice that."""
+    table = _table(1000)
+    path = write_log(tmp_path / "log.mat", table)
+    monkeypatch.setattr(pipeline, "_available_memory_bytes", lambda: 2 * 16_000 - 1)
+    _refused(
+        path,
+        r"a MATLAB v5 file is loaded whole, and its columns need 0.0 MiB to load where 0.0 MiB "
+        r"of memory are available; save the log as MATLAB v7.3 \(save\(..., '-v7.3'\)\) or as "
+        "Parquet",
+    )
+    monkeypatch.setattr(pipeline, "_available_memory_bytes", lambda: 2 * 16_000)
+    got = logs.read_all(logs.open_log(path, ["t_s", "gx"]))
+    np.testing.assert_array_equal(got["gx"], table["gx"])
+
+
+def test_matlab_v5_text_variables_are_refused_by_class(tmp_path: Path) -> None:
     path = tmp_path / "log.mat"
-    with h5py.File(path, "w", userblock_size=512) as file:
-        for name, values in table.items():
-            file.create_dataset(name, data=values[np.newaxis, :])
-    with path.open("r+b") as stream:
-        stream.write(b"MATLAB 7.3 MAT-file, Platform: GLNXA64".ljust(116) + b"\0" * 12)
-    got = logs.read_all(logs.open_log(path, list(table), chunk_rows=16))
-    for name, values in table.items():
-        np.testing.assert_array_equal(got[name], values)
+    scipy.io.savemat(path, {"t_s": np.zeros((5, 1)), "gx": "text"})
+    _refused(path, r"column 'gx' is a MATLAB char variable, not numbers")
 
 
 def test_any_delimiter_and_spaces_around_header_names(tmp_path: Path) -> None:
@@ -100,12 +224,27 @@ def _refused(path: Path, match: str, **options: Any) -> None:
         logs.read_all(logs.open_log(path, options.pop("columns", ["t_s", "gx"]), **options))
 
 
-def test_missing_column_is_named_with_the_files_columns(tmp_path: Path) -> None:
-    for suffix in (".csv", ".parquet", ".mat"):
-        path = write_log(tmp_path / f"log{suffix}", _table(10))
-        _refused(path, r"has no column 'gyro_x'; its columns are .*'gx'", columns=["gyro_x"])
-    path = write_log(tmp_path / "log.h5", _table(10))
-    _refused(path, r"has no column 'gx'; its columns are .*'imu/gx'", columns=["gx"])
+@pytest.mark.parametrize(("suffix", "layout"), LAYOUTS)
+def test_missing_column_is_named_with_the_files_columns(
+    tmp_path: Path, suffix: str, layout: str
+) -> None:
+    path = write_log(tmp_path / f"log{suffix}", _table(10), layout=layout)
+    with pytest.raises(InvalidInputError, match=r"^log .* has no column 'gyro_x'; its") as error:
+        logs.open_log(path, ["gyro_x"])
+    listed = str(error.value).split("its columns are ")[1]
+    prefix = column_prefix(suffix, layout)
+    assert sorted(re.findall(r"'([^']*)'", listed)) == sorted(prefix + name for name in _table(1))
+
+
+def test_missing_column_is_named_with_its_key(tmp_path: Path) -> None:
+    path = write_log(tmp_path / "log.csv", _table(10))
+    _refused(
+        path,
+        r"^input.gyro_columns\[0\] = 'GX': log .* has no column 'GX'; its columns are .*; did "
+        r"you mean 'gx'\?$",
+        columns=["t_s", "GX"],
+        keys={"GX": "input.gyro_columns[0]"},
+    )
 
 
 def test_nan_row_is_named(tmp_path: Path) -> None:

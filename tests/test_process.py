@@ -12,13 +12,14 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 import xarray as xr
-from logfiles import FORMATS, write_log
+from logfiles import LAYOUTS, column_prefix, write_log
 from test_cli import strapdown as _cli
 
 from strapdown import frames, navigation, processing, simulation, truth
@@ -99,11 +100,11 @@ def _same_numbers(got: xr.Dataset, expected: xr.Dataset) -> None:
     np.testing.assert_array_equal(got["t_s"].values, expected["t_s"].values)
 
 
-@pytest.mark.parametrize("suffix", FORMATS)
-def test_imu_log_round_trip_is_bit_identical(tmp_path: Path, suffix: str) -> None:
+@pytest.mark.parametrize(("suffix", "layout"), LAYOUTS)
+def test_imu_log_round_trip_is_bit_identical(tmp_path: Path, suffix: str, layout: str) -> None:
     t_s, omega, w = _imu_truth()
-    path = write_log(tmp_path / f"flight{suffix}", _imu_table(t_s, omega, w))
-    config = _config("imu", "imu/" if suffix == ".h5" else "")
+    path = write_log(tmp_path / f"flight{suffix}", _imu_table(t_s, omega, w), layout=layout)
+    config = _config("imu", column_prefix(suffix, layout))
     got = processing.process(path, config)
     expected = navigation.navigate(t_s, omega, w, config=processing.navigation_config(config))
     _same_numbers(got, expected)
@@ -153,14 +154,14 @@ def _paper_angles() -> tuple[Any, Any, Any, Any]:
     return scenario, t_s, beta, phi
 
 
-@pytest.mark.parametrize("suffix", FORMATS)
-def test_angle_log_round_trip_is_bit_identical(tmp_path: Path, suffix: str) -> None:
+@pytest.mark.parametrize(("suffix", "layout"), LAYOUTS)
+def test_angle_log_round_trip_is_bit_identical(tmp_path: Path, suffix: str, layout: str) -> None:
     scenario, t_s, beta, phi = _paper_angles()
     table = {"t": t_s}
     table.update({c: beta[:, i] for i, c in enumerate(BETA)})
     table.update({c: phi[:, i] for i, c in enumerate(PHI)})
-    path = write_log(tmp_path / f"bench{suffix}", table)
-    config = _config("angles", "imu/" if suffix == ".h5" else "", scenario.instruments)
+    path = write_log(tmp_path / f"bench{suffix}", table, layout=layout)
+    config = _config("angles", column_prefix(suffix, layout), scenario.instruments)
     got = processing.process(path, config)
     expected = navigation.process_angles(
         t_s,
@@ -298,58 +299,165 @@ def _toml(**input_keys: Any) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _imu_log(tmp_path: Path, samples: int = 200) -> Path:
-    t_s, omega, w = _imu_truth(samples)
-    return write_log(tmp_path / "flight.csv", _imu_table(t_s, omega, w))
+def _row(suffix: str, index: int) -> str:
+    """How the messages name data row ``index`` of a log in the format of ``suffix``."""
+    return rf"line {index + 2} \(data row {index}\)" if suffix == ".csv" else rf"\brow {index}\b"
+
+
+def _damaged_log(tmp_path: Path, suffix: str, layout: str, case: str) -> tuple[Path, str]:
+    """A 200-row IMU log in the format of ``suffix`` and ``layout`` with the fault ``case``,
+    and the pattern the message must match. Faults of the numbers are made in the table, before
+    the format's own library writes it; faults of the text (a column count, a byte-order mark)
+    in the CSV text."""
+    prefix = column_prefix(suffix, layout)
+    t_s, omega, w = _imu_truth(200)
+    table = {name: values.copy() for name, values in _imu_table(t_s, omega, w).items()}
+    match = ""
+    if case == "missing column":
+        table = {("gyro_x" if name == "gx" else name): values for name, values in table.items()}
+        match = rf"input.gyro_columns\[0\] = '{prefix}gx': log .* has no column '{prefix}gx'; "
+        match += rf"its columns are .*'{prefix}gyro_x'"
+    elif case == "nan row":
+        table["ay"][10] = math.nan
+        match = rf"{_row(suffix, 10)}: column '{prefix}ay' is nan"
+    elif case == "time not increasing":
+        table["t"][5] = table["t"][4]
+        match = rf"{_row(suffix, 5)}: time 0.04 s does not increase"
+    elif case == "gap":
+        table = {name: np.concatenate([v[:100], v[149:]]) for name, v in table.items()}
+        match = rf"{_row(suffix, 100)}: a gap of 0.5 s before t = 1.49 s"
+    elif case == "unequal lengths":
+        table["az"] = table["az"][:-1]
+        match = rf"the columns differ in length: .*'{prefix}az' has 199"
+    elif case == "no rows":
+        table = {name: values[:0] for name, values in table.items()}
+        match = {
+            ".csv": r"has a header line but no data rows",
+            ".parquet": r"has no rows",
+        }.get(suffix, r"the columns have no rows")
+        if layout == "v7.3":  # MATLAB stores an empty array as its dimensions
+            match = r"column 't' is an empty MATLAB array: it has no rows"
+    log = write_log(tmp_path / f"flight{suffix}", table, layout=layout)
+    if case == "empty file":
+        log.write_bytes(b"")
+        match = r"is empty \(0 bytes\)" if suffix != ".csv" else r"is empty"
+    elif case == "column count":
+        lines = log.read_text(encoding="ascii").splitlines(keepends=True)
+        lines[3] = ",".join(lines[3].split(",")[:6]) + "\n"
+        log.write_text("".join(lines), encoding="ascii")
+        match = r"line 4: 6 fields where the header has 7"
+    elif case == "byte-order mark":
+        log.write_bytes(b"\xef\xbb\xbf" + log.read_bytes())
+        match = r"line 1: starts with a UTF-8 byte-order mark"
+    return log, match
+
+
+def _cases() -> list[tuple[str, str, str]]:
+    """Each fault of the issue's list in each format (and layout) where it can occur: a column
+    count and a byte-order mark are faults of text (CSV); columns of unequal length are their
+    analogue in the formats of separate arrays (HDF5 datasets, MATLAB variables)."""
+    common = ["missing column", "nan row", "time not increasing", "gap", "empty file", "no rows"]
+    cases = [(case, *layout) for case in common for layout in LAYOUTS]
+    cases += [("column count", ".csv", "columns"), ("byte-order mark", ".csv", "columns")]
+    return [*cases, ("unequal lengths", ".h5", "columns"), ("unequal lengths", ".mat", "v7.3")]
+
+
+@pytest.mark.parametrize(("case", "suffix", "layout"), _cases())
+def test_bad_log_is_refused_naming_the_key_or_row(
+    tmp_path: Path, case: str, suffix: str, layout: str
+) -> None:
+    log, match = _damaged_log(tmp_path, suffix, layout, case)
+    with pytest.raises(InvalidInputError, match=match):
+        processing.process(log, _config("imu", column_prefix(suffix, layout)))
 
 
 @pytest.mark.parametrize(
-    ("case", "match"),
-    [
-        ("missing column", r"has no column 'gx'"),
-        ("unknown unit", r"input.gyro_unit = 'furlong_s': unknown unit"),
-        ("nan row", r"line 12 \(data row 10\): column 'ay' is nan"),
-        ("time not increasing", r"line 7 \(data row 5\): time 0.04 s does not increase"),
-        ("gap", r"line 102 \(data row 100\): a gap of"),
-        ("column count", r"line 4: 6 fields where the header has 7"),
-        ("empty file", r"is empty"),
-        ("byte-order mark", r"line 1: starts with a UTF-8 byte-order mark"),
-    ],
+    ("case", "suffix", "layout"),
+    [case for case in _cases() if case[1] == ".csv"]
+    + [("missing column", *layout) for layout in LAYOUTS if layout[0] != ".csv"],
 )
-def test_bad_input_exits_2_naming_the_key_or_row(tmp_path: Path, case: str, match: str) -> None:
-    log = _imu_log(tmp_path)
-    lines = log.read_text(encoding="ascii").splitlines(keepends=True)
-    config_keys: dict[str, Any] = {"body_axes": "paper"}
-    if case == "missing column":
-        lines[0] = lines[0].replace("gx", "gyro_x")
-    elif case == "unknown unit":
-        config_keys["gyro_unit"] = "furlong_s"
-    elif case == "nan row":
-        fields = lines[11].split(",")
-        fields[5] = "nan"
-        lines[11] = ",".join(fields)
-    elif case == "time not increasing":
-        lines[6] = lines[5]
-    elif case == "gap":
-        lines = lines[:101] + lines[150:]
-    elif case == "column count":
-        lines[3] = ",".join(lines[3].split(",")[:6]) + "\n"
-    elif case == "empty file":
-        lines = []
-    elif case == "byte-order mark":
-        lines[0] = "\ufeff" + lines[0]
-    log.write_text("".join(lines), encoding="utf-8")
+def test_bad_log_exits_2_naming_the_key_or_row(
+    tmp_path: Path, case: str, suffix: str, layout: str
+) -> None:
+    """The command: exit 2, one line, no output folder (every fault of CSV, and each other
+    format's missing column)."""
+    log, match = _damaged_log(tmp_path, suffix, layout, case)
+    prefix = column_prefix(suffix, layout)
     config = tmp_path / "config.toml"
-    config.write_text(_toml(**config_keys), encoding="utf-8")
+    config.write_text(
+        _toml(
+            body_axes="paper",
+            time_column=prefix + "t",
+            gyro_columns=[prefix + c for c in GYRO],
+            accel_columns=[prefix + c for c in ACCEL],
+        ),
+        encoding="utf-8",
+    )
     done = _cli("process", str(log), "-c", str(config), "-o", str(tmp_path / "out"), "--quiet")
     assert done.returncode == 2, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
-    assert __import__("re").search(match, done.stderr), done.stderr
+    assert re.search(match, done.stderr), done.stderr
     assert not (tmp_path / "out").exists()
 
 
+def test_an_unknown_unit_in_the_config_exits_2_naming_the_key(tmp_path: Path) -> None:
+    log = write_log(tmp_path / "flight.csv", _imu_table(*_imu_truth(200)))
+    config = tmp_path / "config.toml"
+    config.write_text(_toml(body_axes="paper", gyro_unit="furlong_s"), encoding="utf-8")
+    done = _cli("process", str(log), "-c", str(config), "-o", str(tmp_path / "out"), "--quiet")
+    assert done.returncode == 2, done.stderr
+    assert re.search(r"input.gyro_unit = 'furlong_s': unknown unit; allowed: rad_s", done.stderr)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("key", "match"),
+    [
+        ("gyro_unit", r"input.gyro_unit = 'rpm': unknown unit; allowed: rad_s, deg_s, deg_h"),
+        ("accel_unit", r"input.accel_unit = 'rpm': unknown unit; allowed: m_s2, g"),
+        ("angle_unit", r"input.angle_unit = 'rpm': Input should be 'rad' or 'deg'"),
+        ("time_unit", r"input.time_unit = 'rpm': Input should be 's' or 'ticks'"),
+    ],
+)
+def test_each_unit_key_names_itself_and_the_allowed_units(key: str, match: str) -> None:
+    with pytest.raises(ScenarioError, match=match):
+        processing.parse_config(_toml(**{key: "rpm"}))
+
+
+@pytest.mark.parametrize(
+    ("kind", "key", "column"),
+    [
+        ("imu", "input.time_column", "t"),
+        ("imu", "input.gyro_columns[2]", "gz"),
+        ("imu", "input.accel_columns[1]", "ay"),
+        ("imu", "aiding.height_column", "baro"),
+        ("angles", "input.time_column", "t"),
+        ("angles", "input.beta_columns[0]", "b1"),
+        ("angles", "input.phi_columns[2]", "p3"),
+    ],
+)
+@pytest.mark.parametrize("suffix", [".parquet", ".mat"])
+def test_a_missing_column_names_its_config_key(
+    tmp_path: Path, kind: str, key: str, column: str, suffix: str
+) -> None:
+    """Every column key; the file lacks the column (its name written with a different case)."""
+    names = ["t", *GYRO, *ACCEL, "baro"] if kind == "imu" else ["t", *BETA, *PHI]
+    table = {(name.upper() if name == column else name): np.arange(5.0) for name in names}
+    path = write_log(tmp_path / f"log{suffix}", table)
+    data = _config(kind).model_dump(exclude_unset=True)
+    if kind == "imu":
+        data["aiding"] = {"vertical": "barometric", "height_column": "baro"}
+    config = processing.ProcessConfig.model_validate(data)
+    pattern = (
+        rf"^{re.escape(key)} = '{column}': log .* has no column '{column}'; its columns are "
+        rf".*'{column.upper()}'.*; did you mean '{column.upper()}'\?$"
+    )
+    with pytest.raises(InvalidInputError, match=pattern):
+        processing.process(path, config)
+
+
 def test_command_writes_the_run_files_and_the_defaults(tmp_path: Path) -> None:
-    log = _imu_log(tmp_path, 300)
+    log = write_log(tmp_path / "flight.csv", _imu_table(*_imu_truth(300)))
     config = tmp_path / "config.toml"
     config.write_text(_toml(body_axes="paper"), encoding="utf-8")
     out = tmp_path / "out"

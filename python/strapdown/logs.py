@@ -6,7 +6,9 @@ MATLAB ``.mat`` files, read in chunks so that memory follows the chunk, not the 
 the columns asked as integers, such as time in ticks), the index of the chunk's first data row
 and the bytes of the file read so far (for a progress bar's ETA). Every value handed out is
 finite: a NaN, an infinity or an empty field is refused with
-:class:`~strapdown.errors.InvalidInputError` naming the column and the row.
+:class:`~strapdown.errors.InvalidInputError` naming the column and the row. A missing column is
+refused listing the file's columns and the close names, and the configuration key that asked
+for it (``keys`` of :func:`open_log`).
 
 Formats (by default from the extension, :data:`EXTENSIONS`):
 
@@ -16,11 +18,14 @@ Formats (by default from the extension, :data:`EXTENSIONS`):
   header. Rows are named by their line in the file (the header is line 1).
 - ``parquet``: Apache Parquet (pyarrow), read batch by batch; the progress counts the row
   groups' bytes.
-- ``hdf5``: one 1-D numeric dataset per column, named by its path in the file (``imu/gyro_x``),
-  read slice by slice (h5py).
-- ``mat``: MATLAB files; v7.3 files are HDF5 and are read as such (variables at the root, a
-  MATLAB column or row vector each); older (v5) files are read by :func:`scipy.io.loadmat`, which
-  loads the chosen variables whole (the v5 format compresses each variable as one block).
+- ``hdf5``: a 1-D numeric dataset per column, named by its path in the file (``imu/gyro_x``),
+  or a field of a compound dataset (a table, as pandas/PyTables and many loggers write), named
+  ``table/field``; read slice by slice (h5py), each table once per chunk.
+- ``mat``: MATLAB files; v7.3 files are HDF5 and are read as such, slice by slice (a variable,
+  or a struct's field as ``s/gx``, each a MATLAB column or row vector, stored transposed; its
+  ``MATLAB_class`` numeric); older (v5) files are read by :func:`scipy.io.loadmat`, which loads
+  the chosen variables whole (the v5 format compresses each variable as one block), once twice
+  their size is known to fit in the available memory.
 
 Rows of the binary formats are named by their index from 0 (``row 0`` is the first sample).
 
@@ -32,10 +37,11 @@ Units (:data:`UNITS`; the factor to SI): ``rad``, ``deg``, ``rad_s``, ``deg_s``,
 from __future__ import annotations
 
 import csv
+import difflib
 import math
 import os
 import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, Protocol, get_args
@@ -100,7 +106,6 @@ _BOMS = {
     b"\xff\xfe": "UTF-16 little-endian",
     b"\xfe\xff": "UTF-16 big-endian",
 }
-_MAT73_MARK = b"MATLAB 7.3"
 
 IntArray = npt.NDArray[np.int64]
 
@@ -178,12 +183,30 @@ def _file_size(path: Path) -> int:
         raise InvalidInputError(f"cannot read log {str(path)!r}: {reason}") from None
 
 
-def _missing_column(path: Path, name: str, available: Sequence[str]) -> InvalidInputError:
-    shown = ", ".join(repr(c) for c in list(available)[:40])
-    more = f" and {len(available) - 40} more" if len(available) > 40 else ""
-    return InvalidInputError(
-        f"log {str(path)!r} has no column {name!r}; its columns are {shown or 'none'}{more}"
-    )
+class _MissingColumnError(InvalidInputError):
+    """A column the log lacks; :func:`open_log` adds the configuration key that asked for it."""
+
+    def __init__(self, path: Path, name: str, available: Sequence[str]) -> None:
+        shown = ", ".join(repr(c) for c in list(available)[:40])
+        more = f" and {len(available) - 40} more" if len(available) > 40 else ""
+        close = _close_names(name, available)
+        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+        super().__init__(
+            f"log {str(path)!r} has no column {name!r}; its columns are "
+            f"{shown or 'none'}{more}{hint}"
+        )
+        self.column = name
+
+
+def _close_names(name: str, available: Sequence[str]) -> list[str]:
+    """The columns whose last path part is close to ``name``'s, ignoring case: compared
+    whole, a long shared prefix (``imu/table/``) would make every column look close."""
+
+    def tail(column: str) -> str:
+        return column.rsplit("/", 1)[-1].casefold()
+
+    matches = difflib.get_close_matches(tail(name), {tail(c) for c in available}, cutoff=0.75)
+    return [column for column in available if tail(column) in matches][:3]
 
 
 def _check_finite(chunk: Chunk, reader: LogReader) -> None:
@@ -283,7 +306,7 @@ class _CsvReader:
                 )
         for name in self._columns:
             if name not in names:
-                raise _missing_column(self.path, name, names)
+                raise _MissingColumnError(self.path, name, names)
         return names
 
     def _parse_error(self, error: Exception, first_row: int) -> InvalidInputError:
@@ -443,7 +466,7 @@ class _ParquetReader:
         names = self._file.schema_arrow.names
         for name in self._columns:
             if name not in names:
-                raise _missing_column(path, name, names)
+                raise _MissingColumnError(path, name, names)
         if self._file.metadata.num_rows == 0:
             raise InvalidInputError(f"log {str(path)!r} has no rows")
 
@@ -477,9 +500,20 @@ class _ParquetReader:
             yield chunk
 
 
+class _Field:
+    """A field of a compound HDF5 dataset (a table: pandas/PyTables ``format="table"`` with
+    ``data_columns=True``, or a logger's records), read with the table's other chosen fields."""
+
+    def __init__(self, table: Any, field: str) -> None:
+        self.table = table
+        self.field = field
+        self.shape = tuple(table.shape)
+
+
 class _ArrayReader:
     """Columns that are arrays of equal length in an HDF5 or MATLAB file, handed out in
-    slices: h5py datasets (read slice by slice) or numpy arrays (loaded whole)."""
+    slices: h5py datasets or fields of compound datasets (read slice by slice, each table once
+    per chunk for all its chosen fields) or numpy arrays (loaded whole)."""
 
     def __init__(
         self,
@@ -497,6 +531,11 @@ class _ArrayReader:
         self._integer = set(integer_columns)
         self._chunk_rows = chunk_rows
         self._handle = handle
+        self._tables: dict[str, tuple[Any, list[str]]] = {}
+        for source in arrays.values():
+            if isinstance(source, _Field):
+                entry = self._tables.setdefault(source.table.name, (source.table, []))
+                entry[1].append(source.field)
         lengths = {name: _length(array, name, path) for name, array in arrays.items()}
         if len(set(lengths.values())) > 1:
             raise InvalidInputError(
@@ -510,19 +549,27 @@ class _ArrayReader:
     def row_name(self, index: int) -> str:
         return f"row {index}"
 
+    def _read(self, start: int, stop: int) -> dict[str, Any]:
+        records = {
+            key: _slice(table.fields(fields), table.shape, start, stop)
+            for key, (table, fields) in self._tables.items()
+        }
+        return {
+            name: (
+                records[source.table.name][source.field]
+                if isinstance(source, _Field)
+                else _slice(source, source.shape, start, stop)
+            )
+            for name, source in self._arrays.items()
+        }
+
     def chunks(self) -> Iterator[Chunk]:
         try:
             for start in range(0, self._rows, self._chunk_rows):
                 stop = min(start + self._chunk_rows, self._rows)
                 columns = {
-                    name: _as_column(
-                        _slice(array, start, stop),
-                        name,
-                        name in self._integer,
-                        self,
-                        start,
-                    )
-                    for name, array in self._arrays.items()
+                    name: _as_column(raw, name, name in self._integer, self, start)
+                    for name, raw in self._read(start, stop).items()
                 }
                 chunk = Chunk(start, columns, int(self.total_bytes * stop / self._rows))
                 _check_finite(chunk, self)
@@ -543,13 +590,31 @@ def _length(array: Any, name: str, path: Path) -> int:
     return vector[0] if vector else 1
 
 
-def _slice(array: Any, start: int, stop: int) -> Any:
-    shape = tuple(array.shape)
+def _slice(array: Any, shape: tuple[int, ...], start: int, stop: int) -> Any:
+    """Rows ``start:stop`` of the vector ``array`` of ``shape`` (N,), (N, 1) or (1, N): a
+    MATLAB column vector of a v7.3 file is stored transposed, as (1, N)."""
     if len(shape) == 1:
         return array[start:stop]
     if shape[0] == 1 and len(shape) == 2 and shape[1] != 1:
         return np.asarray(array[0, start:stop])
     return np.asarray(array[start:stop, ...]).reshape(-1)
+
+
+MATLAB_ITEM_BYTES = {
+    "double": 8,
+    "single": 4,
+    "int8": 1,
+    "uint8": 1,
+    "int16": 2,
+    "uint16": 2,
+    "int32": 4,
+    "uint32": 4,
+    "int64": 8,
+    "uint64": 8,
+}
+"""The numeric MATLAB classes a column may have, and the bytes of one element."""
+
+_MATLAB_HELPER_GROUPS = ("#refs#", "#subsystem#")
 
 
 def _hdf5_reader(
@@ -567,28 +632,74 @@ def _hdf5_reader(
         handle = h5py.File(path, "r")
     except OSError as error:
         raise InvalidInputError(f"log {str(path)!r} is not an HDF5 file: {error}") from None
-    arrays: dict[str, Any] = {}
     try:
-        for name in columns:
-            item = handle.get(name)
-            if not isinstance(item, h5py.Dataset):
-                raise _missing_column(path, name, _datasets(handle))
-            arrays[name] = item
+        arrays = {name: _hdf5_column(handle, name, path, format) for name in columns}
         return _ArrayReader(path, format, arrays, integer_columns, chunk_rows, handle)
     except BaseException:
         handle.close()
         raise
 
 
+def _hdf5_column(handle: Any, name: str, path: Path, format: LogFormat) -> Any:
+    """The dataset ``name`` (a path in the file), or field ``f`` of the compound dataset
+    ``table`` for ``name = "table/f"``; a MATLAB variable must be a numeric array."""
+    import h5py
+
+    where = f"log {str(path)!r}: column {name!r}"
+    item = handle.get(name)
+    if isinstance(item, h5py.Dataset):
+        fields = item.dtype.names
+        if format == "mat":
+            _check_matlab_variable(item, where)
+        if fields is not None:
+            if format == "mat" and set(fields) == {"real", "imag"}:
+                raise InvalidInputError(f"{where} is complex; give real columns")
+            raise InvalidInputError(
+                f"{where} is a table (a compound dataset) with the fields "
+                f"{', '.join(map(repr, fields))}: name one of them as {name + '/' + fields[0]!r}"
+            )
+        return item
+    parent, _, field = name.rpartition("/")
+    table = handle.get(parent) if parent else None
+    if isinstance(table, h5py.Dataset) and field in (table.dtype.names or ()):
+        shape = table.dtype[field].shape
+        if shape:
+            raise InvalidInputError(
+                f"{where} holds {shape} values per row; each column must be one number per row"
+            )
+        return _Field(table, field)
+    raise _MissingColumnError(path, name, _datasets(handle))
+
+
+def _check_matlab_variable(item: Any, where: str) -> None:
+    """Refuses the v7.3 variables that are not numeric arrays: an empty array (stored as its
+    dimensions, with ``MATLAB_empty``) and the classes other than :data:`MATLAB_ITEM_BYTES`
+    (``char`` is stored as uint16, ``logical`` as uint8: they would pass as numbers)."""
+    attributes = item.attrs
+    if int(np.asarray(attributes.get("MATLAB_empty", 0)).reshape(-1)[0]):
+        raise InvalidInputError(f"{where} is an empty MATLAB array: it has no rows")
+    matlab_class = attributes.get("MATLAB_class")
+    if isinstance(matlab_class, bytes):
+        matlab_class = matlab_class.decode("ascii", "replace")
+    if matlab_class is not None and matlab_class not in MATLAB_ITEM_BYTES:
+        raise InvalidInputError(
+            f"{where} is a MATLAB {matlab_class} variable, not numbers; allowed classes: "
+            f"{', '.join(MATLAB_ITEM_BYTES)}"
+        )
+
+
 def _datasets(handle: Any) -> list[str]:
-    """The paths of every dataset in the open HDF5 file ``handle``."""
+    """The columns of the open HDF5 file ``handle``: the path of every dataset, and
+    ``table/field`` for each field of a compound dataset (MATLAB's helper groups left out)."""
     import h5py
 
     found: list[str] = []
 
     def visit(key: str, value: Any) -> None:
-        if isinstance(value, h5py.Dataset):
-            found.append(key)
+        if not isinstance(value, h5py.Dataset) or key.startswith(_MATLAB_HELPER_GROUPS):
+            return
+        fields = value.dtype.names
+        found.extend([f"{key}/{field}" for field in fields] if fields else [key])
 
     handle.visititems(visit)
     return found
@@ -597,19 +708,41 @@ def _datasets(handle: Any) -> list[str]:
 def _mat_reader(
     path: Path, columns: Sequence[str], integer_columns: Sequence[str], chunk_rows: int
 ) -> _ArrayReader:
+    import h5py
+
     if _file_size(path) == 0:
         raise InvalidInputError(f"log {str(path)!r} is empty (0 bytes)")
-    with path.open("rb") as stream:
-        head = stream.read(128)
-    if head.startswith(_MAT73_MARK):
+    if h5py.is_hdf5(path):  # v7.3: HDF5 after a 512-byte user block that holds MATLAB's header
         return _hdf5_reader(path, columns, integer_columns, chunk_rows, "mat")
     from scipy.io import loadmat, whosmat
 
+    from strapdown import pipeline
+
     try:
-        available = [entry[0] for entry in whosmat(str(path))]
-        for name in columns:
-            if name not in available:
-                raise _missing_column(path, name, available)
+        variables = {entry[0]: (entry[1], entry[2]) for entry in whosmat(str(path))}
+    except (ValueError, TypeError, OSError, NotImplementedError) as error:
+        raise InvalidInputError(f"log {str(path)!r} is not a MATLAB file: {error}") from None
+    needed = 0
+    for name in columns:
+        if name not in variables:
+            raise _MissingColumnError(path, name, list(variables))
+        shape, matlab_class = variables[name]
+        if matlab_class not in MATLAB_ITEM_BYTES:
+            raise InvalidInputError(
+                f"log {str(path)!r}: column {name!r} is a MATLAB {matlab_class} variable, not "
+                f"numbers; allowed classes: {', '.join(MATLAB_ITEM_BYTES)}"
+            )
+        needed += math.prod(shape) * MATLAB_ITEM_BYTES[matlab_class]
+    available = pipeline._available_memory_bytes()  # the same free-memory rule as `run`
+    # loadmat holds a compressed variable's inflated bytes and the array at once: twice its size.
+    if available is not None and 2 * needed > available:
+        raise InvalidInputError(
+            f"log {str(path)!r}: a MATLAB v5 file is loaded whole, and its columns need "
+            f"{2 * needed / 2**20:.1f} MiB to load where {available / 2**20:.1f} MiB of memory "
+            "are available; save the log as MATLAB v7.3 (save(..., '-v7.3')) or as Parquet, "
+            "which are read in chunks"
+        )
+    try:
         contents = loadmat(str(path), variable_names=list(columns), squeeze_me=False)
     except (ValueError, TypeError, OSError, NotImplementedError) as error:
         raise InvalidInputError(f"log {str(path)!r} is not a MATLAB file: {error}") from None
@@ -625,6 +758,7 @@ def open_log(
     integer_columns: Sequence[str] = (),
     delimiter: str = ",",
     chunk_rows: int = DEFAULT_CHUNK_ROWS,
+    keys: Mapping[str, str] | None = None,
 ) -> LogReader:
     """Opens the log at ``path`` to read ``columns`` (names as in the file).
 
@@ -643,6 +777,9 @@ def open_log(
         The CSV field delimiter (one character).
     chunk_rows
         Rows per chunk (the last chunk may be shorter; a CSV chunk may be a few rows longer).
+    keys
+        For columns chosen by a configuration, the key that names each
+        (``{"gx": "input.gyro_columns[0]"}``): the message of a missing column starts with it.
 
     Returns
     -------
@@ -668,6 +805,23 @@ def open_log(
         raise InvalidInputError(f"integer_columns {unknown} are not among the columns {names}")
     if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int) or chunk_rows < 1:
         raise InvalidInputError(f"chunk_rows must be a positive integer, got {chunk_rows!r}")
+    try:
+        return _reader(log_path, kind, names, integer_columns, delimiter, chunk_rows)
+    except _MissingColumnError as missing:
+        key = (keys or {}).get(missing.column)
+        if key is None:
+            raise
+        raise InvalidInputError(f"{key} = {missing.column!r}: {missing}") from None
+
+
+def _reader(
+    log_path: Path,
+    kind: LogFormat,
+    names: list[str],
+    integer_columns: Sequence[str],
+    delimiter: str,
+    chunk_rows: int,
+) -> LogReader:
     if kind == "csv":
         if not isinstance(delimiter, str) or len(delimiter) != 1 or delimiter in '\r\n"':
             raise InvalidInputError(

@@ -197,6 +197,15 @@ class InputSection(_Section):
             names.extend(group)
         return names
 
+    def column_keys(self) -> dict[str, str]:
+        """Each column the log is read for and the key that names it (``input.gyro_columns[1]``),
+        for the messages of a missing column."""
+        keys = {self.time_column: "input.time_column"}
+        for key in ("gyro_columns", "accel_columns", "beta_columns", "phi_columns"):
+            for i, name in enumerate(getattr(self, key) or ()):
+                keys[name] = f"input.{key}[{i}]"
+        return keys
+
 
 class TimeSection(_Section):
     """``[time]``: the time-stamp rule of the module note."""
@@ -250,6 +259,12 @@ class ProcessConfig(_Section):
         """Every column the log is read for: the input's, then the aiding's height."""
         height = self.aiding.height_column
         return self.input.columns() + ([height] if height is not None else [])
+
+    def column_keys(self) -> dict[str, str]:
+        """Each column the log is read for and the key that names it."""
+        height = self.aiding.height_column
+        extra = {height: "aiding.height_column"} if height is not None else {}
+        return self.input.column_keys() | extra
 
     @property
     def ellipsoid(self) -> str:
@@ -461,6 +476,7 @@ def _reader(path: Path, config: ProcessConfig, columns: list[str]) -> logs.LogRe
         integer_columns=[spec.time_column] if spec.time_unit == "ticks" else [],
         delimiter=spec.delimiter,
         chunk_rows=spec.chunk_rows,
+        keys=config.column_keys(),
     )
 
 
@@ -629,9 +645,9 @@ def _run_angles(
 ) -> ProcessRun:
     from strapdown.simulation import block_of_instruments
 
-    plan, gaps = _angle_segments(path, config)
     block = block_of_instruments(config.instruments, f"config {config.name!r}")
-    reader = _reader(path, config, config.input.columns())
+    reader = _reader(path, config, config.input.columns())  # every column checked before a pass
+    plan, gaps = _angle_segments(path, config)
     segments: list[xr.Dataset] = []
     index = 0
 
