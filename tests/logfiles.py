@@ -1,5 +1,5 @@
-"""Logs written by each format's own library (numpy text, pyarrow, h5py, scipy.io), never by
-strapdown: the inputs of the reader and ``process`` tests."""
+"""Logs written by each format's own library (numpy text, pyarrow, h5py, scipy.io, hdf5storage
+for MATLAB v7.3), never by strapdown: the inputs of the reader and ``process`` tests."""
 
 from __future__ import annotations
 
@@ -25,13 +25,6 @@ LAYOUTS = (
 )
 """Each (suffix, layout) :func:`write_log` writes: every format, HDF5 also as one compound
 dataset (a table) and MATLAB also as v7.3."""
-
-MAT73_HEADER = (
-    b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Tue Dec 15 14:00:00 2026 "
-    b"HDF5 schema 1.00 ."
-)
-"""The text that opens a MATLAB v7.3 file, in MATLAB's form; padded to 116 bytes with spaces,
-it is followed by the subsystem offset (8 bytes), the version 0x0200 and the endian mark."""
 
 
 def column_prefix(suffix: str, layout: str = "columns") -> str:
@@ -83,44 +76,12 @@ def write_log(
 
 
 def write_mat73(path: Path, variables: dict[str, Any]) -> Path:
-    """``variables`` saved as MATLAB's ``save(path, '-v7.3')`` does: a 512-byte user block with
-    the MAT header, then HDF5 with each array transposed (MATLAB's column-major N×1 column is
-    HDF5's 1×N) and its ``MATLAB_class``; an empty array is stored as its dimensions with
-    ``MATLAB_empty = 1``, a ``str`` as uint16 characters of class ``char``, and a dict as a
-    ``struct`` group of its fields."""
-    with h5py.File(path, "w", userblock_size=512, libver="earliest") as file:
-        _write_mat73_group(file, variables)
-    with path.open("r+b") as stream:
-        stream.write(MAT73_HEADER.ljust(116) + b"\0" * 8 + b"\x00\x02IM")
+    """``variables`` saved as MATLAB's ``save(path, '-v7.3')`` does, by hdf5storage (written for
+    MATLAB compatibility): the MAT header in a 512-byte user block, then HDF5 with each array
+    transposed (MATLAB's column-major N×1 column is HDF5's 1×N) and its ``MATLAB_class``; an
+    empty array stored as its dimensions with ``MATLAB_empty``, a ``str`` as uint16 characters
+    of class ``char``, a dict as a ``struct`` group, a complex array as (real, imag) records."""
+    import hdf5storage
+
+    hdf5storage.savemat(str(path), variables, format="7.3", matlab_compatible=True)
     return path
-
-
-_MATLAB_CLASSES = {"f8": "double", "f4": "single", "i8": "int64", "u1": "uint8", "u2": "uint16"}
-
-
-def _write_mat73_group(group: Any, variables: dict[str, Any]) -> None:
-    for name, value in variables.items():
-        if isinstance(value, dict):
-            sub = group.create_group(name)
-            sub.attrs["MATLAB_class"] = np.bytes_("struct")
-            _write_mat73_group(sub, value)
-        elif isinstance(value, str):
-            codes = np.array([[ord(c) for c in value]], dtype=np.uint16).T
-            item = group.create_dataset(name, data=codes)
-            item.attrs["MATLAB_class"] = np.bytes_("char")
-            item.attrs["MATLAB_int_decode"] = np.int32(2)
-        elif np.asarray(value).size == 0:
-            shape = np.asarray(value).shape
-            item = group.create_dataset(name, data=np.array(shape, dtype=np.uint64))
-            item.attrs["MATLAB_class"] = np.bytes_(_MATLAB_CLASSES[np.asarray(value).dtype.str[1:]])
-            item.attrs["MATLAB_empty"] = np.uint8(1)
-        else:
-            array = np.asarray(value)
-            if np.iscomplexobj(array):
-                stored = np.empty(array.T.shape, [("real", "f8"), ("imag", "f8")])
-                stored["real"], stored["imag"] = array.T.real, array.T.imag
-                item = group.create_dataset(name, data=stored)
-                item.attrs["MATLAB_class"] = np.bytes_("double")
-            else:
-                item = group.create_dataset(name, data=array.T, chunks=True)
-                item.attrs["MATLAB_class"] = np.bytes_(_MATLAB_CLASSES[array.dtype.str[1:]])

@@ -12,6 +12,7 @@ from typing import Any
 
 import h5py
 import numpy as np
+import pandas as pd
 import pytest
 import scipy.io
 from hypothesis import given, settings
@@ -122,8 +123,36 @@ def test_a_table_named_whole_or_a_block_field_is_refused_with_its_fields(tmp_pat
     )
 
 
+def test_pandas_hdf5_tables_are_read_by_field(tmp_path: Path) -> None:
+    """pandas (through PyTables) writes ``format="table"``: with ``data_columns=True`` a field
+    per column; without, one block field per type, refused with its shape."""
+    table = _table(1000)
+    frame = pd.DataFrame(table)
+    path = tmp_path / "log.h5"
+    frame.to_hdf(path, key="imu", format="table", data_columns=True)
+    names = [f"imu/table/{name}" for name in table]
+    reader = logs.open_log(path, names, chunk_rows=300)
+    assert [chunk.rows for chunk in reader.chunks()] == [300, 300, 300, 100]
+    got = logs.read_all(logs.open_log(path, names, chunk_rows=300))
+    for name in table:
+        np.testing.assert_array_equal(got[f"imu/table/{name}"], table[name])
+    _refused(
+        path,
+        r"has no column 'imu/table/GYRO'; its columns are 'imu/table/index', 'imu/table/t_s', "
+        r"'imu/table/gx', 'imu/table/gy', 'imu/table/gz'$",  # its indexes are left out
+        columns=["imu/table/GYRO"],
+    )
+    blocks = tmp_path / "blocks.h5"
+    frame.to_hdf(blocks, key="imu", format="table")
+    _refused(
+        blocks,
+        r"column 'imu/table/values_block_0' holds \(4,\) values per row",
+        columns=["imu/table/values_block_0"],
+    )
+
+
 def test_matlab_v73_files_are_read_in_slices_of_the_transposed_vectors(tmp_path: Path) -> None:
-    """A v7.3 file as MATLAB writes it (tests/logfiles.py): a column vector N×1 is HDF5's 1×N,
+    """A v7.3 file as MATLAB writes it (hdf5storage): a column vector N×1 is HDF5's 1×N,
     a row vector 1×N is HDF5's N×1; both, an int64 counter and a struct's field read back
     exactly and in slices."""
     table = _table(50)
@@ -136,7 +165,7 @@ def test_matlab_v73_files_are_read_in_slices_of_the_transposed_vectors(tmp_path:
             "imu": {"gz": table["gz"][:, None]},
         },
     )
-    assert path.read_bytes().startswith(b"MATLAB 7.3 MAT-file")
+    assert path.read_bytes()[:128].startswith(b"MATLAB 7.3 MAT-file")
     with h5py.File(path, "r") as file:
         assert file["t_s"].shape == (1, 50)
         assert file["gx"].shape == (50, 1)

@@ -690,13 +690,16 @@ def _check_matlab_variable(item: Any, where: str) -> None:
 
 def _datasets(handle: Any) -> list[str]:
     """The columns of the open HDF5 file ``handle``: the path of every dataset, and
-    ``table/field`` for each field of a compound dataset (MATLAB's helper groups left out)."""
+    ``table/field`` for each field of a compound dataset (MATLAB's helper groups and PyTables'
+    indexes left out)."""
     import h5py
 
     found: list[str] = []
 
     def visit(key: str, value: Any) -> None:
         if not isinstance(value, h5py.Dataset) or key.startswith(_MATLAB_HELPER_GROUPS):
+            return
+        if value.parent.attrs.get("CLASS") == b"INDEX":  # a PyTables index of a table's field
             return
         fields = value.dtype.names
         found.extend([f"{key}/{field}" for field in fields] if fields else [key])
