@@ -425,6 +425,27 @@ def test_each_unit_key_names_itself_and_the_allowed_units(key: str, match: str) 
 
 
 @pytest.mark.parametrize(
+    ("keys", "match"),
+    [
+        (
+            {"gyro_columns": ["gx", "gy"]},
+            r"input.gyro_columns = \['gx', 'gy'\]: List should have at least 3",
+        ),
+        (
+            {"accel_columns": [*ACCEL, "aw"]},
+            r"input.accel_columns = .*: List should have at most 3",
+        ),
+        ({"time_column": ""}, r"input.time_column = '': String should have at least 1 character"),
+        ({"kind": "rates"}, r"input.kind = 'rates': Input should be 'imu' or 'angles'"),
+        ({"gyro_columns": ["gx", "gx", "gz"]}, r"input: columns named more than once: \['gx'\]"),
+    ],
+)
+def test_a_wrong_column_list_in_the_config_names_the_key(keys: dict[str, Any], match: str) -> None:
+    with pytest.raises(ScenarioError, match=match):
+        processing.parse_config(_toml(**keys))
+
+
+@pytest.mark.parametrize(
     ("kind", "key", "column"),
     [
         ("imu", "input.time_column", "t"),
