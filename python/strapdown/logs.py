@@ -54,6 +54,7 @@ from strapdown.errors import InvalidInputError
 
 __all__ = [
     "EXTENSIONS",
+    "MATLAB_ITEM_BYTES",
     "STANDARD_GRAVITY_M_S2",
     "UNITS",
     "Chunk",
