@@ -17,6 +17,7 @@ from ffi_support import assert_bit_identical, build_example, every_sample, state
 import strapdown
 from strapdown import _core
 from strapdown.compensation import paper_table2_angles
+from strapdown.earth import GravityModelName
 from strapdown.sensors import CompensationLevel
 
 
@@ -128,6 +129,53 @@ def test_increments_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> No
     assert np.abs(doubles[-1, 7:10]).max() > 1.0
 
 
+@pytest.mark.parametrize("gravity_model", ["wgs84-normal", "zonal-j6"])
+def test_a_geodetic_start_gives_the_python_numbers_bit_for_bit(
+    navigate: Path, gravity_model: GravityModelName
+) -> None:
+    # A geodetic site with its height and launch azimuth, a local-level attitude, an
+    # Earth-relative NED velocity and the Earth rotating, with a series gravity model.
+    t_s = np.arange(1500) / 500.0
+    omega = np.column_stack([0.2 * np.sin(0.8 * t_s), 0.3 * np.cos(t_s), np.full_like(t_s, 0.1)])
+    w = np.column_stack([0.5 * np.sin(2.0 * t_s), np.full_like(t_s, 9.8), 0.3 * np.cos(t_s)])
+    site = strapdown.earth.GeodeticSite.from_degrees(48.85, 2.35, 35.0, "wgs84", 20.0)
+    attitude = (math.radians(30.0), math.radians(5.0), math.radians(-3.0))
+    velocity = (3.0, -2.0, 0.5)
+    config = strapdown.NavigationConfig(
+        launch_site=site,
+        ellipsoid="wgs84",
+        gravity_model=gravity_model,
+        earth_rotation=True,
+        initial_attitude_local_rad=attitude,
+        initial_velocity_ned_m_s=velocity,
+    )
+    expected = strapdown.navigate(t_s, omega, w, config)
+    params: dict[str, float] = {
+        "input": 1,
+        "ellipsoid": 2,
+        "gravity_model": ["wgs84-normal", "zonal-j6"].index(gravity_model) + 4,
+        "earth_rotation": 1,
+        "launch_latitude_kind": 1,
+        "launch_latitude_rad": site.latitude_rad,
+        "launch_longitude_rad": site.longitude_rad,
+        "launch_height_m": site.height_m,
+        "launch_azimuth_rad": site.azimuth_rad,
+        "initial_attitude_local_given": 1,
+        "initial_velocity_ned_given": 1,
+    }
+    for name, angle in zip(("heading", "pitch", "roll"), attitude, strict=True):
+        params[f"initial_attitude_local_{name}_rad"] = angle
+    for axis, component in zip("ned", velocity, strict=True):
+        params[f"initial_velocity_ned_{axis}_m_s"] = component
+    doubles, flags = _run_c(navigate, t_s, omega, w, **params)
+    want_doubles, want_flags = state_rows(expected)
+    assert_bit_identical(doubles, want_doubles)
+    np.testing.assert_array_equal(flags, want_flags)
+    # The start is the site: geodetic latitude 48.85 degrees, 35 m up (columns 20, 21).
+    assert math.degrees(doubles[0, 20]) == pytest.approx(48.85, abs=1e-9)
+    assert doubles[0, 21] == pytest.approx(35.0, abs=1e-6)
+
+
 @pytest.mark.parametrize(
     ("arguments", "stdin", "message"),
     [
@@ -139,6 +187,17 @@ def test_increments_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> No
         ([], "0 0 0 0 0 0 0\n0.0025 0 0 0 0 0 0\n", "must follow the sampling grid"),
         (["input=2"], "0 0 0 0 0 0 0\n0.001 0 0 0 0 inf 0\n", "line 2: dv_b_m_s[1] must be"),
         (["input=2"], "0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n", "t_s must increase strictly"),
+        (["gravity_model=6"], "", "parameter gravity_model got 6; allowed: an integer code 0..5"),
+        (
+            ["initial_velocity_given=1", "initial_velocity_ned_given=1"],
+            "0 0 0 0 0 0 0\n",
+            "initial_velocity_ned_given are both 1",
+        ),
+        (
+            ["launch_latitude_kind=1"],
+            "0 0 0 0 0 0 0\n",
+            "defined here only for biaxial ellipsoids",
+        ),
     ],
 )
 def test_bad_input_exits_2_with_a_message(

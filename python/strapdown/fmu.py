@@ -12,7 +12,8 @@ truth scenario's navigation starts from the truth's first state, as ``strapdown 
 The navigation FMU's outputs are named like the columns of ``trajectory.csv`` (``state_time_s``
 for ``t_s``: the time the other outputs refer to, the compensation's latency behind the
 communication point), plus ``flags`` and ``state_valid``; its inputs are ``beta_x_rad`` …
-``phi_z_rad`` (or ``imu_omega_b_x_rad_s`` … ``imu_w_b_z_m_s2`` with ``input = rates``). Spec
+``phi_z_rad`` (or ``imu_omega_b_x_rad_s`` … ``imu_w_b_z_m_s2`` with ``input = rates``, or the
+increments ``imu_dtheta_b_x_rad`` … ``imu_dv_b_z_m_s`` with ``input = increments``). Spec
 sections 1–8; the FMU's use in Simulink and OpenModelica is described in ``docs/embedding.md``.
 """
 
@@ -20,14 +21,11 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import math
 import platform
 import sys
 import zipfile
 from pathlib import Path
 from typing import Any, Final
-
-import numpy as np
 
 from strapdown import __version__
 from strapdown.errors import InternalError, InvalidInputError
@@ -42,7 +40,16 @@ _LIBRARY_NAMES: Final = {
 }
 _LEVELS: Final = ("naive", "paper", "full")
 _ELLIPSOIDS: Final = ("krasovsky_triaxial", "krasovsky_1940", "wgs84")
-_GRAVITY_MODELS: Final = ("maccullagh", "paper-printed", "j2", "central")
+_GRAVITY_MODELS: Final = (
+    "maccullagh",
+    "paper-printed",
+    "j2",
+    "central",
+    "wgs84-normal",
+    "zonal-j6",
+)
+"""The gravity models of the C library, code = index (``GRAVITY_MODEL_NAMES`` of params.rs)."""
+_LATITUDE_KINDS: Final = ("planetocentric", "geodetic")
 _ATTITUDE_METHODS: Final = ("rotation-vector", "poisson")
 
 
@@ -126,51 +133,46 @@ class _Library:
 
 def scenario_parameters(scenario: Any) -> dict[str, float]:
     """The FMU parameter values (names of the C library's table) of a
-    :class:`strapdown.scenario.Scenario`."""
+    :class:`strapdown.scenario.Scenario`: its launch site (planetocentric ``[launch]`` or the
+    geodetic ``[initial]``'s), Earth, level, sampling and instruments, and the initial state as
+    ``strapdown run`` starts it (a truth scenario's first truth state)."""
     from strapdown import sensors, simulation
-    from strapdown.errors import ScenarioError
-    from strapdown.scenario import InitialState
 
-    if not isinstance(scenario.initial, InitialState) or scenario.launch is None:
-        raise ScenarioError(
-            f"scenario {scenario.name!r}: the FMU's parameters take a planetocentric [launch] "
-            "site and the launch-frame [initial] keys; the geodetic [initial] form is not "
-            "exported"
-        )
-    site = scenario.launch.site()
-    if scenario.earth.gravity_model not in _GRAVITY_MODELS:
+    gravity_model = scenario.earth.gravity_model
+    if gravity_model not in _GRAVITY_MODELS:
         raise InvalidInputError(
-            f"earth.gravity_model {scenario.earth.gravity_model!r} is not available in the FMU; "
-            f"it offers {list(_GRAVITY_MODELS)}"
+            f"earth.gravity_model {gravity_model!r} is not available in the FMU (its "
+            f"coefficients come from a .gfc file, which the C library does not read); it offers "
+            f"{list(_GRAVITY_MODELS)}"
         )
+    site = scenario.launch_site()
     values: dict[str, float] = {
         "level": _LEVELS.index(scenario.compensation.level),
         "sample_interval_s": 1.0 / scenario.sampling.rate_hz,
         "launch_latitude_rad": site.latitude_rad,
         "launch_longitude_rad": site.longitude_rad,
-        "ellipsoid": _ELLIPSOIDS.index(scenario.earth.ellipsoid),
-        "gravity_model": _GRAVITY_MODELS.index(scenario.earth.gravity_model),
+        "launch_latitude_kind": _LATITUDE_KINDS.index(site.latitude_kind),
+        "ellipsoid": _ELLIPSOIDS.index(scenario.ellipsoid),
+        "gravity_model": _GRAVITY_MODELS.index(gravity_model),
         "earth_rotation": float(scenario.earth.rotation),
         "attitude_method": _ATTITUDE_METHODS.index(scenario.navigation.attitude_method),
-        "initial_velocity_given": 1.0,
     }
+    if site.latitude_kind == "geodetic":
+        values["launch_height_m"] = site.height_m
+        values["launch_azimuth_rad"] = site.azimuth_rad
     if scenario.truth is not None:
         rate_hz = scenario.sampling.rate_hz
         # The truth's first state over the scenario's site and Earth, as `strapdown run` starts.
         first = simulation.scenario_truth(scenario, duration_s=2.0 / rate_hz).isel(time=0)
         euler = [float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")]
-        position = first["r_i_m"].to_numpy()
-        velocity = first["v_i_m_s"].to_numpy()
+        initial_fields = {
+            "initial_euler_rad": euler,
+            "initial_position_l_m": first["r_i_m"].to_numpy(),
+            "initial_velocity_i_m_s": first["v_i_m_s"].to_numpy(),
+        }
     else:
-        initial = scenario.initial
-        euler = [math.radians(a) for a in (initial.yaw_deg, initial.pitch_deg, initial.roll_deg)]
-        position = np.asarray(initial.position_l_m, dtype=np.float64)
-        velocity = simulation._initial_velocity_i_m_s(scenario)
-    for name, value in zip(("yaw", "pitch", "roll"), euler, strict=True):
-        values[f"initial_{name}_rad"] = value
-    for k, axis in enumerate("xyz"):
-        values[f"initial_position_l_{axis}_m"] = float(position[k])
-        values[f"initial_velocity_i_{axis}_m_s"] = float(velocity[k])
+        initial_fields = simulation.initial_fields(scenario)
+    values.update(_initial_parameters(initial_fields))
     block = simulation.sensor_block(scenario)
     for label, gyro in zip(("G1", "G2", "G3"), block.gyros, strict=True):
         for parameter in sensors.GYRO_PARAMETERS:
@@ -178,6 +180,38 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
     for label, accelerometer in zip(("A1", "A2", "A3"), block.accelerometers, strict=True):
         for parameter in sensors.ACCELEROMETER_PARAMETERS:
             values[f"instruments.{label}.{parameter.name}"] = getattr(accelerometer, parameter.name)
+    return values
+
+
+def _initial_parameters(fields: dict[str, Any]) -> dict[str, float]:
+    """The FMU parameters of the initial-state fields of a
+    :class:`~strapdown.navigation.NavigationConfig` (the launch-frame attitude, position and
+    inertial velocity, or the local-level attitude and NED velocity of a geodetic start)."""
+    values: dict[str, float] = {}
+    if "initial_euler_rad" in fields:
+        for name, angle in zip(("yaw", "pitch", "roll"), fields["initial_euler_rad"], strict=True):
+            values[f"initial_{name}_rad"] = float(angle)
+    if "initial_attitude_local_rad" in fields:
+        values["initial_attitude_local_given"] = 1.0
+        angles = fields["initial_attitude_local_rad"]
+        for name, angle in zip(("heading", "pitch", "roll"), angles, strict=True):
+            values[f"initial_attitude_local_{name}_rad"] = float(angle)
+    vectors = (
+        ("initial_position_l_m", "initial_position_l_{}_m", "xyz", None),
+        ("initial_velocity_i_m_s", "initial_velocity_i_{}_m_s", "xyz", "initial_velocity_given"),
+        (
+            "initial_velocity_ned_m_s",
+            "initial_velocity_ned_{}_m_s",
+            "ned",
+            "initial_velocity_ned_given",
+        ),
+    )
+    for field, pattern, axes, given in vectors:
+        if field in fields:
+            if given is not None:
+                values[given] = 1.0
+            for axis, component in zip(axes, fields[field], strict=True):
+                values[pattern.format(axis)] = float(component)
     return values
 
 

@@ -24,7 +24,7 @@
 #define STRAPDOWN_INPUT_RATES 1
 
 // `StrapdownParams::input`: angle increments Δθ and velocity increments Δv in, each over the
-// interval ending at its time stamp (blocks 3–7; docs/increments.md). C library only.
+// interval ending at its time stamp (blocks 3–7; docs/increments.md).
 #define STRAPDOWN_INPUT_INCREMENTS 2
 
 // An opaque navigation computer (create with `strapdown_create`).
@@ -80,24 +80,43 @@ typedef struct StrapdownParams {
   uint32_t level;
   // Sampling interval of the angles (s), > 0; samples must come on this grid.
   double sample_interval_s;
-  // Planetocentric latitude of the launch point (rad).
+  // Latitude of the launch point (rad): planetocentric, or geodetic when
+  // `launch_latitude_kind` is 1.
   double launch_latitude_rad;
   // East longitude of the launch point (rad).
   double launch_longitude_rad;
+  // 0 planetocentric (the paper's site: O on the surface, y_L along the geocentric radius);
+  // 1 geodetic (biaxial ellipsoids: O at `launch_height_m` along the normal, y_L along it,
+  // x_L at `launch_azimuth_rad` clockwise from north).
+  uint32_t launch_latitude_kind;
+  // Geodetic sites: height of O along the ellipsoid normal (m).
+  double launch_height_m;
+  // Geodetic sites: azimuth of x_L, clockwise from north (rad).
+  double launch_azimuth_rad;
   // 0 krasovsky_triaxial, 1 krasovsky_1940, 2 wgs84.
   uint32_t ellipsoid;
-  // 0 maccullagh, 1 paper-printed, 2 j2, 3 central.
+  // 0 maccullagh, 1 paper-printed, 2 j2, 3 central, 4 wgs84-normal, 5 zonal-j6.
   uint32_t gravity_model;
   // 1: the Earth rotates relative to I; 0: it does not (the paper).
   uint32_t earth_rotation;
   // Initial yaw, pitch, roll (rad).
   double initial_euler_rad[3];
+  // 1: `initial_attitude_local_rad` takes the place of `initial_euler_rad` (biaxial
+  // ellipsoids).
+  uint32_t initial_attitude_local_given;
+  // Initial heading, pitch, roll of the forward-right-down axes relative to local level
+  // (NED) at the initial position (rad; aerospace z-y-x angles).
+  double initial_attitude_local_rad[3];
   // Initial position in L (m).
   double initial_position_l_m[3];
   // 1: `initial_velocity_i_m_s` is used; 0: at rest on the ground.
   uint32_t initial_velocity_given;
   // Initial velocity in I (m/s).
   double initial_velocity_i_m_s[3];
+  // 1: `initial_velocity_ned_m_s` is used (at most one of it and `initial_velocity_given`).
+  uint32_t initial_velocity_ned_given;
+  // Initial velocity relative to the Earth, north, east, down (m/s; biaxial ellipsoids).
+  double initial_velocity_ned_m_s[3];
   // 0 rotation-vector, 1 poisson.
   uint32_t attitude_method;
   // Divergence limit (m from the Earth's centre); 0 for the core's default.

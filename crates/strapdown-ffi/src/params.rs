@@ -9,7 +9,7 @@ use core::fmt::Write;
 
 use strapdown_core::attitude::AttitudeMethod;
 use strapdown_core::compensation::Level;
-use strapdown_core::computer::NavigationConfig;
+use strapdown_core::computer::{EarthVelocity, LaunchKind, NavigationConfig};
 use strapdown_core::earth::{EarthRotation, Ellipsoid, GravityModel};
 use strapdown_core::sensors::{Accelerometer, Gyro, SensorBlock, DEFAULT_MAX_STEP_S};
 use strapdown_core::Vec3;
@@ -21,7 +21,7 @@ pub const STRAPDOWN_INPUT_ANGLES: u32 = 0;
 /// `StrapdownParams::input`: body rate ω and specific force W in (blocks 3–7).
 pub const STRAPDOWN_INPUT_RATES: u32 = 1;
 /// `StrapdownParams::input`: angle increments Δθ and velocity increments Δv in, each over the
-/// interval ending at its time stamp (blocks 3–7; docs/increments.md). C library only.
+/// interval ending at its time stamp (blocks 3–7; docs/increments.md).
 pub const STRAPDOWN_INPUT_INCREMENTS: u32 = 2;
 
 /// The names of the enumerated parameters' codes, code = index.
@@ -30,8 +30,19 @@ pub const INPUT_NAMES: [&str; 3] = ["angles", "rates", "increments"];
 pub const LEVEL_NAMES: [&str; 3] = ["naive", "paper", "full"];
 /// Ellipsoid presets, code = index.
 pub const ELLIPSOID_NAMES: [&str; 3] = ["krasovsky_triaxial", "krasovsky_1940", "wgs84"];
-/// Gravity models (spec section 7), code = index.
-pub const GRAVITY_MODEL_NAMES: [&str; 4] = ["maccullagh", "paper-printed", "j2", "central"];
+/// Gravity models (spec section 7), code = index: the core's `GravityModel::ALL` but for
+/// `spherical-harmonics`, whose coefficients come from a file (read and allocated by the
+/// Python package, not by this library).
+pub const GRAVITY_MODEL_NAMES: [&str; 6] = [
+    "maccullagh",
+    "paper-printed",
+    "j2",
+    "central",
+    "wgs84-normal",
+    "zonal-j6",
+];
+/// How the launch latitude is measured, code = index (the Python sites' `latitude_kind`).
+pub const LATITUDE_KIND_NAMES: [&str; 2] = ["planetocentric", "geodetic"];
 /// Attitude integrators, code = index.
 pub const ATTITUDE_METHOD_NAMES: [&str; 2] = ["rotation-vector", "poisson"];
 /// How the instruments' forward model starts, code = index.
@@ -90,24 +101,43 @@ pub struct StrapdownParams {
     pub level: u32,
     /// Sampling interval of the angles (s), > 0; samples must come on this grid.
     pub sample_interval_s: f64,
-    /// Planetocentric latitude of the launch point (rad).
+    /// Latitude of the launch point (rad): planetocentric, or geodetic when
+    /// `launch_latitude_kind` is 1.
     pub launch_latitude_rad: f64,
     /// East longitude of the launch point (rad).
     pub launch_longitude_rad: f64,
+    /// 0 planetocentric (the paper's site: O on the surface, y_L along the geocentric radius);
+    /// 1 geodetic (biaxial ellipsoids: O at `launch_height_m` along the normal, y_L along it,
+    /// x_L at `launch_azimuth_rad` clockwise from north).
+    pub launch_latitude_kind: u32,
+    /// Geodetic sites: height of O along the ellipsoid normal (m).
+    pub launch_height_m: f64,
+    /// Geodetic sites: azimuth of x_L, clockwise from north (rad).
+    pub launch_azimuth_rad: f64,
     /// 0 krasovsky_triaxial, 1 krasovsky_1940, 2 wgs84.
     pub ellipsoid: u32,
-    /// 0 maccullagh, 1 paper-printed, 2 j2, 3 central.
+    /// 0 maccullagh, 1 paper-printed, 2 j2, 3 central, 4 wgs84-normal, 5 zonal-j6.
     pub gravity_model: u32,
     /// 1: the Earth rotates relative to I; 0: it does not (the paper).
     pub earth_rotation: u32,
     /// Initial yaw, pitch, roll (rad).
     pub initial_euler_rad: [f64; 3],
+    /// 1: `initial_attitude_local_rad` takes the place of `initial_euler_rad` (biaxial
+    /// ellipsoids).
+    pub initial_attitude_local_given: u32,
+    /// Initial heading, pitch, roll of the forward-right-down axes relative to local level
+    /// (NED) at the initial position (rad; aerospace z-y-x angles).
+    pub initial_attitude_local_rad: [f64; 3],
     /// Initial position in L (m).
     pub initial_position_l_m: [f64; 3],
     /// 1: `initial_velocity_i_m_s` is used; 0: at rest on the ground.
     pub initial_velocity_given: u32,
     /// Initial velocity in I (m/s).
     pub initial_velocity_i_m_s: [f64; 3],
+    /// 1: `initial_velocity_ned_m_s` is used (at most one of it and `initial_velocity_given`).
+    pub initial_velocity_ned_given: u32,
+    /// Initial velocity relative to the Earth, north, east, down (m/s; biaxial ellipsoids).
+    pub initial_velocity_ned_m_s: [f64; 3],
     /// 0 rotation-vector, 1 poisson.
     pub attitude_method: u32,
     /// Divergence limit (m from the Earth's centre); 0 for the core's default.
@@ -134,13 +164,20 @@ impl Default for StrapdownParams {
             sample_interval_s: 1e-3,
             launch_latitude_rad: config.launch_latitude_rad,
             launch_longitude_rad: config.launch_longitude_rad,
+            launch_latitude_kind: 0,
+            launch_height_m: 0.0,
+            launch_azimuth_rad: 0.0,
             ellipsoid: 0,
             gravity_model: 0,
             earth_rotation: 0,
             initial_euler_rad: config.initial_euler_rad,
+            initial_attitude_local_given: 0,
+            initial_attitude_local_rad: [0.0; 3],
             initial_position_l_m: config.initial_position_l_m.into(),
             initial_velocity_given: 0,
             initial_velocity_i_m_s: [0.0; 3],
+            initial_velocity_ned_given: 0,
+            initial_velocity_ned_m_s: [0.0; 3],
             attitude_method: 0,
             min_radius_m: 0.0,
             gyros: block.gyros.map(|g| StrapdownGyro {
@@ -323,6 +360,7 @@ const ENUM_INPUT: Kind = Kind::Enumeration(&INPUT_NAMES);
 const ENUM_LEVEL: Kind = Kind::Enumeration(&LEVEL_NAMES);
 const ENUM_ELLIPSOID: Kind = Kind::Enumeration(&ELLIPSOID_NAMES);
 const ENUM_GRAVITY: Kind = Kind::Enumeration(&GRAVITY_MODEL_NAMES);
+const ENUM_LATITUDE_KIND: Kind = Kind::Enumeration(&LATITUDE_KIND_NAMES);
 const ENUM_ATTITUDE: Kind = Kind::Enumeration(&ATTITUDE_METHOD_NAMES);
 const ENUM_START: Kind = Kind::Enumeration(&FORWARD_START_NAMES);
 
@@ -334,7 +372,7 @@ const GENERAL: &[Parameter] = general_rows![
         "",
         ENUM_INPUT,
         Navigation,
-        "inputs: angles (beta_*_rad, phi_*_rad), rates (imu_omega_*_rad_s, imu_w_*_m_s2) or increments (C library only)",
+        "inputs: angles (beta_*_rad, phi_*_rad), rates (imu_omega_*_rad_s, imu_w_*_m_s2) or increments (imu_dtheta_*_rad, imu_dv_*_m_s)",
         p.input
     ),
     (
@@ -358,7 +396,7 @@ const GENERAL: &[Parameter] = general_rows![
         "rad",
         Kind::Real,
         Navigation,
-        "planetocentric latitude of the launch point",
+        "latitude of the launch point (planetocentric, or geodetic: launch_latitude_kind)",
         p.launch_latitude_rad
     ),
     (
@@ -368,6 +406,30 @@ const GENERAL: &[Parameter] = general_rows![
         Navigation,
         "east longitude of the launch point",
         p.launch_longitude_rad
+    ),
+    (
+        "launch_latitude_kind",
+        "",
+        ENUM_LATITUDE_KIND,
+        Navigation,
+        "planetocentric site (the paper's) or geodetic site (biaxial ellipsoids)",
+        p.launch_latitude_kind
+    ),
+    (
+        "launch_height_m",
+        "m",
+        Kind::Real,
+        Navigation,
+        "geodetic sites: height of the launch point along the ellipsoid normal",
+        p.launch_height_m
+    ),
+    (
+        "launch_azimuth_rad",
+        "rad",
+        Kind::Real,
+        Navigation,
+        "geodetic sites: azimuth of the launch frame's x axis, clockwise from north",
+        p.launch_azimuth_rad
     ),
     (
         "ellipsoid",
@@ -416,6 +478,38 @@ const GENERAL: &[Parameter] = general_rows![
         Navigation,
         "initial roll",
         p.initial_euler_rad[2]
+    ),
+    (
+        "initial_attitude_local_given",
+        "",
+        Kind::Boolean,
+        Navigation,
+        "use initial_attitude_local_*_rad (relative to NED) in place of the initial yaw, pitch, roll",
+        p.initial_attitude_local_given
+    ),
+    (
+        "initial_attitude_local_heading_rad",
+        "rad",
+        Kind::Real,
+        Navigation,
+        "initial heading of the forward axis, clockwise from north",
+        p.initial_attitude_local_rad[0]
+    ),
+    (
+        "initial_attitude_local_pitch_rad",
+        "rad",
+        Kind::Real,
+        Navigation,
+        "initial pitch relative to local level",
+        p.initial_attitude_local_rad[1]
+    ),
+    (
+        "initial_attitude_local_roll_rad",
+        "rad",
+        Kind::Real,
+        Navigation,
+        "initial roll relative to local level",
+        p.initial_attitude_local_rad[2]
     ),
     (
         "initial_position_l_x_m",
@@ -472,6 +566,38 @@ const GENERAL: &[Parameter] = general_rows![
         Navigation,
         "initial velocity in I, z",
         p.initial_velocity_i_m_s[2]
+    ),
+    (
+        "initial_velocity_ned_given",
+        "",
+        Kind::Boolean,
+        Navigation,
+        "use initial_velocity_ned_*_m_s (relative to the Earth)",
+        p.initial_velocity_ned_given
+    ),
+    (
+        "initial_velocity_ned_n_m_s",
+        "m/s",
+        Kind::Real,
+        Navigation,
+        "initial velocity relative to the Earth, north",
+        p.initial_velocity_ned_m_s[0]
+    ),
+    (
+        "initial_velocity_ned_e_m_s",
+        "m/s",
+        Kind::Real,
+        Navigation,
+        "initial velocity relative to the Earth, east",
+        p.initial_velocity_ned_m_s[1]
+    ),
+    (
+        "initial_velocity_ned_d_m_s",
+        "m/s",
+        Kind::Real,
+        Navigation,
+        "initial velocity relative to the Earth, down",
+        p.initial_velocity_ned_m_s[2]
     ),
     (
         "attitude_method",
@@ -618,6 +744,14 @@ impl StrapdownParams {
             );
             return None;
         }
+        if self.initial_velocity_given == 1 && self.initial_velocity_ned_given == 1 {
+            let _ = write!(
+                message,
+                "parameters initial_velocity_given and initial_velocity_ned_given are both 1; \
+                 allowed: at most one initial velocity (in I, or relative to the Earth in NED)"
+            );
+            return None;
+        }
         let block = self.block();
         if let Err(error) = block.validate() {
             let _ = write!(message, "instruments: {error}");
@@ -636,6 +770,14 @@ impl StrapdownParams {
         let config = NavigationConfig {
             launch_latitude_rad: self.launch_latitude_rad,
             launch_longitude_rad: self.launch_longitude_rad,
+            launch_kind: if self.launch_latitude_kind == 1 {
+                LaunchKind::Geodetic {
+                    height_m: self.launch_height_m,
+                    azimuth_rad: self.launch_azimuth_rad,
+                }
+            } else {
+                LaunchKind::Planetocentric
+            },
             ellipsoid,
             gravity_model,
             earth_rotation: if self.earth_rotation == 1 {
@@ -644,9 +786,13 @@ impl StrapdownParams {
                 EarthRotation::OFF
             },
             initial_euler_rad: self.initial_euler_rad,
+            initial_attitude_local_rad: (self.initial_attitude_local_given == 1)
+                .then_some(self.initial_attitude_local_rad),
             initial_position_l_m: Vec3::from(self.initial_position_l_m),
             initial_velocity_i_m_s: (self.initial_velocity_given == 1)
                 .then(|| Vec3::from(self.initial_velocity_i_m_s)),
+            initial_velocity_earth: (self.initial_velocity_ned_given == 1)
+                .then(|| EarthVelocity::Ned(Vec3::from(self.initial_velocity_ned_m_s))),
             attitude_method,
             min_radius_m: (self.min_radius_m > 0.0).then_some(self.min_radius_m),
             ..NavigationConfig::default()
@@ -726,7 +872,7 @@ mod tests {
         let mut sorted = gyro_values.clone();
         sorted.dedup();
         assert_eq!(sorted.len(), 18);
-        assert_eq!(PARAMETERS.len(), 22 + 18 + 24);
+        assert_eq!(PARAMETERS.len(), 33 + 18 + 24);
     }
 
     #[test]
@@ -737,6 +883,49 @@ mod tests {
         assert_eq!(checked.block, SensorBlock::paper());
         assert_eq!(checked.config, NavigationConfig::default());
         assert_eq!(checked.level, Level::Paper);
+    }
+
+    #[test]
+    fn gravity_codes_are_the_core_numbering_without_the_file_model() {
+        let core: Vec<&str> = GravityModel::ALL.iter().map(|m| m.name()).collect();
+        assert_eq!(core[..GRAVITY_MODEL_NAMES.len()], GRAVITY_MODEL_NAMES);
+        assert_eq!(core[GRAVITY_MODEL_NAMES.len()..], ["spherical-harmonics"]);
+    }
+
+    #[test]
+    fn a_geodetic_site_with_local_attitude_and_ned_velocity_reaches_the_config() {
+        let mut params = StrapdownParams {
+            ellipsoid: 2,
+            launch_latitude_kind: 1,
+            launch_height_m: 120.0,
+            launch_azimuth_rad: 0.3,
+            initial_attitude_local_given: 1,
+            initial_attitude_local_rad: [0.1, 0.2, 0.3],
+            initial_velocity_ned_given: 1,
+            initial_velocity_ned_m_s: [1.0, 2.0, 3.0],
+            ..StrapdownParams::default()
+        };
+        let mut message = Message::new();
+        let config = params.check(&mut message).expect("checks").config;
+        assert_eq!(
+            config.launch_kind,
+            LaunchKind::Geodetic {
+                height_m: 120.0,
+                azimuth_rad: 0.3
+            }
+        );
+        assert_eq!(config.initial_attitude_local_rad, Some([0.1, 0.2, 0.3]));
+        assert_eq!(
+            config.initial_velocity_earth,
+            Some(EarthVelocity::Ned(Vec3::new(1.0, 2.0, 3.0)))
+        );
+        params.initial_velocity_given = 1;
+        assert!(params.check(&mut message).is_none());
+        assert!(
+            message.as_str().contains("initial_velocity_ned_given"),
+            "{}",
+            message.as_str()
+        );
     }
 
     #[test]
