@@ -3,15 +3,22 @@
 
 1. the real-time table: every ``strapdown_step_*`` call timed over 10^7 samples (p50, p99.9,
    max; ``cargo bench -p strapdown-ffi --bench realtime``);
-2. the navigation FMU over 60 s of the paper's angles at a 1 ms communication step: in a
-   minimal C master (``benchmarks/fmu_run.c``, dlopen of the FMU binary: the FMU's own cost),
-   and in fmpy (``simulate_fmu``, whose per-step Python work dominates).
+2. the navigation FMU over 60 s of the paper's angles at a 1 ms communication step, three
+   masters timed in turn (so that the host's load falls on all three alike): a minimal C master
+   (``benchmarks/fmu_run.c``, dlopen of the FMU binary: the FMU's own cost), fmpy's
+   ``simulate_fmu`` (whose per-step Python work dominates), and the fast Python loop of
+   docs/embedding.md (fmpy's ``FMU2Slave`` with C arrays made once; the documentation's own
+   blocks are executed, the run block timed).
 
-Run: ``python benchmarks/bench_ffi.py [SAMPLES]`` (SAMPLES default 10^7) from the repository.
+Run: ``python benchmarks/bench_ffi.py [SAMPLES]`` (SAMPLES default 10^7; 0 skips the real-time
+table) from the repository.
 """
 
 from __future__ import annotations
 
+import os
+import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -19,36 +26,54 @@ import tempfile
 import time
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+ROUNDS = 3
 
 
-def best_of(runs: int, action: object) -> list[float]:
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        action()  # type: ignore[operator]
-        times.append(time.perf_counter() - start)
-    return times
+def timed(action: Any) -> tuple[float, float]:
+    """Wall and CPU seconds of ``action()`` (its process and its children): on a loaded host the
+    CPU time is the better estimate of the wall time on a quiet one."""
+
+    def cpu() -> float:
+        own = resource.getrusage(resource.RUSAGE_SELF)
+        children = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+    start_wall, start_cpu = time.perf_counter(), cpu()
+    action()
+    return time.perf_counter() - start_wall, cpu() - start_cpu
+
+
+def docs_blocks() -> tuple[str, str]:
+    """The set-up and run blocks of docs/embedding.md's fast Python loop."""
+    text = (ROOT / "docs" / "embedding.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
+    setup = next(block for block in blocks if "duration_s, h = 60.0, 1e-3" in block)
+    run = next(block for block in blocks if "FMU2Slave(" in block)
+    return setup, run
 
 
 def main() -> None:
     samples = sys.argv[1] if len(sys.argv) > 1 else "10000000"
-    subprocess.run(
-        ["cargo", "bench", "-p", "strapdown-ffi", "--bench", "realtime", "--", samples],
-        cwd=ROOT,
-        check=True,
-    )
+    if samples != "0":
+        subprocess.run(
+            ["cargo", "bench", "-p", "strapdown-ffi", "--bench", "realtime", "--", samples],
+            cwd=ROOT,
+            check=True,
+        )
     from fmpy import read_model_description, simulate_fmu
-
-    from strapdown.compensation import paper_table2_angles
-    from strapdown.fmu import export_fmu
 
     with tempfile.TemporaryDirectory() as folder:
         directory = Path(folder)
-        path = export_fmu(directory / "navigation.fmu")
+        os.chdir(directory)
+        setup, run = docs_blocks()
+        namespace: dict[str, Any] = {"__name__": "bench"}
+        exec(compile(setup, "docs/embedding.md", "exec"), namespace)
+        path = Path(namespace["path"])
         guid = read_model_description(str(path)).guid
         extracted = directory / "fmu"
         with zipfile.ZipFile(path) as archive:
@@ -67,24 +92,21 @@ def main() -> None:
             ],
             check=True,
         )
-        c_times = []
-        for _ in range(5):
-            out = subprocess.run(
-                [str(master), str(extracted), guid], capture_output=True, text=True, check=True
-            )
-            c_times.append(float(out.stdout.split()[0]))
-        print(f"FMU in a C master, 60 s at 1 ms (60 000 steps), 5 runs: {sorted(c_times)} s")
 
         t_s = np.arange(60001) / 1000.0
-        beta, phi = paper_table2_angles(t_s)
-        names = ["beta_x_rad", "beta_y_rad", "beta_z_rad", "phi_x_rad", "phi_y_rad", "phi_z_rad"]
+        names = namespace["input_names"]
         signals = np.zeros(
             t_s.shape[0], dtype=[("time", np.float64)] + [(n, np.float64) for n in names]
         )
         signals["time"] = t_s
-        values = np.hstack([beta, phi])
+        signals_values = np.vstack([namespace["samples"], namespace["samples"][-1:]])
         for k, name in enumerate(names):
-            signals[name] = values[:, k]
+            signals[name] = signals_values[:, k]
+
+        def c_master() -> None:
+            subprocess.run(
+                [str(master), str(extracted), guid], capture_output=True, text=True, check=True
+            )
 
         def fmpy_run() -> None:
             simulate_fmu(
@@ -93,10 +115,30 @@ def main() -> None:
                 step_size=1e-3,
                 output_interval=1e-3,
                 input=signals,
-                output=["state_time_s", "r_i_x_m", "r_i_y_m", "r_i_z_m"],
+                output=namespace["output_names"],
             )
 
-        print(f"FMU in fmpy.simulate_fmu, 60 s at 1 ms, 3 runs: {sorted(best_of(3, fmpy_run))} s")
+        def docs_run() -> None:
+            exec(compile(run, "docs/embedding.md", "exec"), namespace)
+
+        masters = {"C master": c_master, "simulate_fmu": fmpy_run, "docs loop": docs_run}
+        times: dict[str, list[tuple[float, float]]] = {name: [] for name in masters}
+        for _ in range(ROUNDS):
+            for name, action in masters.items():
+                times[name].append(timed(action))
+        shutil.rmtree(namespace["unzipped"])
+        os.chdir(ROOT)
+        print(f"load average after the runs: {os.getloadavg()}")
+        print("navigation FMU, 60 s at 1 ms (60 000 steps), the masters in turn (wall / CPU s;")
+        print("the C master's includes its process start and the FMU's instantiation):")
+        reference = sorted(wall for wall, _ in times["simulate_fmu"])[ROUNDS // 2]
+        for name, values in times.items():
+            median = sorted(wall for wall, _ in values)[ROUNDS // 2]
+            runs = ", ".join(f"{wall:.3f} / {cpu:.3f}" for wall, cpu in values)
+            print(
+                f"  {name:>12}: {runs} (median wall {median:.3f} s, "
+                f"{median / reference:.3f} x simulate_fmu)"
+            )
 
 
 if __name__ == "__main__":

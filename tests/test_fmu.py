@@ -2,11 +2,15 @@
 validates, and simulated with fmpy they give the numbers of the Python package - the navigation
 FMU on the paper's Table 2 angles and on the ``launch`` truth scenario against
 ``strapdown.process_angles``/``strapdown.simulate``, the instruments FMU against
-``strapdown.sensors.deflection_angles`` - within 1e-12 of each column's largest value (the
-FMU's time stamps are fmpy's, which may differ from the Python grid in the last bit)."""
+``strapdown.sensors.deflection_angles``, the increments input against
+``strapdown.navigate_increments``, a geodetic start with the series gravity models against
+``strapdown.simulate`` - within 1e-12 of each column's largest value (the FMU's time stamps are
+fmpy's, which may differ from the Python grid in the last bit)."""
 
 from __future__ import annotations
 
+import re
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -27,6 +31,10 @@ from strapdown.outputs import CSV_COLUMNS
 from strapdown.sensors import SensorBlock, deflection_angles
 
 ANGLE_INPUTS = ("beta_x_rad", "beta_y_rad", "beta_z_rad", "phi_x_rad", "phi_y_rad", "phi_z_rad")
+INCREMENT_INPUTS = (
+    *(f"imu_dtheta_b_{axis}_rad" for axis in "xyz"),
+    *(f"imu_dv_b_{axis}_m_s" for axis in "xyz"),
+)
 RELATIVE_TOLERANCE = 1e-12
 VECTOR_SUFFIXES = ("_i_m_s2", "_i_m_s", "_i_m", "_p_m_s", "_p_m", "_b_rad_s", "_b_m_s2")
 
@@ -66,7 +74,15 @@ def _signals(t_s: np.ndarray, names: tuple[str, ...], values: np.ndarray) -> np.
     return signals
 
 
-def _simulate_navigation(path: Path, t_s: np.ndarray, beta: np.ndarray, phi: np.ndarray) -> Any:
+def _simulate_navigation(
+    path: Path,
+    t_s: np.ndarray,
+    first: np.ndarray,
+    second: np.ndarray,
+    inputs: tuple[str, ...] = ANGLE_INPUTS,
+    start_values: dict[str, float] | None = None,
+) -> Any:
+    """fmpy's run of the navigation FMU fed ``first``, ``second`` (N, 3 each) as ``inputs``."""
     interval_s = float(t_s[1] - t_s[0])
     return simulate_fmu(
         str(path),
@@ -74,7 +90,8 @@ def _simulate_navigation(path: Path, t_s: np.ndarray, beta: np.ndarray, phi: np.
         stop_time=float(t_s[-1]) + interval_s,
         step_size=interval_s,
         output_interval=interval_s,
-        input=_signals(t_s, ANGLE_INPUTS, np.hstack([beta, phi])),
+        input=_signals(t_s, inputs, np.hstack([first, second])),
+        start_values=start_values or {},
         output=[*_state_output_names(path), "flags", "state_valid"],
     )
 
@@ -161,6 +178,128 @@ def test_navigation_fmu_gives_the_python_numbers_on_launch(tmp_path: Path) -> No
     _assert_same_states(path, result, run, 1e-3)
     # The navigation started from the truth's first state (pitch 90 degrees: pointing up).
     assert abs(result["pitch_rad"][result["state_valid"].astype(bool)][0] - np.pi / 2) < 1e-3
+
+
+def test_navigation_fmu_takes_increments_as_navigate_increments_does(tmp_path: Path) -> None:
+    path = _export(tmp_path)
+    # Exact increments over (t - h, t] of a smooth rotation and specific force, each row tagged
+    # at the end of its interval (docs/increments.md).
+    h = 1e-3
+    t_s = np.arange(1500) * h
+    start = t_s - h
+    dtheta = np.column_stack(
+        [
+            0.25 * (np.cos(0.8 * start) - np.cos(0.8 * t_s)),
+            0.3 * (np.sin(t_s) - np.sin(start)),
+            np.full_like(t_s, 0.1 * h),
+        ]
+    )
+    dv = np.column_stack(
+        [0.25 * (np.cos(2.0 * start) - np.cos(2.0 * t_s)), np.full_like(t_s, 9.8 * h), dtheta[:, 1]]
+    )
+    result = _simulate_navigation(
+        path, t_s, dtheta, dv, INCREMENT_INPUTS, {"input": 2, "ellipsoid": 2}
+    )
+    expected = strapdown.navigate_increments(
+        t_s, dtheta, dv, strapdown.NavigationConfig(ellipsoid="wgs84")
+    )
+    # The first row only serves as the previous sample: the FMU's first state is the Python
+    # row 1, one communication step after it (the helper reads that as its latency).
+    _assert_same_states(path, result, expected, h)
+    valid = result["state_valid"].astype(bool)
+    assert result["state_time_s"][valid][0] == pytest.approx(h, abs=1e-15)
+    # Not a trivial run: the increments turned and moved the vehicle.
+    assert abs(result["yaw_rad"][valid][-1] - result["yaw_rad"][valid][0]) > 1e-3
+
+
+def _geodetic_scenario(gravity_model: str) -> strapdown.Scenario:
+    """The paper's instruments and angles, started geodetically near Paris on WGS-84 with a
+    launch azimuth, a local-level attitude and a NED velocity, the Earth rotating."""
+    data = strapdown.load_scenario("paper").model_dump(by_alias=True)
+    data.pop("launch")
+    data["sampling"]["duration_s"] = 1.0
+    data["initial"] = {
+        "latitude_deg": 48.85,
+        "longitude_deg": 2.35,
+        "height_m": 35.0,
+        "ellipsoid": "wgs84",
+        "launch_azimuth_deg": 20.0,
+        "heading_deg": 30.0,
+        "pitch_deg": 5.0,
+        "roll_deg": -3.0,
+        "velocity_ned_m_s": [3.0, -2.0, 0.5],
+    }
+    data["earth"] = {"ellipsoid": "wgs84", "gravity_model": gravity_model, "rotation": True}
+    return every_sample(strapdown.Scenario.model_validate(data))
+
+
+@pytest.mark.parametrize("gravity_model", ["wgs84-normal", "zonal-j6"])
+def test_navigation_fmu_on_a_geodetic_start_gives_the_python_numbers(
+    tmp_path: Path, gravity_model: str
+) -> None:
+    scenario = _geodetic_scenario(gravity_model)
+    path = fmu.export_fmu(tmp_path / "geodetic.fmu", scenario=scenario)
+    assert validate_fmu(str(path)) == []
+    run = strapdown.simulate(scenario)
+    t_s = run["t_s"].to_numpy()
+    result = _simulate_navigation(path, t_s, run["beta_rad"].to_numpy(), run["phi_rad"].to_numpy())
+    _assert_same_states(path, result, run, 1e-3)
+    valid = result["state_valid"].astype(bool)
+    # It started where the scenario says: geodetic latitude 48.85 deg, 35 m up.
+    assert np.degrees(result["geodetic_latitude_rad"][valid][0]) == pytest.approx(48.85, abs=1e-6)
+    assert result["geodetic_height_m"][valid][0] == pytest.approx(35.0, abs=0.1)
+
+
+def test_export_refuses_the_spherical_harmonics_model_by_name(tmp_path: Path) -> None:
+    data = strapdown.load_scenario("paper").model_dump(by_alias=True)
+    reference = Path(__file__).parent / "reference" / "egm96_to12.gfc"
+    data["earth"] = {
+        "ellipsoid": "wgs84",
+        "gravity_model": "spherical-harmonics",
+        "gravity_file": str(reference),
+    }
+    scenario = strapdown.Scenario.model_validate(data)
+    with pytest.raises(strapdown.errors.InvalidInputError, match=r"spherical-harmonics.*gfc"):
+        fmu.export_fmu(tmp_path / "x.fmu", scenario=scenario)
+    assert not (tmp_path / "x.fmu").exists()
+
+
+EMBEDDING = Path(__file__).resolve().parents[1] / "docs" / "embedding.md"
+
+
+def fast_loop_blocks() -> tuple[str, str]:
+    """The two Python blocks of docs/embedding.md's fast FMU loop: the set-up, the run."""
+    blocks = re.findall(
+        r"^```python\n(.*?)^```", EMBEDDING.read_text(encoding="utf-8"), flags=re.S | re.M
+    )
+    setup = next(block for block in blocks if "duration_s, h = 60.0, 1e-3" in block)
+    run = next(block for block in blocks if "FMU2Slave(" in block)
+    return setup, run
+
+
+def test_the_fast_loop_of_the_docs_gives_the_python_numbers(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    setup, run = fast_loop_blocks()
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, Any] = {"__name__": "docs_example"}
+    exec(compile(setup.replace("60.0, 1e-3", "2.0, 1e-3"), str(EMBEDDING), "exec"), namespace)
+    try:
+        exec(compile(run, str(EMBEDDING), "exec"), namespace)
+    finally:
+        shutil.rmtree(namespace["unzipped"])
+    outputs = namespace["outputs"]
+    t_s = namespace["t_s"]
+    assert outputs.shape == (2000, 4)
+    expected = strapdown.process_angles(t_s, *paper_table2_angles(t_s), None, level="paper")
+    latency = 2  # paper level: the rows before it precede the first state
+    assert np.all(outputs[:latency] == 0.0)
+    want = np.column_stack([expected["t_s"], expected["r_i_m"].to_numpy()])[: 2000 - latency]
+    got = outputs[latency:]
+    np.testing.assert_allclose(got[:, 0], want[:, 0], rtol=0, atol=1e-12)
+    scale = np.abs(want[:, 1:]).max()
+    np.testing.assert_allclose(got[:, 1:], want[:, 1:], rtol=0, atol=RELATIVE_TOLERANCE * scale)
+    assert scale > 1.0  # the vehicle moved
 
 
 def test_instruments_fmu_gives_the_forward_model_angles(tmp_path: Path) -> None:

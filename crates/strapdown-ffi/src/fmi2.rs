@@ -4,10 +4,12 @@
 //!
 //! - **navigation** (`strapdown_navigation`): inputs the six angles `beta_x_rad` … `phi_z_rad`
 //!   (or, with `input = rates`, `imu_omega_b_x_rad_s` … `imu_w_b_z_m_s2`: the outputs
-//!   `omega_*`, `w_*` are the compensated ones); outputs the columns of
-//!   `trajectory.csv` (`state_time_s` for `t_s`: the compensation delays the state by
-//!   `latency_samples` communication steps), `flags` and `state_valid`. Each `fmi2DoStep(t, h)`
-//!   takes the inputs as the sample at t; for angles in, h must be `sample_interval_s`.
+//!   `omega_*`, `w_*` are the compensated ones; with `input = increments`,
+//!   `imu_dtheta_b_x_rad` … `imu_dv_b_z_m_s`, each over the interval ending at t); outputs the
+//!   columns of `trajectory.csv` (`state_time_s` for `t_s`: the compensation delays the state
+//!   by `latency_samples` communication steps), `flags` and `state_valid`. Each
+//!   `fmi2DoStep(t, h)` takes the inputs as the sample at t; for angles in, h must be
+//!   `sample_interval_s`.
 //! - **instruments** (`strapdown_instruments`): inputs ω, ω̇, W (body axes), held constant over
 //!   a communication step; outputs the six deflection angles and `flags` of the core's `full`
 //!   forward model (spec section 3).
@@ -28,7 +30,9 @@ use strapdown_core::Vec3;
 
 use crate::message::Message;
 use crate::outputs::{output_name, output_unit, StrapdownState};
-use crate::params::{check_value, Kind, Used, PARAMETERS, STRAPDOWN_INPUT_ANGLES};
+use crate::params::{
+    check_value, Kind, Used, PARAMETERS, STRAPDOWN_INPUT_ANGLES, STRAPDOWN_INPUT_INCREMENTS,
+};
 use crate::{StrapdownComputer, StrapdownParams};
 
 type Status = i32;
@@ -51,7 +55,8 @@ pub const STRAPDOWN_MODEL_NAVIGATION: u32 = 0;
 /// `strapdown_fmu_*` model code: the instruments' forward model.
 pub const STRAPDOWN_MODEL_INSTRUMENTS: u32 = 1;
 
-const NAVIGATION_INPUTS: [&str; 12] = [
+/// The inputs of the three `input` modes, six each: angles, rates, increments.
+const NAVIGATION_INPUTS: [&str; 18] = [
     "beta_x_rad",
     "beta_y_rad",
     "beta_z_rad",
@@ -64,6 +69,12 @@ const NAVIGATION_INPUTS: [&str; 12] = [
     "imu_w_b_x_m_s2",
     "imu_w_b_y_m_s2",
     "imu_w_b_z_m_s2",
+    "imu_dtheta_b_x_rad",
+    "imu_dtheta_b_y_rad",
+    "imu_dtheta_b_z_rad",
+    "imu_dv_b_x_m_s",
+    "imu_dv_b_y_m_s",
+    "imu_dv_b_z_m_s",
 ];
 const INSTRUMENT_INPUTS: [&str; 9] = [
     "omega_b_x_rad_s",
@@ -170,7 +181,7 @@ pub struct Instance {
     logger: Option<Logger>,
     environment: *mut c_void,
     params: StrapdownParams,
-    inputs: [f64; 12],
+    inputs: [f64; NAVIGATION_INPUTS.len()],
     outputs: [f64; OUTPUT_WIDTH],
     flags: u32,
     valid: bool,
@@ -214,12 +225,6 @@ impl Instance {
     fn start(&mut self) -> Result<(), String> {
         match self.model {
             Model::Navigation => {
-                if self.params.input == crate::params::STRAPDOWN_INPUT_INCREMENTS {
-                    return Err("parameter input = increments is taken by the C library \
-                                (strapdown_step_increments), not yet by the FMU; use angles or \
-                                rates"
-                        .to_string());
-                }
                 let mut computer = std::ptr::null_mut();
                 // SAFETY: valid pointers to our own params and a local.
                 let status = unsafe { crate::strapdown_create(&self.params, &mut computer) };
@@ -269,7 +274,7 @@ impl Instance {
     fn do_step(&mut self, t_s: f64, h_s: f64) -> Result<(), String> {
         let motion = self.motion();
         let inputs = self.inputs;
-        let angles_in = self.params.input == STRAPDOWN_INPUT_ANGLES;
+        let input = self.params.input;
         let interval_s = self.params.sample_interval_s;
         match &mut self.running {
             None => return Err("fmi2DoStep before fmi2ExitInitializationMode".to_string()),
@@ -279,32 +284,23 @@ impl Instance {
             }
             Some(Running::Navigation(computer)) => {
                 let mut state = StrapdownState::from_row(&[f64::NAN; OUTPUT_WIDTH], 0);
-                let ready = if angles_in {
+                let vector = |k: usize| Vec3::new(inputs[k], inputs[k + 1], inputs[k + 2]);
+                let ready = if input == STRAPDOWN_INPUT_ANGLES {
                     if (h_s - interval_s).abs() > 1e-6 * interval_s {
                         return Err(format!(
                             "communicationStepSize must be sample_interval_s = {interval_s} s \
                              for angles in, got {h_s} s"
                         ));
                     }
-                    computer
-                        .step_angles(
-                            t_s,
-                            &Vec3::new(inputs[0], inputs[1], inputs[2]),
-                            &Vec3::new(inputs[3], inputs[4], inputs[5]),
-                            &mut state,
-                        )
-                        .map_err(|f| f.1.as_str().to_string())?
+                    computer.step_angles(t_s, &vector(0), &vector(3), &mut state)
+                } else if input == STRAPDOWN_INPUT_INCREMENTS {
+                    computer.step_increments(t_s, &vector(12), &vector(15), &mut state)
                 } else {
                     computer
-                        .step_rates(
-                            t_s,
-                            &Vec3::new(inputs[6], inputs[7], inputs[8]),
-                            &Vec3::new(inputs[9], inputs[10], inputs[11]),
-                            &mut state,
-                        )
-                        .map_err(|f| f.1.as_str().to_string())?;
-                    true
-                };
+                        .step_rates(t_s, &vector(6), &vector(9), &mut state)
+                        .map(|()| true)
+                }
+                .map_err(|f| f.1.as_str().to_string())?;
                 if ready {
                     // SAFETY: repr(C); its first OUTPUT_WIDTH fields are the row's doubles in
                     // order (tested in `outputs`).
@@ -414,7 +410,13 @@ unsafe fn with_instance(
     let Some(instance) = (unsafe { component.cast::<Instance>().as_mut() }) else {
         return FMI2_ERROR;
     };
-    let logger = (instance.logger, instance.environment, instance.name.clone());
+    // Copied out before `body` borrows the instance; the name's pointer stays valid while the
+    // instance lives, so the hot path clones nothing.
+    let logger = (
+        instance.logger,
+        instance.environment,
+        instance.name.as_ptr(),
+    );
     match catch_unwind(AssertUnwindSafe(|| body(instance))) {
         Ok(status) => status,
         Err(_) => {
@@ -423,7 +425,7 @@ unsafe fn with_instance(
                 unsafe {
                     logger(
                         environment,
-                        name.as_ptr(),
+                        name,
                         FMI2_FATAL,
                         c"strapdown".as_ptr(),
                         c"%s".as_ptr(),
@@ -499,7 +501,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             logger,
             environment,
             params: StrapdownParams::default(),
-            inputs: [0.0; 12],
+            inputs: [0.0; NAVIGATION_INPUTS.len()],
             outputs: [0.0; OUTPUT_WIDTH],
             flags: 0,
             valid: false,
@@ -914,6 +916,7 @@ fn enumeration_type(names: &[&str]) -> Option<&'static str> {
         (&LEVEL_NAMES[..], "Level"),
         (&ELLIPSOID_NAMES[..], "Ellipsoid"),
         (&GRAVITY_MODEL_NAMES[..], "GravityModel"),
+        (&LATITUDE_KIND_NAMES[..], "LatitudeKind"),
         (&ATTITUDE_METHOD_NAMES[..], "AttitudeMethod"),
         (&FORWARD_START_NAMES[..], "ForwardStart"),
     ]
