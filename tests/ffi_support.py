@@ -93,3 +93,28 @@ def assert_bit_identical(actual: np.ndarray[Any, Any], expected: np.ndarray[Any,
             f"row {row}, column {column}: {actual[row, column]!r} != {expected[row, column]!r} "
             f"({int((~same).sum())} cells differ)"
         )
+
+
+def smooth_increments(
+    h_s: float, samples: int
+) -> tuple[np.ndarray[Any, Any], np.ndarray[Any, Any], np.ndarray[Any, Any]]:
+    """Time stamps and the exact angle and velocity increments over (t − h, t] of a smooth
+    rotation and specific force, each row tagged at the end of its interval
+    (docs/increments.md): ``t_s`` (N,), ``dtheta_b_rad`` (N, 3), ``dv_b_m_s`` (N, 3)."""
+    t_s = np.arange(samples) * h_s
+    start = t_s - h_s
+    dtheta = np.column_stack(
+        [
+            0.25 * (np.cos(0.8 * start) - np.cos(0.8 * t_s)),
+            0.3 * (np.sin(t_s) - np.sin(start)),
+            np.full_like(t_s, 0.1 * h_s),
+        ]
+    )
+    dv = np.column_stack(
+        [
+            0.25 * (np.cos(2.0 * start) - np.cos(2.0 * t_s)),
+            np.full_like(t_s, 9.8 * h_s),
+            dtheta[:, 1],
+        ]
+    )
+    return t_s, dtheta, dv

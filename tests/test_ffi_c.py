@@ -12,7 +12,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from ffi_support import assert_bit_identical, build_example, every_sample, state_rows
+from ffi_support import (
+    assert_bit_identical,
+    build_example,
+    every_sample,
+    smooth_increments,
+    state_rows,
+)
 
 import strapdown
 from strapdown import _core
@@ -103,20 +109,7 @@ def test_rates_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> None:
 
 
 def test_increments_in_give_the_python_numbers_bit_for_bit(navigate: Path) -> None:
-    # Exact increments of a smooth rotation and specific force over (t − h, t] at 200 Hz.
-    h = 0.005
-    t_s = np.arange(1000) * h
-    start = t_s - h
-    dtheta = np.column_stack(
-        [
-            0.25 * (np.cos(0.8 * start) - np.cos(0.8 * t_s)),
-            0.3 * (np.sin(t_s) - np.sin(start)),
-            np.full_like(t_s, 0.1 * h),
-        ]
-    )
-    dv = np.column_stack(
-        [0.25 * (np.cos(2.0 * start) - np.cos(2.0 * t_s)), np.full_like(t_s, 9.8 * h), dtheta[:, 1]]
-    )
+    t_s, dtheta, dv = smooth_increments(0.005, 1000)  # 200 Hz
     config = strapdown.NavigationConfig(ellipsoid="wgs84")
     expected = strapdown.navigate_increments(t_s, dtheta, dv, config)
     doubles, flags = _run_c(navigate, t_s, dtheta, dv, input=2, ellipsoid=2)

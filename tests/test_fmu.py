@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import pytest
 import xarray as xr
-from ffi_support import STATE_VARIABLES, every_sample, state_rows
+from ffi_support import STATE_VARIABLES, every_sample, smooth_increments, state_rows
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
@@ -182,21 +182,8 @@ def test_navigation_fmu_gives_the_python_numbers_on_launch(tmp_path: Path) -> No
 
 def test_navigation_fmu_takes_increments_as_navigate_increments_does(tmp_path: Path) -> None:
     path = _export(tmp_path)
-    # Exact increments over (t - h, t] of a smooth rotation and specific force, each row tagged
-    # at the end of its interval (docs/increments.md).
     h = 1e-3
-    t_s = np.arange(1500) * h
-    start = t_s - h
-    dtheta = np.column_stack(
-        [
-            0.25 * (np.cos(0.8 * start) - np.cos(0.8 * t_s)),
-            0.3 * (np.sin(t_s) - np.sin(start)),
-            np.full_like(t_s, 0.1 * h),
-        ]
-    )
-    dv = np.column_stack(
-        [0.25 * (np.cos(2.0 * start) - np.cos(2.0 * t_s)), np.full_like(t_s, 9.8 * h), dtheta[:, 1]]
-    )
+    t_s, dtheta, dv = smooth_increments(h, 1500)
     result = _simulate_navigation(
         path, t_s, dtheta, dv, INCREMENT_INPUTS, {"input": 2, "ellipsoid": 2}
     )

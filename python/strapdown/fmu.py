@@ -25,9 +25,10 @@ import platform
 import sys
 import zipfile
 from pathlib import Path
-from typing import Any, Final
+from typing import Any, Final, get_args
 
 from strapdown import __version__
+from strapdown.earth import GravityModelName
 from strapdown.errors import InternalError, InvalidInputError
 
 MODELS: Final = {"navigation": 0, "instruments": 1}
@@ -40,15 +41,11 @@ _LIBRARY_NAMES: Final = {
 }
 _LEVELS: Final = ("naive", "paper", "full")
 _ELLIPSOIDS: Final = ("krasovsky_triaxial", "krasovsky_1940", "wgs84")
-_GRAVITY_MODELS: Final = (
-    "maccullagh",
-    "paper-printed",
-    "j2",
-    "central",
-    "wgs84-normal",
-    "zonal-j6",
+_GRAVITY_MODELS: Final = tuple(
+    name for name in get_args(GravityModelName) if name != "spherical-harmonics"
 )
-"""The gravity models of the C library, code = index (``GRAVITY_MODEL_NAMES`` of params.rs)."""
+"""The gravity models of the C library, code = index (``GRAVITY_MODEL_NAMES`` of params.rs:
+the core's order without the model read from a file)."""
 _LATITUDE_KINDS: Final = ("planetocentric", "geodetic")
 _ATTITUDE_METHODS: Final = ("rotation-vector", "poisson")
 
