@@ -199,6 +199,23 @@ def test_navigation_fmu_takes_increments_as_navigate_increments_does(tmp_path: P
     assert abs(result["yaw_rad"][valid][-1] - result["yaw_rad"][valid][0]) > 1e-3
 
 
+def test_navigation_fmu_takes_rates_as_navigate_does(tmp_path: Path) -> None:
+    path = _export(tmp_path)
+    t_s = np.arange(1500) / 1000.0
+    omega = np.column_stack([0.2 * np.sin(0.8 * t_s), 0.3 * np.cos(t_s), np.full_like(t_s, 0.1)])
+    w = np.column_stack([0.5 * np.sin(2.0 * t_s), np.full_like(t_s, 9.8), 0.3 * np.cos(t_s)])
+    rates = (
+        *(f"imu_omega_b_{axis}_rad_s" for axis in "xyz"),
+        *(f"imu_w_b_{axis}_m_s2" for axis in "xyz"),
+    )
+    result = _simulate_navigation(path, t_s, omega, w, rates, {"input": 1, "ellipsoid": 2})
+    expected = strapdown.navigate(t_s, omega, w, strapdown.NavigationConfig(ellipsoid="wgs84"))
+    # No latency: the state of each sample comes out of its own step.
+    _assert_same_states(path, result, expected, 1e-3)
+    assert result["state_valid"][1]
+    assert result["state_time_s"][1] == 0.0
+
+
 def _geodetic_scenario(gravity_model: str) -> strapdown.Scenario:
     """The paper's instruments and angles, started geodetically near Paris on WGS-84 with a
     launch azimuth, a local-level attitude and a NED velocity, the Earth rotating."""
