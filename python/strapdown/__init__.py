@@ -9,7 +9,8 @@ frame.
 
 from __future__ import annotations
 
-from strapdown import compensation, earth, evaluation, instruments, navigation, sensors, truth
+from typing import TYPE_CHECKING, Any
+
 from strapdown._core import __version__
 from strapdown.errors import (
     InternalError,
@@ -19,20 +20,63 @@ from strapdown.errors import (
     RunStoppedError,
     StrapdownError,
 )
-from strapdown.navigation import (
-    AngleNavigator,
-    IncrementNavigator,
-    NavigationConfig,
-    Navigator,
-    VerticalAiding,
-    navigate,
-    navigate_batch,
-    navigate_increments,
-    process_angles,
+
+if TYPE_CHECKING:
+    from strapdown import compensation, earth, evaluation, instruments, navigation, sensors, truth
+    from strapdown.navigation import (
+        AngleNavigator,
+        IncrementNavigator,
+        NavigationConfig,
+        Navigator,
+        VerticalAiding,
+        navigate,
+        navigate_batch,
+        navigate_increments,
+        process_angles,
+    )
+    from strapdown.processing import process
+    from strapdown.scenario import Scenario, load_scenario
+    from strapdown.simulation import compare, simulate
+
+_SUBMODULES = frozenset(
+    {"compensation", "earth", "evaluation", "instruments", "navigation", "sensors", "truth"}
 )
-from strapdown.processing import process
-from strapdown.scenario import Scenario, load_scenario
-from strapdown.simulation import compare, simulate
+_LAZY = {
+    "AngleNavigator": "strapdown.navigation",
+    "IncrementNavigator": "strapdown.navigation",
+    "NavigationConfig": "strapdown.navigation",
+    "Navigator": "strapdown.navigation",
+    "VerticalAiding": "strapdown.navigation",
+    "navigate": "strapdown.navigation",
+    "navigate_batch": "strapdown.navigation",
+    "navigate_increments": "strapdown.navigation",
+    "process_angles": "strapdown.navigation",
+    "process": "strapdown.processing",
+    "Scenario": "strapdown.scenario",
+    "load_scenario": "strapdown.scenario",
+    "compare": "strapdown.simulation",
+    "simulate": "strapdown.simulation",
+}
+"""Where each public name lives. They are imported on first use (PEP 562): ``strapdown run``
+starts its figures process before xarray, scipy and pydantic are imported, and a command
+that needs none of them (``strapdown --version``, ``strapdown show``) does not pay for them."""
+
+
+def __getattr__(name: str) -> Any:
+    import importlib
+
+    if name in _SUBMODULES:
+        return importlib.import_module(f"strapdown.{name}")
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value  # found directly from now on
+        return value
+    raise AttributeError(f"module 'strapdown' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
 
 __all__ = [
     "AngleNavigator",

@@ -271,19 +271,24 @@ def _draw_run_figures(result: Any, folder: Path, *, with_errors: bool = False) -
         plots.error_figures(result, folder)
 
 
-_PRELOADED = ("dask.array", "h5netcdf", "scipy.io", "strapdown.plots")
-"""Modules of the output stage (dask.array is what xarray imports to check every new
-variable) that a run imports while it navigates: see :func:`_preload`."""
+_FIGURE_MODULES = ("strapdown.plots",)
+"""What the figures process needs (matplotlib): imported while the run navigates, so that the
+process forked after the navigation starts drawing at once; see :func:`_preload`."""
+
+_FILE_MODULES = ("h5netcdf", "scipy.io")
+"""What trajectory.nc and trajectory.mat need: imported while trajectory.csv is formatted in
+compiled code without the GIL; see :func:`_preload`."""
 
 
-def _preload() -> threading.Thread:
-    """Import :data:`_PRELOADED` in a thread while the navigation runs in compiled code without
-    the GIL, on the other core; about half a second of imports leaves the run's critical path.
-    Joined before the figures process is forked (a fork must not copy a running thread). A
-    module that fails to import here fails again, with its message, where it is used."""
+def _preload(names: tuple[str, ...]) -> threading.Thread:
+    """Import ``names`` in a thread while this one runs compiled code without the GIL (the
+    navigation, the CSV formatting), on the other core: the imports leave the run's critical
+    path. A thread started before the figures process is forked is joined before the fork (a
+    fork must not copy a running thread). A module that fails to import here fails again, with
+    its message, where it is used."""
 
     def load() -> None:
-        for name in _PRELOADED:
+        for name in names:
             with contextlib.suppress(Exception):
                 importlib.import_module(name)
 
@@ -534,7 +539,7 @@ def run(
         with outputs.output_directory(folder, force=force) as staging:
             _checked_plan(scenario, staging, plan=plan)
             with stages.stage("navigation"):
-                preloading = _preload()
+                preloading = _preload(_FIGURE_MODULES)
                 result, stop = _simulate_or_stop(scenario)
                 preloading.join()
             wanted = scenario.outputs
@@ -545,9 +550,11 @@ def run(
                 else (lambda: None)
             )
             with _in_background(draw) as figures:
+                preloading = _preload(_FILE_MODULES)
                 with stages.stage("csv"):
                     if wanted.csv:
                         outputs.write_csv(result, staging / "trajectory.csv")
+                preloading.join()
                 with stages.stage("mat"):
                     if wanted.mat:
                         outputs.write_mat(result, staging / "trajectory.mat")
@@ -557,15 +564,14 @@ def run(
                 with stages.stage("errors"):
                     if is_truth:
                         outputs.write_errors_csv(result, staging / "errors.csv")
+                with stages.stage("summary"):  # its numbers, while the figures are drawn
+                    summary = outputs.summarize(result)
                 with stages.stage("figures_wait"):
                     stages.seconds["figures_in_parallel"] = round(figures.wait(), 4)
             _check_interrupted()
-            with stages.stage("summary"):
-                summary = outputs.summarize(
-                    result, **_metadata(scenario, scenario_or_file, stages, started, plan)
-                )
-                summary.update(_status(stop))
-                outputs.write_json(summary, staging / "summary.json")
+            summary["metadata"] = _metadata(scenario, scenario_or_file, stages, started, plan)
+            summary.update(_status(stop))
+            outputs.write_json(summary, staging / "summary.json")
             unreported = report.add_report(
                 staging, scenario_or_file, scenario, command="run", dataset=result
             )

@@ -29,7 +29,6 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from strapdown._validation import FloatArray, finite_scalar, rows3
 from strapdown.errors import InvalidInputError
@@ -176,6 +175,8 @@ def element_turns(misalignment_rad: Mapping[str, Any]) -> list[list[list[float]]
     instrument's, or None: what :func:`misaligned_angles` does with one forward run per
     misaligned instrument, in one run.
     """
+    from scipy.spatial.transform import Rotation  # scipy.spatial: 0.15 s, for misalignments only
+
     turns: list[list[list[float]] | None] = [None] * 6
     for name, value in misalignment_rad.items():
         _instrument(name, INSTRUMENTS, "misalignment_rad")
@@ -218,6 +219,8 @@ def misaligned_angles(
             (w_b_m_s2, "w_b_m_s2"),
         )
     ]
+    from scipy.spatial.transform import Rotation
+
     beta, phi = (np.array(a, dtype=np.float64) for a in forward(*inputs))
     angles = {"G": beta, "A": phi}
     for name, value in misalignment_rad.items():

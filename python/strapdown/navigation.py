@@ -54,7 +54,7 @@ import numpy.typing as npt
 import xarray as xr
 from numpy.typing import ArrayLike
 
-from strapdown import _core
+from strapdown import _core, _duck_dask
 from strapdown._validation import FloatArray, column, finite_scalar, rows3
 from strapdown.earth import (
     KHARKIV,
@@ -70,6 +70,8 @@ from strapdown.earth import (
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
 from strapdown.frames import BODY_AXES, BodyAxesName, body_axes_matrix
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
+
+_duck_dask.register()  # before any result is built
 
 __all__ = [
     "AngleNavigator",
