@@ -72,12 +72,9 @@ def test_run_imports_neither_dask_arrays_nor_the_other_commands(tmp_path: Path) 
         "    assert not error.code, error.code\n"
         "names = ('dask.array', 'distributed', 'scipy.spatial', 'bokeh', 'zarr',\n"
         "    'strapdown.processing', 'strapdown.logs', 'strapdown.montecarlo')\n"
-        "print(json.dumps([name for name in names if name in sys.modules]))\n"
+        "print(json.dumps({'imported': [name for name in names if name in sys.modules]}))\n"
     )
-    process = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=300
-    )
-    assert json.loads(process.stdout.strip().splitlines()[-1]) == []
+    assert _modules_after(code) == {"imported": []}
     assert (output / "trajectory.nc").exists()
     assert (output / "velocity.png").exists()
 
