@@ -59,22 +59,35 @@ def test_unknown_attribute_of_strapdown_is_an_attribute_error() -> None:
 
 def test_run_imports_neither_dask_arrays_nor_the_other_commands(tmp_path: Path) -> None:
     """`strapdown run` writes every file without dask.array (xarray's dask check), scipy.spatial
-    (misalignments only), bokeh (the report is built in the browser) or the log readers."""
+    (misalignments only), bokeh (the report is built in the browser) or the log readers. A
+    complete run ends with ``os._exit`` (no interpreter teardown), here wrapped to list the
+    modules first."""
     output = tmp_path / "run"
     code = (
-        "import json, sys\n"
+        "import json, os, sys\n"
         "import strapdown.cli\n"
-        "sys.argv = ['strapdown', 'run', 'paper', '--duration-s', '1', '-q', '-o', "
+        "names = ('xarray', 'matplotlib', 'h5netcdf', 'scipy.io', 'dask.array', 'distributed',\n"
+        "    'scipy.spatial', 'bokeh', 'zarr', 'strapdown.processing', 'strapdown.logs',\n"
+        "    'strapdown.montecarlo')\n"
+        "exit_now = os._exit\n"
+        "def listed(code):\n"
+        "    imported = [name for name in names if name in sys.modules]\n"
+        "    print(json.dumps({'code': code, 'imported': imported}), flush=True)\n"
+        "    exit_now(code)\n"
+        "os._exit = listed\n"
+        "sys.argv = ['strapdown', 'run', 'paper', '--duration-s', '1', '-o', "
         f"{str(output)!r}]\n"
-        "try:\n"
-        "    strapdown.cli.main()\n"
-        "except SystemExit as error:\n"
-        "    assert not error.code, error.code\n"
-        "names = ('dask.array', 'distributed', 'scipy.spatial', 'bokeh', 'zarr',\n"
-        "    'strapdown.processing', 'strapdown.logs', 'strapdown.montecarlo')\n"
-        "print(json.dumps({'imported': [name for name in names if name in sys.modules]}))\n"
+        "strapdown.cli.main()\n"
     )
-    assert _modules_after(code) == {"imported": []}
+    process = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=300
+    )
+    *printed, last = process.stdout.strip().splitlines()
+    assert json.loads(last) == {
+        "code": 0,
+        "imported": ["xarray", "matplotlib", "h5netcdf", "scipy.io"],
+    }
+    assert f"written to {output}" in " ".join(" ".join(printed).split())
     assert (output / "trajectory.nc").exists()
     assert (output / "velocity.png").exists()
 

@@ -407,6 +407,13 @@ def _check_interrupted() -> None:
         raise Interrupted(_received[0])
 
 
+_finished = threading.Event()
+"""Set by a command whose files are complete and closed and whose child processes have ended
+(``run``): :func:`main` then ends the process with ``os._exit`` once the output streams are
+flushed, instead of tearing down the interpreter, which with xarray, matplotlib and scipy
+loaded costs about 0.3 s of the paper run's critical path and leaves nothing to clean up."""
+
+
 _T = TypeVar("_T")
 _WORKER_GRACE_S = 0.1
 
@@ -597,6 +604,7 @@ def run(
             f"{final['height_m']:.6g} m; written to {folder} "
             f"in {time.perf_counter() - started:.2f} s"
         )
+    _finished.set()
 
 
 @app.command("compare")
@@ -842,9 +850,10 @@ def montecarlo(
 
 
 def _exit_now(code: int) -> None:
-    """Ends the process at once with ``code``, the output folder already removed: a normal exit
-    would first tear down the interpreter, which with the run's worker thread still inside the
-    core took a second or more (issue 12, defect 6: act on Ctrl-C within 1 s)."""
+    """Ends the process at once with ``code`` once the output streams are flushed: a normal
+    exit would first tear down the interpreter, which with the run's worker thread still inside
+    the core took a second or more (issue 12, defect 6: act on Ctrl-C within 1 s; the output
+    folder is removed first), and after a complete run about 0.3 s (see :data:`_finished`)."""
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):
             stream.flush()
@@ -859,6 +868,10 @@ def main() -> None:
         signal.signal(number, _on_signal)
     try:
         app(standalone_mode=True)
+    except SystemExit as ending:
+        if _finished.is_set() and not ending.code:
+            _exit_now(0)
+        raise
     except Interrupted as interruption:
         _print_error("interrupted", f"{interruption}; no output folder was written")
         _exit_now(128 + interruption.number)
