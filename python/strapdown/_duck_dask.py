@@ -43,19 +43,17 @@ class DaskArrayOnceImported(metaclass=_OnceImported):
     """Stands for ``dask.array.Array`` in ``isinstance``: the same answer, without the import."""
 
 
-def register() -> bool:
+def register() -> None:
     """Put the dask entry in xarray's duck-array cache, unless dask.array is already imported or
-    xarray has asked already; True if it was put there."""
-    try:
-        from xarray.namedarray import pycompat
-    except ImportError:  # pragma: no cover - xarray is a dependency
-        return False
+    xarray has asked already."""
+    from xarray.namedarray import pycompat
+
     cache = getattr(pycompat, "_cached_duck_array_modules", None)
     base = getattr(pycompat, "DuckArrayModule", None)
     if not isinstance(cache, dict) or not isinstance(base, type) or "dask" in cache:
-        return False
+        return
     if "dask.array" in sys.modules:
-        return False
+        return
 
     class _Dask(base):  # type: ignore[misc, valid-type]
         """xarray's record of the dask module, read when asked instead of at its creation."""
@@ -82,4 +80,3 @@ def register() -> bool:
             return (DaskArrayOnceImported,)
 
     cache["dask"] = _Dask()
-    return True
