@@ -271,19 +271,24 @@ def _draw_run_figures(result: Any, folder: Path, *, with_errors: bool = False) -
         plots.error_figures(result, folder)
 
 
-_PRELOADED = ("dask.array", "h5netcdf", "scipy.io", "strapdown.plots")
-"""Modules of the output stage (dask.array is what xarray imports to check every new
-variable) that a run imports while it navigates: see :func:`_preload`."""
+_FIGURE_MODULES = ("strapdown.plots",)
+"""What the figures process needs (matplotlib): imported while the run navigates, so that the
+process forked after the navigation starts drawing at once; see :func:`_preload`."""
+
+_FILE_MODULES = ("h5netcdf", "scipy.io")
+"""What trajectory.nc and trajectory.mat need: imported while trajectory.csv is formatted in
+compiled code without the GIL; see :func:`_preload`."""
 
 
-def _preload() -> threading.Thread:
-    """Import :data:`_PRELOADED` in a thread while the navigation runs in compiled code without
-    the GIL, on the other core; about half a second of imports leaves the run's critical path.
-    Joined before the figures process is forked (a fork must not copy a running thread). A
-    module that fails to import here fails again, with its message, where it is used."""
+def _preload(names: tuple[str, ...]) -> threading.Thread:
+    """Import ``names`` in a thread while this one runs compiled code without the GIL (the
+    navigation, the CSV formatting), on the other core: the imports leave the run's critical
+    path. A thread started before the figures process is forked is joined before the fork (a
+    fork must not copy a running thread). A module that fails to import here fails again, with
+    its message, where it is used."""
 
     def load() -> None:
-        for name in _PRELOADED:
+        for name in names:
             with contextlib.suppress(Exception):
                 importlib.import_module(name)
 
@@ -400,6 +405,13 @@ def _check_interrupted() -> None:
     """Raises :class:`Interrupted` if a signal arrived whose exception was swallowed."""
     if _received:
         raise Interrupted(_received[0])
+
+
+_finished = threading.Event()
+"""Set by a command whose files are complete and closed and whose child processes have ended
+(``run``): :func:`main` then ends the process with ``os._exit`` once the output streams are
+flushed, instead of tearing down the interpreter, which with xarray, matplotlib and scipy
+loaded costs about 0.3 s of the paper run's critical path and leaves nothing to clean up."""
 
 
 _T = TypeVar("_T")
@@ -534,7 +546,7 @@ def run(
         with outputs.output_directory(folder, force=force) as staging:
             _checked_plan(scenario, staging, plan=plan)
             with stages.stage("navigation"):
-                preloading = _preload()
+                preloading = _preload(_FIGURE_MODULES)
                 result, stop = _simulate_or_stop(scenario)
                 preloading.join()
             wanted = scenario.outputs
@@ -545,9 +557,11 @@ def run(
                 else (lambda: None)
             )
             with _in_background(draw) as figures:
+                preloading = _preload(_FILE_MODULES)
                 with stages.stage("csv"):
                     if wanted.csv:
                         outputs.write_csv(result, staging / "trajectory.csv")
+                preloading.join()
                 with stages.stage("mat"):
                     if wanted.mat:
                         outputs.write_mat(result, staging / "trajectory.mat")
@@ -557,15 +571,14 @@ def run(
                 with stages.stage("errors"):
                     if is_truth:
                         outputs.write_errors_csv(result, staging / "errors.csv")
+                with stages.stage("summary"):  # its numbers, while the figures are drawn
+                    summary = outputs.summarize(result)
                 with stages.stage("figures_wait"):
                     stages.seconds["figures_in_parallel"] = round(figures.wait(), 4)
             _check_interrupted()
-            with stages.stage("summary"):
-                summary = outputs.summarize(
-                    result, **_metadata(scenario, scenario_or_file, stages, started, plan)
-                )
-                summary.update(_status(stop))
-                outputs.write_json(summary, staging / "summary.json")
+            summary["metadata"] = _metadata(scenario, scenario_or_file, stages, started, plan)
+            summary.update(_status(stop))
+            outputs.write_json(summary, staging / "summary.json")
             unreported = report.add_report(
                 staging, scenario_or_file, scenario, command="run", dataset=result
             )
@@ -591,6 +604,7 @@ def run(
             f"{final['height_m']:.6g} m; written to {folder} "
             f"in {time.perf_counter() - started:.2f} s"
         )
+    _finished.set()
 
 
 @app.command("compare")
@@ -836,9 +850,10 @@ def montecarlo(
 
 
 def _exit_now(code: int) -> None:
-    """Ends the process at once with ``code``, the output folder already removed: a normal exit
-    would first tear down the interpreter, which with the run's worker thread still inside the
-    core took a second or more (issue 12, defect 6: act on Ctrl-C within 1 s)."""
+    """Ends the process at once with ``code`` once the output streams are flushed: a normal
+    exit would first tear down the interpreter, which with the run's worker thread still inside
+    the core took a second or more (issue 12, defect 6: act on Ctrl-C within 1 s; the output
+    folder is removed first), and after a complete run about 0.3 s (see :data:`_finished`)."""
     for stream in (sys.stdout, sys.stderr):
         with contextlib.suppress(OSError, ValueError):
             stream.flush()
@@ -853,6 +868,10 @@ def main() -> None:
         signal.signal(number, _on_signal)
     try:
         app(standalone_mode=True)
+    except SystemExit as ending:
+        if _finished.is_set() and not ending.code:
+            _exit_now(0)
+        raise
     except Interrupted as interruption:
         _print_error("interrupted", f"{interruption}; no output folder was written")
         _exit_now(128 + interruption.number)
