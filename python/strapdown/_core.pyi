@@ -167,6 +167,8 @@ _RunOutcome = tuple[int, BaseException | None]
 
 OUTPUT_WIDTH: int
 FLAGS: list[tuple[str, int]]
+INSTRUMENT_FLAGS: list[tuple[str, int]]
+INSTRUMENT_BITS: int
 DEFAULT_LAUNCH_LATITUDE_RAD: float
 DEFAULT_LAUNCH_LONGITUDE_RAD: float
 DEFAULT_GRAVITY_MODEL: str

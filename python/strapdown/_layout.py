@@ -58,20 +58,28 @@ def component_column(variable: str, axis: str) -> str:
     return f"{prefix}_{axis}_{unit}"
 
 
-def _csv_columns(groups: tuple[tuple[str, str, str], ...] = CSV_GROUPS) -> tuple[str, ...]:
+FLAG_COLUMNS = ("flags", "instrument_flags")
+"""The integer columns that end a ``trajectory.csv``: ``flags`` always, ``instrument_flags``
+(:class:`strapdown.flags.InstrumentFlag`) when the result has the variable."""
+
+
+def _csv_columns(
+    groups: tuple[tuple[str, str, str], ...] = CSV_GROUPS, flags: tuple[str, ...] = ("flags",)
+) -> tuple[str, ...]:
     columns = ["t_s"]
     for variable, prefix, _ in groups:
         if prefix:
             columns.extend(component_column(variable, axis) for axis in AXES)
         else:
             columns.append(variable)
-    columns.append("flags")
+    columns.extend(flags)
     return tuple(columns)
 
 
 CSV_COLUMNS = _csv_columns()
 """The columns every ``trajectory.csv`` has, in order (:func:`csv_groups` adds those of
-:data:`EXTRA_CSV_GROUPS` the result holds before ``flags``)."""
+:data:`EXTRA_CSV_GROUPS` the result holds before ``flags``, :func:`flag_columns`
+``instrument_flags`` after it)."""
 
 
 def csv_groups(variables: Collection[str]) -> tuple[tuple[str, str, str], ...]:
@@ -80,6 +88,11 @@ def csv_groups(variables: Collection[str]) -> tuple[tuple[str, str, str], ...]:
     return CSV_GROUPS + tuple(group for group in EXTRA_CSV_GROUPS if group[0] in variables)
 
 
+def flag_columns(variables: Collection[str]) -> tuple[str, ...]:
+    """The flag columns (:data:`FLAG_COLUMNS`) of a result with ``variables``, in order."""
+    return tuple(name for name in FLAG_COLUMNS if name == "flags" or name in variables)
+
+
 def csv_columns(variables: Collection[str]) -> tuple[str, ...]:
     """The columns of the ``trajectory.csv`` of a result with ``variables``, in order."""
-    return _csv_columns(csv_groups(variables))
+    return _csv_columns(csv_groups(variables), flag_columns(variables))

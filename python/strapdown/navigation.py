@@ -68,6 +68,7 @@ from strapdown.earth import (
     site_and_shape,
 )
 from strapdown.errors import InvalidInputError, PaperMisprintWarning, RunStoppedError
+from strapdown.flags import split
 from strapdown.frames import BODY_AXES, BodyAxesName, body_axes_matrix
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
@@ -612,10 +613,20 @@ def _to_dataset(
         else:
             dims, values = ("time", "quaternion" if width == 4 else "axis"), block
         data[name] = (dims, values, {"units": units, "frame": frame, "long_name": long_name})
+    sample_flags, instrument_flags = split(flags)
     data["flags"] = (
         ("time",),
-        flags,
+        sample_flags,
         {"units": "1", "frame": "", "long_name": "per-sample flags (strapdown_core::flags)"},
+    )
+    data["instrument_flags"] = (
+        ("time",),
+        instrument_flags,
+        {
+            "units": "1",
+            "frame": "",
+            "long_name": "per-instrument flags (strapdown.flags.InstrumentFlag)",
+        },
     )
     return xr.Dataset(
         data,

@@ -11,7 +11,8 @@ launch; spec section 1), ``yaw_rad pitch_rad roll_rad``, ``latitude_rad longitud
 Earth-relative velocity ``v_rel_p_{x,y,z}_m_s`` (P = ECEF), on a biaxial ellipsoid the geodetic
 ``geodetic_latitude_rad geodetic_longitude_rad geodetic_height_m``, the NED velocity
 ``v_north_m_s v_east_m_s v_down_m_s`` and ``local_heading_rad local_pitch_rad local_roll_rad``
-(:data:`strapdown._layout.EXTRA_CSV_GROUPS`, written when the result has them), and ``flags``.
+(:data:`strapdown._layout.EXTRA_CSV_GROUPS`, written when the result has them), ``flags``
+and, when the result has them, ``instrument_flags`` (:class:`strapdown.flags.InstrumentFlag`).
 Each float is written as the shortest decimal that reads back as the same float64 (``0.003``, not
 ``0.0030000000000000001``; formatted by the compiled core, :func:`strapdown._core.csv_rows`, a
 chunk of rows at a time), so the CSV, MAT and NetCDF files hold the same float64 numbers.
@@ -45,10 +46,10 @@ import xarray as xr
 
 from strapdown import _core
 from strapdown._layout import AXES as _AXES
-from strapdown._layout import CSV_COLUMNS, csv_columns, csv_groups
+from strapdown._layout import CSV_COLUMNS, csv_columns, csv_groups, flag_columns
 from strapdown._layout import CSV_GROUPS as _CSV_GROUPS
 from strapdown.errors import InvalidInputError, OutputError, StrapdownError
-from strapdown.flags import Flag
+from strapdown.flags import Flag, InstrumentFlag, instrument_name
 
 try:
     import fcntl
@@ -59,9 +60,11 @@ __all__ = [
     "CSV_COLUMNS",
     "ERROR_CSV_COLUMNS",
     "FLAG_BITS",
+    "INSTRUMENT_FLAGS",
     "atomic_file",
     "flag_report",
     "flagged_spans",
+    "instrument_flag_report",
     "output_directory",
     "summarize",
     "write_csv",
@@ -271,7 +274,8 @@ def _csv_table(dataset: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[An
     for variable, prefix, _ in csv_groups(set(map(str, dataset.data_vars))):
         values = dataset[variable].transpose("time", ...).values
         blocks.append(values if prefix else values[:, np.newaxis])
-    return np.hstack(blocks).astype(np.float64), dataset["flags"].values.astype(np.uint32)
+    flags = [dataset[name].values for name in flag_columns(set(map(str, dataset.data_vars)))]
+    return np.hstack(blocks).astype(np.float64), np.column_stack(flags).astype(np.uint32)
 
 
 _CSV_CHUNK_ROWS = 16384
@@ -286,7 +290,7 @@ def _write_numeric_csv(
     flags: np.ndarray[Any, Any] | None = None,
 ) -> None:
     """``numbers`` (N, K) as CSV rows under ``header``, each float as its shortest round-trip
-    decimal, with ``flags`` (N,) as an integer last column when given."""
+    decimal, with ``flags`` (N, J) as the integer last columns when given."""
     table = np.ascontiguousarray(numbers, dtype=np.float64)
     bits = None if flags is None else np.ascontiguousarray(flags, dtype=np.uint32)
     with atomic_file(path) as temporary, temporary.open("wb") as stream:
@@ -372,18 +376,43 @@ NOTABLE_FLAGS = tuple(name for name in FLAG_BITS if name != "edge_window")
 the first and last few samples of every run (the derivative stencil's edges)."""
 
 
-def flag_report(dataset: xr.Dataset) -> dict[str, tuple[int, float]]:
-    """For each flag of :data:`NOTABLE_FLAGS` set in some sample of ``dataset``: the number of
-    samples with it and the time (s) of the first one."""
-    flags = dataset["flags"].values.astype(np.uint32)
+def _count_and_first(
+    dataset: xr.Dataset, variable: str, masks: dict[str, int]
+) -> dict[str, tuple[int, float]]:
+    """For each name of ``masks`` whose bits are set in some sample of ``dataset[variable]``:
+    the number of samples with them and the time (s) of the first one."""
+    bits = dataset[variable].values.astype(np.uint32)
     t_s = dataset["t_s"].values
     report: dict[str, tuple[int, float]] = {}
-    for name in NOTABLE_FLAGS:
-        bit = FLAG_BITS[name]
-        hit = np.flatnonzero(flags & np.uint32(1 << bit))
+    for name, mask in masks.items():
+        hit = np.flatnonzero(bits & np.uint32(mask))
         if hit.size:
             report[name] = (int(hit.size), float(t_s[hit[0]]))
     return report
+
+
+def flag_report(dataset: xr.Dataset) -> dict[str, tuple[int, float]]:
+    """For each flag of :data:`NOTABLE_FLAGS` set in some sample of ``dataset``: the number of
+    samples with it and the time (s) of the first one."""
+    return _count_and_first(
+        dataset, "flags", {name: 1 << FLAG_BITS[name] for name in NOTABLE_FLAGS}
+    )
+
+
+INSTRUMENT_FLAGS = {str(flag.name).lower(): flag for flag in InstrumentFlag}
+"""The per-instrument flags (:class:`strapdown.flags.InstrumentFlag`) by the name summary.json
+gives them (``gyro_z_saturated``)."""
+
+
+def instrument_flag_report(dataset: xr.Dataset) -> dict[str, tuple[int, float]]:
+    """For each per-instrument flag set in some sample of ``dataset["instrument_flags"]``, by its
+    console name (``"gyro z saturated"``): the number of samples with it and the time (s) of the
+    first one. Empty for a result without the variable."""
+    if "instrument_flags" not in dataset:
+        return {}
+    return _count_and_first(
+        dataset, "instrument_flags", {instrument_name(f): int(f) for f in InstrumentFlag}
+    )
 
 
 def flagged_spans(t_s: Any, flags: Any) -> list[tuple[float, float]]:
@@ -406,13 +435,21 @@ def summarize(dataset: xr.Dataset, **metadata: Any) -> dict[str, Any]:
     flag_counts = {
         name: int(np.count_nonzero(flags & np.uint32(1 << bit))) for name, bit in FLAG_BITS.items()
     }
-    return {
+    summary = {
         "metadata": metadata,
         "samples": int(dataset.sizes["time"]),
         "final_state": _state(dataset, -1),
         "extremes": _extremes(dataset),
         "flagged_samples": {k: v for k, v in flag_counts.items() if v},
     }
+    if "instrument_flags" in dataset:
+        bits = dataset["instrument_flags"].values.astype(np.uint32)
+        counts = {
+            name: int(np.count_nonzero(bits & np.uint32(flag)))
+            for name, flag in INSTRUMENT_FLAGS.items()
+        }
+        summary["flagged_instruments"] = {k: v for k, v in counts.items() if v}
+    return summary
 
 
 def write_table_csv(rows: list[dict[str, Any]], path: Path) -> None:

@@ -778,6 +778,10 @@ def _summary_section(
             "<th>spans (first and last flagged sample), shaded on the plots</th></tr></thead>"
             f"<tbody>{''.join(rows_html)}</tbody></table>"
         )
+    instruments = folder.summary.get("flagged_instruments", {}) if folder.summary else {}
+    if instruments:
+        listed = ", ".join(f"{_esc(name)}: {count}" for name, count in instruments.items())
+        parts.append(f'<p class="instrument-flags">Samples per instrument: {listed}.</p>')
     return "".join(parts)
 
 

@@ -419,6 +419,19 @@ const FLAGS: [(&str, u32); 9] = [
     ("DIVERGED", flags::DIVERGED),
 ];
 
+/// The per-instrument bits of `strapdown_core::flags` (the word's `INSTRUMENT_BITS`), by name.
+const INSTRUMENT_FLAGS: [(&str, u32); 9] = [
+    ("GYRO_X_SATURATED", flags::GYRO_X_SATURATED),
+    ("GYRO_Y_SATURATED", flags::GYRO_Y_SATURATED),
+    ("GYRO_Z_SATURATED", flags::GYRO_Z_SATURATED),
+    ("ACCEL_X_SATURATED", flags::ACCEL_X_SATURATED),
+    ("ACCEL_Y_SATURATED", flags::ACCEL_Y_SATURATED),
+    ("ACCEL_Z_SATURATED", flags::ACCEL_Z_SATURATED),
+    ("ACCEL_X_STUCK", flags::ACCEL_X_STUCK),
+    ("ACCEL_Y_STUCK", flags::ACCEL_Y_STUCK),
+    ("ACCEL_Z_STUCK", flags::ACCEL_Z_STUCK),
+];
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Navigator>()?;
     m.add_function(wrap_pyfunction!(output_fields, m)?)?;
@@ -434,6 +447,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(navigate_batch, m)?)?;
     m.add("OUTPUT_WIDTH", OUTPUT_WIDTH)?;
     m.add("FLAGS", FLAGS.to_vec())?;
+    m.add("INSTRUMENT_FLAGS", INSTRUMENT_FLAGS.to_vec())?;
+    m.add("INSTRUMENT_BITS", flags::INSTRUMENT_BITS)?;
     let defaults = NavigationConfig::default();
     m.add("DEFAULT_LAUNCH_LATITUDE_RAD", defaults.launch_latitude_rad)?;
     m.add("DEFAULT_GRAVITY_MODEL", defaults.gravity_model.name())?;

@@ -1,25 +1,26 @@
 //! The text of the CSV result files (`strapdown.outputs`, `trajectory.csv` and `errors.csv`):
 //! rows of float64 numbers, each written as the shortest decimal that reads back as the same
 //! float64 (Rust's `{:?}` of `f64`: `0.003`, not `0.0030000000000000001`; `1e-7`, `-0.0`,
-//! `NaN`, `inf`), comma-separated, optionally followed by an unsigned integer flags column.
+//! `NaN`, `inf`), comma-separated, optionally followed by unsigned integer flag columns.
 //! The CSV therefore holds exactly the float64 numbers of the MAT and NetCDF files.
 
 use std::fmt::Write as _;
 
-use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::errors::{detached, invalid};
 
-/// The lines of `numbers` (N, K), C-contiguous float64, each followed by `,flags[i]` when
-/// `flags` (N,) uint32 is given; every line ends with a newline. ASCII bytes.
+/// The lines of `numbers` (N, K), C-contiguous float64, each followed by the row of `flags`
+/// (N, J) uint32 when given (the flag columns: `flags`, and `instrument_flags` where a result
+/// has them); every line ends with a newline. ASCII bytes.
 #[pyfunction]
 #[pyo3(signature = (numbers, flags=None))]
 fn csv_rows<'py>(
     py: Python<'py>,
     numbers: PyReadonlyArray2<'py, f64>,
-    flags: Option<PyReadonlyArray1<'py, u32>>,
+    flags: Option<PyReadonlyArray2<'py, u32>>,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let shape = numbers.shape();
     let (rows, width) = (shape[0], shape[1]);
@@ -31,14 +32,13 @@ fn csv_rows<'py>(
             let values = array
                 .as_slice()
                 .map_err(|_| invalid("flags must be a C-contiguous uint32 array"))?;
-            if values.len() != rows {
+            let (flag_rows, flag_width) = (array.shape()[0], array.shape()[1]);
+            if flag_rows != rows || flag_width == 0 {
                 return Err(invalid(format!(
-                    "flags has {} samples but numbers has {rows} rows; they must have the same \
-                     length",
-                    values.len()
+                    "flags has shape ({flag_rows}, {flag_width}) but numbers has {rows} rows;                      give (N, J) with N = {rows} and J >= 1"
                 )));
             }
-            Some(values)
+            Some((values, flag_width))
         }
         None => None,
     };
@@ -47,14 +47,13 @@ fn csv_rows<'py>(
             "numbers has no columns and no flags are given: rows would be empty",
         ));
     }
-    let text = detached(py, || format_rows(flat, width.max(1), flag_values))?;
+    let text = detached(py, || format_rows(flat, width.max(1), flag_values, rows))?;
     Ok(PyBytes::new(py, text.as_bytes()))
 }
 
-fn format_rows(flat: &[f64], width: usize, flags: Option<&[u32]>) -> String {
+fn format_rows(flat: &[f64], width: usize, flags: Option<(&[u32], usize)>, rows: usize) -> String {
     // About 20 characters a number; the exact size is not known before formatting.
-    let mut text = String::with_capacity(flat.len() * 20 + flags.map_or(0, |f| f.len() * 4));
-    let rows = flags.map_or(flat.len() / width, <[u32]>::len);
+    let mut text = String::with_capacity(flat.len() * 20 + flags.map_or(0, |f| f.0.len() * 4));
     for row in 0..rows {
         let values = flat.get(row * width..(row + 1) * width).unwrap_or(&[]);
         for (column, value) in values.iter().enumerate() {
@@ -64,11 +63,16 @@ fn format_rows(flat: &[f64], width: usize, flags: Option<&[u32]>) -> String {
             // Writing into a String cannot fail.
             let _ = write!(text, "{value:?}");
         }
-        if let Some(flags) = flags {
-            if !values.is_empty() {
-                text.push(',');
+        if let Some((flags, flag_width)) = flags {
+            for (column, bits) in flags[row * flag_width..(row + 1) * flag_width]
+                .iter()
+                .enumerate()
+            {
+                if column > 0 || !values.is_empty() {
+                    text.push(',');
+                }
+                let _ = write!(text, "{bits}");
             }
-            let _ = write!(text, "{}", flags[row]);
         }
         text.push('\n');
     }

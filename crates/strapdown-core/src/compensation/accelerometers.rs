@@ -76,19 +76,22 @@ impl Accelerometers {
         }
     }
 
-    /// Whether some angle of `phi_rad` (by body axis) is at its pendulum's stop (within
-    /// [`STOP_TOLERANCE`]) or beyond.
+    /// The per-instrument `SATURATED` bits (`flags::ELEMENT_SATURATED`) of the angles of
+    /// `phi_rad` (by body axis) at their pendulum's stop (within [`STOP_TOLERANCE`]) or beyond; 0 if
+    /// none is.
     #[inline(always)]
-    pub(super) fn saturated(&self, phi_rad: &Vec3) -> bool {
-        let mut saturated = false;
+    pub(super) fn saturated(&self, phi_rad: &Vec3) -> u32 {
+        let mut saturated = 0;
         for k in 0..3 {
-            saturated |= phi_rad[k].abs() >= self.axes[k].stop_threshold;
+            if phi_rad[k].abs() >= self.axes[k].stop_threshold {
+                saturated |= flags::ELEMENT_SATURATED[k + 3];
+            }
         }
         saturated
     }
 
     /// Marks the pendulums stuck by friction at this sample's φ̇ (`full`); returns
-    /// `FRICTION_BAND` if one is.
+    /// `FRICTION_BAND` and the stuck pendulums' `PENDULUM_STUCK` bits if one is.
     #[inline(always)]
     pub(super) fn mark_stuck(&self, state: &mut AccelerometerState) -> u32 {
         let mut sample_flags = 0;
@@ -96,7 +99,7 @@ impl Accelerometers {
             // A zero threshold (no friction) never holds.
             state.stuck[k] = state.phi_dot[k].abs() < self.axes[k].stuck_rate;
             if state.stuck[k] {
-                sample_flags |= flags::FRICTION_BAND;
+                sample_flags |= flags::FRICTION_BAND | flags::PENDULUM_STUCK[k];
             }
         }
         sample_flags

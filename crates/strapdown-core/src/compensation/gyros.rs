@@ -110,13 +110,16 @@ impl Gyros {
         }
     }
 
-    /// Whether some angle of `beta_rad` (by body axis) is at its gyro's stop (within
-    /// [`STOP_TOLERANCE`]) or beyond.
+    /// The per-instrument `SATURATED` bits (`flags::ELEMENT_SATURATED`) of the angles of
+    /// `beta_rad` (by body axis) at their gyro's stop (within [`STOP_TOLERANCE`]) or beyond; 0 if
+    /// none is.
     #[inline(always)]
-    pub(super) fn saturated(&self, beta_rad: &Vec3) -> bool {
-        let mut saturated = false;
+    pub(super) fn saturated(&self, beta_rad: &Vec3) -> u32 {
+        let mut saturated = 0;
         for k in 0..3 {
-            saturated |= beta_rad[k].abs() >= self.axes[k].stop_threshold;
+            if beta_rad[k].abs() >= self.axes[k].stop_threshold {
+                saturated |= flags::ELEMENT_SATURATED[k];
+            }
         }
         saturated
     }

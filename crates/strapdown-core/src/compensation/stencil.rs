@@ -70,12 +70,14 @@ fn lagrange_derivative_weights(lo: i32, hi: i32) -> ([f64; WIDTH], [f64; WIDTH])
 /// (`INVALID_INPUT`, `SINGULAR`, `EDGE_WINDOW`, and `SATURATED`: an angle at its stop is not
 /// the motion's, so a derivative through it is off, by up to 2 m/s² in W and 0.09 rad/s in ω
 /// just before an element hits its stop), or it lies within a stencil's reach of a pendulum
-/// stuck by friction, where the angle stencils straddle the jump in φ̈ (`FRICTION_BAND`).
+/// stuck by friction, where the angle stencils straddle the jump in φ̈ (`FRICTION_BAND`); with
+/// the instrument bits of those marks, so the derivatives say which instrument they rest on.
 const INHERITED: u32 = flags::INVALID_INPUT
     | flags::SINGULAR
     | flags::EDGE_WINDOW
     | flags::FRICTION_BAND
-    | flags::SATURATED;
+    | flags::SATURATED
+    | flags::INSTRUMENT_BITS;
 
 /// A sample leaving a [`Differentiator`]: the payload and value pushed with it, the derivatives of
 /// the value, and its flags (with the [`INHERITED`] marks of any stencil node, and `EDGE_WINDOW`

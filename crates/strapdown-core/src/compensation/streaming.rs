@@ -178,8 +178,9 @@ impl StreamingCompensator {
         if !(on_grid && finite) {
             sample_flags |= flags::INVALID_INPUT;
         }
-        if model.gyros.saturated(beta_rad) || model.accelerometers.saturated(phi_rad) {
-            sample_flags |= flags::SATURATED;
+        let saturated = model.gyros.saturated(beta_rad) | model.accelerometers.saturated(phi_rad);
+        if saturated != 0 {
+            sample_flags |= flags::SATURATED | saturated;
         }
         sample_flags
     }

@@ -689,13 +689,13 @@ impl SensorSimulator {
             } else {
                 reading.phi_rad[axis] = state.x;
                 if state.mode == Mode::Stuck {
-                    reading.flags |= flags::FRICTION_BAND;
+                    reading.flags |= flags::FRICTION_BAND | flags::PENDULUM_STUCK[axis];
                 }
             }
             let saturated = self.touched_stop[e] || matches!(state.mode, Mode::AtStop { .. });
             reading.saturated[e] = saturated;
             if saturated {
-                reading.flags |= flags::SATURATED;
+                reading.flags |= flags::SATURATED | flags::ELEMENT_SATURATED[e];
             }
         }
         self.touched_stop = [false; 6];
@@ -1393,7 +1393,7 @@ fn algebraic_reading(
         }
         reading.saturated[e] = saturated;
         if saturated {
-            reading.flags |= flags::SATURATED;
+            reading.flags |= flags::SATURATED | flags::ELEMENT_SATURATED[e];
         }
     }
     reading
