@@ -307,12 +307,16 @@ def _load(
     level: LevelChoice | None = None,
     duration_s: float | None = None,
     rate_hz: float | None = None,
+    decimation: int | None = None,
 ) -> Scenario:
     from strapdown.scenario import load_scenario
 
     scenario = load_scenario(scenario_or_file)
     return scenario.with_overrides(
-        level=level.value if level is not None else None, duration_s=duration_s, rate_hz=rate_hz
+        level=level.value if level is not None else None,
+        duration_s=duration_s,
+        rate_hz=rate_hz,
+        decimation=decimation,
     )
 
 
@@ -350,7 +354,8 @@ def show(scenario: ScenarioArgument) -> None:
 
 
 def _warn_about_flags(result: Any) -> None:
-    """One warning line per flag kind the run set: how many samples, and the first time."""
+    """One warning line per flag kind the run set, then one per instrument flagged (which one is
+    saturated or stuck): how many samples, and the first time."""
     from strapdown import outputs
 
     for name, (count, first_t_s) in outputs.flag_report(result).items():
@@ -358,6 +363,13 @@ def _warn_about_flags(result: Any) -> None:
             "warning",
             f"{count} samples flagged {name}, the first at t = {first_t_s:g} s (summary.json "
             "flagged_samples; shaded on the figures)",
+            style="bold yellow",
+        )
+    for name, (count, first_t_s) in outputs.instrument_flag_report(result).items():
+        _print_error(
+            "warning",
+            f"{name}: {count} samples, the first at t = {first_t_s:g} s (summary.json "
+            "flagged_instruments)",
             style="bold yellow",
         )
 
@@ -513,6 +525,14 @@ def run(
     ] = None,
     duration_s: DurationOption = None,
     rate_hz: RateOption = None,
+    decimation: Annotated[
+        int | None,
+        typer.Option(
+            "--decimation",
+            help="Override outputs.decimation (keep every N-th sample, and the last).",
+            show_default=False,
+        ),
+    ] = None,
     force: ForceOption = False,
     quiet: QuietOption = False,
 ) -> None:
@@ -528,7 +548,13 @@ def run(
     with _progress(quiet) as progress:
         stages = _Stages(progress, total=8)
         with stages.stage("scenario"):
-            scenario = _load(scenario_or_file, level=level, duration_s=duration_s, rate_hz=rate_hz)
+            scenario = _load(
+                scenario_or_file,
+                level=level,
+                duration_s=duration_s,
+                rate_hz=rate_hz,
+                decimation=decimation,
+            )
         folder = output if output is not None else _default_folder(scenario)
         plan = _checked_plan(scenario, None)
         with outputs.output_directory(folder, force=force) as staging:

@@ -39,8 +39,8 @@ from strapdown import earth, instruments, sensors, truth
 from strapdown._validation import FloatArray, finite_scalar
 from strapdown.earth import GravityModelName
 from strapdown.errors import InvalidInputError, PendulumStabilityWarning
-from strapdown.flags import Flag
-from strapdown.navigation import AttitudeMethod, NavigationConfig, process_angles
+from strapdown.flags import Flag, split
+from strapdown.navigation import AttitudeMethod, NavigationConfig, VerticalAiding, process_angles
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 if TYPE_CHECKING:
@@ -357,17 +357,19 @@ def navigate_readings(
     block: SensorBlock,
     decimation: int = 1,
     attitude_method: AttitudeMethod = "rotation-vector",
+    vertical_aiding: VerticalAiding | None = None,
 ) -> xr.Dataset:
     """The navigation computer on ``readings`` at ``level`` with its sensor-block description
     ``block``, started from the truth's first state and configured like the truth (launch site,
-    ellipsoid, gravity model, Earth rotation, from ``truth_dataset``'s attributes)."""
+    ellipsoid, gravity model, Earth rotation, from ``truth_dataset``'s attributes), with
+    ``vertical_aiding`` (None: the vertical channel unaided)."""
     return process_angles(
         truth_dataset["t_s"].to_numpy(),
         readings.beta_rad,
         readings.phi_rad,
         block,
         level=level,
-        config=truth_navigation_config(truth_dataset, decimation, attitude_method),
+        config=truth_navigation_config(truth_dataset, decimation, attitude_method, vertical_aiding),
     )
 
 
@@ -375,10 +377,12 @@ def truth_navigation_config(
     truth_dataset: xr.Dataset,
     decimation: int = 1,
     attitude_method: AttitudeMethod = "rotation-vector",
+    vertical_aiding: VerticalAiding | None = None,
 ) -> NavigationConfig:
     """The navigation configuration of a run measured against ``truth_dataset``: started from
     the truth's first state (Euler angles, position, velocity in I) over the truth's launch
-    site, ellipsoid, gravity model and Earth rotation (its attributes)."""
+    site, ellipsoid, gravity model and Earth rotation (its attributes), with
+    ``vertical_aiding`` (None: the vertical channel unaided)."""
     first = truth_dataset.isel(time=0)
     attrs = truth_dataset.attrs
     return NavigationConfig(
@@ -397,6 +401,7 @@ def truth_navigation_config(
         initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
         decimation=decimation,
         attitude_method=attitude_method,
+        vertical_aiding=vertical_aiding,
     )
 
 
@@ -459,10 +464,20 @@ def _combined(
         compat="override",
         combine_attrs="override",
     )
+    sensor_flags, sensor_instrument_flags = split(readings.flags[sensor_index])
     combined["sensor_flags"] = xr.DataArray(
-        readings.flags[sensor_index],
+        sensor_flags,
         dims="time",
         attrs={"units": "1", "frame": "", "long_name": "flags of the forward sensor model"},
+    )
+    combined["sensor_instrument_flags"] = xr.DataArray(
+        sensor_instrument_flags,
+        dims="time",
+        attrs={
+            "units": "1",
+            "frame": "",
+            "long_name": "per-instrument flags of the forward sensor model",
+        },
     )
     for name, angles, what in (
         ("beta_rad", readings.beta_rad, "gyro deflection angles read"),
@@ -519,7 +534,8 @@ def evaluate(
     xarray.Dataset
         On the navigation output's time grid: the navigation's variables, the truth's as
         ``true_<name>``, the readings ``beta_rad``, ``phi_rad`` (time, axis; rad, body axes),
-        ``sensor_flags`` and the errors of :data:`ERROR_VARIABLES`.
+        ``sensor_flags`` and ``sensor_instrument_flags`` (the forward model's, split as
+        :func:`strapdown.flags.split`) and the errors of :data:`ERROR_VARIABLES`.
     """
     return compare_levels(kind_or_trajectory, rate_hz=rate_hz, levels=(level,), **keywords).runs[
         level
