@@ -2,7 +2,8 @@
 at 1 kHz with ``decimation = 1000`` for several durations, each in a fresh process measured by
 GNU time (``/usr/bin/time -v``, "Maximum resident set size"; ``make gnu-time`` installs it).
 
-Usage: ``python benchmarks/bench_memory.py [--durations 600 6000 36000] [--decimation 1000]``.
+Usage: ``python benchmarks/bench_memory.py [--durations 600 6000 36000] [--decimation 1000]``
+(each run is ``strapdown run static --decimation N --duration-s D --rate-hz 1000``).
 Prints a Markdown table of the peak RSS, the wall time and the time per sample, as
 ``docs/benchmarks.md`` ("Long runs in bounded memory") records it; a flat RSS column is the
 claim (memory follows the kept output, not the duration). Also measures how long a SIGINT
@@ -26,20 +27,11 @@ from pathlib import Path
 GNU_TIME = "/usr/bin/time"
 
 
-def scenario_file(folder: Path, decimation: int) -> Path:
-    """The built-in ``static`` scenario with ``outputs.decimation`` set."""
-    from strapdown.scenario import builtin_text
-
-    text = builtin_text("static").replace("decimation = 1\n", f"decimation = {decimation}\n")
-    path = folder / "static_decimated.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
-
-
-def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, float, str]:
-    """(peak RSS in MB, wall time in s, how it ended) of one ``strapdown run`` in a fresh
-    process. A run stopped by its numerics (exit 3: the unaided vertical channel of a long
-    static run diverges, spec section 8) has still streamed every sample up to the stop."""
+def peak_rss(decimation: int, duration_s: float, output: Path) -> tuple[float, float, float, str]:
+    """(peak RSS in MB, wall time in s, user CPU time in s, how it ended) of one ``strapdown
+    run static --decimation N`` in a fresh process. A run stopped by its numerics (exit 3: the
+    unaided vertical channel diverges, spec section 8; the built-in static scenario holds its
+    known height, so it does not) has still streamed every sample up to the stop."""
     command = [
         GNU_TIME,
         "-v",
@@ -47,7 +39,9 @@ def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, fl
         "-m",
         "strapdown",
         "run",
-        str(scenario),
+        "static",
+        "--decimation",
+        str(decimation),
         "--duration-s",
         f"{duration_s:g}",
         "--rate-hz",
@@ -68,10 +62,12 @@ def peak_rss(scenario: Path, duration_s: float, output: Path) -> tuple[float, fl
     match = re.search(r"Maximum resident set size \(kbytes\): (\d+)", done.stderr)
     if match is None:
         raise SystemExit(f"no peak RSS in GNU time's output:\n{done.stderr}")
-    return int(match.group(1)) / 1024.0, wall_s, ended
+    user = re.search(r"User time \(seconds\): ([0-9.]+)", done.stderr)
+    user_s = float(user.group(1)) if user is not None else float("nan")
+    return int(match.group(1)) / 1024.0, wall_s, user_s, ended
 
 
-def interrupt_delay(scenario: Path, output: Path) -> float:
+def interrupt_delay(decimation: int, output: Path) -> float:
     """Seconds from SIGINT (sent 2 s into the navigation of a long run: the run has claimed its
     folder) to the exit."""
     process = subprocess.Popen(
@@ -80,7 +76,9 @@ def interrupt_delay(scenario: Path, output: Path) -> float:
             "-m",
             "strapdown",
             "run",
-            str(scenario),
+            "static",
+            "--decimation",
+            str(decimation),
             "--duration-s",
             "3600",
             "--rate-hz",
@@ -113,25 +111,27 @@ def main() -> None:
     if not Path(GNU_TIME).exists():
         raise SystemExit(f"{GNU_TIME} is missing: `make gnu-time` installs GNU time")
     print(f"load average: {os.getloadavg()}")
-    print("| duration_s | samples | kept rows | peak RSS, MB | wall, s | µs per sample | run |")
-    print("|---|---|---|---|---|---|---|")
+    print(
+        "| duration_s | samples | kept rows | peak RSS, MB | wall, s | user CPU, s "
+        "| µs CPU per sample | run |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as temporary:
         folder = Path(temporary)
-        scenario = scenario_file(folder, arguments.decimation)
         for duration_s in arguments.durations:
             output = folder / f"run-{duration_s:g}"
-            rss_mb, wall_s, ended = peak_rss(scenario, duration_s, output)
+            rss_mb, wall_s, user_s, ended = peak_rss(arguments.decimation, duration_s, output)
             samples = int(duration_s * 1000) + 1
             kept = -(-samples // arguments.decimation) + (
                 1 if (samples - 1) % arguments.decimation else 0
             )
             print(
                 f"| {duration_s:g} | {samples} | {kept} | {rss_mb:.0f} | {wall_s:.1f} | "
-                f"{wall_s / samples * 1e6:.2f} | {ended} |"
+                f"{user_s:.1f} | {user_s / samples * 1e6:.2f} | {ended} |"
             )
             shutil.rmtree(output)
         delays = [
-            interrupt_delay(scenario, folder / f"interrupted-{k}")
+            interrupt_delay(arguments.decimation, folder / f"interrupted-{k}")
             for k in range(arguments.interrupts)
         ]
         print(f"SIGINT to exit during navigation: {', '.join(f'{d:.2f}' for d in delays)} s")

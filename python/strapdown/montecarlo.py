@@ -318,6 +318,7 @@ def run_case(context: _Context, case: int, run: int) -> dict[str, Any]:
             block=computer_block,
             decimation=section.decimation,
             attitude_method=scenario.navigation.attitude_method,
+            vertical_aiding=scenario.aiding.vertical_aiding(),
         )
         errors_dataset = evaluation.errors_against_truth(navigation, truth_dataset)
         t_s = errors_dataset["t_s"].to_numpy()

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 import threading
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
@@ -30,6 +29,7 @@ import numpy.typing as npt
 import xarray as xr
 
 from strapdown import __version__, _core, earth, instruments, sensors, truth
+from strapdown._resources import check_expected_size
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, RunStoppedError
 from strapdown.evaluation import (
@@ -42,7 +42,7 @@ from strapdown.evaluation import (
     _combined,
     unstable_pendulum_flags,
 )
-from strapdown.navigation import AngleNavigator, AttitudeMethod, NavigationConfig
+from strapdown.navigation import AngleNavigator, AttitudeMethod, NavigationConfig, VerticalAiding
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 __all__ = [
@@ -160,6 +160,7 @@ class RunPlan:
                 errors=simulation.instrument_errors(scenario) if errors is None else errors,
                 decimation=scenario.outputs.decimation,
                 attitude_method=scenario.navigation.attitude_method,
+                vertical_aiding=scenario.aiding.vertical_aiding(),
                 **simulation.earth_fields(scenario),
                 parameters=scenario.truth.parameters,
                 chunk_samples=chunk_samples,
@@ -173,6 +174,7 @@ class RunPlan:
             earth_rotation=scenario.earth.rotation,
             decimation=scenario.outputs.decimation,
             attitude_method=scenario.navigation.attitude_method,
+            vertical_aiding=scenario.aiding.vertical_aiding(),
         )
         laws = {
             key: AngleLawPlan(law.amplitude_rad, law.frequency_rad_s, law.phase_rad)
@@ -206,6 +208,7 @@ class RunPlan:
         errors: InstrumentErrors = NO_ERRORS,
         decimation: int = 1,
         attitude_method: AttitudeMethod = "rotation-vector",
+        vertical_aiding: VerticalAiding | None = None,
         max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
         launch_site: earth.Site = earth.KHARKIV,
         ellipsoid: str = "krasovsky_triaxial",
@@ -219,8 +222,9 @@ class RunPlan:
         provenance: Mapping[str, str] | None = None,
     ) -> RunPlan:
         """The plan of a truth flown through the instruments (the arguments of
-        :func:`strapdown.evaluation.compare_levels`); the navigation starts from the truth's
-        first state, configured like the truth."""
+        :func:`strapdown.evaluation.compare_levels`, and ``vertical_aiding``, the scenario's
+        ``[aiding]``); the navigation starts from the truth's first state, configured like the
+        truth."""
         from strapdown.evaluation import _block, sample_truth, truth_navigation_config
 
         if not levels or any(level not in LEVELS for level in levels):
@@ -273,7 +277,7 @@ class RunPlan:
                 gravity_degree=gravity_degree,
                 parameters=parameters,
             )
-        navigation = truth_navigation_config(head, decimation, attitude_method)
+        navigation = truth_navigation_config(head, decimation, attitude_method, vertical_aiding)
         return cls(
             name=name,
             source="truth",
@@ -386,44 +390,14 @@ def check_resources(plan: RunPlan, folder: Path | None = None) -> None:
     memory available, and the result files against the free space of ``folder``'s file system
     (when given). The message names the keys that set the size."""
     rows = plan.kept_rows * len(plan.levels)
-    needed_memory = rows * _OUTPUT_ROW_BYTES
-    available = _available_memory_bytes()
-    keys = "sampling.duration_s or sampling.rate_hz"
-    if available is not None and needed_memory > available:
-        raise InvalidInputError(
-            f"the run keeps {rows} output rows (sample_count {plan.sample_count} / decimation "
-            f"{plan.decimation}), about {needed_memory / 1e9:.3g} GB in memory, but "
-            f"{available / 1e9:.3g} GB are available; raise outputs.decimation or lower {keys}"
-        )
-    if folder is None:
-        return
-    needed_disk = rows * _FILE_ROW_BYTES
-    try:
-        probe = Path(folder).absolute()
-        while not probe.exists() and probe != probe.parent:
-            probe = probe.parent
-        free = shutil.disk_usage(probe).free
-    except OSError:
-        return  # a path that cannot be used: the output folder's own check names it
-
-    if needed_disk > free:
-        raise InvalidInputError(
-            f"the result files of {rows} output rows need about {needed_disk / 1e9:.3g} GB, but "
-            f"{str(probe)!r} has {free / 1e9:.3g} GB free; raise outputs.decimation or lower "
-            f"{keys}"
-        )
-
-
-def _available_memory_bytes() -> int | None:
-    """MemAvailable of ``/proc/meminfo`` (Linux), else None (the check is skipped)."""
-    try:
-        with open("/proc/meminfo", encoding="ascii") as meminfo:
-            for line in meminfo:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        return None
-    return None
+    check_expected_size(
+        f"the run keeps {rows} output rows (sample_count {plan.sample_count} / decimation "
+        f"{plan.decimation})",
+        rows * _OUTPUT_ROW_BYTES,
+        rows * _FILE_ROW_BYTES,
+        folder,
+        "raise outputs.decimation or lower sampling.duration_s or sampling.rate_hz",
+    )
 
 
 class StopRequestedError(Exception):

@@ -407,11 +407,11 @@ class Navigation(_Section):
 
 
 class AidingSection(_Section):
-    """The ``[aiding]`` section of a log-processing config (``strapdown process``): vertical
-    channel aiding (``docs/increments.md``). ``vertical`` is ``"off"`` (the default),
-    ``"known-height"`` (hold ``height_m``, or the initial height when it is left out) or
-    ``"barometric"`` (a height per sample from the log's column ``height_column``, m);
-    ``time_constant_s`` is the loop's time constant."""
+    """The ``[aiding]`` section of a scenario (``strapdown run``) or a log-processing config
+    (``strapdown process``): vertical channel aiding (``docs/increments.md``). ``vertical`` is
+    ``"off"`` (the default), ``"known-height"`` (hold ``height_m``, or the initial height when
+    it is left out) or, for logs only, ``"barometric"`` (a height per sample from the log's
+    column ``height_column``, m); ``time_constant_s`` is the loop's time constant."""
 
     vertical: Literal["off", "known-height", "barometric"] = "off"
     height_column: str | None = None
@@ -632,6 +632,7 @@ class Scenario(_Section):
     angles: AngleLaws | None = None
     navigation: Navigation = Field(default_factory=Navigation)
     outputs: Outputs = Field(default_factory=Outputs)
+    aiding: AidingSection = Field(default_factory=AidingSection)
     truth: TruthMotion | None = None
     instrument_errors: InstrumentErrorsSection | None = None
     monte_carlo: MonteCarloSection | None = None
@@ -673,6 +674,16 @@ class Scenario(_Section):
             return self.initial.site()
         assert self.launch is not None  # checked by the validator
         return self.launch.site()
+
+    @model_validator(mode="after")
+    def _aiding_without_log(self) -> Scenario:
+        if self.aiding.vertical == "barometric":
+            raise ValueError(
+                "aiding.vertical = 'barometric' reads a height column of a recorded log "
+                "(strapdown process); a scenario has no log: give 'known-height' (height_m, "
+                "default the initial height) or 'off'"
+            )
+        return self
 
     @model_validator(mode="after")
     def _one_source_of_motion(self) -> Scenario:
@@ -769,9 +780,12 @@ class Scenario(_Section):
         level: Level | None = None,
         duration_s: float | None = None,
         rate_hz: float | None = None,
+        decimation: int | None = None,
     ) -> Scenario:
         """A copy with the given values replaced and validated again (the command's options)."""
         data = self.model_dump(by_alias=True)
+        if decimation is not None:
+            data["outputs"]["decimation"] = decimation
         if level is not None:
             data["compensation"]["level"] = level
         if duration_s is not None:
