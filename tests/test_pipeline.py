@@ -20,7 +20,16 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from strapdown import _core, evaluation, instruments, pipeline, sensors, simulation, truth
+from strapdown import (
+    _core,
+    _resources,
+    evaluation,
+    instruments,
+    pipeline,
+    sensors,
+    simulation,
+    truth,
+)
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.evaluation import InstrumentErrors
 from strapdown.instruments import PickoffErrors
@@ -204,7 +213,7 @@ def test_a_run_larger_than_memory_is_refused_naming_the_keys(
 ) -> None:
     scenario = load_scenario("static").with_overrides(duration_s=36_000.0)
     plan = simulation.plan(scenario)
-    monkeypatch.setattr(pipeline, "_available_memory_bytes", lambda: 10**8)
+    monkeypatch.setattr(_resources, "available_memory_bytes", lambda: 10**8)
     with pytest.raises(InvalidInputError, match=r"outputs\.decimation") as caught:
         pipeline.check_resources(plan)
     assert "36000001 output rows" in str(caught.value)
@@ -215,7 +224,7 @@ def test_a_run_larger_than_the_free_disk_is_refused(
 ) -> None:
     plan = simulation.plan(load_scenario("static"))
     monkeypatch.setattr(shutil, "disk_usage", lambda path: type("U", (), {"free": 1000}))
-    with pytest.raises(InvalidInputError, match=r"GB free; raise outputs.decimation"):
+    with pytest.raises(InvalidInputError, match=r"GB free; raise outputs\.decimation"):
         pipeline.check_resources(plan, tmp_path / "out")
 
 

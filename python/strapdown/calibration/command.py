@@ -56,6 +56,7 @@ def simulate(
         from strapdown.errors import InvalidInputError
 
         raise InvalidInputError(f"--seed must be a non-negative integer, got {seed}")
+    plan.check_resources(output)
     recordings = simulate_plan(plan, seed=seed)
     true_block = block_of(plan.true if plan.true is not None else plan.nominal)
     with outputs.output_directory(output, force=force) as staging:

@@ -32,6 +32,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from strapdown._resources import check_expected_size
 from strapdown.earth import ELLIPSOIDS, GravityModelName
 from strapdown.errors import ScenarioError
 from strapdown.scenario import InstrumentErrorsSection, Instruments
@@ -41,8 +42,13 @@ __all__ = ["Plan", "PlanError", "Segment", "Site", "load_plan", "parse_plan"]
 SegmentKind = Literal["static", "rate", "oscillation", "centrifuge"]
 """The table motions of a plan."""
 
-MAX_PLAN_SAMPLES = 20_000_000
-"""Largest number of samples a plan may ask for, all segments together."""
+PLAN_SAMPLE_MEMORY_BYTES = 1200
+"""Bytes of memory per sample of a plan, about twice what was measured: ``calibration
+simulate`` and the fits hold every segment's truth, readings and flags at once (peak growth
+per sample under ``tracemalloc``: 523 B for ``simulate_plan`` and a segment's CSV text, 613 B
+for ``check_plan``). A plan whose samples would not fit in the memory available is refused."""
+PLAN_SAMPLE_FILE_BYTES = 300
+"""Bytes per sample of the recording CSVs (11 columns, ``%.17g``: 168 B measured)."""
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
@@ -134,12 +140,7 @@ class Plan(_Section):
 
     @model_validator(mode="after")
     def _sample_count(self) -> Plan:
-        total = sum(self.segment_samples(i) for i in range(len(self.segments)))
-        if total > MAX_PLAN_SAMPLES:
-            raise ValueError(
-                f"the segments give {total} samples at rate_hz = {self.rate_hz}; at most "
-                f"{MAX_PLAN_SAMPLES} are allowed"
-            )
+        self.check_resources(error=ValueError)
         for index in range(len(self.segments)):
             if self.segment_samples(index) < 8:
                 raise ValueError(
@@ -154,6 +155,27 @@ class Plan(_Section):
                     f"rate_hz / 8 = {nyquist_hz / 4.0:g} Hz"
                 )
         return self
+
+    @property
+    def sample_count(self) -> int:
+        """Samples of all segments together."""
+        return sum(self.segment_samples(i) for i in range(len(self.segments)))
+
+    def check_resources(
+        self, folder: Path | None = None, *, error: type[Exception] = PlanError
+    ) -> None:
+        """Raises ``error`` when the plan's samples would not fit in the memory available or,
+        with a ``folder``, its recordings in the free space there (the same check as
+        ``strapdown run``'s, :func:`strapdown.pipeline.check_resources`)."""
+        total = self.sample_count
+        check_expected_size(
+            f"the segments give {total} samples at rate_hz = {self.rate_hz}",
+            total * PLAN_SAMPLE_MEMORY_BYTES,
+            total * PLAN_SAMPLE_FILE_BYTES,
+            folder,
+            "shorten segments[*].duration_s or lower rate_hz",
+            error=error,
+        )
 
     def segment_samples(self, index: int) -> int:
         """Samples of segment ``index``: t = 0, 1/rate_hz, … up to its duration inclusive."""
