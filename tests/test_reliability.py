@@ -5,6 +5,7 @@ given by the user and 1 for a failing environment, and leave nothing half-writte
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import resource
@@ -20,9 +21,10 @@ import xarray as xr
 from test_cli import assert_bad_input, strapdown
 
 import strapdown as sd
-from strapdown import compensation, outputs
+from strapdown import compensation, outputs, sensors, simulation
 from strapdown.errors import InvalidInputError
-from strapdown.scenario import builtin_text, load_scenario
+from strapdown.scenario import Scenario, builtin_text, load_scenario
+from strapdown.sensors import SensorBlock
 
 STRAPDOWN = (sys.executable, "-m", "strapdown")
 SHORT_RUN = ("--duration-s", "0.05", "--rate-hz", "100", "--quiet")
@@ -442,3 +444,268 @@ def test_flagged_spans_are_shaded_on_the_figures(tmp_path: Path) -> None:
     x_min, _, width, _ = patch.get_bbox().bounds
     assert x_min == pytest.approx(0.25)  # half a step either side of samples 3 to 5
     assert x_min + width == pytest.approx(0.55)
+
+
+# --- per-instrument flags (defect 10, last bullet) -----------------------------------------
+
+_STOP_TOLERANCE = 1e-4
+"""The inversion's stop test, |angle| ≥ stop (1 − 1e-4) (``compensation::STOP_TOLERANCE``,
+docs/model.md "Flags")."""
+
+
+def _one_axis_ramp(axis: int, *, rate: bool) -> tuple[np.ndarray, ...]:
+    """2 s at 1 kHz of a motion along one body axis only: the body rate about ``axis`` ramping
+    0 → 12 rad/s (``rate``; a gyro's stop, 0.5 rad, is near C·0.5/(H cos 0.5) ≈ 6.7 rad/s), or
+    the specific force along it ramping 0 → 300 m/s² (a pendulum's stop, 1.2 rad, is near
+    k_Y·1.2/(m L cos 1.2) ≈ 143 m/s²)."""
+    t_s = np.arange(2001) / 1000.0
+    omega = np.zeros((t_s.size, 3))
+    omega_dot = np.zeros((t_s.size, 3))
+    w = np.zeros((t_s.size, 3))
+    if rate:
+        omega[:, axis] = 6.0 * t_s
+        omega_dot[:, axis] = 6.0
+    else:
+        w[:, axis] = 150.0 * t_s
+    return t_s, omega, omega_dot, w
+
+
+@pytest.mark.parametrize(("axis", "rate"), [(0, True), (2, True), (1, False), (2, False)])
+def test_only_the_driven_instrument_is_flagged_exactly_where_it_is_at_its_stop(
+    axis: int, rate: bool
+) -> None:
+    """A motion along one body axis drives one instrument to its stop. The forward model flags
+    that instrument's bit, and no other, on exactly the samples whose angle is at ±stop (found
+    from the angles and the block's stops); the inversion flags it where the angle is within its
+    tolerance of the stop, widened by the `paper` stencil's half-width, and on no other
+    instrument. The kind bit SATURATED is the union of the instrument bits."""
+    from strapdown.flags import INSTRUMENT_BITS, Flag, InstrumentFlag, split
+
+    block = SensorBlock.paper()
+    t_s, omega, omega_dot, w = _one_axis_ramp(axis, rate=rate)
+    angles = sensors.deflection_angles(t_s, omega, omega_dot, w, block)
+    read = np.column_stack([angles.beta_rad, angles.phi_rad])
+    stops = np.array([g.stop_rad for g in block.gyros] + [a.stop_rad for a in block.accelerometers])
+    # The paper's instruments by output axis (G1, G2, G3: Z, X, Y; A1, A2, A3: Z, X, Y).
+    stops = stops[[1, 2, 0, 4, 5, 3]]
+    bits = [
+        InstrumentFlag.GYRO_X_SATURATED,
+        InstrumentFlag.GYRO_Y_SATURATED,
+        InstrumentFlag.GYRO_Z_SATURATED,
+        InstrumentFlag.ACCEL_X_SATURATED,
+        InstrumentFlag.ACCEL_Y_SATURATED,
+        InstrumentFlag.ACCEL_Z_SATURATED,
+    ]
+    at_stop = np.abs(read) >= stops
+    driven = np.flatnonzero(at_stop.any(axis=0))
+    assert driven.size == 1  # one instrument only reaches its stop
+    (element,) = driven
+    assert (element < 3) == rate
+    assert 100 < at_stop[:, element].sum() < 1900  # reached within the run, held to its end
+    kinds, instrument = split(angles.flags)
+    for k, bit in enumerate(bits):
+        np.testing.assert_array_equal((instrument & bit) != 0, at_stop[:, element] & (k == element))
+    assert int(np.bitwise_or.reduce(instrument)) == int(bits[element])
+    np.testing.assert_array_equal((kinds & Flag.SATURATED) != 0, at_stop[:, element])
+    assert not (kinds & INSTRUMENT_BITS).any()
+
+    recovered = compensation.recover(t_s, angles.beta_rad, angles.phi_rad, block, "paper")
+    reach = compensation.latency_samples("paper", 1000.0)
+    near = np.abs(read[:, element]) >= stops[element] * (1.0 - _STOP_TOLERANCE)
+    widened = np.convolve(near, np.ones(2 * reach + 1), mode="same") > 0
+    kinds, instrument = split(recovered.flags)
+    np.testing.assert_array_equal((instrument & bits[element]) != 0, widened)
+    assert int(np.bitwise_or.reduce(instrument)) == int(bits[element])
+    np.testing.assert_array_equal((kinds & Flag.SATURATED) != 0, widened)
+
+
+def test_a_stuck_pendulum_is_named_by_its_own_bit() -> None:
+    """Dry friction in the φ_Y pendulum only (A3): the forward model's stuck state is held
+    exactly, so the stuck samples are those whose φ_Y does not move; only ACCEL_Y_STUCK is set,
+    on exactly the FRICTION_BAND samples."""
+    from strapdown.flags import Flag, InstrumentFlag, split
+
+    paper = SensorBlock.paper()
+    a1, a2, a3 = paper.accelerometers
+    block = SensorBlock(paper.gyros, (a1, a2, dataclasses.replace(a3, friction_n_m=2e-5)))
+    t_s = np.arange(2001) / 1000.0
+    w = np.zeros((t_s.size, 3))
+    w[:, :] = 0.5 * np.sin(2.0 * np.pi * t_s)[:, None]  # reversals: stick, slip, stick
+    zeros = np.zeros_like(w)
+    angles = sensors.deflection_angles(t_s, zeros, zeros, w, block)
+    kinds, instrument = split(angles.flags)
+    stuck = (kinds & Flag.FRICTION_BAND) != 0
+    assert 10 < stuck.sum() < t_s.size - 10
+    np.testing.assert_array_equal((instrument & InstrumentFlag.ACCEL_Y_STUCK) != 0, stuck)
+    assert int(np.bitwise_or.reduce(instrument)) == int(InstrumentFlag.ACCEL_Y_STUCK)
+    # Held: φ_Y equal to the previous sample's wherever the next sample is stuck as well.
+    held = stuck[1:] & stuck[:-1]
+    assert np.all(np.diff(angles.phi_rad[:, 1])[held] == 0.0)
+    assert np.all(np.diff(angles.phi_rad[:, 1])[~stuck[1:] & ~stuck[:-1]] != 0.0)
+
+
+def test_instrument_flags_are_in_every_output_and_warned_about(tmp_path: Path) -> None:
+    """With A1's stop at 0.5 rad, φ_z = sin(0.6 t) is at its stop wherever |sin(0.6 t)| ≥ 0.5
+    (counted from the law, widened by the stencil half-width): the console names the
+    accelerometer, summary.json counts it in flagged_instruments, and the CSV, MAT and NetCDF
+    files carry the same instrument_flags column, with ACCEL_Z_SATURATED only."""
+    from scipy.io import loadmat
+
+    from strapdown.flags import InstrumentFlag
+
+    scenario = _paper_variant(tmp_path, "[instruments.A1]\n", "[instruments.A1]\nstop_rad = 0.5\n")
+    t_s = np.arange(201) / 100.0
+    reach = compensation.latency_samples("paper", 100.0)
+    at_stop_law = np.abs(np.sin(0.6 * t_s)) >= 0.5
+    at_stop = np.convolve(at_stop_law, np.ones(2 * reach + 1), mode="same") > 0
+    folder = tmp_path / "out"
+    process = strapdown(
+        "run", str(scenario), "-o", str(folder), "--duration-s", "2", "--rate-hz", "100"
+    )
+    assert process.returncode == 0, process.stderr
+    assert (
+        f"warning: accel z saturated: {int(at_stop.sum())} samples, the first at "
+        f"t = {t_s[at_stop][0]:g} s"
+    ) in " ".join(process.stderr.split())
+    assert "gyro" not in process.stderr
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    assert summary["flagged_instruments"] == {"accel_z_saturated": int(at_stop.sum())}
+    expected = np.where(at_stop, int(InstrumentFlag.ACCEL_Z_SATURATED), 0)
+    lines = (folder / "trajectory.csv").read_text(encoding="ascii").splitlines()
+    header = lines[0].split(",")
+    assert header[-2:] == ["flags", "instrument_flags"]
+    csv_bits = [int(line.rsplit(",", 1)[1]) for line in lines[1:]]
+    assert csv_bits == expected.tolist()
+    np.testing.assert_array_equal(
+        loadmat(folder / "trajectory.mat")["instrument_flags"][:, 0], expected
+    )
+    with xr.open_dataset(folder / "trajectory.nc", engine="h5netcdf") as netcdf:
+        np.testing.assert_array_equal(netcdf["instrument_flags"].values, expected)
+
+
+# --- long runs: aiding in scenarios, --decimation (issue 12, "Memory target") ---------------
+
+
+def test_the_static_scenario_holds_its_known_height() -> None:
+    """A block at rest on a bench is at a known height: the built-in static scenario aids its
+    vertical channel with it (unaided it diverges with τ ≈ 570 s and a 10 h run stops at 4.9 h);
+    the other built-ins leave the navigation unaided."""
+    plan = simulation.plan(load_scenario("static"))
+    assert plan.navigation.vertical_aiding == sd.VerticalAiding(source="known-height")
+    for name in ("paper", "coning", "launch", "manoeuvre"):
+        assert simulation.plan(load_scenario(name)).navigation.vertical_aiding is None
+
+
+def test_scenario_aiding_holds_the_given_height_with_the_loop_response(tmp_path: Path) -> None:
+    """``[aiding]`` in a run scenario reaches the navigation: a reference d = 10 m above the
+    start is approached as the loop's step response, δ/d = 1 − e^{−t/τ}(1 − 2t/τ + (1/τ² −
+    2g/r) t²/2) (docs/increments.md), here τ = 5 s over 40 s at 100 Hz."""
+    unaided = load_scenario("static").model_dump(by_alias=True)
+    unaided["aiding"] = {"vertical": "off"}
+    unaided["sampling"] = {"duration_s": 0.1, "rate_hz": 100.0}
+    start = simulation.simulate(Scenario.model_validate(unaided))
+    h0_m = float(start["height_m"][0])
+    aided = dict(unaided)
+    aided["aiding"] = {"vertical": "known-height", "height_m": h0_m + 10.0, "time_constant_s": 5.0}
+    aided["sampling"] = {"duration_s": 40.0, "rate_hz": 100.0}
+    result = simulation.simulate(Scenario.model_validate(aided))
+    t_s = result["t_s"].values
+    tau_s, gradient = 5.0, 2.0 * 9.81 / 6.37e6
+    response = 1.0 - np.exp(-t_s / tau_s) * (
+        1.0 - 2.0 * t_s / tau_s + (1.0 / tau_s**2 - gradient) * t_s**2 / 2.0
+    )
+    np.testing.assert_allclose(result["height_m"].values - h0_m, 10.0 * response, atol=2e-2)
+    assert result.attrs["vertical_aiding"] == "known-height"
+
+
+@pytest.mark.parametrize(
+    ("aiding", "fragment"),
+    [
+        (
+            '[aiding]\nvertical = "barometric"\nheight_column = "h"\n',
+            "aiding.vertical = 'barometric' reads a height column of a recorded log",
+        ),
+        ('[aiding]\nvertical = "gps"\n', "aiding.vertical"),
+        ('[aiding]\nvertical = "known-height"\ntime_constant_s = 0.0\n', "time_constant_s"),
+        ('[aiding]\nvertical = "off"\nheight_m = 3.0\n', "height_m is the known height"),
+    ],
+)
+def test_bad_scenario_aiding_is_refused_naming_the_key(
+    tmp_path: Path, aiding: str, fragment: str
+) -> None:
+    scenario = _paper_variant(tmp_path, "[outputs]\n", f"{aiding}\n[outputs]\n")
+    assert_bad_input(strapdown("run", str(scenario), *SHORT_RUN, cwd=tmp_path), fragment)
+
+
+def test_decimation_is_set_from_the_command_line(tmp_path: Path) -> None:
+    """``--decimation 7`` on 1 s at 100 Hz keeps samples 0, 7, …, 98 and the final one."""
+    folder = tmp_path / "out"
+    process = strapdown(
+        "run", "static", "-o", str(folder), "--duration-s", "1", "--rate-hz", "100",
+        "--decimation", "7", "--quiet",
+    )  # fmt: skip
+    assert process.returncode == 0, process.stderr
+    lines = (folder / "trajectory.csv").read_text(encoding="ascii").splitlines()[1:]
+    kept_t_s = [float(line.split(",", 1)[0]) for line in lines]
+    assert kept_t_s == [k / 100.0 for k in [*range(0, 101, 7), 100]]
+    bad = strapdown("run", "static", "-o", str(tmp_path / "bad"), "--decimation", "0", "--quiet")
+    assert_bad_input(bad, "outputs.decimation")
+
+
+# --- calibration plans: the size check instead of a cap (issue 12, "No sample cap") ---------
+
+_PLAN = """name = "long"
+rate_hz = 1000.0
+[[segments]]
+kind = "static"
+duration_s = {duration_s}
+mount_euler_deg = [0.0, 0.0, 0.0]
+"""
+
+
+def test_a_plan_larger_than_memory_is_refused_naming_the_keys(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The former fixed cap (20 M samples) is replaced by the run's check: 25 M samples pass
+    where the memory allows them, and are refused naming the keys where it does not."""
+    from strapdown import _resources
+    from strapdown.calibration.plan import PLAN_SAMPLE_MEMORY_BYTES, PlanError, parse_plan
+
+    text = _PLAN.format(duration_s=25_000.0)
+    monkeypatch.setattr(_resources, "available_memory_bytes", lambda: 10**14)
+    assert parse_plan(text).sample_count == 25_000_001
+    monkeypatch.setattr(_resources, "available_memory_bytes", lambda: 10**9)
+    with pytest.raises(PlanError) as caught:
+        parse_plan(text)
+    message = str(caught.value)
+    assert "the segments give 25000001 samples at rate_hz = 1000.0" in message
+    assert f"about {25_000_001 * PLAN_SAMPLE_MEMORY_BYTES / 1e9:.3g} GB in memory" in message
+    assert "1 GB are available; shorten segments[*].duration_s or lower rate_hz" in message
+
+
+def test_a_plan_larger_than_the_free_disk_is_refused(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import shutil
+
+    plan_file = tmp_path / "long.toml"
+    plan_file.write_text(_PLAN.format(duration_s=10.0), encoding="utf-8")
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: type("U", (), {"free": 1000}))
+    from strapdown.calibration.plan import PlanError, load_plan
+
+    with pytest.raises(PlanError, match=r"GB free; shorten segments\[\*\]\.duration_s"):
+        load_plan(plan_file).check_resources(tmp_path / "out")
+
+
+def test_the_report_lists_the_flagged_instruments(tmp_path: Path) -> None:
+    """report.html names the instrument that summary.json counts in flagged_instruments."""
+    scenario = _paper_variant(tmp_path, "[instruments.A1]\n", "[instruments.A1]\nstop_rad = 0.5\n")
+    folder = tmp_path / "out"
+    process = strapdown(
+        "run", str(scenario), "-o", str(folder), "--duration-s", "2", *SHORT_RUN[2:]
+    )
+    assert process.returncode == 0, process.stderr
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    (count,) = summary["flagged_instruments"].values()
+    html = (folder / "report.html").read_text(encoding="utf-8")
+    assert f"Samples per instrument: accel_z_saturated: {count}." in html
