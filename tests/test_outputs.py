@@ -282,8 +282,8 @@ def test_csv_writes_each_float_as_its_shortest_round_trip_decimal(tmp_path: Path
     assert fields[0][r_columns] == ["0.003", "0.30000000000000004", "-0.0"]
     numbers, flags = outputs._csv_table(dataset)
     for row, values, flag in zip(fields, numbers, flags, strict=True):
-        assert row[-1] == str(int(flag))
-        for text, value in zip(row[:-1], values, strict=True):
+        assert row[values.size :] == [str(int(bits)) for bits in flag]
+        for text, value in zip(row[: values.size], values, strict=True):
             read = float(text)
             if np.isnan(value):
                 assert np.isnan(read)

@@ -358,20 +358,17 @@ def _warn_about_flags(result: Any) -> None:
     saturated or stuck): how many samples, and the first time."""
     from strapdown import outputs
 
-    for name, (count, first_t_s) in outputs.flag_report(result).items():
-        _print_error(
-            "warning",
-            f"{count} samples flagged {name}, the first at t = {first_t_s:g} s (summary.json "
-            "flagged_samples; shaded on the figures)",
-            style="bold yellow",
-        )
-    for name, (count, first_t_s) in outputs.instrument_flag_report(result).items():
-        _print_error(
-            "warning",
-            f"{name}: {count} samples, the first at t = {first_t_s:g} s (summary.json "
-            "flagged_instruments)",
-            style="bold yellow",
-        )
+    lines = [
+        f"{count} samples flagged {name}, the first at t = {first_t_s:g} s (summary.json "
+        "flagged_samples; shaded on the figures)"
+        for name, (count, first_t_s) in outputs.flag_report(result).items()
+    ] + [
+        f"{name}: {count} samples, the first at t = {first_t_s:g} s (summary.json "
+        "flagged_instruments)"
+        for name, (count, first_t_s) in outputs.instrument_flag_report(result).items()
+    ]
+    for line in lines:
+        _print_error("warning", line, style="bold yellow")
 
 
 class StoppedRunError(Exception):

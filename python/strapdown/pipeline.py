@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import math
 import threading
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Hashable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -529,12 +529,45 @@ def _kept(plan: RunPlan, start: int, stop: int) -> npt.NDArray[np.intp]:
 
 @dataclass
 class _Kept:
-    """The kept rows so far of the truth and the readings (at the kept samples)."""
+    """The kept rows so far of the truth and the readings (at the kept samples). The truth is
+    kept as arrays per chunk and made one Dataset at the end: a Dataset per chunk (and their
+    concatenation) cost about 10 KB of objects each, 18 MB over a 10 h run's 1800 chunks."""
 
-    truth: list[xr.Dataset] = field(default_factory=list)
+    truth: list[dict[str, np.ndarray[Any, Any]]] = field(default_factory=list)
+    truth_layout: xr.Dataset | None = None
     beta_rad: list[FloatArray] = field(default_factory=list)
     phi_rad: list[FloatArray] = field(default_factory=list)
     flags: list[npt.NDArray[np.uint32]] = field(default_factory=list)
+
+    def add_truth(self, chunk: xr.Dataset, positions: npt.NDArray[np.intp]) -> None:
+        """Keeps the truth rows of ``chunk`` at ``positions``."""
+        if self.truth_layout is None:
+            self.truth_layout = chunk.isel(time=slice(0, 0))
+        self.truth.append(
+            {
+                str(name): variable.values[positions]
+                for name, variable in chunk.variables.items()
+                if "time" in variable.dims
+            }
+        )
+
+    def truth_dataset(self) -> xr.Dataset:
+        """Every kept truth row, laid out as the truth's chunks."""
+        layout = self.truth_layout
+        assert layout is not None  # only called once a chunk was kept
+        arrays = {
+            name: np.concatenate([rows[name] for rows in self.truth]) for name in self.truth[0]
+        }
+
+        def variable(name: Hashable) -> Any:
+            of = layout.variables[name]
+            return (of.dims, arrays[str(name)], of.attrs) if str(name) in arrays else of
+
+        return xr.Dataset(
+            {name: variable(name) for name in layout.data_vars},
+            coords={name: variable(name) for name in layout.coords},
+            attrs=layout.attrs,
+        )
 
     def readings(self) -> Readings:
         return Readings(
@@ -596,7 +629,7 @@ def run_plan(
             chunk = _truth_stage(plan, start, stop, previous_q)
             previous_q = chunk["q_ib"].to_numpy()[-1]
             truth_attrs = dict(chunk.attrs)
-            kept.truth.append(chunk.isel(time=positions))
+            kept.add_truth(chunk, positions)
             pending_t_s.append(t_s)
             _instrument_then_navigate(
                 plan, forward, chunk, t_s, streams, pending_t_s, navigators, kept
@@ -682,14 +715,7 @@ def _with_angles(run: xr.Dataset, readings: Readings) -> xr.Dataset:
 def _with_truth(
     plan: RunPlan, navigation: xr.Dataset, kept: _Kept, attrs: dict[str, Any]
 ) -> xr.Dataset:
-    truth_dataset = xr.concat(
-        kept.truth,
-        dim="time",
-        data_vars="all",
-        coords="minimal",
-        compat="equals",
-        combine_attrs="override",
-    )
+    truth_dataset = kept.truth_dataset()
     truth_dataset.attrs.update(attrs, rate_hz=plan.rate_hz)
     readings = kept.readings()
     rows = min(truth_dataset.sizes["time"], readings.flags.size)
