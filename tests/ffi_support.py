@@ -79,7 +79,11 @@ def state_rows(result: xr.Dataset) -> tuple[np.ndarray[Any, Any], np.ndarray[Any
             blocks.append(values.reshape(n, -1))
         else:
             blocks.append(np.full((n, 1), np.nan))
-    return np.hstack(blocks).astype(np.float64), result["flags"].to_numpy().astype(np.uint32)
+    # The C state carries the core's whole flag word; the Dataset its two halves apart.
+    flags = result["flags"].to_numpy().astype(np.uint32)
+    if "instrument_flags" in result:
+        flags = flags | result["instrument_flags"].to_numpy().astype(np.uint32)
+    return np.hstack(blocks).astype(np.float64), flags
 
 
 def assert_bit_identical(actual: np.ndarray[Any, Any], expected: np.ndarray[Any, Any]) -> None:

@@ -195,11 +195,12 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
         header = stream.readline().strip().split(",")
         assert sum(1 for _ in stream) == 60_001
     assert header[:4] == ["t_s", "a_i_x_m_s2", "a_i_y_m_s2", "a_i_z_m_s2"]
-    assert header[-1] == "flags"
+    assert header[-2:] == ["flags", "instrument_flags"]
     # 23 of issue 5, then r_p_{x,y,z}_m and v_rel_p_{x,y,z}_m_s (issue 13; the geodetic and
-    # local-level columns are left out on the paper's triaxial ellipsoid).
-    assert len(header) == 29
-    assert header[-7:-1] == [
+    # local-level columns are left out on the paper's triaxial ellipsoid), then the
+    # per-instrument flags (issue 12).
+    assert len(header) == 30
+    assert header[-8:-2] == [
         "r_p_x_m",
         "r_p_y_m",
         "r_p_z_m",
@@ -226,7 +227,8 @@ def test_run_paper_writes_every_file(tmp_path: Path) -> None:
         for name, columns in (("r_i_m", slice(7, 10)), ("w_b_m_s2", slice(19, 22))):
             np.testing.assert_array_equal(netcdf[name].values, table[:, columns], err_msg=name)
             np.testing.assert_array_equal(mat[name], table[:, columns], err_msg=name)
-        np.testing.assert_array_equal(netcdf["flags"].values, table[:, -1])
+        np.testing.assert_array_equal(netcdf["flags"].values, table[:, -2])
+        np.testing.assert_array_equal(netcdf["instrument_flags"].values, table[:, -1])
         np.testing.assert_array_equal(netcdf["t_s"].values, table[:, 0])
 
 

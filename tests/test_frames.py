@@ -244,7 +244,7 @@ def test_triaxial_results_leave_the_local_level_columns_out_and_csv_writes_the_r
         "v_rel_p_z_m_s",
     ):
         assert column in header
-    assert header[-1] == "flags"
+    assert header[-2:] == ["flags", "instrument_flags"]
 
 
 GEODETIC_INITIAL = """

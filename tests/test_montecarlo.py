@@ -38,6 +38,8 @@ _BASE = (
     .replace("duration_s = 60.0", "duration_s = 4.0")
     .replace("rate_hz = 1000.0", "rate_hz = 100.0")
     .replace("rotation = true", "rotation = false")
+    # The closed forms below are those of a free inertial navigation: no height aiding.
+    .replace('vertical = "known-height"', 'vertical = "off"')
 )
 _ACCELEROMETER = SensorBlock.paper().accelerometers[0]
 _W_PER_RAD = _ACCELEROMETER.spring_rate_n_m_rad / (_ACCELEROMETER.mass_kg * _ACCELEROMETER.arm_m)

@@ -128,7 +128,7 @@ def test_scenario_error_is_invalid_input_and_value_error() -> None:
 def test_unknown_top_level_key() -> None:
     message = rejected("wind_m_s = 3.0\n" + PAPER_TEXT)
     assert "wind_m_s: unknown key (value 3.0)" in message
-    assert "allowed keys here: angles, assumptions, compensation" in message
+    assert "allowed keys here: aiding, angles, assumptions, compensation" in message
 
 
 def test_unknown_nested_key_lists_the_allowed_ones() -> None:
