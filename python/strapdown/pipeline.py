@@ -18,9 +18,8 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 import threading
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Hashable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -30,6 +29,7 @@ import numpy.typing as npt
 import xarray as xr
 
 from strapdown import __version__, _core, earth, instruments, sensors, truth
+from strapdown._resources import check_expected_size
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, RunStoppedError
 from strapdown.evaluation import (
@@ -42,7 +42,7 @@ from strapdown.evaluation import (
     _combined,
     unstable_pendulum_flags,
 )
-from strapdown.navigation import AngleNavigator, AttitudeMethod, NavigationConfig
+from strapdown.navigation import AngleNavigator, AttitudeMethod, NavigationConfig, VerticalAiding
 from strapdown.sensors import LEVELS, CompensationLevel, SensorBlock
 
 __all__ = [
@@ -160,6 +160,7 @@ class RunPlan:
                 errors=simulation.instrument_errors(scenario) if errors is None else errors,
                 decimation=scenario.outputs.decimation,
                 attitude_method=scenario.navigation.attitude_method,
+                vertical_aiding=scenario.aiding.vertical_aiding(),
                 **simulation.earth_fields(scenario),
                 parameters=scenario.truth.parameters,
                 chunk_samples=chunk_samples,
@@ -173,6 +174,7 @@ class RunPlan:
             earth_rotation=scenario.earth.rotation,
             decimation=scenario.outputs.decimation,
             attitude_method=scenario.navigation.attitude_method,
+            vertical_aiding=scenario.aiding.vertical_aiding(),
         )
         laws = {
             key: AngleLawPlan(law.amplitude_rad, law.frequency_rad_s, law.phase_rad)
@@ -206,6 +208,7 @@ class RunPlan:
         errors: InstrumentErrors = NO_ERRORS,
         decimation: int = 1,
         attitude_method: AttitudeMethod = "rotation-vector",
+        vertical_aiding: VerticalAiding | None = None,
         max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
         launch_site: earth.Site = earth.KHARKIV,
         ellipsoid: str = "krasovsky_triaxial",
@@ -219,8 +222,9 @@ class RunPlan:
         provenance: Mapping[str, str] | None = None,
     ) -> RunPlan:
         """The plan of a truth flown through the instruments (the arguments of
-        :func:`strapdown.evaluation.compare_levels`); the navigation starts from the truth's
-        first state, configured like the truth."""
+        :func:`strapdown.evaluation.compare_levels`, and ``vertical_aiding``, the scenario's
+        ``[aiding]``); the navigation starts from the truth's first state, configured like the
+        truth."""
         from strapdown.evaluation import _block, sample_truth, truth_navigation_config
 
         if not levels or any(level not in LEVELS for level in levels):
@@ -273,7 +277,7 @@ class RunPlan:
                 gravity_degree=gravity_degree,
                 parameters=parameters,
             )
-        navigation = truth_navigation_config(head, decimation, attitude_method)
+        navigation = truth_navigation_config(head, decimation, attitude_method, vertical_aiding)
         return cls(
             name=name,
             source="truth",
@@ -386,44 +390,14 @@ def check_resources(plan: RunPlan, folder: Path | None = None) -> None:
     memory available, and the result files against the free space of ``folder``'s file system
     (when given). The message names the keys that set the size."""
     rows = plan.kept_rows * len(plan.levels)
-    needed_memory = rows * _OUTPUT_ROW_BYTES
-    available = _available_memory_bytes()
-    keys = "sampling.duration_s or sampling.rate_hz"
-    if available is not None and needed_memory > available:
-        raise InvalidInputError(
-            f"the run keeps {rows} output rows (sample_count {plan.sample_count} / decimation "
-            f"{plan.decimation}), about {needed_memory / 1e9:.3g} GB in memory, but "
-            f"{available / 1e9:.3g} GB are available; raise outputs.decimation or lower {keys}"
-        )
-    if folder is None:
-        return
-    needed_disk = rows * _FILE_ROW_BYTES
-    try:
-        probe = Path(folder).absolute()
-        while not probe.exists() and probe != probe.parent:
-            probe = probe.parent
-        free = shutil.disk_usage(probe).free
-    except OSError:
-        return  # a path that cannot be used: the output folder's own check names it
-
-    if needed_disk > free:
-        raise InvalidInputError(
-            f"the result files of {rows} output rows need about {needed_disk / 1e9:.3g} GB, but "
-            f"{str(probe)!r} has {free / 1e9:.3g} GB free; raise outputs.decimation or lower "
-            f"{keys}"
-        )
-
-
-def _available_memory_bytes() -> int | None:
-    """MemAvailable of ``/proc/meminfo`` (Linux), else None (the check is skipped)."""
-    try:
-        with open("/proc/meminfo", encoding="ascii") as meminfo:
-            for line in meminfo:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        return None
-    return None
+    check_expected_size(
+        f"the run keeps {rows} output rows (sample_count {plan.sample_count} / decimation "
+        f"{plan.decimation})",
+        rows * _OUTPUT_ROW_BYTES,
+        rows * _FILE_ROW_BYTES,
+        folder,
+        "raise outputs.decimation or lower sampling.duration_s or sampling.rate_hz",
+    )
 
 
 class StopRequestedError(Exception):
@@ -555,12 +529,45 @@ def _kept(plan: RunPlan, start: int, stop: int) -> npt.NDArray[np.intp]:
 
 @dataclass
 class _Kept:
-    """The kept rows so far of the truth and the readings (at the kept samples)."""
+    """The kept rows so far of the truth and the readings (at the kept samples). The truth is
+    kept as arrays per chunk and made one Dataset at the end: a Dataset per chunk (and their
+    concatenation) cost about 10 KB of objects each, 18 MB over a 10 h run's 1800 chunks."""
 
-    truth: list[xr.Dataset] = field(default_factory=list)
+    truth: list[dict[str, np.ndarray[Any, Any]]] = field(default_factory=list)
+    truth_layout: xr.Dataset | None = None
     beta_rad: list[FloatArray] = field(default_factory=list)
     phi_rad: list[FloatArray] = field(default_factory=list)
     flags: list[npt.NDArray[np.uint32]] = field(default_factory=list)
+
+    def add_truth(self, chunk: xr.Dataset, positions: npt.NDArray[np.intp]) -> None:
+        """Keeps the truth rows of ``chunk`` at ``positions``."""
+        if self.truth_layout is None:
+            self.truth_layout = chunk.isel(time=slice(0, 0))
+        self.truth.append(
+            {
+                str(name): variable.values[positions]
+                for name, variable in chunk.variables.items()
+                if "time" in variable.dims
+            }
+        )
+
+    def truth_dataset(self) -> xr.Dataset:
+        """Every kept truth row, laid out as the truth's chunks."""
+        layout = self.truth_layout
+        assert layout is not None  # only called once a chunk was kept
+        arrays = {
+            name: np.concatenate([rows[name] for rows in self.truth]) for name in self.truth[0]
+        }
+
+        def variable(name: Hashable) -> Any:
+            of = layout.variables[name]
+            return (of.dims, arrays[str(name)], of.attrs) if str(name) in arrays else of
+
+        return xr.Dataset(
+            {name: variable(name) for name in layout.data_vars},
+            coords={name: variable(name) for name in layout.coords},
+            attrs=layout.attrs,
+        )
 
     def readings(self) -> Readings:
         return Readings(
@@ -622,7 +629,7 @@ def run_plan(
             chunk = _truth_stage(plan, start, stop, previous_q)
             previous_q = chunk["q_ib"].to_numpy()[-1]
             truth_attrs = dict(chunk.attrs)
-            kept.truth.append(chunk.isel(time=positions))
+            kept.add_truth(chunk, positions)
             pending_t_s.append(t_s)
             _instrument_then_navigate(
                 plan, forward, chunk, t_s, streams, pending_t_s, navigators, kept
@@ -708,14 +715,7 @@ def _with_angles(run: xr.Dataset, readings: Readings) -> xr.Dataset:
 def _with_truth(
     plan: RunPlan, navigation: xr.Dataset, kept: _Kept, attrs: dict[str, Any]
 ) -> xr.Dataset:
-    truth_dataset = xr.concat(
-        kept.truth,
-        dim="time",
-        data_vars="all",
-        coords="minimal",
-        compat="equals",
-        combine_attrs="override",
-    )
+    truth_dataset = kept.truth_dataset()
     truth_dataset.attrs.update(attrs, rate_hz=plan.rate_hz)
     readings = kept.readings()
     rows = min(truth_dataset.sizes["time"], readings.flags.size)
