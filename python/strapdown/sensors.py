@@ -96,8 +96,10 @@ class Gyro:
 
     Attributes: ``inertia_kg_m2`` B (> 0), ``q_kg_m2`` Q = J_spin − J_in,
     ``angular_momentum_kg_m2_s`` H (> 0), ``spring_rate_n_m_rad`` C (> 0),
-    ``damping_n_m_s_rad`` b (≥ 0), ``stop_rad`` the gimbal stops ±stop (0 < stop ≤ π/2).
-    The ranges are checked by :class:`SensorBlock`, whose message names the instrument.
+    ``damping_n_m_s_rad`` b (≥ 0), ``stop_rad`` the gimbal stops ±stop (0 < stop ≤ π/2),
+    ``pickoff_bias_rad`` the pick-off's zero offset (issue 15): the forward model's reading is
+    the angle plus it and the compensation subtracts it (default 0). The ranges are checked by
+    :class:`SensorBlock`, whose message names the instrument.
     """
 
     inertia_kg_m2: float
@@ -106,6 +108,7 @@ class Gyro:
     spring_rate_n_m_rad: float
     damping_n_m_s_rad: float
     stop_rad: float = PAPER_GYRO_STOP_RAD
+    pickoff_bias_rad: float = 0.0
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
@@ -120,7 +123,9 @@ class Accelerometer:
 
     Attributes: ``inertia_kg_m2`` I (> 0), ``d_kg_m2`` D = I_⊥ − I_arm, ``damping_n_m_s_rad`` k_D
     (≥ 0), ``spring_rate_n_m_rad`` k_Y (> 0), ``mass_kg`` m (> 0), ``arm_m`` L (> 0),
-    ``friction_n_m`` Q_co (≥ 0), ``stop_rad`` the pendulum stops ±stop (0 < stop ≤ π/2).
+    ``friction_n_m`` Q_co (≥ 0), ``stop_rad`` the pendulum stops ±stop (0 < stop ≤ π/2),
+    ``pickoff_bias_rad`` the pick-off's zero offset, added to the reading by the forward model
+    and subtracted by the compensation.
     """
 
     inertia_kg_m2: float
@@ -131,6 +136,7 @@ class Accelerometer:
     arm_m: float
     friction_n_m: float = 0.0
     stop_rad: float = PAPER_ACCELEROMETER_STOP_RAD
+    pickoff_bias_rad: float = 0.0
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):

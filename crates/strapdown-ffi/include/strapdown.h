@@ -47,6 +47,8 @@ typedef struct StrapdownGyro {
   double damping_n_m_s_rad;
   // Gimbal stops ±stop_rad (rad), in (0, π/2].
   double stop_rad;
+  // Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+  double pickoff_bias_rad;
 } StrapdownGyro;
 
 // One pendulous accelerometer (spec section 3), the fields of the core's `Accelerometer`.
@@ -67,6 +69,8 @@ typedef struct StrapdownAccelerometer {
   double friction_n_m;
   // Pendulum stops ±stop_rad (rad), in (0, π/2].
   double stop_rad;
+  // Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+  double pickoff_bias_rad;
 } StrapdownAccelerometer;
 
 // Everything a computer (or the instruments' forward model) is configured by. Fill it with

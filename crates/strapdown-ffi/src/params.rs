@@ -53,6 +53,8 @@ pub struct StrapdownGyro {
     pub damping_n_m_s_rad: f64,
     /// Gimbal stops ±stop_rad (rad), in (0, π/2].
     pub stop_rad: f64,
+    /// Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+    pub pickoff_bias_rad: f64,
 }
 
 /// One pendulous accelerometer (spec section 3), the fields of the core's `Accelerometer`.
@@ -75,6 +77,8 @@ pub struct StrapdownAccelerometer {
     pub friction_n_m: f64,
     /// Pendulum stops ±stop_rad (rad), in (0, π/2].
     pub stop_rad: f64,
+    /// Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+    pub pickoff_bias_rad: f64,
 }
 
 /// Everything a computer (or the instruments' forward model) is configured by. Fill it with
@@ -150,6 +154,7 @@ impl Default for StrapdownParams {
                 spring_rate_n_m_rad: g.spring_rate_n_m_rad,
                 damping_n_m_s_rad: g.damping_n_m_s_rad,
                 stop_rad: g.stop_rad,
+                pickoff_bias_rad: g.pickoff_bias_rad,
             }),
             accelerometers: block.accelerometers.map(|a| StrapdownAccelerometer {
                 inertia_kg_m2: a.inertia_kg_m2,
@@ -160,6 +165,7 @@ impl Default for StrapdownParams {
                 arm_m: a.arm_m,
                 friction_n_m: a.friction_n_m,
                 stop_rad: a.stop_rad,
+                pickoff_bias_rad: a.pickoff_bias_rad,
             }),
             forward_max_step_s: DEFAULT_MAX_STEP_S,
             forward_start: 0,
@@ -263,7 +269,7 @@ macro_rules! instrument_rows {
     };
 }
 
-/// The six fields of the core's `Gyro`, in its order.
+/// The seven fields of the core's `Gyro`, in its order.
 macro_rules! gyro_rows {
     ($i:tt, $label:literal) => {
         instrument_rows!(
@@ -284,11 +290,16 @@ macro_rules! gyro_rows {
             (spring_rate_n_m_rad, "N.m/rad", "C, spring rate (> 0)"),
             (damping_n_m_s_rad, "N.m.s/rad", "b, viscous damping (>= 0)"),
             (stop_rad, "rad", "gimbal stops (0 < stop <= pi/2)"),
+            (
+                pickoff_bias_rad,
+                "rad",
+                "pick-off zero offset (reading = angle + it)"
+            ),
         )
     };
 }
 
-/// The eight fields of the core's `Accelerometer`, in its order.
+/// The nine fields of the core's `Accelerometer`, in its order.
 macro_rules! accelerometer_rows {
     ($i:tt, $label:literal) => {
         instrument_rows!(
@@ -315,6 +326,11 @@ macro_rules! accelerometer_rows {
                 "Q_co, dry friction in the hinge (>= 0)"
             ),
             (stop_rad, "rad", "pendulum stops (0 < stop <= pi/2)"),
+            (
+                pickoff_bias_rad,
+                "rad",
+                "pick-off zero offset (reading = angle + it)"
+            ),
         )
     };
 }
@@ -517,7 +533,7 @@ const INSTRUMENTS: [&[Parameter]; 6] = [
 ];
 
 /// The number of rows of [`PARAMETERS`].
-pub const PARAMETER_COUNT: usize = GENERAL.len() + 3 * 6 + 3 * 8;
+pub const PARAMETER_COUNT: usize = GENERAL.len() + 3 * 7 + 3 * 9;
 
 const fn join() -> [Parameter; PARAMETER_COUNT] {
     let mut rows = [GENERAL[0]; PARAMETER_COUNT];
@@ -670,6 +686,7 @@ impl StrapdownParams {
                 spring_rate_n_m_rad: g.spring_rate_n_m_rad,
                 damping_n_m_s_rad: g.damping_n_m_s_rad,
                 stop_rad: g.stop_rad,
+                pickoff_bias_rad: g.pickoff_bias_rad,
             }),
             accelerometers: self.accelerometers.map(|a| Accelerometer {
                 inertia_kg_m2: a.inertia_kg_m2,
@@ -680,6 +697,7 @@ impl StrapdownParams {
                 arm_m: a.arm_m,
                 friction_n_m: a.friction_n_m,
                 stop_rad: a.stop_rad,
+                pickoff_bias_rad: a.pickoff_bias_rad,
             }),
         }
     }

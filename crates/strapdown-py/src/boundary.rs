@@ -64,12 +64,13 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Block {
 
     fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
         let obj = obj.to_owned();
-        let mut gyros = [Gyro::from_values([0.0; 6]); 3];
+        let mut gyros = [Gyro::from_values([0.0; Gyro::PARAMETERS.len()]); 3];
         for (index, (gyro, item)) in gyros.iter_mut().zip(three(&obj, "gyros")?).enumerate() {
             let context = format!("gyros[{index}]");
             *gyro = Gyro::from_values(instrument_values(&item, &Gyro::PARAMETERS, &context)?);
         }
-        let mut accelerometers = [Accelerometer::from_values([0.0; 8]); 3];
+        let mut accelerometers =
+            [Accelerometer::from_values([0.0; Accelerometer::PARAMETERS.len()]); 3];
         for (index, (a, item)) in accelerometers
             .iter_mut()
             .zip(three(&obj, "accelerometers")?)

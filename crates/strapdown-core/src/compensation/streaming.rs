@@ -10,7 +10,8 @@
 //!    ([`Accelerometers::solve`]).
 //!
 //! The samples in flight live in a fixed ring indexed by sample number, so the stages pass
-//! only that number along.
+//! only that number along. Each reading enters less its pick-off's zero offset
+//! (`pickoff_bias_rad`, issue 15), before the stops are checked and the angles differentiated.
 //!
 //! [`stencil`]: super::stencil
 
@@ -19,7 +20,7 @@ use super::gyros::{GyroState, Gyros};
 use super::stencil::{self, stride_for, Derived, Differentiator};
 use super::{latency_samples, CompensatedSample, CompensationError, INTERVAL_TOLERANCE};
 use crate::flags;
-use crate::sensors::{Level, SensorBlock};
+use crate::sensors::{Level, SensorBlock, INSTRUMENT_OF_AXIS};
 use crate::Vec3;
 
 /// Per-sample quantities carried through the stages of the streaming compensator.
@@ -37,6 +38,9 @@ struct Model {
     sample_interval_s: f64,
     gyros: Gyros,
     accelerometers: Accelerometers,
+    /// The pick-off zero offsets by body axis, gyros then accelerometers (rad).
+    beta_bias_rad: Vec3,
+    phi_bias_rad: Vec3,
 }
 
 /// Most samples inside a compensator at once: two stages of latency 2·[`stencil::MAX_STRIDE`]
@@ -103,6 +107,12 @@ impl StreamingCompensator {
                 sample_interval_s,
                 gyros: Gyros::new(block),
                 accelerometers: Accelerometers::new(block, stride as f64 * sample_interval_s),
+                beta_bias_rad: Vec3::from_fn(|k, _| {
+                    block.gyros[INSTRUMENT_OF_AXIS[k]].pickoff_bias_rad
+                }),
+                phi_bias_rad: Vec3::from_fn(|k, _| {
+                    block.accelerometers[INSTRUMENT_OF_AXIS[k]].pickoff_bias_rad
+                }),
             },
             samples: [Pending::default(); SAMPLES_IN_FLIGHT],
             pushed: 0,
@@ -191,6 +201,9 @@ impl StreamingCompensator {
         beta_rad: &Vec3,
         phi_rad: &Vec3,
     ) -> Option<CompensatedSample> {
+        // Less a zero offset of 0 the angles are the same bits.
+        let beta_rad = &(beta_rad - self.model.beta_bias_rad);
+        let phi_rad = &(phi_rad - self.model.phi_bias_rad);
         let sample_flags = self.input_flags(t_s, beta_rad, phi_rad);
         let number = self.pushed;
         self.pushed += 1;
@@ -322,6 +335,25 @@ impl StreamingCompensator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `naive` is ω_i = C (β − b)/H and W_i = k_Y (φ − b)/(m L) with b the pick-off's zero
+    /// offset: G1 (output Z) senses ω_X, A2 (output X) W_Y.
+    #[test]
+    fn the_pickoff_zero_offset_is_subtracted_before_the_solve() {
+        let mut block = SensorBlock::paper();
+        block.gyros[0].pickoff_bias_rad = 2e-3;
+        block.accelerometers[1].pickoff_bias_rad = -3e-3;
+        let (g1, a2) = (block.gyros[0], block.accelerometers[1]);
+        let beta = Vec3::new(0.0, 0.0, 0.05);
+        let phi = Vec3::new(0.02, 0.0, 0.0);
+        let mut compensator = StreamingCompensator::new(&block, Level::Naive, 1e-3).unwrap();
+        let mut outputs = (0..8).filter_map(|k| compensator.push(k as f64 * 1e-3, &beta, &phi));
+        let sample = outputs.next().unwrap();
+        let omega_x = g1.spring_rate_n_m_rad * (0.05 - 2e-3) / g1.angular_momentum_kg_m2_s;
+        let w_y = a2.spring_rate_n_m_rad * (0.02 + 3e-3) / (a2.mass_kg * a2.arm_m);
+        assert!((sample.omega_b_rad_s.x - omega_x).abs() < 1e-12 * omega_x.abs());
+        assert!((sample.w_b_m_s2.y - w_y).abs() < 1e-12 * w_y.abs());
+    }
 
     /// The copy compiled for AVX2 against the plain copy on the same angles, bit for bit, at
     /// every level: Table 2-sized angles, φ_Z out to 2.5 rad (past the stop and past 3π/4,

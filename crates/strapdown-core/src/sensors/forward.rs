@@ -25,6 +25,10 @@
 //! The `paper` and `naive` physics are the algebraic models the corresponding compensation levels
 //! invert: the steady state `K x = T` without the accelerometers' D-term, and `x = H ω_i / C`,
 //! `x = m L W_i / k_Y`.
+//!
+//! At every level the reading is the angle plus the pick-off's zero offset (`pickoff_bias_rad`
+//! of the instrument, issue 15), which the compensation subtracts again; the state, the stops
+//! and the friction band are those of the angle itself.
 
 use super::{input_and_third_axis, Level, SensorBlock, SensorError, INSTRUMENT_OF_AXIS};
 use crate::flags;
@@ -299,6 +303,8 @@ struct Element {
     gain: f64,
     /// Q (gyro) or −D (accelerometer): the coefficient of [(ω_i² − ω_j²) sin x cos x − ω_i ω_j cos 2x].
     centrifugal: f64,
+    /// The pick-off's zero offset, added to the angle in the reading only.
+    pickoff_bias: f64,
 }
 
 impl Element {
@@ -543,6 +549,7 @@ fn elements_of(block: &SensorBlock) -> [Element; 6] {
                 stop: g.stop_rad,
                 gain: g.angular_momentum_kg_m2_s,
                 centrifugal: g.q_kg_m2,
+                pickoff_bias: g.pickoff_bias_rad,
             }
         } else {
             let a = &block.accelerometers[n];
@@ -558,6 +565,7 @@ fn elements_of(block: &SensorBlock) -> [Element; 6] {
                 stop: a.stop_rad,
                 gain: a.mass_kg * a.arm_m,
                 centrifugal: -a.d_kg_m2,
+                pickoff_bias: a.pickoff_bias_rad,
             }
         }
     })
@@ -685,9 +693,9 @@ impl SensorSimulator {
             let state = &self.states[e];
             let axis = e % 3;
             if e < 3 {
-                reading.beta_rad[axis] = state.x;
+                reading.beta_rad[axis] = state.x + self.elements[e].pickoff_bias;
             } else {
-                reading.phi_rad[axis] = state.x;
+                reading.phi_rad[axis] = state.x + self.elements[e].pickoff_bias;
                 if state.mode == Mode::Stuck {
                     reading.flags |= flags::FRICTION_BAND;
                 }
@@ -1387,9 +1395,9 @@ fn algebraic_reading(
             }
         };
         if e < 3 {
-            reading.beta_rad[e] = x;
+            reading.beta_rad[e] = x + element.pickoff_bias;
         } else {
-            reading.phi_rad[e - 3] = x;
+            reading.phi_rad[e - 3] = x + element.pickoff_bias;
         }
         reading.saturated[e] = saturated;
         if saturated {

@@ -225,20 +225,21 @@ macro_rules! instrument {
 instrument! {
     /// One single-axis spring-restrained rate gyro (spec section 3):
     /// `B (β̈ + ω̇_k) + b β̇ + C β = H (ω_i cos β + ω_j sin β) + Q [(ω_i² − ω_j²) sin β cos β − ω_i ω_j cos 2β]`.
-    pub struct Gyro [6] {
+    pub struct Gyro [7] {
         inertia_kg_m2: "kg·m²", Positive, "B, inertia of gimbal and rotor about the output axis";
         q_kg_m2: "kg·m²", Finite, "Q = J_spin − J_in";
         angular_momentum_kg_m2_s: "kg·m²/s", Positive, "H, rotor angular momentum";
         spring_rate_n_m_rad: "N·m/rad", Positive, "C, spring rate";
         damping_n_m_s_rad: "N·m·s/rad", NonNegative, "b, viscous damping";
         stop_rad: "rad", Stop, "the gimbal stops at ±stop_rad";
+        pickoff_bias_rad: "rad", Finite, "pick-off zero offset: added to the angle in the reading, subtracted by the compensation";
     }
 }
 
 instrument! {
     /// One single-axis pendulous accelerometer (spec section 3):
     /// `I (φ̈ + ω̇_k) + k_D φ̇ + k_Y φ + Q_co sgn φ̇ = m L (W_i cos φ + W_j sin φ) + D [(ω_j² − ω_i²) sin φ cos φ + ω_i ω_j cos 2φ]`.
-    pub struct Accelerometer [8] {
+    pub struct Accelerometer [9] {
         inertia_kg_m2: "kg·m²", Positive, "I, pendulum inertia about the hinge";
         d_kg_m2: "kg·m²", Finite, "D = I_⊥ − I_arm (m L² for a point mass)";
         damping_n_m_s_rad: "N·m·s/rad", NonNegative, "k_D, viscous damping";
@@ -247,6 +248,7 @@ instrument! {
         arm_m: "m", Positive, "L, pendulum arm";
         friction_n_m: "N·m", NonNegative, "Q_co, dry-friction torque in the hinge";
         stop_rad: "rad", Stop, "the pendulum stops at ±stop_rad";
+        pickoff_bias_rad: "rad", Finite, "pick-off zero offset: added to the angle in the reading, subtracted by the compensation";
     }
 }
 
@@ -291,6 +293,7 @@ impl SensorBlock {
                 spring_rate_n_m_rad,
                 damping_n_m_s_rad: damping_for_ratio(damping_ratio, q_kg_m2, spring_rate_n_m_rad),
                 stop_rad: PAPER_GYRO_STOP_RAD,
+                pickoff_bias_rad: 0.0,
             }
         };
         let (mass_kg, arm_m, spring_rate_n_m_rad) = (30e-3, 12e-3, 15.6e-3);
@@ -304,6 +307,7 @@ impl SensorBlock {
             arm_m,
             friction_n_m: 0.0,
             stop_rad: PAPER_ACCELEROMETER_STOP_RAD,
+            pickoff_bias_rad: 0.0,
         };
         Self {
             gyros: [gyro(4.3e-5), gyro(4.8e-5), gyro(5.85e-5)],
