@@ -6,8 +6,9 @@ segments 112.5 s each, 1.8 million samples per instrument): the bench's recordin
 timed; the target is under 60 s.
 
 ``--coverage N``: N seeds of the short plan of the tests (100 Hz, 1 s segments): the χ² test of
-the stated covariance (sum of the Mahalanobis distances of the errors against χ² with 30 N
-degrees of freedom), the mean and σ of the normalised errors, and per parameter the Monte Carlo
+the stated covariance (sum of the Mahalanobis distances of the errors of the fitted parameters
+against χ² with 51 N degrees of freedom: ratios, biases, misalignments, Q_co/(mL)), the mean and
+σ of the normalised errors (also per kind of parameter), and per parameter the Monte Carlo
 scatter against the plan check's Fisher σ (target: within 20 %).
 
 ``--value``: navigate ``launch`` at level ``full`` (120 s, 1 kHz) with the instruments of the
@@ -30,9 +31,6 @@ import numpy as np
 from scipy import stats
 
 from strapdown.calibration import estimation, plan, simulate
-from strapdown.calibration.parameters import ratios_of
-
-BIASES_RAD = np.array([2e-4, -1e-4, 5e-5, -3e-4, 1e-4, 2e-4])
 
 
 def bench_plan(rate_hz: float, segment_s: float) -> plan.Plan:
@@ -44,7 +42,15 @@ def bench_plan(rate_hz: float, segment_s: float) -> plan.Plan:
 
 def truth(bench: plan.Plan) -> np.ndarray:
     assert bench.true is not None
-    return np.column_stack([ratios_of(simulate.block_of(bench.true)), BIASES_RAD]).ravel()
+    return simulate.true_parameters(bench)
+
+
+def _group(key: str) -> str:
+    """The kind of a parameter key: ratio, bias, misalignment or friction."""
+    for group in ("bias", "misalignment", "friction"):
+        if key.startswith(group):
+            return group
+    return "ratio"
 
 
 def speed() -> None:
@@ -87,34 +93,58 @@ def speed() -> None:
 
 
 def coverage(seeds: int) -> None:
+    """The coverage over ``seeds`` seeds; a running summary every 25 seeds (flushed), so a run
+    cut short still reports the seeds it finished."""
     bench = bench_plan(100.0, 1.0)
     true = truth(bench)
     check = estimation.check_plan(bench)
     run = simulate.ideal_run(bench)
     errors, distances, normalised = [], [], []
     start = time.perf_counter()
+    held = 0
     for seed in range(seeds):
         calibration = estimation.estimate(bench, simulate.read_with_errors(bench, run, seed))
+        free = calibration.free
+        held += int((~free).sum())
         error = calibration.estimate - true
         covariance = calibration.correlation * np.outer(calibration.sigma, calibration.sigma)
-        distances.append(float(error @ np.linalg.solve(covariance, error)))
+        inner = covariance[np.ix_(free, free)]
+        distances.append(float(error[free] @ np.linalg.solve(inner, error[free])))
         errors.append(error)
-        normalised.append(error / calibration.sigma)
-    elapsed_s = time.perf_counter() - start
-    errors_array = np.array(errors)
-    z = np.array(normalised)
+        normalised.append(np.where(free, error / calibration.sigma, np.nan))
+        if (seed + 1) % 25 == 0 or seed + 1 == seeds:
+            elapsed_s = time.perf_counter() - start
+            _coverage_summary(check, np.array(errors), np.array(normalised), distances, held)
+            print(f"  ({elapsed_s:.0f} s, load {os.getloadavg()[0]:.1f})", flush=True)
+
+
+def _coverage_summary(
+    check: estimation.FisherCheck,
+    errors_array: np.ndarray,
+    z: np.ndarray,
+    distances: list[float],
+    held: int,
+) -> None:
+    seeds = z.shape[0]
     total = sum(distances)
-    dof = seeds * len(true)
+    dof = int(np.isfinite(z).sum())
     p_value = 2.0 * min(stats.chi2.cdf(total, dof), stats.chi2.sf(total, dof))
     scatter = errors_array.std(axis=0, ddof=0)
     ratio = np.sqrt(np.mean(errors_array**2, axis=0)) / check.sigma
     labels = [f"{p.instrument} {p.symbol}" for p in check.table]
-    print(f"coverage over {seeds} seeds ({elapsed_s:.0f} s):")
+    print(f"coverage over {seeds} seeds ({held} parameter fits held as unobservable):")
     print(f"  chi2 = {total:.1f} for {dof} dof, two-sided p = {p_value:.3f}")
-    print(
-        f"  normalised errors: mean {z.mean():+.4f} (se {1 / math.sqrt(z.size):.4f}), "
-        f"std {z.std():.4f}"
-    )
+    kinds = np.array([_group(p.key) for p in check.table])
+    for group in ("all", "ratio", "bias", "misalignment", "friction"):
+        part = z if group == "all" else z[:, kinds == group]
+        part = part[np.isfinite(part)]
+        print(
+            f"  normalised errors, {group:12s}: n {part.size:5d}, mean {part.mean():+.4f} "
+            f"(se {1 / math.sqrt(part.size):.4f}), std {part.std():.4f}"
+        )
+        if group != "all":
+            ratios = ratio[kinds == group]
+            print(f"    RMS error / Fisher sigma: min {ratios.min():.3f}, max {ratios.max():.3f}")
     print(
         f"  RMS error / Fisher sigma per parameter: min {ratio.min():.3f}, max {ratio.max():.3f}, "
         f"pooled {math.sqrt(float(np.mean(ratio**2))):.3f}"
@@ -123,7 +153,7 @@ def coverage(seeds: int) -> None:
     worst = np.argsort(np.abs(ratio - 1.0))[-5:]
     for n in worst:
         print(
-            f"    {labels[n]:14s} MC scatter {scatter[n]:.3e}  Fisher {check.sigma[n]:.3e}  "
+            f"    {labels[n]:22s} MC scatter {scatter[n]:.3e}  Fisher {check.sigma[n]:.3e}  "
             f"ratio {ratio[n]:.3f}"
         )
 

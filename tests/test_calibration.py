@@ -15,14 +15,13 @@ import pytest
 from scipy import stats
 
 from strapdown import earth
-from strapdown.calibration import allan, bench, estimation, identifiability, plan, simulate, value
-from strapdown.calibration.parameters import ratios_of
+from strapdown.calibration import allan, bench, estimation, plan, simulate, value
+from strapdown.calibration.parameters import INSTRUMENT_SLICES, MISALIGNMENT_SCALE_RAD
 from strapdown.errors import InvalidInputError, ScenarioError
 
-BIASES_RAD = np.array([2e-4, -1e-4, 5e-5, -3e-4, 1e-4, 2e-4])
-"""The pick-off biases of the bench plan's [errors] tables, G1 … A3."""
-
-SEEDS = range(12)
+SEEDS = range(8)
+"""The seeds of the suite's coverage tests (the 200-seed run is ``benchmarks/bench_calibration.py
+--coverage 200``)."""
 
 
 def short_plan(*, oscillations: bool = True) -> plan.Plan:
@@ -43,16 +42,19 @@ def _bench_path() -> Any:
 
 
 def true_vector(bench_plan: plan.Plan) -> np.ndarray:
-    """The parameters the simulated bench was built with: the true block's ratios and the
-    plan's biases, in the estimator's order."""
+    """The parameters the simulated bench was built with: the true block's ratios and dry
+    friction, the plan's biases and misalignments, in the estimator's order."""
     assert bench_plan.true is not None
-    ratios = ratios_of(simulate.block_of(bench_plan.true))
-    return np.column_stack([ratios, BIASES_RAD]).ravel()
+    return simulate.true_parameters(bench_plan)
+
+
+def _is_ratio(key: str) -> bool:
+    return not key.startswith(("bias", "misalignment", "friction"))
 
 
 @pytest.fixture(scope="module")
 def seed_runs() -> list[estimation.Calibration]:
-    """The short plan estimated from the recordings of seeds 0 … 11."""
+    """The short plan estimated from the recordings of seeds 0 … 7."""
     bench_plan = short_plan()
     return [
         estimation.estimate(bench_plan, simulate.simulate_plan(bench_plan, seed=seed))
@@ -60,19 +62,33 @@ def seed_runs() -> list[estimation.Calibration]:
     ]
 
 
+@pytest.mark.slow
 def test_recovery_within_three_sigma(seed_runs: list[estimation.Calibration]) -> None:
-    # Truth: the plan's true block and biases. With 30 parameters a seed has about an 8 %
-    # chance of one beyond 3σ; seed 0 is the one shown, the coverage test checks all seeds.
+    # Truth: the plan's true block, biases and misalignments. With 51 parameters a seed has
+    # about a 13 % chance of one beyond 3σ; seed 0 is the one shown, the coverage test checks
+    # all seeds.
     calibration = seed_runs[0]
     truth = true_vector(calibration.plan)
+    # The truth as the plan's tables state it (plans/bench.toml): G1's bias and misalignment,
+    # A1's dry friction over m L = 30 g · 12 mm.
+    g1, a1 = INSTRUMENT_SLICES[0], INSTRUMENT_SLICES[3]
+    np.testing.assert_array_equal(truth[g1][4:8], [2e-4, 3e-4, -5e-4, 4e-4])
+    assert truth[a1][8] == pytest.approx(4.3e-7 / (30e-3 * 12e-3), rel=1e-12)
     z = (calibration.estimate - truth) / calibration.sigma
     assert not calibration.warnings
     assert np.all(calibration.free)
     assert np.max(np.abs(z)) < 3.0, dict(zip(calibration.labels, np.round(z, 2), strict=True))
-    # The estimate moved from nominal towards the truth by far more than its σ.
-    nominal_z = (calibration.nominal - truth) / calibration.sigma
-    ratios = np.array([p.key != "bias_rad" for p in calibration.table])
-    assert np.all(np.abs(nominal_z[ratios]) > 10.0)
+    # The estimate moved from nominal towards the truth by far more than its σ: the ratios by
+    # more than 10σ, the misalignments (0.2-0.6 mrad) and Q_co/(mL) (10-20 % off) by more
+    # than 3σ.
+    nominal_z = np.abs((calibration.nominal - truth) / calibration.sigma)
+    keys = [p.key for p in calibration.table]
+    assert all(z > 10.0 for z, key in zip(nominal_z, keys, strict=True) if _is_ratio(key))
+    assert all(
+        z > 3.0
+        for z, key in zip(nominal_z, keys, strict=True)
+        if key.startswith(("misalignment", "friction"))
+    )
 
 
 def _mahalanobis(calibration: estimation.Calibration, truth: np.ndarray) -> float:
@@ -82,9 +98,10 @@ def _mahalanobis(calibration: estimation.Calibration, truth: np.ndarray) -> floa
     return float(error @ np.linalg.solve(covariance, error))
 
 
+@pytest.mark.slow
 def test_stated_sigma_covers_the_errors_chi2(seed_runs: list[estimation.Calibration]) -> None:
     # Truth: the χ² distribution. If the stated covariance is right, the Mahalanobis distances of
-    # the errors over 12 seeds sum to a χ² with 12 × 30 degrees of freedom and the normalised
+    # the errors over 8 seeds sum to a χ² with 8 × 51 degrees of freedom and the normalised
     # errors have mean 0 and standard deviation 1. (The 200-seed run is in
     # benchmarks/bench_calibration.py --coverage, its result in docs/calibration.md.)
     truth = true_vector(seed_runs[0].plan)
@@ -98,18 +115,25 @@ def test_stated_sigma_covers_the_errors_chi2(seed_runs: list[estimation.Calibrat
     assert 0.85 < z.std() < 1.15
 
 
+@pytest.mark.slow
 def test_fisher_sigma_matches_monte_carlo_scatter(seed_runs: list[estimation.Calibration]) -> None:
-    # Truth: the scatter of the estimates about the true values over 12 seeds. The plan check's
+    # Truth: the scatter of the estimates about the true values over 8 seeds. The plan check's
     # σ (Fisher information at the nominal block, before any data) must match it within 20 %,
-    # pooled over the 30 parameters (360 errors: a pooled σ known to about 4 %).
+    # pooled over the 51 parameters (408 errors: a pooled σ known to about 3.5 %), and within
+    # 20 % for the misalignments alone (144 errors: about ±6 %); Q_co/(mL) alone (24 errors,
+    # about ±14 %) within 35 %.
     bench_plan = seed_runs[0].plan
     check = estimation.check_plan(bench_plan)
     truth = true_vector(bench_plan)
     errors = np.array([c.estimate - truth for c in seed_runs])
     ratio = math.sqrt(float(np.mean((errors / check.sigma) ** 2)))
     assert 0.8 < ratio < 1.2
+    for kind, bound in (("misalignment", 0.2), ("friction", 0.35)):
+        columns = [n for n, p in enumerate(check.table) if p.key.startswith(kind)]
+        part = math.sqrt(float(np.mean((errors[:, columns] / check.sigma[columns]) ** 2)))
+        assert abs(part - 1.0) < bound, (kind, part)
     per_parameter = np.sqrt(np.mean((errors / check.sigma) ** 2, axis=0))
-    assert np.all(per_parameter < 2.2)  # 12 samples each: no parameter far off alone
+    assert np.all(per_parameter < 2.4)  # 8 samples each: no parameter far off alone
 
 
 def test_plan_without_oscillation_reports_b_and_big_b_unobservable() -> None:
@@ -203,7 +227,8 @@ def test_measured_table_motion_replaces_the_commanded_one() -> None:
             assert fitted.phase_rad == pytest.approx(0.3, abs=1e-6)
     truth = true_vector(commanded)
     calibration = estimation.estimate(measured, recordings)
-    assert np.max(np.abs((calibration.estimate - truth) / calibration.sigma)) < 3.0
+    # 51 parameters: one beyond 3σ has a chance of 13 %, beyond 3.5σ of 2 %.
+    assert np.max(np.abs((calibration.estimate - truth) / calibration.sigma)) < 3.5
     trusting = estimation.estimate(commanded, recordings)
     assert np.max(np.abs((trusting.estimate - truth) / trusting.sigma)) > 10.0
 
@@ -341,6 +366,14 @@ def test_recordings_that_do_not_match_the_plan_are_refused(tmp_path: Any) -> Non
         simulate.read_recordings([bad], bench_plan)
 
 
+def _sensitivities(bench_plan: plan.Plan) -> list[np.ndarray]:
+    """The estimator's Jacobian blocks at the plan's nominal block (per reading G1 … A3,
+    d reading / d parameter in rad per unit of scale)."""
+    nominal = simulate.block_of(bench_plan.nominal)
+    model = estimation._Model(bench_plan, simulate.plan_motions(bench_plan), nominal)
+    return estimation._jacobian_blocks(model, np.zeros(len(model.table)))[1]
+
+
 def test_misalignment_sensitivity_matches_the_gyro_equation() -> None:
     # Truth: the steady gyro equation (spec section 3). On a rate Ω about body y (G1's third
     # axis j), G1's axes turned by δ about its output axis z sense ω_i = Ω sin δ, ω_j = Ω cos δ;
@@ -349,35 +382,56 @@ def test_misalignment_sensitivity_matches_the_gyro_equation() -> None:
     bench_plan = short_plan()
     rate_y = [s for s in bench_plan.segments if s.kind == "rate" and s.axis_b == [0.0, 1.0, 0.0]]
     one = bench_plan.model_copy(update={"segments": rate_y})
-    _, extra = identifiability.sensitivities(one)
+    blocks = _sensitivities(one)
     g1 = simulate.block_of(one.nominal).gyros[0]
     c = g1.spring_rate_n_m_rad / g1.angular_momentum_kg_m2_s
     q = g1.q_kg_m2 / g1.angular_momentum_kg_m2_s
     omega = float(rate_y[0].rate_rad_s or 0.0)
     expected = omega * (1.0 - q * omega) / (c - omega + q * omega**2)
-    measured = extra[0][2] / identifiability.MISALIGNMENT_SCALE_RAD
+    measured = blocks[0][:, 7] / MISALIGNMENT_SCALE_RAD  # G1 misalignment about z
     assert np.allclose(measured, expected, rtol=1e-2), (measured.mean(), expected)
 
 
-def test_held_parameters_observable_from_the_bench_plan_not_from_static_positions() -> None:
+def test_misalignment_and_friction_observable_from_the_bench_plan_not_from_rest() -> None:
     # Truth: the instrument equations. At rest a gyro senses only the Earth rate (7.3e-5 rad/s),
-    # so a mrad misalignment moves β by about 6e-9 rad: far below 1 µrad noise over 1 s; the
-    # bench plan's rates mix the input axes at 2-3 rad/s and observe every misalignment, and
-    # its swinging pendulums the dry friction (Q_co sgn φ̇ reverses with φ̇).
+    # so a mrad misalignment moves β by about 6e-9 rad: far below 1 µrad noise over 1 s, and a
+    # pendulum at rest only sticks, which tells nothing of Q_co; the bench plan's rates mix the
+    # input axes at 2-3 rad/s and observe every misalignment, and its swinging pendulums the
+    # dry friction (Q_co sgn φ̇ reverses with φ̇).
+    check = estimation.check_plan(short_plan())
+    assert not check.unobservable
+    assert not check.weak
+    assert any("misalignment" in label for label in _labels(check))
     bench_plan = short_plan()
-    held = identifiability.held_check(bench_plan)
-    assert held.labels == list(estimation.HELD_PARAMETERS)
-    assert not held.unobservable
-    assert not held.weak
     static = bench_plan.model_copy(
         update={"segments": [s for s in bench_plan.segments if s.kind == "static"]}
     )
-    still = identifiability.held_check(static)
+    still = estimation.check_plan(static)
     flagged = set(still.unobservable) | set(still.weak)
     for gyro in ("G1", "G2", "G3"):
         assert any(label.startswith(f"{gyro} misalignment") for label in flagged)
     for accelerometer in ("A1", "A2", "A3"):
         assert f"{accelerometer} Q_co/(mL)" in flagged
+
+
+def test_frictionless_nominal_block_holds_q_co_at_zero() -> None:
+    # Truth: the friction model. From Q_co = 0 any Q_co > 0 starts a turning pendulum stuck, so
+    # a fit cannot move off 0: a nominal block without friction keeps it and says so.
+    bench_plan = short_plan()
+    assert bench_plan.true is not None
+    true = bench_plan.true
+    block = true.model_copy(
+        update={
+            name: getattr(true, name).model_copy(update={"friction_n_m": 0.0})
+            for name in ("a1", "a2", "a3")
+        }
+    )
+    frictionless = bench_plan.model_copy(update={"nominal": block, "true": block})
+    calibration = estimation.estimate(frictionless, simulate.simulate_plan(frictionless, seed=0))
+    friction = [n for n, p in enumerate(calibration.table) if p.key.startswith("friction")]
+    assert np.all(calibration.estimate[friction] == 0.0)
+    assert not np.any(calibration.free[friction])
+    assert any("A1 Q_co/(mL)" in m and "no dry friction" in m for m in calibration.warnings)
 
 
 def test_recordings_read_through_the_process_readers_in_any_format(tmp_path: Any) -> None:

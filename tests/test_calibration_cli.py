@@ -11,6 +11,7 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
+import pytest
 from test_cli import assert_bad_input, strapdown
 
 from strapdown.calibration.parameters import ratios_of
@@ -70,10 +71,24 @@ def test_simulate_calibrate_run_round_trip(tmp_path: Path) -> None:
     # The written scenario's block is the calibrated one, and its ratios lie within 3σ of the
     # true block's.
     scenario = load_scenario(out / "scenario.toml")
-    written = ratios_of(sensor_block(scenario)).ravel()
-    estimates = np.array([r["estimate"] for r in report["parameters"] if r["key"] != "bias_rad"])
-    sigmas = np.array([r["sigma"] for r in report["parameters"] if r["key"] != "bias_rad"])
+    block = sensor_block(scenario)
+    written = ratios_of(block).ravel()
+    ratio_rows = [
+        r
+        for r in report["parameters"]
+        if not r["key"].startswith(("bias", "misalignment", "friction"))
+    ]
+    estimates = np.array([r["estimate"] for r in ratio_rows])
+    sigmas = np.array([r["sigma"] for r in ratio_rows])
     np.testing.assert_allclose(written, estimates, rtol=1e-12)
+    # The estimated biases are the block's pick-off zero offsets, Q_co/(mL) its friction.
+    items = (*block.gyros, *block.accelerometers)
+    biases = [r["estimate"] for r in report["parameters"] if r["key"] == "bias_rad"]
+    assert [item.pickoff_bias_rad for item in items] == biases
+    frictions = [r["estimate"] for r in report["parameters"] if r["key"].startswith("friction")]
+    for accelerometer, friction in zip(block.accelerometers, frictions, strict=True):
+        ml = accelerometer.mass_kg * accelerometer.arm_m
+        assert accelerometer.friction_n_m / ml == pytest.approx(friction, rel=1e-12)
     plan = load_plan(plan_file)
     assert plan.true is not None
     truth = ratios_of(block_of(plan.true)).ravel()

@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.table import Table
 
 if TYPE_CHECKING:
-    from strapdown.calibration.plan import Plan
+    pass
 
 __all__ = ["calibrate", "calibration_app"]
 
@@ -112,28 +112,6 @@ def check(
         console.print("unobservable with this plan: " + ", ".join(result.unobservable))
     if result.weak:
         console.print("weakly observable (σ > 5 % of scale): " + ", ".join(result.weak))
-    _print_held(console, plan, noise_std_rad)
-
-
-def _print_held(console: Console, plan: Plan, noise_std_rad: float | None) -> None:
-    """The table of the parameters the fit holds (misalignment, Q_co) and their Fisher σ."""
-    from strapdown.calibration.identifiability import held_check
-
-    held = held_check(plan, noise_std_rad)
-    table = Table(
-        "parameter",
-        "unit",
-        "Fisher σ",
-        "σ / scale",
-        title="held by the fit (aligned axes, nominal Q_co): σ if they were fitted too",
-    )
-    for label, unit, sigma, relative in zip(
-        held.labels, held.units, held.sigma, held.relative_sigma, strict=True
-    ):
-        table.add_row(label, unit, f"{sigma:.3e}", f"{relative:.2e}")
-    console.print(table)
-    if held.unobservable:
-        console.print("held and unobservable with this plan: " + ", ".join(held.unobservable))
 
 
 def calibrate(
@@ -162,7 +140,8 @@ def calibrate(
     force: ForceOption = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Print nothing but errors.")] = False,
 ) -> None:
-    """Estimate the instruments' ratios and biases from bench RECORDINGS of a plan; write the
+    """Estimate the instruments' ratios, biases, misalignments and dry friction from bench
+    RECORDINGS of a plan; write the
     block as [instruments] tables (instruments.toml), a scenario with it (scenario.toml, for
     `strapdown run`), the parameter table, correlations, residual and Allan figures, and the
     Allan noise as [instrument_errors] tables (instrument_errors.toml)."""

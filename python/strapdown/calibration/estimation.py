@@ -1,5 +1,6 @@
-"""Estimation of the instrument ratios and pick-off biases from bench recordings (issue 15;
-spec section 3; the parameters of :mod:`strapdown.calibration.parameters`).
+"""Estimation of the instrument ratios, pick-off biases, misalignments and dry friction from
+bench recordings (issue 15; spec section 3; the parameters of
+:mod:`strapdown.calibration.parameters`).
 
 1. **Equation error** (start values): each instrument's equation divided by H (or m L) is linear
    in its ratios once β, β̇, β̈ are known; they are taken from the readings by Savitzky–Golay
@@ -15,8 +16,9 @@ spec section 3; the parameters of :mod:`strapdown.calibration.parameters`).
    (:func:`strapdown.sensors.deflection_angles`) of the block with the current ratios, plus the
    biases. Samples flagged saturated or stuck in friction, or at a stop, are left out. The
    Jacobian is by forward differences; because every angle depends on its own instrument only,
-   one forward run per ratio kind perturbs that ratio of all six instruments at once (4 runs
-   per Jacobian).
+   one forward run per parameter kind perturbs that parameter of all six instruments at once
+   (8 runs per Jacobian: four ratios, three misalignment axes, which the core applies per
+   instrument in one run, and Q_co/(mL); the bias column is exact).
 4. **Uncertainty**: per instrument, s² (JᵀJ)⁻¹ with J at the solution and s² the residual
    variance of the inliers (|r| < 5σ); the correlations; residual diagnostics (RMS, reduced χ²,
    lag-1 autocorrelation, outliers left out).
@@ -43,10 +45,14 @@ from scipy.signal import savgol_filter
 from strapdown._validation import FloatArray
 from strapdown.calibration.bench import BenchMotion
 from strapdown.calibration.parameters import (
-    PARAMETERS_PER_INSTRUMENT,
+    BIAS,
+    FRICTION,
+    FRICTION_SCALE_M_S2,
+    INSTRUMENT_SLICES,
     ParameterInfo,
     block_with,
     channel_of,
+    misalignment_of,
     nominal_vector,
     parameter_table,
     ratios_of,
@@ -54,6 +60,7 @@ from strapdown.calibration.parameters import (
 from strapdown.calibration.plan import Plan
 from strapdown.calibration.simulate import (
     EXCLUDED_FLAGS,
+    SATURATED,
     Recording,
     block_of,
     forward_angles,
@@ -65,7 +72,6 @@ from strapdown.sensors import SensorBlock
 
 __all__ = [
     "DEFAULT_NOISE_STD_RAD",
-    "HELD_PARAMETERS",
     "WEAK_RELATIVE_SIGMA",
     "Calibration",
     "FisherCheck",
@@ -74,17 +80,6 @@ __all__ = [
     "noise_of_plan",
     "segment_steps_s",
 ]
-
-HELD_PARAMETERS: tuple[str, ...] = tuple(
-    label
-    for name in INSTRUMENTS
-    for label in (
-        *(f"{name} misalignment {axis}" for axis in "xyz"),
-        *((f"{name} Q_co/(mL)",) if name.startswith("A") else ()),
-    )
-)
-"""The parameters the fit holds (axes aligned, Q_co nominal): what
-:func:`strapdown.calibration.identifiability.held_check` says a plan could tell of them."""
 
 WEAK_RELATIVE_SIGMA = 0.05
 """A parameter whose σ exceeds this fraction of its scale is reported as weakly observable."""
@@ -96,11 +91,16 @@ _STEP = 1e-5  # forward-difference step in normalised units
 _OUTLIER_SIGMAS = 5.0
 _AXES = {"G1": (2, 0, 1), "G2": (0, 1, 2), "G3": (1, 2, 0)}  # (k, i, j) of each output axis
 _AXES.update({"A" + name[1]: axes for name, axes in _AXES.items()})
-_RATIOS = PARAMETERS_PER_INSTRUMENT - 1
+_KINDS = (0, 1, 2, 3, 5, 6, 7, FRICTION)  # parameter kinds with a Jacobian run (not the bias)
+_COUNTS = np.array([part.stop - part.start for part in INSTRUMENT_SLICES])
+# Q_co/(mL) whose derivative is taken here instead of at a smaller value (in units of its
+# scale): at 0 the model has a kink (any Q_co > 0 starts a turning pendulum stuck).
+_FRICTION_PROBE = 0.1
 _STATIC_SAMPLES = 4  # samples of a static segment the forward model is run on
 _START_PASSES = 3  # equation-error solves, each with the bias of the one before removed
 _REFRESH_RATIO = 0.25  # a held Jacobian is made anew when a step exceeds this part of the last
 _STOP_SIGMAS = 1e-2  # Gauss-Newton stops when the point is this many σ from the fixed point
+_NOISE_SAMPLES = 50  # fewest differences a noise estimate is made from
 _JACOBIAN_REUSE = 1e-3  # largest move (normalised units) after which the Jacobian is made anew
 
 
@@ -152,8 +152,12 @@ class _Model:
         return self.values0 + self.scales * x
 
     def _angles(self, values: FloatArray, index: int) -> list[FloatArray]:
-        """The six readings of segment ``index`` over its used samples, without the biases."""
+        """The six readings of segment ``index`` over its used samples (the forward model adds
+        each block's ``pickoff_bias_rad``)."""
         block = block_with(self.nominal, values)
+        misalignment = {
+            name: vector for name, vector in misalignment_of(values).items() if np.any(vector)
+        }
         motion = self.motions[index]
         count = motion.t_s.shape[0]
         short = self.static[index] and count > _STATIC_SAMPLES
@@ -161,7 +165,7 @@ class _Model:
             # Constant inputs from a start on the slow manifold: the model's angles are the
             # steady state at every sample, so a few samples give them all.
             motion = BenchMotion(*(array[:_STATIC_SAMPLES] for array in motion))
-        angles = forward_angles([motion], block, self.steps[index])[0]
+        angles = forward_angles([motion], block, self.steps[index], misalignment)[0]
         readings = []
         for c, name in enumerate(INSTRUMENTS):
             kind, column = channel_of(name)
@@ -175,9 +179,9 @@ class _Model:
         return readings
 
     def predict_many(self, vectors: Sequence[FloatArray]) -> list[list[FloatArray]]:
-        """For each parameter vector (physical units) the six readings, biases included, over
-        the used samples of all segments one after another; the forward runs go to two threads
-        (the core releases the GIL)."""
+        """For each parameter vector (physical units) the six readings over the used samples of
+        all segments one after another; the forward runs go to two threads (the core releases
+        the GIL)."""
         jobs = [(v, i) for v in vectors for i in range(len(self.motions))]
         for values, _ in jobs:
             # The ratios must describe a valid block; the error names the instrument.
@@ -187,10 +191,9 @@ class _Model:
         self.forward_runs += len(vectors)
         out: list[list[FloatArray]] = []
         count = len(self.motions)
-        for n, values in enumerate(vectors):
-            biases = values.reshape(6, PARAMETERS_PER_INSTRUMENT)[:, -1]
+        for n in range(len(vectors)):
             segments = results[n * count : (n + 1) * count]
-            out.append([np.concatenate([seg[c] for seg in segments]) + biases[c] for c in range(6)])
+            out.append([np.concatenate([seg[c] for seg in segments]) for c in range(6)])
         return out
 
 
@@ -260,22 +263,43 @@ def noise_of_plan(plan: Plan, noise_std_rad: float | None = None) -> FloatArray:
 def _jacobian_blocks(
     model: _Model, x: FloatArray, base_run: list[FloatArray] | None = None
 ) -> tuple[list[FloatArray], list[FloatArray]]:
-    """(prediction per instrument over the used samples, Jacobian block (n_c, 5) per instrument,
-    d prediction / d x in rad per normalised unit). ``base_run``, the forward run at ``x`` if
-    already made, saves one run."""
+    """(prediction per instrument over the used samples, Jacobian block (n_c, 8 or 9) per
+    instrument, d prediction / d x in rad per normalised unit). ``base_run``, the forward run at
+    ``x`` if already made, saves one run. The Q_co/(mL) column is taken at
+    max(Q_co/(mL), :data:`_FRICTION_PROBE` · scale), one more run if some Q_co/(mL) is below."""
     vectors = [] if base_run is not None else [model.values(x)]
-    for kind in range(_RATIOS):
+    for kind in _KINDS:
         shifted = x.copy()
-        shifted[kind::PARAMETERS_PER_INSTRUMENT] += _STEP
+        for part, count in zip(INSTRUMENT_SLICES, _COUNTS, strict=True):
+            if kind < count:
+                shifted[part.start + kind] += _STEP
         vectors.append(model.values(shifted))
+    friction = np.array([part.start + FRICTION for part in INSTRUMENT_SLICES[3:]])
+    probe = np.maximum(model.values(x)[friction] / FRICTION_SCALE_M_S2, _FRICTION_PROBE)
+    probed = bool(np.any(model.values(x)[friction] / FRICTION_SCALE_M_S2 < _FRICTION_PROBE))
+    if probed:
+        base = x.copy()
+        base[friction] = (probe * FRICTION_SCALE_M_S2 - model.values0[friction]) / model.scales[
+            friction
+        ]
+        vectors[-1] = model.values(base)
+        base[friction] += _STEP
+        vectors.append(model.values(base))
     runs = model.predict_many(vectors)
     if base_run is not None:
         runs.insert(0, base_run)
     predictions, blocks = [], []
-    for c in range(6):
+    for c, (part, count) in enumerate(zip(INSTRUMENT_SLICES, _COUNTS, strict=True)):
         base_c = runs[0][c]
-        columns = [(runs[1 + k][c] - base_c) / _STEP for k in range(_RATIOS)]
-        columns.append(np.full(base_c.shape, model.scales[c * PARAMETERS_PER_INSTRUMENT + 4]))
+        columns = []
+        for kind in range(count):
+            if kind == BIAS:
+                columns.append(np.full(base_c.shape, model.scales[part.start + BIAS]))
+                continue
+            run = 1 + _KINDS.index(kind)
+            origin = runs[run][c] if kind == FRICTION and probed else base_c
+            shifted_run = runs[run + 1][c] if kind == FRICTION and probed else runs[run][c]
+            columns.append((shifted_run - origin) / _STEP)
         predictions.append(base_c)
         blocks.append(np.column_stack(columns))
     return predictions, blocks
@@ -285,8 +309,8 @@ def _fisher(
     model: _Model, blocks: Sequence[FloatArray], noise: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """(σ physical, σ relative to scale) from the Jacobian blocks and the noise per channel."""
-    sigma_x = np.empty(6 * PARAMETERS_PER_INSTRUMENT)
-    for c, block in enumerate(blocks):
+    sigma_x = np.empty(len(model.table))
+    for c, (part, block) in enumerate(zip(INSTRUMENT_SLICES, blocks, strict=True)):
         information = block.T @ block / noise[c] ** 2
         covariance = np.linalg.pinv(information, rcond=1e-13, hermitian=True)
         diagonal = np.diag(covariance).copy()
@@ -295,9 +319,7 @@ def _fisher(
         null = eigenvalues < 1e-13 * max(eigenvalues.max(), 1e-300)
         if np.any(null):
             diagonal[np.any(np.abs(vectors[:, null]) > 1e-3, axis=1)] = np.inf
-        sigma_x[c * PARAMETERS_PER_INSTRUMENT : (c + 1) * PARAMETERS_PER_INSTRUMENT] = np.sqrt(
-            diagonal
-        )
+        sigma_x[part] = np.sqrt(diagonal)
     return sigma_x * model.scales, sigma_x
 
 
@@ -313,8 +335,18 @@ def _classify(table: list[ParameterInfo], relative: FloatArray) -> tuple[list[st
 def check_plan(plan: Plan, noise_std_rad: float | None = None) -> FisherCheck:
     """The σ each parameter would have from ``plan`` (Fisher information at the nominal block,
     before anything is run), with the noise of the plan's ``errors`` (noise and quantization)
-    or ``noise_std_rad`` (rad per sample) for every reading."""
-    model = _Model(plan, plan_motions(plan), block_of(plan.nominal))
+    or ``noise_std_rad`` (rad per sample) for every reading. The samples used are those the
+    estimator would keep from the nominal block's own readings (not saturated, and for the
+    pendulums not stuck in friction)."""
+    nominal = block_of(plan.nominal)
+    motions = plan_motions(plan)
+    steps = segment_steps_s(plan, nominal)
+    readings = [
+        Recording(m.t_s, angles.beta_rad, angles.phi_rad, m.table_angle_rad, angles.flags)
+        for m, step in zip(motions, steps, strict=True)
+        for angles in forward_angles([m], nominal, step)
+    ]
+    model = _Model(plan, motions, nominal, _used_masks(readings, nominal))
     noise = noise_of_plan(plan, noise_std_rad)
     _, blocks = _jacobian_blocks(model, np.zeros(len(model.table)))
     sigma, relative = _fisher(model, blocks, noise)
@@ -323,11 +355,15 @@ def check_plan(plan: Plan, noise_std_rad: float | None = None) -> FisherCheck:
 
 
 def _used_masks(recordings: Sequence[Recording], nominal: SensorBlock) -> list[np.ndarray]:
+    """Per segment, the (N, 6) samples of each reading the fit uses: not flagged saturated, not
+    at a stop and, for the pendulums, not flagged stuck in friction (a gyro has no dry friction,
+    so a stuck pendulum leaves its samples in)."""
     stops = [g.stop_rad for g in nominal.gyros] + [a.stop_rad for a in nominal.accelerometers]
     masks = []
     for recording in recordings:
         good = (recording.flags & EXCLUDED_FLAGS) == 0
-        mask = np.repeat(good[:, None], 6, axis=1)
+        unsaturated = (recording.flags & SATURATED) == 0
+        mask = np.column_stack([unsaturated] * 3 + [good] * 3)
         for c, name in enumerate(INSTRUMENTS):
             kind, column = channel_of(name)
             angle = (recording.beta_rad if kind == "beta" else recording.phi_rad)[:, column]
@@ -371,7 +407,7 @@ def _equation_error_start(
         for reading in readings
     ]
     for c, name in enumerate(INSTRUMENTS):
-        offset = c * PARAMETERS_PER_INSTRUMENT
+        part = slice(INSTRUMENT_SLICES[c].start, INSTRUMENT_SLICES[c].start + BIAS + 1)
         bias = 0.0
         for _ in range(_START_PASSES):
             start = _equation_error_solve(
@@ -380,16 +416,16 @@ def _equation_error_start(
             if start is None:
                 break
             bias = float(start[4])
-            x = (start - model.values0[offset : offset + 5]) / model.scales[offset : offset + 5]
+            x = (start - model.values0[part]) / model.scales[part]
         else:
             # Keep the start a valid block: spring and inertia > 0, damping ≥ 0.
-            lower = -model.values0[offset : offset + 5] / model.scales[offset : offset + 5]
+            lower = -model.values0[part] / model.scales[part]
             for n in (0, 1, 2):
                 if not np.isfinite(x[n]) or x[n] <= 0.5 * lower[n]:
                     x[n] = 0.0
             x[3] = x[3] if np.isfinite(x[3]) and abs(x[3]) < 1.0 else 0.0
             x[4] = x[4] if np.isfinite(x[4]) else 0.0
-            x0[offset : offset + 5] = x
+            x0[part] = x
     return x0
 
 
@@ -464,23 +500,48 @@ def ratios_of_friction(block: SensorBlock, channel: int) -> float:
     return accelerometer.friction_n_m / (accelerometer.mass_kg * accelerometer.arm_m)
 
 
-def _second_difference_noise(
-    readings: Sequence[FloatArray], masks: Sequence[np.ndarray], static: Sequence[bool]
+def _difference_noise(
+    readings: Sequence[FloatArray], masks: Sequence[np.ndarray], kinds: Sequence[str]
 ) -> FloatArray:
-    """Each reading's white-noise σ from its second differences (σ² = var(Δ²)/6, by the median
-    absolute deviation), on the static segments where the response is constant (all segments
-    if the plan has none): an estimate independent of the model."""
-    chosen = [n for n, is_static in enumerate(static) if is_static] or list(range(len(static)))
+    """Each reading's white-noise σ, an estimate independent of the model: from its second
+    differences (σ² = var(Δ²)/6, by the median absolute deviation) on the static segments where
+    the response is constant; where fewer than :data:`_NOISE_SAMPLES` of them are usable (a
+    pendulum stuck in its friction band at rest is left out), from the fourth differences
+    (σ² = var(Δ⁴)/70) on the rate and centrifuge segments, whose slow response they cancel to
+    far below the noise. All segments if the plan has neither."""
     noise = np.empty(6)
     for c in range(6):
-        differences = [
-            np.diff(readings[n][:, c], 2)[masks[n][2:, c] & masks[n][1:-1, c] & masks[n][:-2, c]]
-            for n in chosen
-        ]
-        joined = np.concatenate(differences)
-        spread = np.median(np.abs(joined - np.median(joined))) * 1.4826
-        noise[c] = max(spread / math.sqrt(6.0), 1e-12)
+        for order, chosen_kinds in ((2, ("static",)), (4, ("rate", "centrifuge"))):
+            chosen = [n for n, kind in enumerate(kinds) if kind in chosen_kinds]
+            joined = _differences(readings, masks, c, order, chosen)
+            if joined.size >= _NOISE_SAMPLES:
+                break
+        else:
+            joined = _differences(readings, masks, c, 2, range(len(kinds)))
+        spread = np.median(np.abs(joined - np.median(joined))) * 1.4826 if joined.size else 0.0
+        noise[c] = max(spread / math.sqrt(math.comb(2 * order, order)), 1e-12)
     return noise
+
+
+def _differences(
+    readings: Sequence[FloatArray],
+    masks: Sequence[np.ndarray],
+    c: int,
+    order: int,
+    segments: Sequence[int],
+) -> FloatArray:
+    """The ``order``-th differences of reading ``c`` over ``segments`` whose samples are all
+    used."""
+    parts = []
+    for n in segments:
+        mask = masks[n][:, c]
+        if mask.shape[0] <= order:
+            continue
+        usable = np.ones(mask.shape[0] - order, dtype=bool)
+        for shift in range(order + 1):
+            usable &= mask[shift : shift + usable.shape[0]]
+        parts.append(np.diff(readings[n][:, c], order)[usable])
+    return np.concatenate(parts) if parts else np.zeros(0)
 
 
 def _gauss_newton(
@@ -532,20 +593,20 @@ def _gauss_newton(
         step = np.zeros_like(x)
         largest = 0.0
         for c in range(6):
-            offset = c * PARAMETERS_PER_INSTRUMENT
-            free_c = free[offset : offset + PARAMETERS_PER_INSTRUMENT]
+            part = INSTRUMENT_SLICES[c]
+            free_c = free[part]
             r = targets[c] - predictions[c]
             weight = 1.0 / np.sqrt(1.0 + (r / (_OUTLIER_SIGMAS * noise[c])) ** 2)
             design = blocks[c][:, free_c]
             weighted = design * weight[:, None]
             inverse = np.linalg.pinv(weighted.T @ design, hermitian=True)
             solution = inverse @ (weighted.T @ r)
-            step[offset + np.flatnonzero(free_c)] = solution
+            step[part.start + np.flatnonzero(free_c)] = solution
             sigma = np.sqrt(np.maximum(np.diag(inverse), 1e-300)) * noise[c]
             largest = max(largest, float(np.max(np.abs(solution) / sigma)))
         fraction = np.ones(6)
         for _ in range(8):
-            trial = np.maximum(x + np.repeat(fraction, PARAMETERS_PER_INSTRUMENT) * step, lower)
+            trial = np.maximum(x + np.repeat(fraction, _COUNTS) * step, lower)
             trial_run = model.predict_many([model.values(trial)])[0]
             trial_predictions = trial_run
             trial_cost = costs(trial_predictions)
@@ -582,11 +643,12 @@ class _Solution(NamedTuple):
 
 
 def _lower_bounds(table: list[ParameterInfo]) -> FloatArray:
-    """The smallest normalised value of each parameter that keeps the block valid: spring rates
-    and inertias just above 0, dampings at 0; Q/H, D/(mL) and the biases unbounded."""
+    """The smallest normalised value of each parameter that keeps the block valid: spring rates,
+    inertias and Q_co/(mL) just above 0 (at 0 the friction model has its kink), dampings at 0;
+    Q/H, D/(mL), the biases and the misalignments unbounded."""
     lower = np.full(len(table), -np.inf)
     for n, p in enumerate(table):
-        if p.key.startswith(("spring", "inertia")):
+        if p.key.startswith(("spring", "inertia", "friction")):
             lower[n] = (-p.nominal / p.scale) * (1.0 - 1e-9)
         elif p.key.startswith("damping"):
             lower[n] = -p.nominal / p.scale
@@ -594,8 +656,9 @@ def _lower_bounds(table: list[ParameterInfo]) -> FloatArray:
 
 
 def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 10) -> Calibration:
-    """Estimate the ratios and biases of every instrument from ``recordings`` of ``plan``
-    (one per segment, as :func:`strapdown.calibration.simulate.read_recordings` returns).
+    """Estimate the ratios, biases, misalignments and Q_co/(mL) of every instrument from
+    ``recordings`` of ``plan`` (one per segment, as
+    :func:`strapdown.calibration.simulate.read_recordings` returns).
 
     Raises
     ------
@@ -621,19 +684,23 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
     model = _Model(plan, motions, nominal, masks)
     readings = _readings(recordings)
     used = [int(sum(m[:, c].sum() for m in masks)) for c in range(6)]
-    if min(used) < 3 * PARAMETERS_PER_INSTRUMENT:
+    if min(used) < 3 * int(_COUNTS.max()):
         raise InvalidInputError(
             f"too few usable samples per instrument after removing saturated and stuck ones: "
             f"{dict(zip(INSTRUMENTS, used, strict=True))}"
         )
-    noise = _second_difference_noise(
-        readings, masks, [segment.kind == "static" for segment in plan.segments]
-    )
+    noise = _difference_noise(readings, masks, [segment.kind for segment in plan.segments])
     x0 = _equation_error_start(model, readings, masks, plan.rate_hz)
     predictions0, blocks0 = _jacobian_blocks(model, x0)
     sigma0, relative0 = _fisher(model, blocks0, noise)
     unobservable, weak = _classify(model.table, relative0)
     free = np.isfinite(relative0) & (relative0 <= 1.0)
+    frictionless = [
+        n for n, p in enumerate(model.table) if p.key.startswith("friction") and p.nominal == 0.0
+    ]
+    # From Q_co = 0 the model cannot move smoothly: any Q_co > 0 starts a turning pendulum
+    # stuck. A nominal block without friction keeps it (named in the warnings).
+    free[frictionless] = False
     if not np.all(free):
         x0 = np.where(free, x0, 0.0)
         predictions0, blocks0 = _jacobian_blocks(model, x0)
@@ -661,8 +728,8 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
         r = targets[c] - predictions[c]
         inlier = np.abs(r) < _OUTLIER_SIGMAS * noise[c]
         outliers.append(int((~inlier).sum()))
-        offset = c * PARAMETERS_PER_INSTRUMENT
-        free_c = free[offset : offset + 5]
+        part = INSTRUMENT_SLICES[c]
+        free_c = free[part]
         block = blocks[c][inlier][:, free_c]
         dof = max(int(inlier.sum()) - int(free_c.sum()), 1)
         variance = float(np.sum(r[inlier] ** 2)) / dof
@@ -671,7 +738,7 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
         centred = r[inlier] - r[inlier].mean()
         lag1[c] = float(np.dot(centred[1:], centred[:-1]) / max(np.dot(centred, centred), 1e-300))
         inverse = np.linalg.pinv(block.T @ block, hermitian=True)
-        free_index = offset + np.flatnonzero(free_c)
+        free_index = part.start + np.flatnonzero(free_c)
         covariance_x[np.ix_(free_index, free_index)] = variance * inverse
         residual_list.append(r)
     scales = model.scales
@@ -683,6 +750,11 @@ def estimate(plan: Plan, recordings: Sequence[Recording], max_iterations: int = 
     np.fill_diagonal(correlation, 1.0)
     sigma = np.where(free, sigma, np.inf)
     messages = []
+    if frictionless:
+        messages.append(
+            "held at 0, the nominal block has no dry friction (state a nominal friction_n_m to "
+            "fit it): " + ", ".join(f"{model.table[n].instrument} Q_co/(mL)" for n in frictionless)
+        )
     if unobservable:
         messages.append("the plan cannot observe (held at nominal): " + ", ".join(unobservable))
     if weak:

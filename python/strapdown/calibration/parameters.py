@@ -9,13 +9,17 @@ so angles recorded under a known table motion determine C/H, B/H, b/H, Q/H and k
 I/(mL), k_D/(mL), D/(mL), and nothing more: H, m and L themselves need an absolute torque or mass
 reference. Those ratios are also all the compensation needs (it solves the same equations), so a
 block with the nominal H, m, L and the estimated ratios compensates exactly as the true one.
-Each reading also has a pick-off zero offset (bias, rad), estimated beside the ratios.
+Each reading also has a pick-off zero offset (bias, rad), each instrument a misalignment of its
+axes (a rotation vector δ in body axes, rad: the instrument's axes are the body axes turned by δ,
+as :func:`strapdown.instruments.misaligned_angles` applies it) and each accelerometer its dry
+friction Q_co/(mL) (m/s²), estimated beside the ratios.
 
-A parameter vector holds, per instrument G1, G2, G3, A1, A2, A3 (that order), its four ratios
-and its bias. The fit works in normalised units: ratio = nominal + scale · x, with the scale the
-nominal's magnitude (B/H's for a zero Q/H, I/mL's for a zero D/mL), and bias = 1e-3 rad · x.
-Q_co (dry friction) is held at its nominal value: the samples where a pendulum sticks are left
-out instead (:mod:`strapdown.calibration.estimation`).
+A parameter vector holds, per instrument G1, G2, G3, A1, A2, A3 (that order, the slices of
+:data:`INSTRUMENT_SLICES`), its four ratios, its bias, its misalignment about body x, y, z and,
+for an accelerometer, Q_co/(mL). The fit works in normalised units: value = nominal + scale · x,
+with the scale the nominal ratio's magnitude (B/H's for a zero Q/H, I/mL's for a zero D/mL),
+1e-3 rad for a bias (:data:`BIAS_SCALE_RAD`), 1 mrad for a misalignment
+(:data:`MISALIGNMENT_SCALE_RAD`) and 1e-3 m/s² for Q_co/(mL) (:data:`FRICTION_SCALE_M_S2`).
 """
 
 from __future__ import annotations
@@ -31,12 +35,18 @@ from strapdown.sensors import Accelerometer, Gyro, SensorBlock
 
 __all__ = [
     "ACCELEROMETER_RATIOS",
+    "BIAS",
     "BIAS_SCALE_RAD",
+    "FRICTION",
+    "FRICTION_SCALE_M_S2",
     "GYRO_RATIOS",
-    "PARAMETERS_PER_INSTRUMENT",
+    "INSTRUMENT_SLICES",
+    "MISALIGNMENT",
+    "MISALIGNMENT_SCALE_RAD",
     "ParameterInfo",
     "block_with",
     "channel_of",
+    "misalignment_of",
     "nominal_vector",
     "parameter_table",
     "ratios_of",
@@ -58,11 +68,29 @@ ACCELEROMETER_RATIOS: tuple[tuple[str, str, str], ...] = (
 )
 """The accelerometer ratios: (key, symbol, unit)."""
 
-PARAMETERS_PER_INSTRUMENT = 5
-"""Four ratios and a pick-off bias per instrument."""
+BIAS = 4
+"""Index of the pick-off bias within an instrument's parameters (after the four ratios)."""
+
+MISALIGNMENT = slice(5, 8)
+"""Indices of the misalignment about body x, y, z within an instrument's parameters."""
+
+FRICTION = 8
+"""Index of Q_co/(mL) within an accelerometer's parameters (a gyro has none)."""
+
+_COUNTS = (8, 8, 8, 9, 9, 9)
+INSTRUMENT_SLICES: tuple[slice, ...] = tuple(
+    slice(sum(_COUNTS[:n]), sum(_COUNTS[: n + 1])) for n in range(len(_COUNTS))
+)
+"""Each instrument's part of the parameter vector, G1 … A3."""
 
 BIAS_SCALE_RAD = 1e-3
 """Scale of the normalised pick-off bias (rad)."""
+
+MISALIGNMENT_SCALE_RAD = 1e-3
+"""Scale of a misalignment component (rad): a mounting tolerance of 1 mrad."""
+
+FRICTION_SCALE_M_S2 = 1e-3
+"""Scale of Q_co/(mL) (m/s², about 100 µg of acceleration held by friction)."""
 
 
 class ParameterInfo(NamedTuple):
@@ -130,7 +158,32 @@ def parameter_table(nominal: SensorBlock) -> list[ParameterInfo]:
             fallback = abs(values[1])  # a zero Q/H or D/mL is scaled by B/H or I/mL
             scale = abs(values[column]) if values[column] != 0.0 else fallback
             table.append(ParameterInfo(name, key, symbol, unit, float(values[column]), scale))
-        table.append(ParameterInfo(name, "bias_rad", "bias", "rad", 0.0, BIAS_SCALE_RAD))
+        item = nominal.gyros[row] if row < 3 else nominal.accelerometers[row - 3]
+        bias = item.pickoff_bias_rad
+        table.append(ParameterInfo(name, "bias_rad", "bias", "rad", bias, BIAS_SCALE_RAD))
+        for axis in "xyz":
+            table.append(
+                ParameterInfo(
+                    name,
+                    f"misalignment_{axis}_rad",
+                    f"misalignment {axis}",
+                    "rad",
+                    0.0,
+                    MISALIGNMENT_SCALE_RAD,
+                )
+            )
+        if isinstance(item, Accelerometer):
+            friction = item.friction_n_m / (item.mass_kg * item.arm_m)
+            table.append(
+                ParameterInfo(
+                    name,
+                    "friction_over_ml_m_s2",
+                    "Q_co/(mL)",
+                    "m/s2",
+                    friction,
+                    FRICTION_SCALE_M_S2,
+                )
+            )
     return table
 
 
@@ -140,13 +193,14 @@ def nominal_vector(table: list[ParameterInfo]) -> FloatArray:
 
 
 def block_with(nominal: SensorBlock, values: FloatArray) -> SensorBlock:
-    """``nominal`` with the ratios of ``values`` (physical units, the order of
-    :func:`parameter_table`) and its own H, m and L; the biases are not part of a block."""
-    per = values.reshape(len(INSTRUMENTS), PARAMETERS_PER_INSTRUMENT)
+    """``nominal`` with the ratios, pick-off biases (``pickoff_bias_rad``) and dry friction of
+    ``values`` (physical units, the order of :func:`parameter_table`) and its own H, m and L;
+    the misalignments are not part of a block (:func:`misalignment_of`)."""
+    parts = [values[part] for part in INSTRUMENT_SLICES]
     gyros = []
     for row, gyro in enumerate(nominal.gyros):
         h = gyro.angular_momentum_kg_m2_s
-        c, b_inertia, damping, q = per[row, :4] * h
+        c, b_inertia, damping, q = parts[row][:4] * h
         gyros.append(
             dataclasses.replace(
                 gyro,
@@ -154,12 +208,14 @@ def block_with(nominal: SensorBlock, values: FloatArray) -> SensorBlock:
                 inertia_kg_m2=b_inertia,
                 damping_n_m_s_rad=damping,
                 q_kg_m2=q,
+                pickoff_bias_rad=float(parts[row][BIAS]),
             )
         )
     accelerometers = []
     for offset, accelerometer in enumerate(nominal.accelerometers):
         ml = accelerometer.mass_kg * accelerometer.arm_m
-        k_y, inertia, k_d, d = per[3 + offset, :4] * ml
+        part = parts[3 + offset]
+        k_y, inertia, k_d, d = part[:4] * ml
         accelerometers.append(
             dataclasses.replace(
                 accelerometer,
@@ -167,6 +223,8 @@ def block_with(nominal: SensorBlock, values: FloatArray) -> SensorBlock:
                 inertia_kg_m2=inertia,
                 damping_n_m_s_rad=k_d,
                 d_kg_m2=d,
+                friction_n_m=float(part[FRICTION]) * ml,
+                pickoff_bias_rad=float(part[BIAS]),
             )
         )
     return dataclasses.replace(
@@ -175,3 +233,12 @@ def block_with(nominal: SensorBlock, values: FloatArray) -> SensorBlock:
         accelerometers=(accelerometers[0], accelerometers[1], accelerometers[2]),
         assumptions=(*nominal.assumptions, "ratios estimated by strapdown calibrate"),
     )
+
+
+def misalignment_of(values: FloatArray) -> dict[str, FloatArray]:
+    """The misalignment rotation vector (rad, body axes) of each instrument in ``values``
+    (physical units, the order of :func:`parameter_table`), by name."""
+    return {
+        name: np.array(values[part][MISALIGNMENT])
+        for name, part in zip(INSTRUMENTS, INSTRUMENT_SLICES, strict=True)
+    }

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from strapdown.calibration.estimation import HELD_PARAMETERS, Calibration, FisherCheck
+from strapdown.calibration.estimation import Calibration, FisherCheck
 from strapdown.instruments import INSTRUMENTS
 from strapdown.scenario import builtin_scenarios, builtin_text, parse_scenario
 from strapdown.sensors import SensorBlock
@@ -154,7 +154,11 @@ def summary(calibration: Calibration) -> dict[str, Any]:
         },
         "unobservable": calibration.check.unobservable,
         "weakly_observable": calibration.check.weak,
-        "held_at_nominal": list(HELD_PARAMETERS),
+        "held_at_nominal": [
+            label
+            for label, free in zip(calibration.labels, calibration.free, strict=True)
+            if not free
+        ],
         "warnings": calibration.warnings,
         "forward_runs": calibration.forward_runs,
         "wall_time_s": round(calibration.wall_time_s, 3),

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -26,6 +26,13 @@ import numpy.typing as npt
 from strapdown import instruments, logs, sensors, simulation
 from strapdown._validation import FloatArray
 from strapdown.calibration.bench import BenchMotion, segment_motion
+from strapdown.calibration.parameters import (
+    BIAS,
+    INSTRUMENT_SLICES,
+    MISALIGNMENT,
+    nominal_vector,
+    parameter_table,
+)
 from strapdown.calibration.plan import Plan, PlanError
 from strapdown.errors import InvalidInputError
 from strapdown.scenario import Instruments
@@ -44,6 +51,7 @@ __all__ = [
     "read_with_errors",
     "recording_text",
     "simulate_plan",
+    "true_parameters",
 ]
 
 RECORDING_COLUMNS: tuple[str, ...] = (
@@ -107,6 +115,22 @@ def block_of(instruments_section: Instruments) -> SensorBlock:
         raise PlanError(f"[instruments] tables: {error}") from None
 
 
+def true_parameters(plan: Plan) -> FloatArray:
+    """The parameters (the order of :func:`strapdown.calibration.parameters.parameter_table`)
+    the simulated bench of ``plan`` is built with: its ``true`` block's (default the nominal's)
+    ratios and dry friction, the biases of its ``errors`` on top of the block's
+    ``pickoff_bias_rad`` and the misalignments of its ``errors``: what a calibration from its
+    recordings should recover."""
+    true_block = block_of(plan.true if plan.true is not None else plan.nominal)
+    values = nominal_vector(parameter_table(true_block))
+    errors = simulation.errors_of_section(plan.errors)
+    for name, part in zip(instruments.INSTRUMENTS, INSTRUMENT_SLICES, strict=True):
+        pickoff = errors.pickoff.get(name, instruments.PickoffErrors())
+        values[part.start + BIAS] += pickoff.bias_rad
+        values[part][MISALIGNMENT] = errors.misalignment_rad.get(name, (0.0, 0.0, 0.0))
+    return values
+
+
 def plan_motions(plan: Plan) -> list[BenchMotion]:
     """The truth of every segment of ``plan``."""
     return [segment_motion(plan, index) for index in range(len(plan.segments))]
@@ -116,9 +140,11 @@ def forward_angles(
     motions: Sequence[BenchMotion],
     block: SensorBlock,
     max_step_s: float = sensors.DEFAULT_MAX_STEP_S,
+    misalignment_rad: Mapping[str, FloatArray] | None = None,
 ) -> list[sensors.DeflectionAngles]:
     """The ideal angles of ``block`` in each segment (full physics, started on the slow manifold
-    of the segment's first sample)."""
+    of the segment's first sample), its instruments misaligned by ``misalignment_rad``
+    (rotation vectors by instrument name, as :func:`strapdown.sensors.deflection_angles`)."""
     return [
         sensors.deflection_angles(
             motion.t_s,
@@ -128,6 +154,7 @@ def forward_angles(
             block,
             "full",
             max_step_s,
+            misalignment_rad=misalignment_rad,
         )
         for motion in motions
     ]
