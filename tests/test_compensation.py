@@ -356,3 +356,43 @@ def test_constant_motion_round_trips_at_every_level(
     np.testing.assert_allclose(result.omega_b_rad_s, omega, rtol=0, atol=1e-11)
     np.testing.assert_allclose(result.w_b_m_s2, w, rtol=0, atol=1e-10)
     np.testing.assert_allclose(result.omega_dot_b_rad_s2, 0.0, atol=1e-9)
+
+
+def test_pickoff_zero_offsets_are_read_and_removed() -> None:
+    # Truth: the analytic motion. A block whose pick-offs have zero offsets (pickoff_bias_rad)
+    # reads the angles plus them (forward model) and the compensation removes them: the round
+    # trip recovers the motion as closely as the offset-free one, while the same readings
+    # compensated by a block that does not know the offsets are off by C b / H in ω.
+    import dataclasses
+
+    biases = (2e-3, -1e-3, 5e-4, -2e-3, 1e-3, 3e-3)
+    gyros = tuple(
+        dataclasses.replace(g, pickoff_bias_rad=b)
+        for g, b in zip(PAPER.gyros, biases[:3], strict=True)
+    )
+    accelerometers = tuple(
+        dataclasses.replace(a, pickoff_bias_rad=b)
+        for a, b in zip(PAPER.accelerometers, biases[3:], strict=True)
+    )
+    offset = dataclasses.replace(PAPER, gyros=gyros, accelerometers=accelerometers)
+    t = np.arange(3001) / 1000.0
+    omega, omega_dot, w = smooth_motion(t)
+    plain = deflection_angles(t, omega, omega_dot, w, PAPER, physics="full")
+    read = deflection_angles(t, omega, omega_dot, w, offset, physics="full")
+    for n, column in enumerate(OUTPUT_AXIS):
+        np.testing.assert_allclose(
+            read.beta_rad[:, column] - plain.beta_rad[:, column], biases[n], rtol=1e-9
+        )
+        np.testing.assert_allclose(
+            read.phi_rad[:, column] - plain.phi_rad[:, column], biases[3 + n], rtol=1e-9
+        )
+    result = recover(t, read.beta_rad, read.phi_rad, offset, "full")
+    inside = centred(result.flags)
+    np.testing.assert_allclose(result.omega_b_rad_s[inside], omega[inside], atol=1e-9)
+    np.testing.assert_allclose(result.w_b_m_s2[inside], w[inside], atol=1e-7)
+    unaware = recover(t, read.beta_rad, read.phi_rad, PAPER, "full")
+    g1 = PAPER.gyros[0]  # output axis Z, input X
+    shift = g1.spring_rate_n_m_rad * biases[0] / g1.angular_momentum_kg_m2_s
+    assert np.median(unaware.omega_b_rad_s[inside, 0] - omega[inside, 0]) == pytest.approx(
+        shift, rel=0.05
+    )

@@ -726,7 +726,7 @@ mod tests {
                 1
             );
         }
-        // Each gyro row writes its own field of its own gyro: the 18 gyro values are distinct.
+        // Each gyro row writes its own field of its own gyro: the 21 gyro values are distinct.
         let gyro_values: Vec<f64> = params
             .gyros
             .iter()
@@ -738,13 +738,14 @@ mod tests {
                     g.spring_rate_n_m_rad,
                     g.damping_n_m_s_rad,
                     g.stop_rad,
+                    g.pickoff_bias_rad,
                 ]
             })
             .collect();
         let mut sorted = gyro_values.clone();
         sorted.dedup();
-        assert_eq!(sorted.len(), 18);
-        assert_eq!(PARAMETERS.len(), 22 + 18 + 24);
+        assert_eq!(sorted.len(), 21);
+        assert_eq!(PARAMETERS.len(), 22 + 21 + 27);
     }
 
     #[test]
