@@ -366,15 +366,15 @@ def test_pickoff_zero_offsets_are_read_and_removed() -> None:
     import dataclasses
 
     biases = (2e-3, -1e-3, 5e-4, -2e-3, 1e-3, 3e-3)
-    gyros = tuple(
-        dataclasses.replace(g, pickoff_bias_rad=b)
-        for g, b in zip(PAPER.gyros, biases[:3], strict=True)
-    )
-    accelerometers = tuple(
-        dataclasses.replace(a, pickoff_bias_rad=b)
-        for a, b in zip(PAPER.accelerometers, biases[3:], strict=True)
-    )
-    offset = dataclasses.replace(PAPER, gyros=gyros, accelerometers=accelerometers)
+    g = [
+        dataclasses.replace(x, pickoff_bias_rad=b)
+        for x, b in zip(PAPER.gyros, biases[:3], strict=True)
+    ]
+    a = [
+        dataclasses.replace(x, pickoff_bias_rad=b)
+        for x, b in zip(PAPER.accelerometers, biases[3:], strict=True)
+    ]
+    offset = dataclasses.replace(PAPER, gyros=(g[0], g[1], g[2]), accelerometers=(a[0], a[1], a[2]))
     t = np.arange(3001) / 1000.0
     omega, omega_dot, w = smooth_motion(t)
     plain = deflection_angles(t, omega, omega_dot, w, PAPER, physics="full")
