@@ -64,6 +64,8 @@ pub struct StrapdownGyro {
     pub damping_n_m_s_rad: f64,
     /// Gimbal stops ±stop_rad (rad), in (0, π/2].
     pub stop_rad: f64,
+    /// Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+    pub pickoff_bias_rad: f64,
 }
 
 /// One pendulous accelerometer (spec section 3), the fields of the core's `Accelerometer`.
@@ -86,6 +88,8 @@ pub struct StrapdownAccelerometer {
     pub friction_n_m: f64,
     /// Pendulum stops ±stop_rad (rad), in (0, π/2].
     pub stop_rad: f64,
+    /// Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+    pub pickoff_bias_rad: f64,
 }
 
 /// Everything a computer (or the instruments' forward model) is configured by. Fill it with
@@ -187,6 +191,7 @@ impl Default for StrapdownParams {
                 spring_rate_n_m_rad: g.spring_rate_n_m_rad,
                 damping_n_m_s_rad: g.damping_n_m_s_rad,
                 stop_rad: g.stop_rad,
+                pickoff_bias_rad: g.pickoff_bias_rad,
             }),
             accelerometers: block.accelerometers.map(|a| StrapdownAccelerometer {
                 inertia_kg_m2: a.inertia_kg_m2,
@@ -197,6 +202,7 @@ impl Default for StrapdownParams {
                 arm_m: a.arm_m,
                 friction_n_m: a.friction_n_m,
                 stop_rad: a.stop_rad,
+                pickoff_bias_rad: a.pickoff_bias_rad,
             }),
             forward_max_step_s: DEFAULT_MAX_STEP_S,
             forward_start: 0,
@@ -300,7 +306,7 @@ macro_rules! instrument_rows {
     };
 }
 
-/// The six fields of the core's `Gyro`, in its order.
+/// The seven fields of the core's `Gyro`, in its order.
 macro_rules! gyro_rows {
     ($i:tt, $label:literal) => {
         instrument_rows!(
@@ -321,11 +327,16 @@ macro_rules! gyro_rows {
             (spring_rate_n_m_rad, "N.m/rad", "C, spring rate (> 0)"),
             (damping_n_m_s_rad, "N.m.s/rad", "b, viscous damping (>= 0)"),
             (stop_rad, "rad", "gimbal stops (0 < stop <= pi/2)"),
+            (
+                pickoff_bias_rad,
+                "rad",
+                "pick-off zero offset (reading = angle + it)"
+            ),
         )
     };
 }
 
-/// The eight fields of the core's `Accelerometer`, in its order.
+/// The nine fields of the core's `Accelerometer`, in its order.
 macro_rules! accelerometer_rows {
     ($i:tt, $label:literal) => {
         instrument_rows!(
@@ -352,6 +363,11 @@ macro_rules! accelerometer_rows {
                 "Q_co, dry friction in the hinge (>= 0)"
             ),
             (stop_rad, "rad", "pendulum stops (0 < stop <= pi/2)"),
+            (
+                pickoff_bias_rad,
+                "rad",
+                "pick-off zero offset (reading = angle + it)"
+            ),
         )
     };
 }
@@ -643,7 +659,7 @@ const INSTRUMENTS: [&[Parameter]; 6] = [
 ];
 
 /// The number of rows of [`PARAMETERS`].
-pub const PARAMETER_COUNT: usize = GENERAL.len() + 3 * 6 + 3 * 8;
+pub const PARAMETER_COUNT: usize = GENERAL.len() + 3 * 7 + 3 * 9;
 
 const fn join() -> [Parameter; PARAMETER_COUNT] {
     let mut rows = [GENERAL[0]; PARAMETER_COUNT];
@@ -816,6 +832,7 @@ impl StrapdownParams {
                 spring_rate_n_m_rad: g.spring_rate_n_m_rad,
                 damping_n_m_s_rad: g.damping_n_m_s_rad,
                 stop_rad: g.stop_rad,
+                pickoff_bias_rad: g.pickoff_bias_rad,
             }),
             accelerometers: self.accelerometers.map(|a| Accelerometer {
                 inertia_kg_m2: a.inertia_kg_m2,
@@ -826,6 +843,7 @@ impl StrapdownParams {
                 arm_m: a.arm_m,
                 friction_n_m: a.friction_n_m,
                 stop_rad: a.stop_rad,
+                pickoff_bias_rad: a.pickoff_bias_rad,
             }),
         }
     }
@@ -854,7 +872,7 @@ mod tests {
                 1
             );
         }
-        // Each gyro row writes its own field of its own gyro: the 18 gyro values are distinct.
+        // Each gyro row writes its own field of its own gyro: the 21 gyro values are distinct.
         let gyro_values: Vec<f64> = params
             .gyros
             .iter()
@@ -866,13 +884,14 @@ mod tests {
                     g.spring_rate_n_m_rad,
                     g.damping_n_m_s_rad,
                     g.stop_rad,
+                    g.pickoff_bias_rad,
                 ]
             })
             .collect();
         let mut sorted = gyro_values.clone();
         sorted.dedup();
-        assert_eq!(sorted.len(), 18);
-        assert_eq!(PARAMETERS.len(), 33 + 18 + 24);
+        assert_eq!(sorted.len(), 21);
+        assert_eq!(PARAMETERS.len(), 33 + 21 + 27);
     }
 
     #[test]
