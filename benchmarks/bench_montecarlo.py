@@ -12,7 +12,9 @@ of the worked example ``docs/results/montecarlo/launch_budget.toml``:
    on a host shared with other jobs it shows whether the runs themselves got slower.
 3. **Memory per worker**: each worker's peak resident set (``ru_maxrss``) after the job,
    against the peak of a fresh process that did a single run.
-4. The same job on 1 and 2 in-process threads (``threads=``), for comparison.
+4. The same job in-process on 1 and 2 rayon threads (``threads=``, one
+   :func:`strapdown._core.evaluate_runs` batch after another), alternately ``--repeat`` times:
+   the 1 → 2 thread scaling of each pair, and the 2-thread time per run for 1000 runs.
 
 Run: ``python benchmarks/bench_montecarlo.py [--runs 40] [--repeat 3]``.
 """
@@ -95,7 +97,12 @@ def stages(scenario: Scenario, repeat: int) -> dict[str, float]:
     result = mc.run_case(context, 0, 0)
     with tempfile.TemporaryDirectory() as folder:
         group = mc._open_store(
-            Path(folder) / "runs.zarr", context, scenario, 1, result["t_s"], resume=False
+            Path(folder) / "runs.zarr",
+            context,
+            scenario,
+            1,
+            mc._stored_times(scenario),
+            resume=False,
         )
         times["store write of one run"] = best_of(repeat, lambda: mc._write(group, result))
     return times
@@ -156,18 +163,14 @@ def cluster_job(scenario: Scenario, workers: int) -> tuple[float, float, list[fl
     return elapsed, cpu_s, [value / 1024.0 for value in peaks.values()]
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--runs", type=int, default=40)
-    parser.add_argument("--repeat", type=int, default=3)
-    args = parser.parse_args()
-    print(f"load average before: {_load()} (os.cpu_count() = {os.cpu_count()})")
-    scenario = _study(args.runs)
-    print(f"one launch run, best of {args.repeat}:")
-    times = stages(scenario, args.repeat)
-    for name, seconds in times.items():
+def stage_report(scenario: Scenario, repeat: int) -> None:
+    print(f"one launch run, best of {repeat}:")
+    for name, seconds in stages(scenario, repeat).items():
         print(f"  {name:<34} {seconds:8.3f} s")
     print(f"load average: {_load()}")
+
+
+def cluster_report(scenario: Scenario, runs: int) -> None:
     one_run_mib = _one_run_peak_rss_mib()
     print(f"peak RSS of a fresh process doing one run: {one_run_mib:.0f} MiB")
     wall = {}
@@ -175,24 +178,50 @@ def main() -> None:
         elapsed, cpu_s, peaks = cluster_job(scenario, workers)
         wall[workers] = elapsed
         print(
-            f"LocalCluster, {workers} worker(s), {args.runs} runs: {elapsed:.1f} s "
-            f"({elapsed / args.runs:.3f} s per run; workers' CPU {cpu_s / args.runs:.3f} s "
+            f"LocalCluster, {workers} worker(s), {runs} runs: {elapsed:.1f} s "
+            f"({elapsed / runs:.3f} s per run; workers' CPU {cpu_s / runs:.3f} s "
             "per run); worker peak RSS " + ", ".join(f"{peak:.0f}" for peak in peaks) + " MiB"
         )
         print(f"load average: {_load()}")
     print(f"scaling 1 -> 2 workers: {wall[1] / wall[2]:.2f}x")
-    threads_wall = {}
-    for threads in (1, 2):
-        with tempfile.TemporaryDirectory() as folder:
-            started = time.perf_counter()
-            mc.montecarlo(scenario, folder, threads=threads)
-            threads_wall[threads] = time.perf_counter() - started
-        print(
-            f"in-process threads, {threads}: {threads_wall[threads]:.1f} s "
-            f"({threads_wall[threads] / args.runs:.3f} s per run); load average: {_load()}"
-        )
-    print(f"scaling 1 -> 2 threads: {threads_wall[1] / threads_wall[2]:.2f}x")
-    print(f"1000 runs at the 2-worker rate: {1000 * wall[2] / args.runs:.0f} s (goal < 180 s)")
+    print(f"1000 runs at the 2-worker rate: {1000 * wall[2] / runs:.0f} s (goal < 180 s)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--runs", type=int, default=40)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--parts",
+        default="stages,cluster,threads",
+        help="comma-separated parts to run: stages, cluster, threads",
+    )
+    args = parser.parse_args()
+    parts = set(args.parts.split(","))
+    print(f"load average before: {_load()} (os.cpu_count() = {os.cpu_count()})")
+    scenario = _study(args.runs)
+    if "stages" in parts:
+        stage_report(scenario, args.repeat)
+    if "cluster" in parts:
+        cluster_report(scenario, args.runs)
+    if "threads" not in parts:
+        return
+    pairs = []
+    for _ in range(args.repeat):
+        threads_wall = {}
+        for threads in (1, 2):
+            with tempfile.TemporaryDirectory() as folder:
+                started = time.perf_counter()
+                mc.montecarlo(scenario, folder, threads=threads)
+                threads_wall[threads] = time.perf_counter() - started
+            print(
+                f"in-process, {threads} rayon thread(s): {threads_wall[threads]:.1f} s "
+                f"({threads_wall[threads] / args.runs:.3f} s per run); load average: {_load()}"
+            )
+        pairs.append(threads_wall)
+        print(f"scaling 1 -> 2 rayon threads: {threads_wall[1] / threads_wall[2]:.2f}x")
+    best_two = min(pair[2] for pair in pairs)
+    print(f"1000 runs at the best 2-thread rate: {1000 * best_two / args.runs:.0f} s")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ accelerometer angle φ gives W_i = k_Y φ / (m L)):
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -20,16 +21,16 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pytest
 import zarr
 from scipy.stats import chi2
 
+from strapdown import _core, simulation
 from strapdown import montecarlo as mc
 from strapdown import scenario as sc
-from strapdown import simulation
 from strapdown.errors import InvalidInputError, ScenarioError
 from strapdown.sensors import SensorBlock
 
@@ -134,7 +135,7 @@ def reference_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.mark.parametrize("threads", [2, 4])
-def test_same_store_on_any_thread_count(
+def test_same_store_on_any_rayon_thread_count(
     reference_store: Path, tmp_path: Path, threads: int
 ) -> None:
     _assert_identical(
@@ -143,7 +144,7 @@ def test_same_store_on_any_thread_count(
     )
 
 
-@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("workers", [1, 2, 4])
 def test_same_store_on_a_local_cluster(reference_store: Path, tmp_path: Path, workers: int) -> None:
     _assert_identical(
         reference_store,
@@ -371,9 +372,9 @@ def test_runs_that_keep_the_true_instruments_share_one_forward_run(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Only bias and noise drawn: the forward model runs once for all runs (in this process),
-    and each run's readings are those of the unshared path (the forward run with the run's
-    pick-off errors), bit for bit."""
-    from strapdown import evaluation, instruments
+    and each run's errors are those of the unshared path (the run's own forward run of the
+    nominal instruments), bit for bit."""
+    from strapdown import evaluation
 
     study = _scenario(
         'runs = 5\nlevels = ["naive"]\ndecimation = 100\naccelerometer_noise_std_rad = 1e-6\n'
@@ -387,36 +388,186 @@ def test_runs_that_keep_the_true_instruments_share_one_forward_run(
         return original(*args, **kwargs)
 
     monkeypatch.setattr(evaluation, "sensor_readings", counted)
-    mc._ideal_readings.cache_clear()
+    mc._batch_truth.cache_clear()
     mc.montecarlo(study, tmp_path, threads=1)
     assert len(calls) == 1
     assert calls[0] is None
-    shared: list[Any] = []
-
-    class CaughtError(Exception):
-        pass
-
-    def catch(truth_dataset: Any, readings: evaluation.Readings, **_: Any) -> Any:
-        shared.append(readings)
-        raise CaughtError
-
-    monkeypatch.setattr(evaluation, "navigate_readings", catch)
     context = mc._Context(json.dumps(study.model_dump(mode="json", by_alias=True)), ("all",))
-    with pytest.raises(CaughtError):
-        mc.run_case(context, 0, 3)
-    _, truth_dataset, slots = mc._setup(context.scenario_json)
-    draw = mc._draw(0, 3, slots)
-    pickoff = {
-        n: instruments.PickoffErrors(
-            bias_rad=float(draw.true_values[k]) if k < 3 else 0.0,
-            noise_std_rad=0.0 if k < 3 else 1e-6,
-        )
-        for k, n in enumerate(instruments.INSTRUMENTS)
-    }
-    unshared = original(
+    inputs, _ = mc.run_inputs(context, 0, 3)
+    assert inputs.true_block is None
+    assert inputs.standard_normal is not None
+    unshared = dataclasses.replace(inputs, true_block=simulation.sensor_block(study))
+    batch_truth = mc._batch_truth(context.scenario_json)
+    shared_errors, unshared_errors = _core.evaluate_runs(batch_truth, [inputs, unshared], 2)
+    for name in mc.ERROR_SERIES.values():
+        assert shared_errors[name].tobytes() == unshared_errors[name].tobytes(), name
+
+
+def _independent_errors(study: sc.Scenario, inputs: mc.RunInputs, noise_seed: int) -> Any:
+    """The errors of one run by the Python evaluation chain (the forward model, the pick-off
+    errors of strapdown.instruments, the navigation Dataset and scipy's rotations against the
+    truth): a path that shares none of the batch's orchestration."""
+    from strapdown import evaluation, instruments
+
+    truth_dataset = simulation.scenario_truth(study)
+    names = sorted(instruments.INSTRUMENTS, key=mc._element)
+    readings = evaluation.sensor_readings(
         truth_dataset,
-        true_block=simulation.sensor_block(study),
-        errors=evaluation.InstrumentErrors(pickoff=pickoff, seed=draw.noise_seed),
+        true_block=inputs.true_block,
+        errors=evaluation.InstrumentErrors(
+            pickoff=dict(zip(names, inputs.pickoff, strict=True)),
+            misalignment_rad={"A2": _A2_MISALIGNMENT_RAD},
+            seed=noise_seed,
+        ),
     )
-    assert shared[0].beta_rad.tobytes() == unshared.beta_rad.tobytes()
-    assert shared[0].phi_rad.tobytes() == unshared.phi_rad.tobytes()
+    navigation = evaluation.navigate_readings(
+        truth_dataset, readings, level="full", block=inputs.computer_block, decimation=50
+    )
+    return evaluation.errors_against_truth(navigation, truth_dataset)
+
+
+_A2_MISALIGNMENT_RAD = (1e-4, -2e-4, 3e-4)
+
+
+def test_a_batch_run_is_the_python_evaluation_chain() -> None:
+    """A run with drawn parameters, a misalignment, bias, noise and quantization: the core's
+    batch gives the errors of the Python chain (velocity and position bit for bit, the attitude
+    error, from quaternions by nalgebra instead of scipy, to 1e-15 rad)."""
+    from strapdown import instruments
+
+    study = _scenario(
+        'runs = 1\nlevels = ["full"]\ndecimation = 50\naccelerometer_noise_std_rad = 1e-6\n'
+        "gyro_quantization_rad = 1e-7\n"
+        '[[monte_carlo.draws]]\ntarget = "gyros.angular_momentum_kg_m2_s"\nsigma = 1e-3\n'
+        '[[monte_carlo.draws]]\ntarget = "G2.bias_rad"\nsigma = 1e-5\n'
+    )
+    context = mc._Context(json.dumps(study.model_dump(mode="json", by_alias=True)), ("all",))
+    inputs, _ = mc.run_inputs(context, 0, 0)
+    assert inputs.true_block is not None
+    turned = dataclasses.replace(
+        inputs, turns=instruments.element_turns({"A2": _A2_MISALIGNMENT_RAD})
+    )
+    _, _, slots = mc._setup(context.scenario_json)
+    noise_seed = mc._draw(0, 0, slots).noise_seed
+    (batch,) = _core.evaluate_runs(mc._batch_truth(context.scenario_json), [turned], 1)
+    chain = _independent_errors(study, turned, noise_seed)
+    for name in ("velocity_error_m_s", "position_error_m"):
+        np.testing.assert_array_equal(batch[name][0], chain[name].to_numpy())
+    np.testing.assert_allclose(
+        batch["attitude_error_rad"][0], chain["attitude_error_rad"].to_numpy(), rtol=0, atol=1e-15
+    )
+    np.testing.assert_array_equal(
+        batch["final_position_error_m"][0], batch["position_error_m"][0, -1]
+    )
+
+
+def test_bad_run_inputs_are_refused_by_name() -> None:
+    from strapdown import instruments
+
+    study = _scenario('runs = 1\nlevels = ["naive"]\ndecimation = 100\n')
+    context = mc._Context(json.dumps(study.model_dump(mode="json", by_alias=True)), ("all",))
+    inputs, _ = mc.run_inputs(context, 0, 0)
+    batch_truth = mc._batch_truth(context.scenario_json)
+
+    class Loose:
+        """A pick-off error that skipped PickoffErrors' own checks."""
+
+        noise_std_rad = 0.0
+        bias_rad = 0.0
+        scale_factor_error = -1.0
+        quantization_rad = 0.0
+
+    cases = [
+        (dataclasses.replace(inputs, pickoff=inputs.pickoff[:5]), r"runs\[0\]\.pickoff must have"),
+        (
+            dataclasses.replace(
+                inputs, pickoff=(*inputs.pickoff[:4], cast(Any, Loose()), inputs.pickoff[5])
+            ),
+            r"runs\[0\]: pickoff\[4\]\.scale_factor_error must be > -1, got -1",
+        ),
+        (
+            dataclasses.replace(
+                inputs, pickoff=(instruments.PickoffErrors(noise_std_rad=1e-6),) * 6
+            ),
+            r"runs\[0\]\.standard_normal is needed",
+        ),
+        (
+            dataclasses.replace(inputs, standard_normal=np.zeros((3, 6))),
+            r"runs\[0\]\.standard_normal must have shape \(401, 6\)",
+        ),
+        (
+            dataclasses.replace(inputs, turns=instruments.element_turns({"G1": (0.0, 0.0, 1e-3)})),
+            r"runs\[0\]\.turns need a true_block",
+        ),
+    ]
+    for bad, message in cases:
+        with pytest.raises(InvalidInputError, match=message):
+            _core.evaluate_runs(batch_truth, [bad], 1)
+    with pytest.raises(InvalidInputError, match="threads must be"):
+        _core.evaluate_runs(batch_truth, [inputs], 0)
+    late = dataclasses.replace(batch_truth, output_t_s=batch_truth.output_t_s + 0.5)
+    with pytest.raises(InvalidInputError, match="output row 0 is at t_s = 0 s but its true state"):
+        _core.evaluate_runs(late, [inputs], 1)
+
+
+_SUMMARY: dict[str, Any] = {
+    "scenario": "launch",
+    "runs_done": 3,
+    "seed": 0,
+    "statistics": {
+        level: {
+            "final_position_error_m": {"mean": 1.6871234e-3 * scale, "p95": -2.5e-12 * scale},
+            "cep50_m": 3.25e-7 * scale,
+            "cep95_m": 4.75e-7 * scale,
+            "sep50_m": 5.5e-7 * scale,
+            "final_velocity_error_m_s": {"p95": 6.125e-9 * scale},
+            "final_attitude_error_rad": {"p95": 7.0e-13 * scale},
+        }
+        for level, scale in (("naive", 1e6), ("paper", 1.0), ("full", 1e-3))
+    },
+    "budget": {
+        "full": {
+            "rms_final_position_error_m": {"H": 1.2345e-4, "noise": 9.875e-6},
+            "ranking": ["H", "noise"],
+            "rss_m": 1.2384e-4,
+            "all_sources_m": 1.2401e-4,
+        }
+    },
+}
+
+
+@pytest.mark.parametrize("width", [60, 80, 200])
+def test_the_console_table_never_cuts_a_number(width: int) -> None:
+    """On a narrow console and on a non-terminal (rich's 80 columns), every number of the
+    summary is printed in full, on one line, and nothing is cut to "…"."""
+    import io
+
+    from rich.console import Console
+
+    from strapdown.montecarlo_cli import print_summary
+
+    buffer = io.StringIO()
+    console = Console(file=buffer, width=width, force_terminal=False)
+    print_summary(console, _SUMMARY)
+    text = buffer.getvalue()
+    assert "…" not in text
+    assert max(len(line) for line in text.splitlines()) <= width
+    numbers = [
+        value
+        for stats in _SUMMARY["statistics"].values()
+        for value in (
+            stats["final_position_error_m"]["mean"],
+            stats["final_position_error_m"]["p95"],
+            stats["cep50_m"],
+            stats["cep95_m"],
+            stats["sep50_m"],
+            stats["final_velocity_error_m_s"]["p95"],
+            stats["final_attitude_error_rad"]["p95"],
+        )
+    ]
+    budget = _SUMMARY["budget"]["full"]
+    numbers += [*budget["rms_final_position_error_m"].values(), budget["rss_m"]]
+    numbers.append(budget["all_sources_m"])
+    lines = text.splitlines()
+    for value in numbers:
+        assert any(f"{value:.3e}" in line for line in lines), (value, text)

@@ -811,7 +811,7 @@ def montecarlo(
     scheduler: Annotated[
         str | None, typer.Option("--scheduler", help="Dask scheduler address.")
     ] = None,
-    threads: Annotated[int, typer.Option("--threads", min=1, help="In-process threads.")] = 1,
+    threads: Annotated[int, typer.Option("--threads", min=1, help="In-process rayon threads.")] = 1,
     resume: Annotated[
         bool, typer.Option("--resume", help="Compute only the missing runs.")
     ] = False,

@@ -13,10 +13,14 @@ own draw of the instruments' errors from the scenario's ``[[monte_carlo.draws]]`
   depend only on (seed, i), whatever the order, the workers or a resume.
 - **Cases.** ``all`` (every source at once) and, for the error budget, each source alone on the
   same draws (the other sources at their nominal values).
-- **Execution.** Runs go to in-process threads (the core releases the GIL) or to Dask
-  distributed (:class:`distributed.Client` on a scheduler address, or a
-  :class:`distributed.LocalCluster` of ``workers`` processes); the engine retries a run whose
-  worker died. Only this process writes the store.
+- **Execution.** A run's numerics (forward model, pick-off errors, the navigation computer
+  at each level, the errors against the truth) are one call of the core,
+  :func:`strapdown._core.evaluate_runs`, on a batch of runs (:class:`RunInputs`: typed, read
+  by attribute) in a rayon pool with the GIL released; this module only draws. Runs go to that
+  pool in-process (``threads``), or one by one to Dask distributed (:class:`distributed.Client`
+  on a scheduler address, or a :class:`distributed.LocalCluster` of ``workers`` processes),
+  whose worker calls the same core function on a batch of one: the same bits either way. The
+  engine retries a run whose worker died. Only this process writes the store.
 - **Store.** ``DIR/runs.zarr``: the decimated error series (case, run, level, time, axis), the
   final errors, the draws and a ``done`` flag per run written last; attributes: scenario digest,
   version, seed, runs, levels, cases, decimation. A resume computes only the runs not done.
@@ -35,7 +39,7 @@ import concurrent.futures
 import functools
 import json
 import math
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -43,22 +47,28 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from strapdown import __version__, evaluation, instruments, simulation
+from strapdown import __version__, _core, evaluation, instruments, sensors, simulation
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError, ScenarioError
+from strapdown.navigation import NavigationConfig
 from strapdown.scenario import (
     InstrumentErrorsSection,
     MonteCarloDraw,
     MonteCarloSection,
     Scenario,
 )
+from strapdown.sensors import SensorBlock
 
 __all__ = [
     "ERROR_SERIES",
+    "BatchTruth",
     "MonteCarloResult",
+    "RunInputs",
     "Slot",
     "montecarlo",
     "run_case",
+    "run_cases",
+    "run_inputs",
     "slots_of",
     "statistics",
 ]
@@ -130,8 +140,6 @@ def _expand(draw: MonteCarloDraw, location: str) -> list[Slot]:
         )
         for path in paths:
             try:
-                from strapdown.sensors import SensorBlock
-
                 instruments.with_parameter_errors(SensorBlock.paper(), {path: 0.0})
             except InvalidInputError as error:
                 raise ScenarioError(f"{location} = {draw.target!r}: {error}") from None
@@ -240,18 +248,95 @@ def _setup(scenario_json: str) -> tuple[Scenario, xr.Dataset, list[Slot]]:
     return scenario, truth_dataset, slots_of(scenario.monte_carlo, scenario.instrument_errors)
 
 
+@dataclass(frozen=True)
+class BatchTruth:
+    """What every run of a study shares, as :func:`strapdown._core.evaluate_runs` reads it: the
+    truth's samples (``t_s`` (N,), ``omega_b_rad_s``, ``omega_dot_b_rad_s2``, ``w_b_m_s2`` (N,
+    3)), the nominal instruments' ideal angles ``ideal_beta_rad``, ``ideal_phi_rad`` (N, 3; the
+    forward run shared by the runs that keep the true instruments), the true state at the stored
+    times (``output_t_s`` (M,), ``q_ib`` (M, 4) scalar first, ``v_i_m_s``, ``r_i_m`` (M, 3), I),
+    the navigation configuration, the levels, the decimation and the forward model's
+    ``max_step_s``."""
+
+    t_s: FloatArray
+    omega_b_rad_s: FloatArray
+    omega_dot_b_rad_s2: FloatArray
+    w_b_m_s2: FloatArray
+    ideal_beta_rad: FloatArray
+    ideal_phi_rad: FloatArray
+    output_t_s: FloatArray
+    q_ib: FloatArray
+    v_i_m_s: FloatArray
+    r_i_m: FloatArray
+    config: NavigationConfig
+    levels: tuple[str, ...]
+    decimation: int
+    max_step_s: float
+
+
+@dataclass(frozen=True)
+class RunInputs:
+    """One run's drawn instruments as :func:`strapdown._core.evaluate_runs` reads them: the
+    true block (None: the nominal one, aligned, whose angles :class:`BatchTruth` holds) and its
+    per-element ``turns`` (:func:`strapdown.instruments.element_turns`), the pick-off errors per
+    element (gyros by body axis, then accelerometers), the standard normal draws of the noise
+    (N, 6) (None without noise) and the navigation computer's block."""
+
+    true_block: SensorBlock | None
+    turns: list[list[list[float]] | None]
+    pickoff: tuple[instruments.PickoffErrors, ...]
+    standard_normal: FloatArray | None
+    computer_block: SensorBlock
+
+
+def _element(name: str) -> int:
+    return instruments.ANGLE_COLUMN[name] + (0 if name.startswith("G") else 3)
+
+
+def _output_indices(count: int, decimation: int) -> Any:
+    """The samples a navigation run writes: every ``decimation``-th one and the last."""
+    indices = np.arange(0, count, decimation)
+    return indices if indices[-1] == count - 1 else np.append(indices, count - 1)
+
+
 @functools.lru_cache(maxsize=4)
-def _ideal_readings(scenario_json: str) -> evaluation.Readings:
-    """The nominal instruments' angles, shared by every run that does not change them."""
-
+def _batch_truth(scenario_json: str) -> BatchTruth:
+    """The study's :class:`BatchTruth`, once per process (the ideal angles are one forward run
+    of the nominal instruments)."""
     scenario, truth_dataset, _ = _setup(scenario_json)
-    return evaluation.sensor_readings(truth_dataset, true_block=simulation.sensor_block(scenario))
+    section = scenario.monte_carlo
+    assert section is not None
+    ideal = evaluation.sensor_readings(truth_dataset, true_block=simulation.sensor_block(scenario))
+    stored = truth_dataset.isel(
+        time=_output_indices(truth_dataset.sizes["time"], section.decimation)
+    )
+
+    def array(dataset: xr.Dataset, name: str) -> FloatArray:
+        return np.ascontiguousarray(dataset[name].to_numpy(), dtype=np.float64)
+
+    return BatchTruth(
+        t_s=array(truth_dataset, "t_s"),
+        omega_b_rad_s=array(truth_dataset, "omega_b_rad_s"),
+        omega_dot_b_rad_s2=array(truth_dataset, "omega_dot_b_rad_s2"),
+        w_b_m_s2=array(truth_dataset, "w_b_m_s2"),
+        ideal_beta_rad=np.ascontiguousarray(ideal.beta_rad),
+        ideal_phi_rad=np.ascontiguousarray(ideal.phi_rad),
+        output_t_s=array(stored, "t_s"),
+        q_ib=array(stored, "q_ib"),
+        v_i_m_s=array(stored, "v_i_m_s"),
+        r_i_m=array(stored, "r_i_m"),
+        config=evaluation.truth_navigation_config(
+            truth_dataset, section.decimation, scenario.navigation.attitude_method
+        ),
+        levels=tuple(section.levels),
+        decimation=section.decimation,
+        max_step_s=sensors.DEFAULT_MAX_STEP_S,
+    )
 
 
-def run_case(context: _Context, case: int, run: int) -> dict[str, Any]:
-    """Run ``run`` of case ``context.cases[case]``: the error series (level, time, axis) of
-    :data:`ERROR_SERIES` at the stored times, the drawn values and the time stamps."""
-
+def run_inputs(context: _Context, case: int, run: int) -> tuple[RunInputs, FloatArray]:
+    """Run ``run`` of case ``context.cases[case]``: its :class:`RunInputs` and the drawn
+    values (zero for the slots that the case leaves at their nominal values)."""
     scenario, truth_dataset, slots = _setup(context.scenario_json)
     section = scenario.monte_carlo
     assert section is not None
@@ -282,24 +367,17 @@ def run_case(context: _Context, case: int, run: int) -> dict[str, Any]:
         if name in ("all", "quantization"):
             step = section.gyro_quantization_rad if gyro else section.accelerometer_quantization_rad
             pickoff[n]["quantization_rad"] = step
-    errors = {n: instruments.PickoffErrors(**e) for n, e in pickoff.items() if e}
-    true_block = instruments.with_parameter_errors(nominal, parameter_errors)
-    if parameter_errors or misalignment:
-        readings = evaluation.sensor_readings(
-            truth_dataset,
-            true_block=true_block,
-            errors=evaluation.InstrumentErrors(
-                pickoff=errors,
-                misalignment_rad={k: (v[0], v[1], v[2]) for k, v in misalignment.items()},
-                seed=draw.noise_seed,
-            ),
-        )
-    else:
-        ideal = _ideal_readings(context.scenario_json)
-        beta_rad, phi_rad = instruments.apply_pickoff_errors(
-            ideal.beta_rad, ideal.phi_rad, errors, draw.noise_seed
-        )
-        readings = evaluation.Readings(beta_rad, phi_rad, ideal.flags)
+    errors = {n: instruments.PickoffErrors(**e) for n, e in pickoff.items()}
+    # The noise of each instrument from its own stream of the run's noise seed, as
+    # strapdown.instruments.apply_pickoff_errors draws it.
+    standard_normal = None
+    if any(error.noise_std_rad > 0.0 for error in errors.values()):
+        samples = truth_dataset.sizes["time"]
+        standard_normal = np.zeros((samples, 6))
+        streams = instruments.instrument_streams(draw.noise_seed)
+        for n, error in errors.items():
+            if error.noise_std_rad > 0.0:
+                standard_normal[:, _element(n)] = streams[n].standard_normal(samples)
     computer_block = nominal
     if section.computer == "drawn":
         computer_errors = {
@@ -308,28 +386,58 @@ def run_case(context: _Context, case: int, run: int) -> dict[str, Any]:
             if on and slot.kind == "parameter"
         }
         computer_block = instruments.with_parameter_errors(nominal, computer_errors)
-    series: dict[str, list[FloatArray]] = {short: [] for short in ERROR_SERIES}
-    t_s: FloatArray = np.empty(0)
-    for level in section.levels:
-        navigation = evaluation.navigate_readings(
-            truth_dataset,
-            readings,
-            level=level,
-            block=computer_block,
-            decimation=section.decimation,
-            attitude_method=scenario.navigation.attitude_method,
-        )
-        errors_dataset = evaluation.errors_against_truth(navigation, truth_dataset)
-        t_s = errors_dataset["t_s"].to_numpy()
-        for short, variable in ERROR_SERIES.items():
-            series[short].append(errors_dataset[variable].to_numpy())
-    return {
-        "case": case,
-        "run": run,
-        "t_s": t_s,
-        "draws": true_values,
-        **{short: np.stack(values) for short, values in series.items()},
-    }
+    by_element = sorted(errors, key=_element)
+    inputs = RunInputs(
+        true_block=(
+            instruments.with_parameter_errors(nominal, parameter_errors)
+            if parameter_errors or misalignment
+            else None
+        ),
+        turns=instruments.element_turns(misalignment),
+        pickoff=tuple(errors[n] for n in by_element),
+        standard_normal=standard_normal,
+        computer_block=computer_block,
+    )
+    return inputs, true_values
+
+
+def run_cases(
+    context: _Context, tasks: Sequence[tuple[int, int]], threads: int = 1
+) -> list[dict[str, Any]]:
+    """The runs ``tasks`` ((case, run) pairs) in one :func:`strapdown._core.evaluate_runs`
+    batch on ``threads`` rayon threads: per run the error series (level, time, axis) of
+    :data:`ERROR_SERIES` by short name, the final errors (level, axis) by their summary names,
+    and the drawn values."""
+    return _evaluate(
+        context, tasks, [run_inputs(context, case, run) for case, run in tasks], threads
+    )
+
+
+def _evaluate(
+    context: _Context,
+    tasks: Sequence[tuple[int, int]],
+    prepared: list[tuple[RunInputs, FloatArray]],
+    threads: int,
+) -> list[dict[str, Any]]:
+    outputs = _core.evaluate_runs(
+        _batch_truth(context.scenario_json), [inputs for inputs, _ in prepared], threads
+    )
+    return [
+        {
+            "case": case,
+            "run": run,
+            "draws": draws,
+            **{short: output[variable] for short, variable in ERROR_SERIES.items()},
+            **{name: output[name] for name in _FINAL_NAMES.values()},
+        }
+        for (case, run), (_, draws), output in zip(tasks, prepared, outputs, strict=True)
+    ]
+
+
+def run_case(context: _Context, case: int, run: int) -> dict[str, Any]:
+    """Run ``run`` of case ``context.cases[case]`` alone (a batch of one, on one thread: the
+    task of a Dask worker), as :func:`run_cases` gives it."""
+    return run_cases(context, [(case, run)])[0]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -404,7 +512,7 @@ def _write(group: Any, result: dict[str, Any]) -> None:
     case, run = result["case"], result["run"]
     for short, variable in ERROR_SERIES.items():
         group[variable][case, run] = result[short]
-        group[_FINAL_NAMES[short]][case, run] = result[short][:, -1, :]
+        group[_FINAL_NAMES[short]][case, run] = result[_FINAL_NAMES[short]]
     draws = result["draws"]
     if draws.size:
         group["draws"][case, run] = draws
@@ -416,13 +524,24 @@ def _write(group: Any, result: dict[str, Any]) -> None:
 # Execution
 
 
-def _threads(
+def _in_process(
     context: _Context, tasks: list[tuple[int, int]], threads: int
 ) -> Iterator[dict[str, Any]]:
-    with concurrent.futures.ThreadPoolExecutor(max_workers=threads) as pool:
-        futures = [pool.submit(run_case, context, case, run) for case, run in tasks]
-        for future in concurrent.futures.as_completed(futures):
-            yield future.result()
+    """The runs in batches on a rayon pool of ``threads`` threads. One helper thread holds the
+    batch in flight, so that this thread draws the next batch and writes the last one's results
+    meanwhile (the core releases the GIL)."""
+    size = 4 * threads
+    batches = [tasks[k : k + size] for k in range(0, len(tasks), size)]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as runner:
+        running: concurrent.futures.Future[list[dict[str, Any]]] | None = None
+        for batch in batches:
+            prepared = [run_inputs(context, case, run) for case, run in batch]
+            following = runner.submit(_evaluate, context, batch, prepared, threads)
+            if running is not None:
+                yield from running.result()
+            running = following
+        if running is not None:
+            yield from running.result()
 
 
 def _dask(
@@ -519,7 +638,7 @@ def montecarlo(
     budget
         Also run every error source alone on the same draws (the error budget).
     threads
-        In-process threads (when neither ``workers`` nor ``scheduler`` is given).
+        In-process rayon threads (when neither ``workers`` nor ``scheduler`` is given).
     workers, scheduler
         A Dask ``LocalCluster`` of ``workers`` processes, or the scheduler at ``scheduler``.
     resume
@@ -569,7 +688,7 @@ def montecarlo(
         if not done[c, r]
     ]
     if workers is None and scheduler is None:
-        results: Iterable[dict[str, Any]] = _threads(context, tasks, threads)
+        results: Iterable[dict[str, Any]] = _in_process(context, tasks, threads)
     else:
         results = _dask(context, tasks, workers, scheduler)
     for count, result in enumerate(results, start=1):
@@ -584,10 +703,8 @@ def _stored_times(scenario: Scenario) -> FloatArray:
     """The navigation output's times at the study's decimation (those of every run)."""
     section = scenario.monte_carlo
     assert section is not None
-    count = scenario.sampling.sample_count
-    rate_hz = scenario.sampling.rate_hz
-    indices = np.arange(0, count, section.decimation)
-    times: FloatArray = indices / rate_hz
+    indices = _output_indices(scenario.sampling.sample_count, section.decimation)
+    times: FloatArray = indices / scenario.sampling.rate_hz
     return times
 
 

@@ -12,7 +12,8 @@
 //! | 7: gravity and figure of the Earth | [`earth::gravity`], [`earth::ellipsoid`] |
 //!
 //! [`computer`] chains the blocks into the streaming `NavigationComputer`, and [`truth`] gives
-//! exact reference motions for testing it.
+//! exact reference motions for testing it; [`evaluation`] has the per-sample numerics of a Monte
+//! Carlo run's evaluation (pick-off errors, errors against the truth).
 //!
 //! Units are SI throughout; every quantity's name carries its unit and, for vectors, its frame
 //! (`r_p_m` is a position in the planetocentric frame in metres). Without the default `std`
@@ -27,6 +28,7 @@ pub mod attitude;
 pub mod compensation;
 pub mod computer;
 pub mod earth;
+pub mod evaluation;
 pub mod flags;
 pub mod math;
 pub mod navigation;

@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 use strapdown_core::compensation::CompensationError;
 use strapdown_core::computer::ChainError;
 use strapdown_core::earth::EarthError;
+use strapdown_core::evaluation::EvaluationError;
 use strapdown_core::navigation::NavigationError;
 use strapdown_core::sensors::SensorError;
 use strapdown_core::truth::TruthError;
@@ -98,6 +99,14 @@ fn navigation_class(error: &NavigationError) -> Class {
     }
 }
 
+fn evaluation_class(error: &EvaluationError) -> Class {
+    match error {
+        EvaluationError::BadPickoff { .. }
+        | EvaluationError::LengthMismatch { .. }
+        | EvaluationError::OutOfStep { .. } => Class::Invalid,
+    }
+}
+
 fn truth_class(error: &TruthError) -> Class {
     match error {
         TruthError::Earth(e) => earth_class(e),
@@ -119,6 +128,7 @@ pub enum CoreError {
     Compensation(CompensationError),
     Navigation(NavigationError),
     Truth(TruthError),
+    Evaluation(EvaluationError),
     /// An error with its context, e.g. the row it happened at: `"{context}: {error}"`.
     At(String, Box<CoreError>),
 }
@@ -136,6 +146,7 @@ impl CoreError {
             CoreError::Compensation(e) => (compensation_class(e), e.to_string()),
             CoreError::Navigation(e) => (navigation_class(e), e.to_string()),
             CoreError::Truth(e) => (truth_class(e), e.to_string()),
+            CoreError::Evaluation(e) => (evaluation_class(e), e.to_string()),
             CoreError::At(context, inner) => {
                 let (class, message) = inner.class_and_message();
                 (class, format!("{context}: {message}"))
@@ -159,7 +170,8 @@ from_core!(
     Earth(EarthError),
     Compensation(CompensationError),
     Navigation(NavigationError),
-    Truth(TruthError)
+    Truth(TruthError),
+    Evaluation(EvaluationError)
 );
 
 impl From<ChainError> for CoreError {

@@ -10,6 +10,7 @@ mod boundary;
 mod earth;
 mod errors;
 mod forward_stream;
+mod montecarlo;
 mod navigation;
 mod sensors;
 mod text;
@@ -22,6 +23,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     earth::register(m)?;
     forward_stream::register(m)?;
+    montecarlo::register(m)?;
     navigation::register(m)?;
     sensors::register(m)?;
     text::register(m)?;

@@ -47,6 +47,19 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     }
 }
 
+/// `x` rounded to the nearest integer, ties to even (numpy's `round`), from std or libm.
+#[inline(always)]
+pub fn round_ties_even(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        x.round_ties_even()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::rint(x)
+    }
+}
+
 /// `(sin x, cos x)`, from std or libm.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
