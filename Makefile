@@ -73,8 +73,9 @@ ffi:
 # The worked Monte Carlo example of docs/results/montecarlo (issue 14; minutes on 2 cores).
 montecarlo-example:
 	rm -rf /tmp/strapdown-montecarlo-example
-	$(PYTHON) -m strapdown montecarlo docs/results/montecarlo/launch_budget.toml -o /tmp/strapdown-montecarlo-example --workers 2 --budget
+	$(PYTHON) -m strapdown montecarlo docs/results/montecarlo/launch_budget.toml -o /tmp/strapdown-montecarlo-example --threads 2 --budget > /tmp/strapdown-montecarlo-console.txt && cat /tmp/strapdown-montecarlo-console.txt
 	cp /tmp/strapdown-montecarlo-example/summary.json /tmp/strapdown-montecarlo-example/*.png docs/results/montecarlo/
+	cp /tmp/strapdown-montecarlo-console.txt docs/results/montecarlo/console.txt
 
 # Fuzz targets of the core (crates/strapdown-core/fuzz, cargo-fuzz on the nightly toolchain), each
 # for FUZZ_SECONDS; not part of `make test`. Installs cargo-fuzz if it is missing. A target stops
