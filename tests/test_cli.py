@@ -88,6 +88,16 @@ def test_bad_scenario_file_exits_2_naming_the_key(tmp_path: Path) -> None:
     assert not (tmp_path / "out").exists()
 
 
+def test_renamed_key_exits_2_naming_the_new_key(tmp_path: Path) -> None:
+    old = tmp_path / "old.toml"
+    old.write_text(builtin_text("paper").replace("r_l_m = [", "position_l_m = ["), encoding="utf-8")
+    assert_bad_input(
+        strapdown("run", str(old), "-o", str(tmp_path / "out")),
+        "initial.position_l_m: renamed to initial.r_l_m",
+    )
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize(
     ("options", "fragment"),
     [

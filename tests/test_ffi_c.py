@@ -76,7 +76,7 @@ def test_launch_truth_scenario_gives_the_python_numbers_bit_for_bit(navigate: Pa
         "initial_velocity_given": 1,
     }
     for k, axis in enumerate("xyz"):
-        initial[f"initial_position_l_{axis}_m"] = float(first["true_r_i_m"][k])
+        initial[f"initial_r_l_{axis}_m"] = float(first["true_r_i_m"][k])
         initial[f"initial_velocity_i_{axis}_m_s"] = float(first["true_v_i_m_s"][k])
     doubles, flags = _run_c(
         navigate, t_s, run["beta_rad"].to_numpy(), run["phi_rad"].to_numpy(), **initial

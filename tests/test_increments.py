@@ -144,10 +144,10 @@ def rest_in_increments(rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def test_known_height_aiding_bounds_the_vertical_channel() -> None:
     t, dtheta, dv = rest_in_increments(6001)
     start = (0.0, 2.0, 0.0)
-    unaided = sd.navigate_increments(t, dtheta, dv, sd.NavigationConfig(initial_position_l_m=start))
+    unaided = sd.navigate_increments(t, dtheta, dv, sd.NavigationConfig(initial_r_l_m=start))
     aiding = VerticalAiding(time_constant_s=30.0, height_m=0.0)
     aided = sd.navigate_increments(
-        t, dtheta, dv, sd.NavigationConfig(initial_position_l_m=start, vertical_aiding=aiding)
+        t, dtheta, dv, sd.NavigationConfig(initial_r_l_m=start, vertical_aiding=aiding)
     )
     # Unaided, 2 m grow as cosh(t/570 s): 2 cosh(600/570) ≈ 3.2 m after 600 s (the paper's
     # MacCullagh field shifts the gradient from 2g/r by parts in a thousand).
@@ -164,11 +164,9 @@ def test_barometric_heights_per_sample_match_the_known_height_they_repeat() -> N
     omega = np.zeros((t.size, 3))
     w = dv / 0.1
     start = (0.0, 2.0, 0.0)
-    known = sd.NavigationConfig(
-        initial_position_l_m=start, vertical_aiding=VerticalAiding(height_m=0.5)
-    )
+    known = sd.NavigationConfig(initial_r_l_m=start, vertical_aiding=VerticalAiding(height_m=0.5))
     baro = sd.NavigationConfig(
-        initial_position_l_m=start, vertical_aiding=VerticalAiding(source="barometric")
+        initial_r_l_m=start, vertical_aiding=VerticalAiding(source="barometric")
     )
     heights = np.full(t.size, 0.5)
     inputs = {sd.navigate: (omega, w), sd.navigate_increments: (dtheta, dv)}

@@ -75,7 +75,7 @@ def circle(
     exact = centre_i + radius * (np.cos(angle) * e_up + np.sin(angle) * e_north)
     config = {
         "gravity_model": "central",
-        "initial_position_l_m": tuple(start),
+        "initial_r_l_m": tuple(start),
         "initial_velocity_i_m_s": tuple(e_north * rate_rad_s * radius),
     }
     return t, omega, w, exact, config
@@ -180,7 +180,7 @@ def test_free_fall_into_the_earth_stops_and_keeps_the_samples() -> None:
         ({"config": {"gravity_model": "flat"}}, "gravity_model must be one of"),
         ({"config": {"attitude_method": "euler"}}, "attitude_method must be one of"),
         ({"config": {"initial_euler_rad": (0.0, math.nan, 0.0)}}, r"initial_euler_rad\[1\]"),
-        ({"config": {"initial_position_l_m": (0.0, -2e6, 0.0)}}, "initial_position_l_m"),
+        ({"config": {"initial_r_l_m": (0.0, -2e6, 0.0)}}, "initial_r_l_m"),
         ({"config": {"launch_site": (2.0, 0.0)}}, "launch_site must be a strapdown.earth.Launch"),
         ({"site": (2.0, 0.0)}, r"launch_site.latitude_rad must be within \[-pi/2, pi/2\]"),
     ],

@@ -256,9 +256,9 @@ def _paper_variant(tmp_path: Path, old: str, new: str) -> Path:
             "initial.velocity_l_m_s = [1e+300, 0.0, 0.0]: speed 1e+300 m/s, at most 100000 m/s",
         ),
         (
-            "position_l_m = [0.0, 0.0, 0.0]",
-            "position_l_m = [0.0, 0.0, 1e20]",
-            "initial.position_l_m = [0.0, 0.0, 1e+20]: 1e+20 m from the launch point",
+            "r_l_m = [0.0, 0.0, 0.0]",
+            "r_l_m = [0.0, 0.0, 1e20]",
+            "initial.r_l_m = [0.0, 0.0, 1e+20]: 1e+20 m from the launch point",
         ),
         (
             'name = "paper"',

@@ -93,7 +93,7 @@ def test_paper_section_9_defaults() -> None:
     initial = scenario.initial
     assert isinstance(initial, InitialState)
     assert (initial.yaw_deg, initial.pitch_deg, initial.roll_deg) == (0.0, 0.0, 0.0)
-    assert initial.position_l_m == initial.velocity_l_m_s == [0.0, 0.0, 0.0]
+    assert initial.r_l_m == initial.velocity_l_m_s == [0.0, 0.0, 0.0]
 
 
 def test_paper_marks_its_assumptions() -> None:
@@ -143,6 +143,22 @@ def test_unknown_nested_key_lists_the_allowed_ones() -> None:
     assert "spring_rate_n_m_rad" in message
 
 
+def test_renamed_position_keys_name_the_new_key() -> None:
+    """The keys renamed when positions became ``r_<frame>_m`` are refused, naming the new key."""
+    message = rejected(paper_with("r_l_m = [0.0, 0.0, 0.0]", "position_l_m = [0.0, 0.0, 0.0]"))
+    assert "initial.position_l_m: renamed to initial.r_l_m (positions are r_<frame>_m)" in message
+    knots = "".join(
+        f"[[truth.waypoints]]\nt_s = {t}\nposition_i_m = [0.0, 0.0, 0.0]\n"
+        "euler_deg = [0.0, 0.0, 0.0]\n"
+        for t in (0.0, 1.0, 2.0)
+    )
+    message = rejected(PAPER_TEXT + '\n[truth]\nkind = "waypoints"\n' + knots)
+    assert "truth.waypoints.0.position_i_m: renamed to truth.waypoints.0.r_i_m" in message
+    static = '\n[truth]\nkind = "static"\n[truth.parameters]\ny_l_m = 2.0\n'
+    message = rejected(PAPER_TEXT + static)
+    assert "truth.parameters.y_l_m: renamed to truth.parameters.r_l_y_m" in message
+
+
 def test_unknown_instrument() -> None:
     message = rejected(PAPER_TEXT + "\n[instruments.G4]\nq_kg_m2 = 1.0\n")
     assert "instruments.G4: unknown key" in message
@@ -155,9 +171,9 @@ def test_unknown_instrument() -> None:
         ("duration_s = 60.0", 'duration_s = "60"', "sampling.duration_s = '60': Input should be"),
         ("rotation = false", "rotation = 1", "earth.rotation = 1: Input should be a valid boolean"),
         (
-            "position_l_m = [0.0, 0.0, 0.0]",
-            "position_l_m = [0.0, 0.0]",
-            "initial.position_l_m = [0.0, 0.0]: List should have at least 3 items",
+            "r_l_m = [0.0, 0.0, 0.0]",
+            "r_l_m = [0.0, 0.0]",
+            "initial.r_l_m = [0.0, 0.0]: List should have at least 3 items",
         ),
         ("decimation = 1 ", "decimation = 1.5 ", "outputs.decimation = 1.5: Input should be"),
     ],

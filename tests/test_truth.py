@@ -101,7 +101,7 @@ def test_specific_force_is_acceleration_minus_gravity_in_body_axes(
 def test_static_truth_stays_fixed_in_the_planetocentric_frame() -> None:
     sidereal_day_s = 2.0 * math.pi / earth.EARTH_RATE_RAD_S
     times_s = np.linspace(0.0, sidereal_day_s, 25)
-    ds = truth.sample("static", times_s, earth_rotation=True, x_l_m=5.0, y_l_m=2.0, yaw_rad=0.3)
+    ds = truth.sample("static", times_s, earth_rotation=True, r_l_x_m=5.0, r_l_y_m=2.0, yaw_rad=0.3)
     for name in ("latitude_rad", "longitude_rad", "height_m"):
         values = ds[name].to_numpy()
         assert np.ptp(values) < (1e-8 if name == "height_m" else 1e-14), name
@@ -222,6 +222,10 @@ def test_replay_reads_back_a_trajectory_csv(tmp_path: Path) -> None:
                 [0.0],
             ),
             "strictly increase",
+        ),
+        (
+            lambda: truth.sample("static", [0.0], x_l_m=1.0),
+            "parameter 'x_l_m' of trajectory kind 'static' is renamed to 'r_l_x_m'",
         ),
     ],
 )

@@ -33,7 +33,7 @@ longitude_deg = 36.25
 def waypoints_toml() -> str:
     knots = "".join(
         f"[[truth.waypoints]]\nt_s = {t}\n"
-        f"position_i_m = [{0.5 * ACCELERATION_NORTH_M_S2 * t * t}, 0.0, 0.0]\n"
+        f"r_i_m = [{0.5 * ACCELERATION_NORTH_M_S2 * t * t}, 0.0, 0.0]\n"
         "euler_deg = [0.0, 0.0, 0.0]\n"
         for t in KNOT_TIMES_S
     )
@@ -72,10 +72,10 @@ def test_a_replay_scenario_reads_a_trajectory_csv(tmp_path: Path) -> None:
         ('kind = "waypoints"\n', "truth.waypoints: required"),
         ('kind = "replay"\n', "truth.csv_path: required"),
         ('kind = "static"\ncsv_path = "x.csv"\n', "truth.csv_path: required for kind 'replay'"),
-        ('kind = "waypoints"\n[truth.parameters]\nx_l_m = 1.0\n', "takes no parameters"),
+        ('kind = "waypoints"\n[truth.parameters]\nr_l_x_m = 1.0\n', "takes no parameters"),
         (
             'kind = "waypoints"\n[[truth.waypoints]]\nt_s = 0.0\n'
-            "position_i_m = [0.0, 0.0, 0.0]\neuler_deg = [0.0, 0.0, 0.0]\n",
+            "r_i_m = [0.0, 0.0, 0.0]\neuler_deg = [0.0, 0.0, 0.0]\n",
             "at least 3 knots",
         ),
     ],

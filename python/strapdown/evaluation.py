@@ -393,7 +393,7 @@ def truth_navigation_config(
             float(first["pitch_rad"]),
             float(first["roll_rad"]),
         ),
-        initial_position_l_m=tuple(first["r_i_m"].to_numpy().tolist()),
+        initial_r_l_m=tuple(first["r_i_m"].to_numpy().tolist()),
         initial_velocity_i_m_s=tuple(first["v_i_m_s"].to_numpy().tolist()),
         decimation=decimation,
         attitude_method=attitude_method,

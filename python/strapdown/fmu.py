@@ -164,12 +164,12 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
     else:
         initial = scenario.initial
         euler = [math.radians(a) for a in (initial.yaw_deg, initial.pitch_deg, initial.roll_deg)]
-        position = np.asarray(initial.position_l_m, dtype=np.float64)
+        position = np.asarray(initial.r_l_m, dtype=np.float64)
         velocity = simulation._initial_velocity_i_m_s(scenario)
     for name, value in zip(("yaw", "pitch", "roll"), euler, strict=True):
         values[f"initial_{name}_rad"] = value
     for k, axis in enumerate("xyz"):
-        values[f"initial_position_l_{axis}_m"] = float(position[k])
+        values[f"initial_r_l_{axis}_m"] = float(position[k])
         values[f"initial_velocity_i_{axis}_m_s"] = float(velocity[k])
     block = simulation.sensor_block(scenario)
     for label, gyro in zip(("G1", "G2", "G3"), block.gyros, strict=True):

@@ -26,7 +26,7 @@ A run is configured by one :class:`NavigationConfig` (every field optional): ``l
 (default False, as in the paper), the initial attitude as ``initial_euler_rad`` ((yaw, pitch,
 roll) of section 1 relative to the launch frame, yaw positive towards west; default zeros) or
 ``initial_attitude_local_rad`` ((heading, pitch, roll) of the forward-right-down axes relative to
-local level NED, heading clockwise from north), ``initial_position_l_m`` (default zeros), the
+local level NED, heading clockwise from north), ``initial_r_l_m`` (default zeros), the
 initial velocity as at most one of ``initial_velocity_i_m_s`` (inertial, I axes),
 ``initial_velocity_ned_m_s``, ``initial_velocity_enu_m_s`` or ``initial_velocity_ecef_m_s``
 (Earth-relative; default none of them: at rest on the ground), ``body_axes`` (``"paper"``,
@@ -177,7 +177,7 @@ class NavigationConfig:
     gravity_degree: int | None = None
     earth_rotation: bool = False
     initial_euler_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    initial_position_l_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    initial_r_l_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     initial_velocity_i_m_s: tuple[float, float, float] | None = None
     decimation: int = 1
     attitude_method: AttitudeMethod = _DEFAULT_ATTITUDE_METHOD
@@ -214,8 +214,8 @@ class NavigationConfig:
         set_(self, "initial_euler_rad", _vector3(self.initial_euler_rad, "initial_euler_rad"))
         set_(
             self,
-            "initial_position_l_m",
-            _vector3(self.initial_position_l_m, "initial_position_l_m"),
+            "initial_r_l_m",
+            _vector3(self.initial_r_l_m, "initial_r_l_m"),
         )
         given = [key for key in _VELOCITY_FIELDS if getattr(self, key) is not None]
         if len(given) > 1:
@@ -274,7 +274,7 @@ class NavigationConfig:
             "gravity_model": self.gravity_model,
             "earth_rotation": int(self.earth_rotation),
             "initial_euler_rad": list(self.initial_euler_rad),
-            "initial_position_l_m": list(self.initial_position_l_m),
+            "initial_r_l_m": list(self.initial_r_l_m),
             "decimation": self.decimation,
             "attitude_method": self.attitude_method,
         }

@@ -55,6 +55,7 @@ from strapdown.navigation import AttitudeMethod, VerticalAiding
 from strapdown.sensors import CompensationLevel
 
 __all__ = [
+    "RENAMED_KEYS",
     "AccelerometerParameters",
     "AngleLaw",
     "AngleLaws",
@@ -217,7 +218,7 @@ class InitialState(_Section):
     yaw_deg: Annotated[float, Field(ge=-180.0, le=360.0)] = 0.0
     pitch_deg: Annotated[float, Field(gt=-90.0, lt=90.0)] = 0.0
     roll_deg: Annotated[float, Field(ge=-180.0, le=360.0)] = 0.0
-    position_l_m: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    r_l_m: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
     velocity_l_m_s: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
 
     @model_validator(mode="after")
@@ -229,10 +230,10 @@ class InitialState(_Section):
                 f"most {MAX_INITIAL_SPEED_M_S:g} m/s is allowed (the model is of flight near the "
                 "Earth)"
             )
-        distance_m = math.hypot(*self.position_l_m)
+        distance_m = math.hypot(*self.r_l_m)
         if distance_m > MAX_INITIAL_DISTANCE_M:
             raise ValueError(
-                f"initial.position_l_m = {self.position_l_m}: {distance_m:g} m from the launch "
+                f"initial.r_l_m = {self.r_l_m}: {distance_m:g} m from the launch "
                 f"point, at most {MAX_INITIAL_DISTANCE_M:g} m is allowed"
             )
         return self
@@ -448,12 +449,12 @@ class Outputs(_Section):
 
 
 class Waypoint(_Section):
-    """One knot of a ``waypoints`` truth: time ``t_s`` (s), position ``position_i_m`` (m, I axes:
+    """One knot of a ``waypoints`` truth: time ``t_s`` (s), position ``r_i_m`` (m, I axes:
     north, up, east at launch) and attitude ``euler_deg`` (yaw, pitch, roll in degrees,
     unwrapped between knots)."""
 
     t_s: float
-    position_i_m: Vector3
+    r_i_m: Vector3
     euler_deg: Vector3
 
 
@@ -484,6 +485,12 @@ class TruthMotion(_Section):
         if analytic:
             allowed = truth.PARAMETERS[self.kind]
             unknown = sorted(set(self.parameters) - set(allowed))
+            renamed = truth.RENAMED_PARAMETERS.get(unknown[0]) if unknown else None
+            if renamed in allowed:
+                raise ValueError(
+                    f"truth.parameters.{unknown[0]}: renamed to truth.parameters.{renamed} "
+                    "(positions are r_<frame>_m)"
+                )
             if unknown:
                 raise ValueError(
                     f"truth.parameters.{unknown[0]}: not a parameter of kind {self.kind!r}; "
@@ -508,7 +515,7 @@ class TruthMotion(_Section):
         if self.kind == "waypoints":
             return truth.Waypoints(
                 t_s=np.array([knot.t_s for knot in self.waypoints]),
-                r_i_m=np.array([knot.position_i_m for knot in self.waypoints]),
+                r_i_m=np.array([knot.r_i_m for knot in self.waypoints]),
                 euler_rad=np.radians([knot.euler_deg for knot in self.waypoints]),
             )
         if self.kind == "replay" and self.csv_path is not None:
@@ -807,6 +814,14 @@ def _allowed_keys(location: tuple[int | str, ...], form: str | None = None) -> l
     return sorted(field.alias or name for name, field in model.model_fields.items())
 
 
+RENAMED_KEYS: dict[tuple[str, ...], str] = {
+    ("initial", "position_l_m"): "r_l_m",
+    ("truth", "waypoints", "position_i_m"): "r_i_m",
+}
+"""Keys renamed when positions became ``r_<frame>_m`` (old key path without list indices → new
+key): a file that still spells the old key is refused with a message that names the new one."""
+
+
 def _key_location(error: Any) -> tuple[int | str, ...]:
     """The key path of a pydantic error without the validator tags pydantic adds inside it
     (``literal['static',…]``, ``function-after[…]``): the path the TOML file spells."""
@@ -818,6 +833,10 @@ def _describe(error: Any) -> str:
     path = ".".join(str(part) for part in location)
     kind = error["type"]
     if kind == "extra_forbidden":
+        renamed = RENAMED_KEYS.get(tuple(str(p) for p in location if not isinstance(p, int)))
+        if renamed is not None:
+            new_path = ".".join([*path.split(".")[:-1], renamed])
+            return f"{path}: renamed to {new_path} (positions are r_<frame>_m)"
         form = next(
             (p for p in error["loc"] if isinstance(p, str) and p.startswith("initial[")), None
         )

@@ -127,7 +127,7 @@ def _initial_velocity_i_m_s(scenario: Scenario) -> FloatArray:
     if not scenario.earth.rotation:
         return velocity
     return velocity + earth.ground_velocity(
-        np.asarray(initial.position_l_m, dtype=np.float64),
+        np.asarray(initial.r_l_m, dtype=np.float64),
         scenario.launch_site(),
         scenario.ellipsoid,
     )
@@ -147,10 +147,10 @@ def initial_fields(scenario: Scenario) -> dict[str, Any]:
             math.radians(initial.pitch_deg),
             math.radians(initial.roll_deg),
         ),
-        "initial_position_l_m": (
-            initial.position_l_m[0],
-            initial.position_l_m[1],
-            initial.position_l_m[2],
+        "initial_r_l_m": (
+            initial.r_l_m[0],
+            initial.r_l_m[1],
+            initial.r_l_m[2],
         ),
         "initial_velocity_i_m_s": tuple(_initial_velocity_i_m_s(scenario)),
     }

@@ -8,7 +8,7 @@ acceleration W_b = C_IB (r̈_I − g_I) with g_I the gravitation of the chosen f
 
 Kinds (parameters as keyword arguments, units in their names; defaults in :data:`PARAMETERS`):
 
-- ``static``: at rest on the Earth at launch-frame position (``x_l_m``, ``y_l_m``, ``z_l_m``)
+- ``static``: at rest on the Earth at launch-frame position (``r_l_x_m``, ``r_l_y_m``, ``r_l_z_m``)
   with attitude (``yaw_rad``, ``pitch_rad``, ``roll_rad``) relative to L; fixed in P.
 - ``coning``: classical coning of x_B about x_I, ``half_angle_rad``, ``frequency_hz``, at the
   origin of I.
@@ -42,6 +42,7 @@ __all__ = [
     "CSV_COLUMNS",
     "DEFAULT_DURATION_S",
     "PARAMETERS",
+    "RENAMED_PARAMETERS",
     "Replay",
     "TrajectoryKind",
     "Waypoints",
@@ -53,9 +54,9 @@ TrajectoryKind = Literal["static", "coning", "launch", "manoeuvre"]
 
 PARAMETERS: dict[str, dict[str, float]] = {
     "static": {
-        "x_l_m": 0.0,
-        "y_l_m": 0.0,
-        "z_l_m": 0.0,
+        "r_l_x_m": 0.0,
+        "r_l_y_m": 0.0,
+        "r_l_z_m": 0.0,
         "yaw_rad": 0.0,
         "pitch_rad": 0.0,
         "roll_rad": 0.0,
@@ -75,6 +76,10 @@ PARAMETERS: dict[str, dict[str, float]] = {
     },
 }
 """Each built-in kind's parameters and their defaults (units in the names)."""
+
+RENAMED_PARAMETERS: dict[str, str] = {"x_l_m": "r_l_x_m", "y_l_m": "r_l_y_m", "z_l_m": "r_l_z_m"}
+"""Parameters renamed when positions became ``r_<frame>_m`` (old → new): refused with a message
+that names the new one."""
 
 DEFAULT_DURATION_S: dict[str, float] = {
     "static": 60.0,
@@ -290,6 +295,12 @@ def _dataset(
 def _parameters(kind: str, given: dict[str, Any]) -> dict[str, float]:
     defaults = PARAMETERS[kind]
     unknown = sorted(set(given) - set(defaults))
+    renamed = RENAMED_PARAMETERS.get(unknown[0]) if unknown else None
+    if renamed in defaults:
+        raise InvalidInputError(
+            f"parameter {unknown[0]!r} of trajectory kind {kind!r} is renamed to {renamed!r} "
+            "(positions are r_<frame>_m)"
+        )
     if unknown:
         raise InvalidInputError(
             f"unknown parameter {unknown[0]!r} for trajectory kind {kind!r}; "

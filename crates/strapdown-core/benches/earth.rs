@@ -27,7 +27,7 @@ fn coordinates(c: &mut Criterion) {
     let wgs84 = Ellipsoid::wgs84();
     let r_p_m = Vec3::new(3_300_000.0, 2_400_000.0, 4_900_000.0);
     let site = LaunchSite::new(0.872_664_6, 0.632_718_4, &triaxial).expect("valid site");
-    let x_l_m = Vec3::new(1200.0, 3400.0, -560.0);
+    let r_l_m = Vec3::new(1200.0, 3400.0, -560.0);
     let coordinates = Planetocentric {
         latitude_rad: 0.87,
         longitude_rad: 0.63,
@@ -44,7 +44,7 @@ fn coordinates(c: &mut Criterion) {
         b.iter(|| wgs84.geodetic(black_box(&r_p_m)))
     });
     group.bench_function("launch_to_planetocentric", |b| {
-        b.iter(|| site.launch_to_planetocentric(black_box(&x_l_m)))
+        b.iter(|| site.launch_to_planetocentric(black_box(&r_l_m)))
     });
     group.finish();
 }

@@ -125,7 +125,7 @@ fn a_local_initial_state_comes_back_in_the_local_outputs() {
         let config = NavigationConfig {
             initial_attitude_local_rad: Some([heading, pitch, roll]),
             initial_velocity_earth: Some(EarthVelocity::Ned(v_ned)),
-            initial_position_l_m: Vec3::new(300.0, 20.0, -150.0),
+            initial_r_l_m: Vec3::new(300.0, 20.0, -150.0),
             ..geodetic_config(52.0, 13.0, 40.0, azimuth_deg)
         };
         let mut computer = NavigationComputer::new(&config).unwrap();

@@ -81,15 +81,15 @@ impl CircularPath {
     fn new(height_m: f64, rate_rad_s: f64) -> Self {
         let mut config = NavigationConfig {
             gravity_model: GravityModel::Central,
-            initial_position_l_m: Vec3::new(0.0, height_m, 0.0),
+            initial_r_l_m: Vec3::new(0.0, height_m, 0.0),
             ..NavigationConfig::default()
         };
         let computer = NavigationComputer::new(&config).unwrap();
         let site = computer.earth().site;
         let centre_i_m = -site.m_lp.tr_mul(&site.r_o_p_m);
-        let e_up = (config.initial_position_l_m - centre_i_m).normalize();
+        let e_up = (config.initial_r_l_m - centre_i_m).normalize();
         let e_north = Vec3::new(1.0, 0.0, 0.0);
-        let radius_m = (config.initial_position_l_m - centre_i_m).norm();
+        let radius_m = (config.initial_r_l_m - centre_i_m).norm();
         let axis = e_up.cross(&e_north);
         let k_g = GravityField::new(GravityModel::Central, 0.0)
             .unwrap()
@@ -106,9 +106,9 @@ impl CircularPath {
         }
     }
 
-    fn position_i_m(&self, t_s: f64) -> Vec3 {
+    fn r_i_m_at(&self, t_s: f64) -> Vec3 {
         let angle = self.rate_rad_s * t_s;
-        let e_up = (self.config.initial_position_l_m - self.centre_i_m) / self.radius_m;
+        let e_up = (self.config.initial_r_l_m - self.centre_i_m) / self.radius_m;
         self.centre_i_m
             + (e_up * angle.cos() + Vec3::new(1.0, 0.0, 0.0) * angle.sin()) * self.radius_m
     }
@@ -126,7 +126,7 @@ impl CircularPath {
                 .step_rates(k as f64 * h_s, &self.omega_b_rad_s, &self.w_b_m_s2)
                 .unwrap();
         }
-        (computer.state().r_i_m - self.position_i_m(steps as f64 * h_s)).norm()
+        (computer.state().r_i_m - self.r_i_m_at(steps as f64 * h_s)).norm()
     }
 }
 
@@ -195,11 +195,11 @@ fn bad_samples_are_refused_with_their_name() {
         .unwrap_err();
     assert!(error.to_string().contains("omega_b_rad_s"));
     let bad_start = NavigationConfig {
-        initial_position_l_m: Vec3::new(0.0, -1e6, 0.0),
+        initial_r_l_m: Vec3::new(0.0, -1e6, 0.0),
         ..NavigationConfig::default()
     };
     let error = NavigationComputer::new(&bad_start).unwrap_err();
-    assert!(error.to_string().contains("initial_position_l_m"));
+    assert!(error.to_string().contains("initial_r_l_m"));
 }
 
 #[test]
@@ -282,7 +282,7 @@ fn angles_in_chain_follows_the_circle_like_rates_in() {
     let last = rows[rows.len() - 1];
     assert_eq!(last[0], t[n - 1]);
     let r_i = Vec3::new(last[7], last[8], last[9]);
-    let error_m = (r_i - path.position_i_m(t[n - 1])).norm();
+    let error_m = (r_i - path.r_i_m_at(t[n - 1])).norm();
     let rates_error_m = path.error_m(1.0 / rate_hz, t[n - 1], AttitudeMethod::RotationVector);
     println!("angles in: error {error_m:e} m, rates in: {rates_error_m:e} m");
     assert!(

@@ -165,9 +165,9 @@ fn every_kind_is_derivative_consistent() {
 #[test]
 fn static_truth_stays_fixed_in_the_planetocentric_frame() {
     let env = environment(EarthRotation::ON);
-    let x_l_m = Vec3::new(100.0, 20.0, -50.0);
-    let trajectory = Trajectory::Static(StaticPose::new(x_l_m, [0.4, 0.1, -0.2]).unwrap());
-    let r_p0 = env.site.launch_to_planetocentric(&x_l_m);
+    let r_l_m = Vec3::new(100.0, 20.0, -50.0);
+    let trajectory = Trajectory::Static(StaticPose::new(r_l_m, [0.4, 0.1, -0.2]).unwrap());
+    let r_p0 = env.site.launch_to_planetocentric(&r_l_m);
     let c_ib0 = c_ib_from_euler(0.4, 0.1, -0.2);
     for t in [0.0, 60.0, 3600.0, 43_082.0, 86_164.0] {
         let k = kin(&trajectory, &env, t);

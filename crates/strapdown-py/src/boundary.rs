@@ -301,7 +301,7 @@ struct ConfigAttributes<'py> {
     #[pyo3(attribute)]
     initial_euler_rad: [f64; 3],
     #[pyo3(attribute)]
-    initial_position_l_m: [f64; 3],
+    initial_r_l_m: [f64; 3],
     #[pyo3(attribute)]
     initial_velocity_i_m_s: Option<[f64; 3]>,
     #[pyo3(attribute)]
@@ -382,7 +382,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Config {
                 EarthRotation::OFF
             },
             initial_euler_rad: c.initial_euler_rad,
-            initial_position_l_m: Vec3::from(c.initial_position_l_m),
+            initial_r_l_m: Vec3::from(c.initial_r_l_m),
             initial_velocity_i_m_s: c.initial_velocity_i_m_s.map(Vec3::from),
             initial_attitude_local_rad: c.initial_attitude_local_rad,
             initial_velocity_earth: relative.first().copied(),

@@ -86,17 +86,17 @@ fn environment(
 fn built_in(kind: &str, mut parameters: Parameters) -> PyResult<Trajectory<'static>> {
     let trajectory = match kind {
         "static" => {
-            let x_l_m = Vec3::new(
-                parameters.take("x_l_m")?,
-                parameters.take("y_l_m")?,
-                parameters.take("z_l_m")?,
+            let r_l_m = Vec3::new(
+                parameters.take("r_l_x_m")?,
+                parameters.take("r_l_y_m")?,
+                parameters.take("r_l_z_m")?,
             );
             let euler_rad = [
                 parameters.take("yaw_rad")?,
                 parameters.take("pitch_rad")?,
                 parameters.take("roll_rad")?,
             ];
-            Trajectory::Static(StaticPose::new(x_l_m, euler_rad).map_err(truth_error)?)
+            Trajectory::Static(StaticPose::new(r_l_m, euler_rad).map_err(truth_error)?)
         }
         "coning" => Trajectory::Coning(
             Coning::new(

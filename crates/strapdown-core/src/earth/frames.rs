@@ -147,10 +147,10 @@ impl LaunchSite {
         })
     }
 
-    /// Planetocentric position (m) of the point with launch-frame coordinates `x_l_m` (m).
+    /// Planetocentric position (m) of the point with launch-frame coordinates `r_l_m` (m).
     #[inline]
-    pub fn launch_to_planetocentric(&self, x_l_m: &Vec3) -> Vec3 {
-        self.r_o_p_m + self.m_lp * x_l_m
+    pub fn launch_to_planetocentric(&self, r_l_m: &Vec3) -> Vec3 {
+        self.r_o_p_m + self.m_lp * r_l_m
     }
 
     /// Launch-frame coordinates (m) of the planetocentric position `r_p_m` (m).
@@ -181,10 +181,10 @@ impl EarthRotation {
         Vec3::new(0.0, 0.0, self.rate_rad_s)
     }
 
-    /// Planetocentric position (m) at time `t_s` of the point with I-coordinates `x_i_m`.
+    /// Planetocentric position (m) at time `t_s` of the point with I-coordinates `r_i_m`.
     #[inline]
-    pub fn inertial_to_planetocentric(&self, site: &LaunchSite, x_i_m: &Vec3, t_s: f64) -> Vec3 {
-        r3(self.rate_rad_s * t_s) * site.launch_to_planetocentric(x_i_m)
+    pub fn inertial_to_planetocentric(&self, site: &LaunchSite, r_i_m: &Vec3, t_s: f64) -> Vec3 {
+        r3(self.rate_rad_s * t_s) * site.launch_to_planetocentric(r_i_m)
     }
 
     /// I-coordinates (m) of the planetocentric position `r_p_m` at time `t_s`.
@@ -199,23 +199,23 @@ impl EarthRotation {
         r3(self.rate_rad_s * t_s) * site.m_lp
     }
 
-    /// I-velocity (m/s) of a point at rest on the ground at I-position `x_i_m` at t = 0:
+    /// I-velocity (m/s) of a point at rest on the ground at I-position `r_i_m` at t = 0:
     /// `m_lpᵀ (ω_e × r_P)`.
-    pub fn ground_velocity_i_m_s(&self, site: &LaunchSite, x_i_m: &Vec3) -> Vec3 {
-        let r_p_m = site.launch_to_planetocentric(x_i_m);
+    pub fn ground_velocity_i_m_s(&self, site: &LaunchSite, r_i_m: &Vec3) -> Vec3 {
+        let r_p_m = site.launch_to_planetocentric(r_i_m);
         site.m_lp.tr_mul(&self.omega_p_rad_s().cross(&r_p_m))
     }
 
-    /// Earth-relative velocity in P (m/s) at time `t_s` of a point with I-position `x_i_m` and
+    /// Earth-relative velocity in P (m/s) at time `t_s` of a point with I-position `r_i_m` and
     /// I-velocity `v_i_m_s`: `R3(ω_e t) m_lp v_I − ω_e × r_P`.
     pub fn earth_relative_velocity_p_m_s(
         &self,
         site: &LaunchSite,
-        x_i_m: &Vec3,
+        r_i_m: &Vec3,
         v_i_m_s: &Vec3,
         t_s: f64,
     ) -> Vec3 {
-        let r_p_m = self.inertial_to_planetocentric(site, x_i_m, t_s);
+        let r_p_m = self.inertial_to_planetocentric(site, r_i_m, t_s);
         self.m_ip(site, t_s) * v_i_m_s - self.omega_p_rad_s().cross(&r_p_m)
     }
 }

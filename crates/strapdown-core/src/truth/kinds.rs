@@ -52,27 +52,27 @@ const UP_L: Vec3 = Vec3::new(0.0, 1.0, 0.0);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StaticPose {
     c_lb0: Mat3,
-    x_l_m: Vec3,
+    r_l_m: Vec3,
 }
 
 impl StaticPose {
-    /// At launch-frame position `x_l_m` (m) with yaw, pitch, roll `euler_rad` (rad) relative to L.
-    pub fn new(x_l_m: Vec3, euler_rad: [f64; 3]) -> Result<Self, TruthError> {
-        for (argument, value) in [("x_l_m", x_l_m.as_slice()), ("euler_rad", &euler_rad[..])] {
+    /// At launch-frame position `r_l_m` (m) with yaw, pitch, roll `euler_rad` (rad) relative to L.
+    pub fn new(r_l_m: Vec3, euler_rad: [f64; 3]) -> Result<Self, TruthError> {
+        for (argument, value) in [("r_l_m", r_l_m.as_slice()), ("euler_rad", &euler_rad[..])] {
             for &x in value {
                 check_finite(argument, x)?;
             }
         }
         Ok(Self {
             c_lb0: c_ib_from_euler(euler_rad[0], euler_rad[1], euler_rad[2]),
-            x_l_m,
+            r_l_m,
         })
     }
 
     pub(super) fn kinematics(&self, environment: &Environment, t_s: f64) -> Kinematics {
         let site = &environment.site;
         let omega_e_p = environment.rotation.omega_p_rad_s();
-        let r_p0_m = site.launch_to_planetocentric(&self.x_l_m);
+        let r_p0_m = site.launch_to_planetocentric(&self.r_l_m);
         let earth_turn = r3(environment.rotation.rate_rad_s * t_s);
         let to_i = |v_p: Vec3| site.m_lp.tr_mul(&earth_turn.tr_mul(&v_p));
         let omega_cross_r = omega_e_p.cross(&r_p0_m);
