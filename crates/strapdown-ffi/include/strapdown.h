@@ -35,17 +35,17 @@ typedef int32_t StrapdownStatus;
 
 // One gyro (spec section 3), the fields of the core's `Gyro`.
 typedef struct StrapdownGyro {
-  // B, inertia about the output axis (kg·m²), > 0.
+  // B, inertia of gimbal and rotor about the output axis (kg·m²), > 0.
   double inertia_kg_m2;
-  // Q = J_spin − J_in (kg·m²).
+  // Q = J_spin − J_in (kg·m²), finite.
   double q_kg_m2;
   // H, rotor angular momentum (kg·m²/s), > 0.
   double angular_momentum_kg_m2_s;
   // C, spring rate (N·m/rad), > 0.
   double spring_rate_n_m_rad;
-  // b, viscous damping (N·m·s/rad), ≥ 0.
+  // B, viscous damping (N·m·s/rad), >= 0.
   double damping_n_m_s_rad;
-  // Gimbal stops ±stop_rad (rad), in (0, π/2].
+  // The gimbal stops at ±stop_rad (rad), in (0, pi/2].
   double stop_rad;
 } StrapdownGyro;
 
@@ -53,19 +53,19 @@ typedef struct StrapdownGyro {
 typedef struct StrapdownAccelerometer {
   // I, pendulum inertia about the hinge (kg·m²), > 0.
   double inertia_kg_m2;
-  // D = I_⊥ − I_arm (kg·m²).
+  // D = I_⊥ − I_arm (m L² for a point mass) (kg·m²), finite.
   double d_kg_m2;
-  // k_D, viscous damping (N·m·s/rad), ≥ 0.
+  // K_D, viscous damping (N·m·s/rad), >= 0.
   double damping_n_m_s_rad;
-  // k_Y, spring rate (N·m/rad), > 0.
+  // K_Y, spring rate (N·m/rad), > 0.
   double spring_rate_n_m_rad;
-  // m, pendulum mass (kg), > 0.
+  // M, pendulum mass (kg), > 0.
   double mass_kg;
   // L, pendulum arm (m), > 0.
   double arm_m;
-  // Q_co, dry friction in the hinge (N·m), ≥ 0.
+  // Q_co, dry-friction torque in the hinge (N·m), >= 0.
   double friction_n_m;
-  // Pendulum stops ±stop_rad (rad), in (0, π/2].
+  // The pendulum stops at ±stop_rad (rad), in (0, pi/2].
   double stop_rad;
 } StrapdownAccelerometer;
 
@@ -93,7 +93,7 @@ typedef struct StrapdownParams {
   // Initial yaw, pitch, roll (rad).
   double initial_euler_rad[3];
   // Initial position in L (m).
-  double initial_position_l_m[3];
+  double initial_r_l_m[3];
   // 1: `initial_velocity_i_m_s` is used; 0: at rest on the ground.
   uint32_t initial_velocity_given;
   // Initial velocity in I (m/s).

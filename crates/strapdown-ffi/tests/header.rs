@@ -11,6 +11,8 @@ fn committed_header_is_what_cbindgen_generates() {
     let mut generated = Vec::new();
     cbindgen::Builder::new()
         .with_crate(crate_dir)
+        // The instruments' structs, which build.rs generates and src/params.rs includes.
+        .with_src(Path::new(env!("OUT_DIR")).join("instruments.rs"))
         .with_config(config)
         .generate()
         .expect("cbindgen generates the header")
