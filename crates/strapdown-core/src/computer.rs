@@ -98,7 +98,7 @@ pub struct NavigationConfig {
     /// north. Biaxial ellipsoids only. Takes the place of `initial_euler_rad`.
     pub initial_attitude_local_rad: Option<[f64; 3]>,
     /// Initial position in L (= I at t = 0), m.
-    pub initial_position_l_m: Vec3,
+    pub initial_r_l_m: Vec3,
     /// Initial velocity in I (m/s); `None` for a vehicle at rest on the ground (or moving at
     /// `initial_velocity_earth`).
     pub initial_velocity_i_m_s: Option<Vec3>,
@@ -127,7 +127,7 @@ impl Default for NavigationConfig {
             earth_rotation: EarthRotation::OFF,
             initial_euler_rad: [0.0; 3],
             initial_attitude_local_rad: None,
-            initial_position_l_m: Vec3::zeros(),
+            initial_r_l_m: Vec3::zeros(),
             initial_velocity_i_m_s: None,
             initial_velocity_earth: None,
             attitude_method: AttitudeMethod::RotationVector,
@@ -508,8 +508,8 @@ impl NavigationComputer {
             config.earth_rotation,
             config.min_radius_m,
         )?;
-        let r_i_m = config.initial_position_l_m;
-        check_finite_vec("initial_position_l_m", &r_i_m)?;
+        let r_i_m = config.initial_r_l_m;
+        check_finite_vec("initial_r_l_m", &r_i_m)?;
         let c_ib = initial_c_ib(config, &earth, &r_i_m)?;
         let v_i_m_s = initial_velocity_i_m_s(config, &earth, &r_i_m)?;
         let translation = Translation::new(&earth, &r_i_m, &v_i_m_s, 0.0)?;
@@ -615,6 +615,38 @@ impl NavigationComputer {
         w_b_m_s2: &Vec3,
         flags: u32,
     ) -> Result<&NavState, NavigationError> {
+        // One predictable branch a sample chooses between two compiled steps, so that the
+        // paper's quadratic field runs without the series' dispatch (and the out-of-line series
+        // code) inside its step; both give the same numbers.
+        if self.earth.field.is_quadratic() {
+            self.step_by(
+                GravityField::quadratic_gravitation_p,
+                t_s,
+                omega_b_rad_s,
+                w_b_m_s2,
+                flags,
+            )
+        } else {
+            self.step_by(
+                GravityField::gravitation_p_unchecked,
+                t_s,
+                omega_b_rad_s,
+                w_b_m_s2,
+                flags,
+            )
+        }
+    }
+
+    /// [`Self::step_flagged`] with the field evaluated by `gravitation_p`.
+    #[inline(always)]
+    fn step_by(
+        &mut self,
+        gravitation_p: impl Fn(&GravityField, &Vec3) -> Vec3,
+        t_s: f64,
+        omega_b_rad_s: &Vec3,
+        w_b_m_s2: &Vec3,
+        flags: u32,
+    ) -> Result<&NavState, NavigationError> {
         if !t_s.is_finite() {
             return Err(NavigationError::NonFinite {
                 argument: "t_s",
@@ -653,8 +685,14 @@ impl NavigationComputer {
             let f0_i_m_s2 = c_bi0 * self.state.w_b_m_s2;
             // Time in the Earth model is counted from the first sample.
             let t0_s = self.state.t_s - self.start_t_s;
-            self.translation
-                .step(&self.earth, &dv_f_i_m_s, &f0_i_m_s2, t0_s, h_s)?;
+            self.translation.step_by(
+                gravitation_p,
+                &self.earth,
+                &dv_f_i_m_s,
+                &f0_i_m_s2,
+                t0_s,
+                h_s,
+            )?;
             self.attitude
                 .step(&self.state.omega_b_rad_s, omega_b_rad_s, h_s);
             step_s = h_s;
@@ -1649,7 +1687,7 @@ mod tests {
     ) -> (Vec<(f64, f64)>, f64) {
         let config = NavigationConfig {
             gravity_model: GravityModel::Central,
-            initial_position_l_m: Vec3::new(0.0, initial_height_m, 0.0),
+            initial_r_l_m: Vec3::new(0.0, initial_height_m, 0.0),
             initial_velocity_i_m_s: Some(Vec3::zeros()),
             vertical_aiding: aiding,
             ..NavigationConfig::default()

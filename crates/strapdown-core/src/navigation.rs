@@ -45,7 +45,7 @@ pub enum NavigationError {
     },
     /// The initial position is below the radius limit (inside the Earth) or beyond
     /// [`MAX_RADIUS_M`].
-    #[error("initial_position_l_m is {radius_m} m from the Earth's centre, outside the valid range from min_radius_m = {min_radius_m} m to {max} m (the Earth's sphere of influence)", max = MAX_RADIUS_M)]
+    #[error("initial_r_l_m is {radius_m} m from the Earth's centre, outside the valid range from min_radius_m = {min_radius_m} m to {max} m (the Earth's sphere of influence)", max = MAX_RADIUS_M)]
     InitialPositionInsideEarth {
         /// Its distance from the Earth's centre (m).
         radius_m: f64,
@@ -257,15 +257,29 @@ impl EarthModel {
     /// [`NavigationError::Diverged`] if the position is not finite or below the radius limit.
     #[inline]
     pub fn gravitation_i_m_s2(&self, r_i_m: &Vec3, t_s: f64) -> Result<Vec3, NavigationError> {
+        self.gravitation_i_m_s2_by(GravityField::gravitation_p_unchecked, r_i_m, t_s)
+    }
+
+    /// [`Self::gravitation_i_m_s2`] with the field evaluated by `gravitation_p` (m/s², P axes):
+    /// [`GravityField::gravitation_p_unchecked`], or the quadratic kernel alone for a field known
+    /// to be quadratic (see [`Translation::step_by`]).
+    #[inline(always)]
+    pub(crate) fn gravitation_i_m_s2_by(
+        &self,
+        gravitation_p: impl Fn(&GravityField, &Vec3) -> Vec3,
+        r_i_m: &Vec3,
+        t_s: f64,
+    ) -> Result<Vec3, NavigationError> {
         let from_centre_i_m = r_i_m + self.r_o_i_m;
         self.check_centre_distance(&from_centre_i_m, t_s)?;
         let r_unturned_m = self.site.m_lp * from_centre_i_m;
         if self.rotation.rate_rad_s == 0.0 {
-            let g_p_m_s2 = self.field.gravitation_p_unchecked(&r_unturned_m);
+            let g_p_m_s2 = gravitation_p(&self.field, &r_unturned_m);
             return Ok(self.site.m_lp.tr_mul(&g_p_m_s2));
         }
         let turn = self.earth_turn(t_s);
-        Ok(self.gravitation_i_unchecked(&(turn * r_unturned_m), &turn))
+        let g_p_m_s2 = gravitation_p(&self.field, &(turn * r_unturned_m));
+        Ok(self.site.m_lp.tr_mul(&turn.tr_mul(&g_p_m_s2)))
     }
 
     /// The unit vector (I axes) from the Earth's centre through the I-position `r_i_m` (m): the
@@ -444,7 +458,7 @@ impl Translation {
         v_i_m_s: &Vec3,
         t_s: f64,
     ) -> Result<Self, NavigationError> {
-        check_finite_vec("initial_position_l_m", r_i_m)?;
+        check_finite_vec("initial_r_l_m", r_i_m)?;
         check_finite_vec("initial_velocity_i_m_s", v_i_m_s)?;
         let g_i_m_s2 = earth
             .gravitation_i_m_s2(r_i_m, t_s)
@@ -476,10 +490,34 @@ impl Translation {
         t0_s: f64,
         h_s: f64,
     ) -> Result<(), NavigationError> {
+        self.step_by(
+            GravityField::gravitation_p_unchecked,
+            earth,
+            dv_f_i_m_s,
+            f0_i_m_s2,
+            t0_s,
+            h_s,
+        )
+    }
+
+    /// [`Self::step`] with the field evaluated by `gravitation_p`. A caller that knows the field
+    /// is quadratic passes [`GravityField::quadratic_gravitation_p`] and gets a step compiled
+    /// without the dispatch on the series: the same numbers, but the dispatch inside the step
+    /// had made the paper's mechanization step 12 % slower (docs/benchmarks.md).
+    #[inline(always)]
+    pub(crate) fn step_by(
+        &mut self,
+        gravitation_p: impl Fn(&GravityField, &Vec3) -> Vec3,
+        earth: &EarthModel,
+        dv_f_i_m_s: &Vec3,
+        f0_i_m_s2: &Vec3,
+        t0_s: f64,
+        h_s: f64,
+    ) -> Result<(), NavigationError> {
         let a0_i_m_s2 = f0_i_m_s2 + self.g_last_i_m_s2;
         let r_mid_i_m = self.r_i_m + self.v_i_m_s * (0.5 * h_s) + a0_i_m_s2 * (0.125 * h_s * h_s);
         let t_mid_s = t0_s + 0.5 * h_s;
-        let g_mid_i_m_s2 = earth.gravitation_i_m_s2(&r_mid_i_m, t_mid_s)?;
+        let g_mid_i_m_s2 = earth.gravitation_i_m_s2_by(gravitation_p, &r_mid_i_m, t_mid_s)?;
         let v1_i_m_s = self.v_i_m_s + dv_f_i_m_s + g_mid_i_m_s2 * h_s;
         let r1_i_m = self.r_i_m + (self.v_i_m_s + v1_i_m_s) * (0.5 * h_s);
         earth.check_radius(&r1_i_m, t0_s + h_s)?;

@@ -307,9 +307,18 @@ impl GravityField {
         }
     }
 
-    /// The paper's quadratic field, the hot path of the default models.
+    /// Whether the field is the paper's quadratic potential (no series), so that
+    /// [`Self::quadratic_gravitation_p`] gives what [`Self::gravitation_p_unchecked`] gives.
+    #[inline]
+    pub(crate) fn is_quadratic(&self) -> bool {
+        matches!(self.series, Series::Quadratic)
+    }
+
+    /// The paper's quadratic field, the hot path of the default models; for a field that
+    /// [`Self::is_quadratic`] it is [`Self::gravitation_p_unchecked`] without the dispatch on the
+    /// series.
     #[inline(always)]
-    fn quadratic_gravitation_p(&self, r_p_m: &Vec3) -> Vec3 {
+    pub(crate) fn quadratic_gravitation_p(&self, r_p_m: &Vec3) -> Vec3 {
         let (x_f, y_f) = self.figure_xy(r_p_m);
         let z = r_p_m.z;
         let r2 = r_p_m.norm_squared();
