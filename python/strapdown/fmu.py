@@ -164,7 +164,7 @@ def scenario_parameters(scenario: Any) -> dict[str, float]:
         euler = [float(first[name]) for name in ("yaw_rad", "pitch_rad", "roll_rad")]
         initial_fields = {
             "initial_euler_rad": euler,
-            "initial_position_l_m": first["r_i_m"].to_numpy(),
+            "initial_r_l_m": first["r_i_m"].to_numpy(),
             "initial_velocity_i_m_s": first["v_i_m_s"].to_numpy(),
         }
     else:
@@ -194,7 +194,7 @@ def _initial_parameters(fields: dict[str, Any]) -> dict[str, float]:
         for name, angle in zip(("heading", "pitch", "roll"), angles, strict=True):
             values[f"initial_attitude_local_{name}_rad"] = float(angle)
     vectors = (
-        ("initial_position_l_m", "initial_position_l_{}_m", "xyz", None),
+        ("initial_r_l_m", "initial_r_l_{}_m", "xyz", None),
         ("initial_velocity_i_m_s", "initial_velocity_i_{}_m_s", "xyz", "initial_velocity_given"),
         (
             "initial_velocity_ned_m_s",
