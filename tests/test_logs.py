@@ -19,7 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from logfiles import LAYOUTS, column_prefix, write_log, write_mat73
 
-from strapdown import logs, pipeline
+from strapdown import _resources, logs
 from strapdown.errors import InvalidInputError
 
 COLUMNS = ["t_s", "gx", "gy", "gz"]
@@ -203,14 +203,14 @@ def test_matlab_v5_is_loaded_only_if_memory_allows(
     """Two double columns of 1000 rows are 16 000 bytes; loading takes twice that."""
     table = _table(1000)
     path = write_log(tmp_path / "log.mat", table)
-    monkeypatch.setattr(pipeline, "_available_memory_bytes", lambda: 2 * 16_000 - 1)
+    monkeypatch.setattr(_resources, "available_memory_bytes", lambda: 2 * 16_000 - 1)
     _refused(
         path,
         r"a MATLAB v5 file is loaded whole, and its columns need 0.0 MiB to load where 0.0 MiB "
         r"of memory are available; save the log as MATLAB v7.3 \(save\(..., '-v7.3'\)\) or as "
         "Parquet",
     )
-    monkeypatch.setattr(pipeline, "_available_memory_bytes", lambda: 2 * 16_000)
+    monkeypatch.setattr(_resources, "available_memory_bytes", lambda: 2 * 16_000)
     got = logs.read_all(logs.open_log(path, ["t_s", "gx"]))
     np.testing.assert_array_equal(got["gx"], table["gx"])
 

@@ -1,8 +1,9 @@
 """Whether a job's expected output fits: its size in memory against the memory available, and
 its files against the free space of the output folder's file system (issue 12, "No sample
-cap"). Shared by ``strapdown run`` (:func:`strapdown.pipeline.check_resources`) and the bench
-calibration's plans (:mod:`strapdown.calibration.plan`), so both refuse a job that cannot fit
-with the same message, before it starts, instead of a fixed cap on the samples."""
+cap"). Shared by ``strapdown run`` (:func:`strapdown.pipeline.check_resources`), the MATLAB v5
+log reader (:mod:`strapdown.logs`) and the bench calibration's plans
+(:mod:`strapdown.calibration.plan`), so each refuses a job that cannot fit with the same rule,
+before it starts, instead of a fixed cap on the samples."""
 
 from __future__ import annotations
 

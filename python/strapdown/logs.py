@@ -49,6 +49,7 @@ from typing import Any, Literal, Protocol, get_args
 import numpy as np
 import numpy.typing as npt
 
+from strapdown import _resources
 from strapdown._validation import FloatArray
 from strapdown.errors import InvalidInputError
 
@@ -720,8 +721,6 @@ def _mat_reader(
         return _hdf5_reader(path, columns, integer_columns, chunk_rows, "mat")
     from scipy.io import loadmat, whosmat
 
-    from strapdown import pipeline
-
     try:
         variables = {entry[0]: (entry[1], entry[2]) for entry in whosmat(str(path))}
     except (ValueError, TypeError, OSError, NotImplementedError) as error:
@@ -737,7 +736,7 @@ def _mat_reader(
                 f"numbers; allowed classes: {', '.join(MATLAB_ITEM_BYTES)}"
             )
         needed += math.prod(shape) * MATLAB_ITEM_BYTES[matlab_class]
-    available = pipeline._available_memory_bytes()  # the same free-memory rule as `run`
+    available = _resources.available_memory_bytes()  # the same free-memory rule as `run`
     # loadmat holds a compressed variable's inflated bytes and the array at once: twice its size.
     if available is not None and 2 * needed > available:
         raise InvalidInputError(
