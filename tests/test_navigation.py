@@ -257,6 +257,90 @@ def test_chunked_feeding_gives_the_same_result(cuts: list[int], decimation: int)
         np.testing.assert_array_equal(chunked[name].values, whole[name].values)
 
 
+def _as_columns(
+    t: np.ndarray, omega: np.ndarray, w: np.ndarray
+) -> tuple[list[np.ndarray], list[np.ndarray], list[tuple[float, float]], np.ndarray, np.ndarray]:
+    """ω and W as a log might hold them: ω in deg/s, the y axes flipped, a scale on W's z; with
+    the (scale, factor) pairs that undo it and the products NumPy gives for them."""
+    factors = [
+        (1.0, math.pi / 180.0),
+        (1.0, -math.pi / 180.0),
+        (1.0, math.pi / 180.0),
+        (1.0, 1.0),
+        (1.0, -1.0),
+        (0.5, 1.0),
+    ]
+    first = [np.degrees(omega[:, 0]), -np.degrees(omega[:, 1]), np.degrees(omega[:, 2])]
+    second = [w[:, 0].copy(), -w[:, 1], 2.0 * w[:, 2]]
+    products = [(c * s) * f for c, (s, f) in zip(first + second, factors, strict=True)]
+    return first, second, factors, np.stack(products[:3], 1), np.stack(products[3:], 1)
+
+
+@pytest.mark.parametrize("cuts", [[], [255, 256, 513], [1, 300, 557]])
+def test_columns_with_factors_are_feed_of_the_products_bit_for_bit(cuts: list[int]) -> None:
+    """feed_columns gathers blocks of 256 samples in Rust: chunks that end inside and on the
+    blocks' edges give the run of feed on the (N, 3) products that NumPy computes."""
+    t, omega, w = smooth_inputs(700)
+    first, second, factors, omega_in, w_in = _as_columns(t, omega, w)
+    config = sd.NavigationConfig(decimation=7)
+    expected = sd.navigate(t, omega_in, w_in, config)
+    navigator = sd.Navigator(config)
+    for a, b in itertools.pairwise([0, *cuts, 700]):
+        added = navigator.feed_columns(
+            t[a:b], [c[a:b] for c in first], [c[a:b] for c in second], factors
+        )
+        assert added == len(range(-a % 7, b - a, 7))
+    got = navigator.result()
+    for name in expected.data_vars:
+        np.testing.assert_array_equal(got[name].values, expected[name].values, err_msg=name)
+
+
+def test_columns_that_stop_the_run_stop_it_where_feed_does() -> None:
+    """A specific force of 10^12 m/s² from sample 600 (in the chunk's third gather block) sends
+    the vehicle out of the valid range: the same sample, message and rows kept as feed's."""
+    t, omega, w = smooth_inputs(700)
+    w[600:] = 1e12
+    first, second, factors, omega_in, w_in = _as_columns(t, omega, w)
+    config = sd.NavigationConfig(decimation=50)
+    by_columns, by_rows = sd.Navigator(config), sd.Navigator(config)
+    for navigator in (by_columns, by_rows):
+        navigator.feed(t[:10], omega_in[:10], w_in[:10])
+    parts = [c[10:] for c in first], [c[10:] for c in second]
+    with pytest.raises(RunStoppedError) as stopped_columns:
+        by_columns.feed_columns(t[10:], *parts, factors)
+    with pytest.raises(RunStoppedError) as stopped_rows:
+        by_rows.feed(t[10:], omega_in[10:], w_in[10:])
+    got, expected = stopped_columns.value, stopped_rows.value
+    assert str(got) == str(expected)
+    assert "sample 6" in str(got)
+    assert got.partial is not None
+    assert expected.partial is not None
+    np.testing.assert_array_equal(got.partial["r_i_m"].values, expected.partial["r_i_m"].values)
+
+
+def test_columns_are_refused_with_the_argument_named() -> None:
+    t, omega, w = smooth_inputs(10)
+    first, second, factors, _, _ = _as_columns(t, omega, w)
+    navigator = sd.Navigator()
+    with pytest.raises(InvalidInputError, match="first_columns must be a sequence of three"):
+        navigator.feed_columns(t, first[:2], second, factors)
+    with pytest.raises(InvalidInputError, match="factors must be six"):
+        navigator.feed_columns(t, first, second, factors[:5])
+    with pytest.raises(InvalidInputError, match="factor must be finite"):
+        navigator.feed_columns(t, first, second, [*factors[:5], (1.0, math.inf)])
+    bad = second[2].copy()
+    bad[4] = math.nan
+    with pytest.raises(InvalidInputError, match=r"w_b_m_s2 column 2\[4\] is NaN"):
+        navigator.feed_columns(t, first, [second[0], second[1], bad], factors)
+    with pytest.raises(InvalidInputError, match="has 9 samples but t_s has 10"):
+        navigator.feed_columns(t, first, [second[0], second[1], second[2][:9]], factors)
+    with pytest.raises(InvalidInputError, match="t_s must increase"):
+        navigator.feed_columns(t[::-1], first, second, factors)
+    frd = sd.Navigator(sd.NavigationConfig(body_axes="frd"))
+    with pytest.raises(InvalidInputError, match="paper's body axes; this run has body_axes"):
+        frd.feed_columns(t, first, second, factors)
+
+
 def test_memory_follows_the_decimated_output_not_the_input() -> None:
     # 2e6 samples (96 MB of ω and W) fed in chunks of 2e4: the memory held at the peak is the
     # chunk's input and its output, far below the input total; what is kept is the output.

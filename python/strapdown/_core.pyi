@@ -204,6 +204,16 @@ class Navigator:
         flags: _U32,
         height_m: _F | None = None,
     ) -> _RunOutcome: ...
+    def feed_columns(
+        self,
+        t_s: _F,
+        first: list[_F],
+        second: list[_F],
+        factors: list[tuple[float, float]],
+        rows: _F,
+        flags: _U32,
+        height_m: _F | None = None,
+    ) -> _RunOutcome: ...
     def finish(self, rows: _F, flags: _U32) -> _RunOutcome: ...
     def final_row(self, rows: _F, flags: _U32) -> int: ...
 

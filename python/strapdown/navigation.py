@@ -323,6 +323,12 @@ def _increasing_times(t_s: Any) -> FloatArray:
     return times
 
 
+def _three_columns(value: Sequence[ArrayLike], name: str) -> list[FloatArray]:
+    if len(value) != 3:
+        raise InvalidInputError(f"{name} must be a sequence of three (N,) arrays")
+    return [column(c, f"{name}[{i}]")[0] for i, c in enumerate(value)]
+
+
 def _finite_rows(value: Any, name: str) -> FloatArray:
     rows, _ = rows3(value, name)
     bad = np.argwhere(~np.isfinite(rows))
@@ -378,8 +384,7 @@ class Navigator:
         second: ArrayLike,
         height_m: ArrayLike | None = None,
     ) -> int:
-        if self._stopped is not None:
-            raise InvalidInputError(f"this run has stopped ({self._stopped}); start a new one")
+        self._check_running()
         times = _increasing_times(t_s)
         a = self._to_paper_axes(_finite_rows(first, self._first_name))
         b = self._to_paper_axes(_finite_rows(second, self._second_name))
@@ -389,6 +394,64 @@ class Navigator:
             *self._buffers(capacity),
             lambda r, f: self._core.feed(times, a, b, r, f, heights),
         )
+
+    def feed_columns(
+        self,
+        t_s: ArrayLike,
+        first_columns: Sequence[ArrayLike],
+        second_columns: Sequence[ArrayLike],
+        factors: Sequence[tuple[float, float]] | None = None,
+        *,
+        height_m: ArrayLike | None = None,
+    ) -> int:
+        """Feeds samples given as columns, as a log holds them, without building (N, 3) arrays.
+
+        Parameters
+        ----------
+        t_s
+            (N,) times, s, strictly increasing (and after the previous chunk).
+        first_columns, second_columns
+            Three (N,) arrays each: the components along the paper's body axes x, y, z of the
+            two inputs of :meth:`feed` (of this class's ``feed``: ω and W, Δθ and Δv, or β and
+            φ), before ``factors``. The navigator's ``body_axes`` must be ``"paper"``.
+        factors
+            For each of the six columns, first then second, (scale, factor): the sample is
+            (value × scale) × factor, exactly as NumPy computes it, so that a log's units and
+            signs come in with no copy. None for (1, 1) each.
+        height_m
+            As for :meth:`feed`.
+
+        Returns
+        -------
+        int
+            The number of output rows added; the results equal bit for bit those of
+            :meth:`feed` with the (N, 3) arrays of the same products.
+        """
+        self._check_running()
+        if self.config.body_axes != "paper":
+            raise InvalidInputError(
+                f"feed_columns takes components along the paper's body axes; this run has "
+                f"body_axes = {self.config.body_axes!r} (turn the columns, or use feed)"
+            )
+        times = _increasing_times(t_s)
+        first = _three_columns(first_columns, "first_columns")
+        second = _three_columns(second_columns, "second_columns")
+        pairs = [(1.0, 1.0)] * 6 if factors is None else [tuple(pair) for pair in factors]
+        if len(pairs) != 6 or any(len(pair) != 2 for pair in pairs):
+            raise InvalidInputError(
+                f"factors must be six (scale, factor) pairs, one per column; got {factors!r}"
+            )
+        scaled = [(finite_scalar(s, "scale"), finite_scalar(f, "factor")) for s, f in pairs]
+        heights = self._heights(height_m, times.shape[0])
+        capacity = self._core.output_capacity(times.shape[0])
+        return self._collect(
+            *self._buffers(capacity),
+            lambda r, f: self._core.feed_columns(times, first, second, scaled, r, f, heights),
+        )
+
+    def _check_running(self) -> None:
+        if self._stopped is not None:
+            raise InvalidInputError(f"this run has stopped ({self._stopped}); start a new one")
 
     def _to_paper_axes(self, rows: FloatArray) -> FloatArray:
         return _to_paper_axes(rows, self.config.body_axes)
@@ -504,9 +567,12 @@ class AngleNavigator(Navigator):
         """Feeds angle samples at ``t_s`` (N,), s, ``sample_interval_s`` apart:
         ``beta_rad`` = (β_X, β_Y, β_Z) (N, 3) and ``phi_rad`` = (φ_X, φ_Y, φ_Z) (N, 3), rad.
         Returns the number of output rows added."""
+        return self._feed(t_s, beta_rad, phi_rad)
+
+    def _check_running(self) -> None:
         if self._finished:
             raise InvalidInputError("this run is finished; start a new one")
-        return self._feed(t_s, beta_rad, phi_rad)
+        super()._check_running()
 
     def result(self) -> xr.Dataset:
         """Flushes the compensator (the first time) and returns the Dataset of every row."""

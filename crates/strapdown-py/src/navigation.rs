@@ -21,6 +21,7 @@ use strapdown_core::computer::{
 };
 use strapdown_core::earth::frames::m_ned_to_p;
 use strapdown_core::flags;
+use strapdown_core::navigation::NavigationError;
 use strapdown_core::sensors::SensorBlock;
 use strapdown_core::Mat3;
 
@@ -92,6 +93,101 @@ struct Navigator {
     decimator: Decimator,
     /// Input samples fed so far (for the sample index of error messages).
     fed: usize,
+}
+
+/// Samples gathered from a log's columns per call of the chain: two blocks of 256 rows of 3 are
+/// 12 KiB on the stack, within the L1 cache with the columns' lines being read.
+const GATHER_BLOCK: usize = 256;
+
+impl Navigator {
+    /// The names of the two vector inputs of this chain, for messages.
+    fn input_names(&self) -> (&'static str, &'static str) {
+        match self.chain {
+            Chain::Rates(_) => ("omega_b_rad_s", "w_b_m_s2"),
+            Chain::Angles(_) => ("beta_rad", "phi_rad"),
+            Chain::Increments(_) => ("dtheta_b_rad", "dv_b_m_s"),
+        }
+    }
+
+    fn refuse_heights_with_angles(&self, heights: bool) -> PyResult<()> {
+        if heights && matches!(self.chain, Chain::Angles(_)) {
+            return Err(invalid(
+                "height_m (vertical aiding) is taken with rates or increments in, not angles",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Counts a chunk of `n` samples in: returns (the offset that turns an error's sample into
+    /// the run's, the index of the chunk's first sample). Rates- and increments-in errors count
+    /// samples within the chunk, angles-in errors from the run's start.
+    fn start_chunk(&mut self, n: usize) -> (usize, usize) {
+        let chunk_start = self.fed;
+        let offset = match self.chain {
+            Chain::Rates(_) | Chain::Increments(_) => chunk_start,
+            Chain::Angles(_) => 0,
+        };
+        self.fed += n;
+        (offset, chunk_start)
+    }
+}
+
+/// Runs one chain over samples given as rows.
+#[allow(clippy::too_many_arguments)]
+fn run_chain(
+    chain: &mut Chain,
+    decimator: &mut Decimator,
+    times: &[f64],
+    a: &[[f64; 3]],
+    b: &[[f64; 3]],
+    heights: Option<&[f64]>,
+    out_rows: &mut [OutputRow],
+    out_flags: &mut [u32],
+) -> Result<usize, RunError> {
+    match (chain, heights) {
+        (Chain::Rates(computer), None) => {
+            computer.run_rates(decimator, times, a, b, out_rows, out_flags)
+        }
+        (Chain::Rates(computer), Some(heights)) => {
+            computer.run_rates_aided(decimator, times, a, b, heights, out_rows, out_flags)
+        }
+        (Chain::Angles(chain), _) => chain.run_angles(decimator, times, a, b, out_rows, out_flags),
+        (Chain::Increments(computer), heights) => {
+            computer.run_increments(decimator, times, a, b, heights, out_rows, out_flags)
+        }
+    }
+}
+
+/// Fills `a` and `b` with the rows `start..start + a.len()` of the six `sources` columns, each
+/// value (x × scale) × factor with its column's `factors`. A product that overflows is refused
+/// (the sample's index within the block, and the error naming input `names.0` or `names.1`):
+/// the rates-in step would refuse it too, the angles-in compensation would not.
+fn gather(
+    sources: &[&[f64]; 6],
+    factors: &[(f64, f64); 6],
+    names: (&'static str, &'static str),
+    start: usize,
+    a: &mut [[f64; 3]],
+    b: &mut [[f64; 3]],
+) -> Result<(), (usize, NavigationError)> {
+    for (k, (source, &(scale, factor))) in sources.iter().zip(factors).enumerate() {
+        let rows = if k < 3 { &mut *a } else { &mut *b };
+        let values = &source[start..start + rows.len()];
+        for (row, &x) in rows.iter_mut().zip(values) {
+            row[k % 3] = (x * scale) * factor;
+        }
+    }
+    for (i, (x, y)) in a.iter().zip(b.iter()).enumerate() {
+        if let Some(&value) = x.iter().chain(y).find(|v| !v.is_finite()) {
+            let argument = if x.iter().any(|v| !v.is_finite()) {
+                names.0
+            } else {
+                names.1
+            };
+            return Err((i, NavigationError::NonFinite { argument, value }));
+        }
+    }
+    Ok(())
 }
 
 #[pymethods]
@@ -181,11 +277,7 @@ impl Navigator {
         mut flags: PyReadwriteArray1<'_, u32>,
         height_m: Option<PyReadonlyArray1<'_, f64>>,
     ) -> PyResult<RunOutcome> {
-        let (first_name, second_name) = match self.chain {
-            Chain::Rates(_) => ("omega_b_rad_s", "w_b_m_s2"),
-            Chain::Angles(_) => ("beta_rad", "phi_rad"),
-            Chain::Increments(_) => ("dtheta_b_rad", "dv_b_m_s"),
-        };
+        let (first_name, second_name) = self.input_names();
         let times = column(&t_s, "t_s")?;
         let a = rows3(&first, first_name)?;
         let b = rows3(&second, second_name)?;
@@ -199,35 +291,120 @@ impl Navigator {
             (second_name, b.len()),
             ("height_m", heights.map_or(times.len(), <[f64]>::len)),
         ])?;
-        if heights.is_some() && matches!(self.chain, Chain::Angles(_)) {
-            return Err(invalid(
-                "height_m (vertical aiding) is taken with rates or increments in, not angles",
-            ));
-        }
+        self.refuse_heights_with_angles(heights.is_some())?;
         let capacity = self.output_capacity(n);
         let (out_rows, out_flags) = output_slices(&mut rows, &mut flags, capacity)?;
-        // Rates- and increments-in errors count samples within the chunk, angles-in errors from
-        // the run's start.
-        let chunk_start = self.fed;
-        let offset = match self.chain {
-            Chain::Rates(_) | Chain::Increments(_) => chunk_start,
-            Chain::Angles(_) => 0,
-        };
-        self.fed += n;
+        let (offset, chunk_start) = self.start_chunk(n);
         let (chain, decimator) = (&mut self.chain, &mut self.decimator);
-        let result = detached(py, move || match (chain, heights) {
-            (Chain::Rates(computer), None) => {
-                computer.run_rates(decimator, times, a, b, out_rows, out_flags)
+        let result = detached(py, move || {
+            run_chain(chain, decimator, times, a, b, heights, out_rows, out_flags)
+        })?;
+        Ok(outcome(py, result, offset, chunk_start, times))
+    }
+
+    /// `feed` with the two vector inputs given as columns, as a log holds them: `first` and
+    /// `second` are three (N,) arrays each, in the order of the paper's body axes, and
+    /// `factors` gives for each of the six columns (scale, signed unit factor); the sample is
+    /// (value × scale) × factor, the two products a log's unit conversion makes in Python
+    /// (one of them exact when its factor is 1, a sign flip exact either way). The columns are
+    /// gathered block by block on the stack with the GIL released, so that a chunk of a log
+    /// costs no (N, 3) copies.
+    #[pyo3(signature = (t_s, first, second, factors, rows, flags, height_m=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn feed_columns(
+        &mut self,
+        py: Python<'_>,
+        t_s: PyReadonlyArray1<'_, f64>,
+        first: [PyReadonlyArray1<'_, f64>; 3],
+        second: [PyReadonlyArray1<'_, f64>; 3],
+        factors: [(f64, f64); 6],
+        mut rows: PyReadwriteArray2<'_, f64>,
+        mut flags: PyReadwriteArray1<'_, u32>,
+        height_m: Option<PyReadonlyArray1<'_, f64>>,
+    ) -> PyResult<RunOutcome> {
+        let names = self.input_names();
+        let (first_name, second_name) = names;
+        let times = column(&t_s, "t_s")?;
+        let mut sources: [&[f64]; 6] = [&[]; 6];
+        let mut named: Vec<(String, usize)> = vec![("t_s".to_string(), times.len())];
+        for (k, array) in first.iter().chain(&second).enumerate() {
+            let name = if k < 3 { first_name } else { second_name };
+            let name = format!("{name} column {}", k % 3);
+            sources[k] = column(array, &name)?;
+            named.push((name, sources[k].len()));
+        }
+        for (k, &(scale, factor)) in factors.iter().enumerate() {
+            if !(scale.is_finite() && factor.is_finite()) {
+                return Err(invalid(format!(
+                    "factors[{k}] = ({scale}, {factor}): scale and factor must be finite"
+                )));
             }
-            (Chain::Rates(computer), Some(heights)) => {
-                computer.run_rates_aided(decimator, times, a, b, heights, out_rows, out_flags)
+        }
+        let heights = match &height_m {
+            Some(heights) => Some(column(heights, "height_m")?),
+            None => None,
+        };
+        if let Some(heights) = heights {
+            named.push(("height_m".to_string(), heights.len()));
+        }
+        let lengths: Vec<(&str, usize)> = named.iter().map(|(s, n)| (s.as_str(), *n)).collect();
+        let n = same_length(&lengths)?;
+        self.refuse_heights_with_angles(heights.is_some())?;
+        let capacity = self.output_capacity(n);
+        let (out_rows, out_flags) = output_slices(&mut rows, &mut flags, capacity)?;
+        let (offset, chunk_start) = self.start_chunk(n);
+        let angles = matches!(self.chain, Chain::Angles(_));
+        let (chain, decimator) = (&mut self.chain, &mut self.decimator);
+        let result = detached(py, move || {
+            let mut a = [[0.0; 3]; GATHER_BLOCK];
+            let mut b = [[0.0; 3]; GATHER_BLOCK];
+            let mut written = 0;
+            for start in (0..n).step_by(GATHER_BLOCK) {
+                let stop = n.min(start + GATHER_BLOCK);
+                let len = stop - start;
+                gather(
+                    &sources,
+                    &factors,
+                    names,
+                    start,
+                    &mut a[..len],
+                    &mut b[..len],
+                )
+                .map_err(|(sample, error)| RunError {
+                    written,
+                    sample: start + sample,
+                    error,
+                })?;
+                let block_heights = heights.map(|h| &h[start..stop]);
+                let (block_rows, block_flags) =
+                    (&mut out_rows[written..], &mut out_flags[written..]);
+                match run_chain(
+                    chain,
+                    decimator,
+                    &times[start..stop],
+                    &a[..len],
+                    &b[..len],
+                    block_heights,
+                    block_rows,
+                    block_flags,
+                ) {
+                    Ok(rows) => written += rows,
+                    Err(error) => {
+                        // Angles-in errors count samples from the run's start already.
+                        let sample = if angles {
+                            error.sample
+                        } else {
+                            start + error.sample
+                        };
+                        return Err(RunError {
+                            written: written + error.written,
+                            sample,
+                            error: error.error,
+                        });
+                    }
+                }
             }
-            (Chain::Angles(chain), _) => {
-                chain.run_angles(decimator, times, a, b, out_rows, out_flags)
-            }
-            (Chain::Increments(computer), heights) => {
-                computer.run_increments(decimator, times, a, b, heights, out_rows, out_flags)
-            }
+            Ok(written)
         })?;
         Ok(outcome(py, result, offset, chunk_start, times))
     }
