@@ -57,6 +57,7 @@ __all__ = [
     "open_log",
     "read_all",
     "to_si",
+    "unit_factor",
 ]
 
 LogFormat = Literal["csv", "parquet", "hdf5", "mat"]
@@ -159,15 +160,21 @@ def to_si(values: FloatArray, unit: str, scale: float = 1.0, *, key: str = "unit
     """``values`` times ``scale`` times the factor of ``unit`` (:data:`UNITS`); ``key`` names the
     configuration key in the message of an unknown unit. A factor of 1 leaves the values
     bit for bit as they are."""
-    if unit not in UNITS:
-        raise InvalidInputError(f"{key} = {unit!r}: unknown unit; allowed: {', '.join(UNITS)}")
-    factor = UNITS[unit]
+    factor = unit_factor(unit, key=key)
     result = values
     if scale != 1.0:
         result = result * scale
     if factor != 1.0:
         result = result * factor
     return result
+
+
+def unit_factor(unit: str, *, key: str = "unit") -> float:
+    """The factor of ``unit`` to SI (:data:`UNITS`); ``key`` names the configuration key in the
+    message of an unknown unit."""
+    if unit not in UNITS:
+        raise InvalidInputError(f"{key} = {unit!r}: unknown unit; allowed: {', '.join(UNITS)}")
+    return UNITS[unit]
 
 
 def _file_size(path: Path) -> int:
@@ -188,7 +195,9 @@ def _missing_column(path: Path, name: str, available: Sequence[str]) -> InvalidI
 
 def _check_finite(chunk: Chunk, reader: LogReader) -> None:
     for name, values in chunk.columns.items():
-        if values.dtype.kind != "f" or np.isfinite(values).all():
+        # A finite sum proves every value finite in one pass with no temporary; a sum that is
+        # not (a NaN, an infinity, or finite values overflowing) sends to the exact search.
+        if values.dtype.kind != "f" or math.isfinite(np.add.reduce(values)):
             continue
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:

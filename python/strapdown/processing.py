@@ -417,9 +417,9 @@ class _Times:
         previous = self._previous_s
         steps = np.diff(t_s) if previous is None else np.diff(t_s, prepend=previous)
         offset = 1 if previous is None else 0
-        bad = np.flatnonzero(~(steps > 0.0))
-        if bad.size:
-            i = int(bad[0]) + offset
+        # Reductions first (no temporary per row); the rows are looked for only when one fails.
+        if steps.size and not steps.min() > 0.0:
+            i = int(np.flatnonzero(~(steps > 0.0))[0]) + offset
             before = float(t_s[i - 1]) if i > 0 else previous
             raise InvalidInputError(
                 f"log {str(self._reader.path)!r}, {self._reader.row_name(first_row + i)}: time "
@@ -431,7 +431,9 @@ class _Times:
         if nominal is None or not steps.size:
             return []
         limit = nominal * (1.0 + self._tolerance)
-        gaps = []
+        gaps: list[Gap] = []
+        if not steps.max() > limit:
+            return gaps
         for k in np.flatnonzero(steps > limit):
             i = int(k) + offset
             gap = Gap(
@@ -488,27 +490,31 @@ def _axes_permutation(body_axes: BodyAxesName) -> list[tuple[int, float]]:
     return permutation
 
 
-def _vectors(config: ProcessConfig, chunk: logs.Chunk) -> tuple[FloatArray, FloatArray]:
-    """The two vector inputs of the chunk in SI units and the paper's body axes: each paper axis
-    is one named axis, its sign flipped where the axes point the other way (exact, and no matrix
-    product per sample)."""
+Columns = tuple[list[FloatArray], list[FloatArray], list[tuple[float, float]]]
+"""A chunk's two vector inputs as :meth:`strapdown.navigation.Navigator.feed_columns` takes
+them: three columns each along the paper's body axes, and (scale, signed unit factor) each."""
+
+
+def _vector_columns(config: ProcessConfig, chunk: logs.Chunk) -> Columns:
+    """The two vector inputs of the chunk as columns along the paper's body axes, each with the
+    scale and unit factor that make it SI, the factor's sign flipped where the named axis points
+    the other way: (x × scale) × factor is what :func:`strapdown.logs.to_si` and a sign flip give,
+    bit for bit, and the columns are the reader's arrays, not copies."""
     spec = config.input
     permutation = _axes_permutation(spec.body_axes or "paper")
     keys = ("angle_unit", "angle_unit") if spec.kind == "angles" else ("gyro_unit", "accel_unit")
-    vectors = []
+    vectors: list[list[FloatArray]] = []
+    factors: list[tuple[float, float]] = []
     for (group, unit), key in zip(spec.vector_groups(), keys, strict=True):
-        out = np.empty((chunk.rows, 3))
-        for i, (j, sign) in enumerate(permutation):
-            column = group[j]
-            values = logs.to_si(
-                chunk.columns[column], unit, spec.scale.get(column, 1.0), key=f"input.{key}"
-            )
-            if sign < 0.0:
-                np.negative(values, out=out[:, i])
-            else:
-                out[:, i] = values
-        vectors.append(out)
-    return vectors[0], vectors[1]
+        factor = logs.unit_factor(unit, key=f"input.{key}")
+        vectors.append([chunk.columns[group[j]] for j, _ in permutation])
+        factors.extend((spec.scale.get(group[j], 1.0), sign * factor) for j, sign in permutation)
+    return vectors[0], vectors[1], factors
+
+
+def _part(columns: Columns, a: int, b: int) -> Columns:
+    first, second, factors = columns
+    return [c[a:b] for c in first], [c[a:b] for c in second], factors
 
 
 Progress = Callable[[int, int], None]
@@ -550,7 +556,7 @@ def _run_imu(
     rows = 0
     for chunk in reader.chunks():
         t_s = _times_s(config, chunk)
-        first, second = _vectors(config, chunk)
+        columns = _vector_columns(config, chunk)
         found = times.check(t_s, chunk.first_row)
         cuts = [0]
         if config.time.gap_policy == "split":
@@ -562,7 +568,7 @@ def _run_imu(
                 navigator = _new_navigator(config, settings)
             if b > a:
                 heights = None if height_column is None else chunk.columns[height_column][a:b]
-                navigator.feed(t_s[a:b], first[a:b], second[a:b], height_m=heights)
+                navigator.feed_columns(t_s[a:b], *_part(columns, a, b), height_m=heights)
         gaps.extend(found)
         rows += chunk.rows
         if progress is not None:
@@ -645,7 +651,7 @@ def _run_angles(
     rows = 0
     for chunk in reader.chunks():
         t_s = _times_s(config, chunk)
-        first, second = _vectors(config, chunk)
+        columns = _vector_columns(config, chunk)
         a = 0
         while a < t_s.size:
             segment_start, count, interval_s = plan[index]
@@ -658,7 +664,7 @@ def _run_angles(
                 continue
             b = min(t_s.size, segment_start + count - chunk.first_row)
             _even(reader, t_s[a:b], row, interval_s, previous)
-            navigator.feed(t_s[a:b], first[a:b], second[a:b])
+            navigator.feed_columns(t_s[a:b], *_part(columns, a, b))
             previous = float(t_s[b - 1])
             a = b
         rows += chunk.rows
