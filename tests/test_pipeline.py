@@ -248,8 +248,7 @@ def test_a_run_past_the_last_waypoint_names_the_key_and_the_file(tmp_path: Path)
     start = text.index("[truth.parameters]")
     end = text.index("# Errors of the real")
     knots = "".join(
-        f"[[truth.waypoints]]\nt_s = {t}\nr_i_m = [0.0, 0.0, 0.0]\n"
-        f"euler_deg = [0.0, 0.0, 0.0]\n\n"
+        f"[[truth.waypoints]]\nt_s = {t}\nr_i_m = [0.0, 0.0, 0.0]\neuler_deg = [0.0, 0.0, 0.0]\n\n"
         for t in (0.0, 5.0, 10.0)
     )
     path = tmp_path / "knots.toml"
