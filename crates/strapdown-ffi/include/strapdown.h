@@ -47,7 +47,7 @@ typedef struct StrapdownGyro {
   double damping_n_m_s_rad;
   // The gimbal stops at ±stop_rad (rad), in (0, pi/2].
   double stop_rad;
-  // Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+  // Pick-off zero offset: added to the angle in the reading, subtracted by the compensation (rad), finite.
   double pickoff_bias_rad;
 } StrapdownGyro;
 
@@ -69,7 +69,7 @@ typedef struct StrapdownAccelerometer {
   double friction_n_m;
   // The pendulum stops at ±stop_rad (rad), in (0, pi/2].
   double stop_rad;
-  // Pick-off zero offset (rad): the reading is the angle plus it; the compensation subtracts it.
+  // Pick-off zero offset: added to the angle in the reading, subtracted by the compensation (rad), finite.
   double pickoff_bias_rad;
 } StrapdownAccelerometer;
 
