@@ -234,8 +234,10 @@ def test_every_figure_renders_with_a_nonzero_size_and_draws_curves(
 
 def test_saturated_run_shades_its_flag_spans(browser: Any, folders: dict[str, Path]) -> None:
     folder = folders["saturated"]
-    table = np.loadtxt(folder / "trajectory.csv", delimiter=",", skiprows=1)
-    t_s, flags = table[:, 0], table[:, -1].astype(np.uint32)
+    path = folder / "trajectory.csv"
+    header = path.read_text(encoding="utf-8").split("\n", 1)[0].split(",")
+    table = np.loadtxt(path, delimiter=",", skiprows=1)
+    t_s, flags = table[:, 0], table[:, header.index("flags")].astype(np.uint32)
     marked = (flags & (1 << FLAG_BITS["saturated"])) != 0
     edges = np.flatnonzero(np.diff(np.concatenate([[0], marked.astype(int), [0]])))
     period_s = t_s[1] - t_s[0]
