@@ -573,3 +573,21 @@ def test_the_console_table_never_cuts_a_number(width: int) -> None:
     lines = text.splitlines()
     for value in numbers:
         assert any(f"{value:.3e}" in line for line in lines), (value, text)
+
+
+def test_the_package_calls_montecarlo_by_the_issues_name(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``strapdown.montecarlo(...)`` (issue 14) forwards every argument to
+    :func:`strapdown.montecarlo.montecarlo`, whose module keeps its other names."""
+    import strapdown
+
+    received: list[tuple[tuple[Any, ...], dict[str, Any]]] = []
+
+    def study(*args: Any, **kwargs: Any) -> str:
+        received.append((args, kwargs))
+        return "the study's result"
+
+    monkeypatch.setattr(mc, "montecarlo", study)
+    call = cast(Any, strapdown.montecarlo)
+    assert call("scenario", "folder", runs=3, threads=2) == "the study's result"
+    assert received == [(("scenario", "folder"), {"runs": 3, "threads": 2})]
+    assert strapdown.montecarlo.ERROR_SERIES is mc.ERROR_SERIES

@@ -22,7 +22,16 @@ from strapdown.errors import (
 )
 
 if TYPE_CHECKING:
-    from strapdown import compensation, earth, evaluation, instruments, navigation, sensors, truth
+    from strapdown import (
+        compensation,
+        earth,
+        evaluation,
+        instruments,
+        montecarlo,
+        navigation,
+        sensors,
+        truth,
+    )
     from strapdown.navigation import (
         AngleNavigator,
         IncrementNavigator,
@@ -39,7 +48,16 @@ if TYPE_CHECKING:
     from strapdown.simulation import compare, simulate
 
 _SUBMODULES = frozenset(
-    {"compensation", "earth", "evaluation", "instruments", "navigation", "sensors", "truth"}
+    {
+        "compensation",
+        "earth",
+        "evaluation",
+        "instruments",
+        "montecarlo",
+        "navigation",
+        "sensors",
+        "truth",
+    }
 )
 _LAZY = {
     "AngleNavigator": "strapdown.navigation",
@@ -98,6 +116,7 @@ __all__ = [
     "evaluation",
     "instruments",
     "load_scenario",
+    "montecarlo",
     "navigate",
     "navigate_batch",
     "navigate_increments",

@@ -39,6 +39,8 @@ import concurrent.futures
 import functools
 import json
 import math
+import sys
+import types
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -814,3 +816,14 @@ def _per_time_dataset(per_time: dict[str, Any], levels: list[str], t_s: FloatArr
         arrays,
         coords={"level": levels, "t_s": ("time", t_s, {"units": "s"}), "axis": ["x", "y", "z"]},
     )
+
+
+class _CallableModule(types.ModuleType):
+    """The module's type: ``strapdown.montecarlo(...)``, the call that issue 14 names, is
+    :func:`montecarlo`; every other name of the module stays an attribute, as before."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> MonteCarloResult:
+        return montecarlo(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule
