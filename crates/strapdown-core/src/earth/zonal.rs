@@ -76,11 +76,6 @@ impl ZonalSeries {
         j: [f64; ZONAL_MAX_DEGREE + 1],
         degree: usize,
     ) -> Self {
-        let mut bonnet = [(0.0, 0.0); ZONAL_MAX_DEGREE + 1];
-        for (n, pair) in bonnet.iter_mut().enumerate() {
-            let n = n as f64;
-            *pair = ((2.0 * n + 1.0) / (n + 1.0), n / (n + 1.0));
-        }
         let mut j = j;
         j[0] = 0.0;
         j[1] = 0.0;
